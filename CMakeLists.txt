@@ -32,3 +32,9 @@ add_subdirectory(app)
 
 enable_testing()
 add_subdirectory(tests)
+
+# libFuzzer targets (clang; the `fuzz` preset): off in the normal builds
+option(TD_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
+if(TD_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -46,6 +46,14 @@ int cmd_bench(int argc, char **argv)
     }
     if (cli.preset || cli.nsets)
         cli_error(&cli, "note: benchmarks always use the Table 1 case; --preset/--set are ignored");
+    /* checked before the first byte of JSON: a usage error leaves stdout empty */
+    bool known = !only;
+    for (const char *const *n = td_bench_names(); *n && !known; n++)
+        known = strcmp(only, *n) == 0;
+    if (!known) {
+        cli_error(&cli, "no benchmark named '%s' (see tribodyn bench --help)", only);
+        return TD_EXIT_USAGE;
+    }
     td_json j;
     if (cli.json) {
         json_init(&j, stdout);
@@ -53,11 +61,9 @@ int cmd_bench(int argc, char **argv)
         json_key(&j, "benchmarks");
         json_begin_array(&j);
     }
-    int found = 0;
     for (const char *const *n = td_bench_names(); *n; n++) {
         if (only && strcmp(only, *n) != 0)
             continue;
-        found++;
         td_bench_result r;
         td_error err;
         if (td_bench_run(*n, runs, &r, &err) != TD_OK) {
@@ -79,10 +85,6 @@ int cmd_bench(int argc, char **argv)
                    r.median_ms, r.min_ms, r.max_ms, r.runs, r.what, r.detail[0] ? "; " : "", r.detail);
             fflush(stdout);
         }
-    }
-    if (only && !found) {
-        cli_error(&cli, "no benchmark named '%s' (see tribodyn bench --help)", only);
-        return TD_EXIT_USAGE;
     }
     if (cli.json) {
         json_end_array(&j);

@@ -47,7 +47,7 @@ static int parse_point(const td_cli *cli, const char *at, const td_gear *g, doub
     } else if (strncmp(at, "s_mm=", 5) == 0) {
         char *end;
         double v = strtod(at + 5, &end);
-        if (end == at + 5 || *end != '\0' || !isfinite(v)) {
+        if (end == at + 5 || *end != '\0' || !isfinite(v) || strpbrk(at + 5, "xX")) {
             cli_error(cli, "--at %s: '%s' is not a number of millimetres", at, at + 5);
             return TD_EXIT_USAGE;
         }
@@ -224,7 +224,7 @@ int cmd_ehl(int argc, char **argv)
     td_ehl_opts o;
     td_film_ehl_opts(&p, &o);
     td_ehl *solver = NULL;
-    td_ehl_result r;
+    td_ehl_result r = {0}; /* r.nodes is read below even when no solve ran */
     td_status st = td_film_ehl_case(&g, &path, &p, s, -1, &c, &err);
     if (st == TD_OK && !(solver = td_ehl_create(&o, &err)))
         st = err.code;
@@ -239,14 +239,15 @@ int cmd_ehl(int argc, char **argv)
             cli_error(&cli, "%s", err.msg); /* reported, and the result is marked converged = false */
             rc = TD_EXIT_FAIL;
         }
-        if (csv && write_csv(csv, &r, label, s, &p, &err) != TD_OK) {
+        bool csv_failed = csv && write_csv(csv, &r, label, s, &p, &err) != TD_OK;
+        if (csv_failed) {
             cli_error(&cli, "%s", err.msg);
             rc = TD_EXIT_FAIL;
-        }
-        if (cli.json)
+        } else if (cli.json) {
             print_json(&r, &c, label, s);
-        else
+        } else {
             print_summary(&r, &c, label, s);
+        }
     }
     td_ehl_free(solver);
     td_path_free(&path);

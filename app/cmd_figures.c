@@ -169,6 +169,15 @@ int cmd_figures(int argc, char **argv)
             if (td_figures_entry(i)->analysis != beyond)
                 want[i] = false;
     }
+    int wanted = 0;
+    for (int i = 0; i < nfig; i++)
+        wanted += want[i];
+    if (rc == TD_EXIT_OK && wanted == 0) {
+        /* an empty --only, or --only outside --group: nothing to draw is a mistake, not a success */
+        cli_error(&cli, "--only %s%s%s: no figure selected (tribodyn figures --list shows them)", only ? only : "",
+                  strcmp(group, "all") != 0 ? " --group " : "", strcmp(group, "all") != 0 ? group : "");
+        rc = TD_EXIT_USAGE;
+    }
     bool with_analysis = false;
     for (int i = 0; i < nfig; i++)
         with_analysis = with_analysis || (want[i] && td_figures_entry(i)->analysis);

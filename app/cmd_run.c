@@ -33,9 +33,9 @@ static void usage(void)
          "then from the cache in ~/.cache/tribodyn, or $TRIBODYN_CACHE_DIR).");
 }
 
-static int set_switch(const td_cli *cli, const char *opt, const char *value, td_params *p)
+static int set_switch(const td_cli *cli, const char *opt, const char *key, const char *value, td_params *p)
 {
-    const td_param_key *k = td_param_find("model", opt);
+    const td_param_key *k = td_param_find("model", key);
     double v;
     td_error err;
     if (td_param_parse(k, value, &v, &err) != TD_OK) {
@@ -285,7 +285,7 @@ int cmd_run(int argc, char **argv)
         return TD_EXIT_USAGE;
     }
     for (int s = 0; s < 3; s++)
-        if (switches[s] && set_switch(&cli, switch_keys[s], switches[s], &p) != 0)
+        if (switches[s] && set_switch(&cli, switch_opts[s], switch_keys[s], switches[s], &p) != 0)
             return TD_EXIT_USAGE;
     if (model && strcmp(model, "all") == 0 && (switches[0] || switches[1] || switches[2] || csv)) {
         cli_error(&cli, "--model all runs the five models; it cannot be combined with a switch option or --csv");

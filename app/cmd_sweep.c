@@ -231,7 +231,7 @@ int cmd_sweep(int argc, char **argv)
             continue;
         const char *a = argv[i], *v = NULL;
         double num;
-        if (cli_is_option(a, "lyapunov")) {
+        if (strcmp(a, "--lyapunov") == 0) { /* a flag: --lyapunov=off must not turn it on */
             o.lyapunov = true;
             continue;
         }

@@ -51,7 +51,8 @@ typedef struct {
     td_film_origin film_origin;
     const td_film_table *surface_of; /* JOB_SURFACE: the table to draw (the state's; not freed while running) */
     bool surface_pressure;
-    struct _cairo_surface *image;    /* JOB_SURFACE: the rendered view */
+    /* cairo's own tag for cairo_surface_t, so that this header needs no cairo.h */
+    struct _cairo_surface *image;    /* NOLINT(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp) */
     td_sweep_result sweep;   /* JOB_SWEEP */
     int figure;              /* JOB_FIGURES: the figure to write, -1 for the whole set */
     int figures_written;

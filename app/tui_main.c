@@ -436,7 +436,7 @@ static int key_by_name(const char *name)
         if (strcmp(name, names[i].name) == 0)
             return names[i].key;
     if (name[0] == 'F' && name[1] >= '1' && name[1] <= '9')
-        return KEY_F(atoi(name + 1));
+        return KEY_F(atoi(name + 1)); /* NOLINT(cert-err34-c): starts with a digit; F1-F63 */
     if (name[0] && !name[1])
         return (unsigned char)name[0];
     return -1;
@@ -472,6 +472,7 @@ static void dump_screen(const char *path)
         }
         while (n > 0 && line[n - 1] == ' ')
             n--;
+        /* cppcheck-suppress uninitvar ; the first n characters were written */
         fprintf(f, "%.*s\n", n, line);
     }
     fclose(f);
@@ -511,6 +512,7 @@ static bool script_step(tui *t)
         }
         if (strcmp(line, "resize") == 0 && arg) {
             int c, r;
+            /* NOLINTNEXTLINE(cert-err34-c): a test script's size; resizeterm refuses nonsense */
             if (sscanf(arg, "%dx%d", &c, &r) == 2)
                 resizeterm(r, c);
             t->dirty_screen = true;
@@ -578,6 +580,12 @@ int cmd_tui(int argc, char **argv)
         cli_resolve_preset(cli.preset, t.preset_path, sizeof t.preset_path);
     if (script && !(t.script = fopen(script, "r"))) {
         cli_error(&cli, "cannot read the script %s: %s", script, strerror(errno));
+        return TD_EXIT_FAIL;
+    }
+    struct stat script_st;
+    if (t.script && fstat(fileno(t.script), &script_st) == 0 && S_ISDIR(script_st.st_mode)) {
+        cli_error(&cli, "cannot read the script %s: it is a directory; give a file of commands", script);
+        fclose(t.script);
         return TD_EXIT_FAIL;
     }
     if (!isatty(STDOUT_FILENO) && !script) {

@@ -80,6 +80,7 @@ void tui_param_activate(tui *t)
         int n = 0;
         while (k->choices[n])
             n++;
+        /* NOLINTNEXTLINE(clang-analyzer-core.DivideZero): every enum key has choices (td_params.c) */
         apply_value(t, k, (double)(((int)v + 1) % n));
         return;
     }

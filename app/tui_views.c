@@ -136,7 +136,7 @@ static void draw_history(tui *t, int y0, int x0, int rows, int cols)
     int n = run_traces(t, tr);
     static const char *const ylabels[] = {"x = DTE/b", "v = dx/dt", "a = d\xc2\xb2x/dt\xc2\xb2"};
     static const char *const ylabels_ascii[] = {"x = DTE/b", "v = dx/dt", "a = d2x/dt2"};
-    int which = t->view - VIEW_DISPLACEMENT;
+    int which = (int)t->view - VIEW_DISPLACEMENT;
     temp tp = {0};
     td_canvas_series s[2];
     for (int k = 0; k < n; k++) {

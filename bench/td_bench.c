@@ -232,7 +232,7 @@ static void teardown(bench_state *s)
     if (s->cache_dir[0]) {
         char cmd[200];
         snprintf(cmd, sizeof cmd, "rm -rf '%s'", s->cache_dir);
-        if (system(cmd) != 0)
+        if (system(cmd) != 0) /* NOLINT(cert-env33-c): our own mkdtemp directory, quoted */
             fprintf(stderr, "tribodyn bench: could not remove %s\n", s->cache_dir);
     }
     if (s->have_model)

@@ -2,6 +2,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -20,17 +21,38 @@ td_status td_atomic_open(td_atomic_file *af, const char *path, td_error *err)
     af->f = NULL;
     af->tmp_path = af->dest_path = NULL;
     struct stat st;
-    if (stat(path, &st) == 0 && S_ISDIR(st.st_mode))
+    bool exists = stat(path, &st) == 0;
+    if (exists && S_ISDIR(st.st_mode))
         return td_fail(err, TD_ERR_IO, "cannot write '%s': it is a directory; give a file name", path);
+    if (exists && !S_ISREG(st.st_mode)) {
+        /* A device, FIFO or socket (/dev/stdout, /dev/null, a pipe) cannot be
+         * replaced by a rename, and as root the rename would succeed and put a
+         * plain file in place of the device: write to it as it is. */
+        af->dest_path = strdup(path);
+        if (!af->dest_path)
+            return td_fail(err, TD_ERR_NOMEM, "out of memory opening '%s'", path);
+        af->f = fopen(path, "w");
+        if (!af->f) {
+            int e = errno;
+            release(af);
+            return td_fail(err, TD_ERR_IO, "cannot write '%s': %s", path, strerror(e));
+        }
+        return TD_OK;
+    }
+    /* through a symbolic link, replace the file it names and keep the link */
+    struct stat lst;
+    char *target = exists && lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode) ? realpath(path, NULL) : NULL;
+    const char *dest = target ? target : path;
 
-    size_t n = strlen(path);
-    af->dest_path = strdup(path);
+    size_t n = strlen(dest);
+    af->dest_path = strdup(dest);
     af->tmp_path = malloc(n + 16);
+    free(target);
     if (!af->dest_path || !af->tmp_path) {
         release(af);
         return td_fail(err, TD_ERR_NOMEM, "out of memory opening '%s'", path);
     }
-    memcpy(af->tmp_path, path, n);
+    memcpy(af->tmp_path, af->dest_path, n);
     memcpy(af->tmp_path + n, ".tmp-XXXXXX", 12);
     int fd = mkstemp(af->tmp_path);
     if (fd < 0) {
@@ -60,17 +82,18 @@ td_status td_atomic_commit(td_atomic_file *af, td_error *err)
     int failed_errno = 0;
     if (ferror(af->f) || fflush(af->f) != 0)
         failed_errno = errno ? errno : EIO;
-    if (!failed_errno && fsync(fileno(af->f)) != 0 && errno != EINVAL)
+    if (!failed_errno && af->tmp_path && fsync(fileno(af->f)) != 0 && errno != EINVAL)
         failed_errno = errno;
     if (fclose(af->f) != 0 && !failed_errno)
         failed_errno = errno ? errno : EIO;
     af->f = NULL;
-    if (!failed_errno && rename(af->tmp_path, af->dest_path) != 0)
+    if (!failed_errno && af->tmp_path && rename(af->tmp_path, af->dest_path) != 0)
         failed_errno = errno;
     if (failed_errno) {
-        unlink(af->tmp_path);
-        td_fail(err, TD_ERR_IO, "cannot write '%s': %s (the previous file, if any, is unchanged)",
-                af->dest_path, strerror(failed_errno));
+        if (af->tmp_path)
+            unlink(af->tmp_path);
+        td_fail(err, TD_ERR_IO, "cannot write '%s': %s%s", af->dest_path, strerror(failed_errno),
+                af->tmp_path ? " (the previous file, if any, is unchanged)" : "");
         release(af);
         return TD_ERR_IO;
     }

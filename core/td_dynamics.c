@@ -281,6 +281,19 @@ static td_status check_opts(const td_run_opts *o, const td_scaling *sc, td_error
         return td_fail(err, TD_ERR_INVALID, "mesh frequency ratio w_e = %g: need a positive number", sc->omega_e);
     if (!isfinite(o->x0) || !isfinite(o->v0) || !isfinite(o->t0))
         return td_fail(err, TD_ERR_INVALID, "initial state (%g, %g) at t0 = %g is not finite", o->x0, o->v0, o->t0);
+    return td_dynamics_check_work(sc->omega_e, o->periods, err);
+}
+
+td_status td_dynamics_check_work(double omega_e, long periods, td_error *err)
+{
+    double steps = (double)periods * 10.0 / omega_e;
+    if (!(steps <= TD_DYNAMICS_MAX_STEPS))
+        return td_fail(err, TD_ERR_INVALID,
+                       "omega_e = %.3g (mesh frequency / natural frequency) is so low that %ld mesh periods need "
+                       "at least %.2g integration steps (no step is longer than a tenth of a natural period; "
+                       "the limit is %.0e): this is a quasi-static case; raise the speed "
+                       "(operating.speed_pinion_rpm, or oscillator.omega) or integrate fewer periods",
+                       omega_e, periods, steps, TD_DYNAMICS_MAX_STEPS);
     return TD_OK;
 }
 

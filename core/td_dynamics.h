@@ -56,6 +56,16 @@ typedef struct {
 
 void td_run_opts_default(td_run_opts *o, const td_params *p);
 
+/* Most integration steps a run may need at least (about 20 s of work):
+ * beyond it a request is refused rather than left to run for hours. */
+#define TD_DYNAMICS_MAX_STEPS 1e8
+
+/* Refuses `periods` mesh periods at omega_e when they need more than
+ * TD_DYNAMICS_MAX_STEPS steps: no step is longer than a tenth of a natural
+ * period, so a quasi-static case (omega_e << 1) needs 10 / omega_e steps
+ * per mesh period however smooth it is. */
+td_status td_dynamics_check_work(double omega_e, long periods, td_error *err);
+
 /* Integrates from (x0, v0) at t0 over opts->periods mesh periods. On
  * failure (integrator error, cancellation) rec holds nothing (freed). */
 td_status td_dynamics_run(const td_cycle *cy, const td_scaling *sc, const td_run_opts *opts,

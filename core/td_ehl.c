@@ -325,7 +325,8 @@ static bool start_from_coarse(td_ehl *s, const td_ehl_case *c)
     td_ehl_result r;
     td_error e;
     td_status st = td_ehl_solve(s->coarse, c, TD_EHL_START_HERTZ, 0.0, &r, &e);
-    if (st != TD_OK && st != TD_ERR_NOCONV)
+    /* a coarse film that vanishes is still a start: the fine grid decides */
+    if (st != TD_OK && st != TD_ERR_NOCONV && !(st == TD_ERR_INVALID && r.nodes > 0))
         return false;
     const td_ehl *q = s->coarse;
     for (int J = 0; J < q->n; J++)
@@ -560,6 +561,20 @@ td_status td_ehl_solve(td_ehl *s, const td_ehl_case *c, td_ehl_start start, doub
                        "EHL solver did not converge in %d iterations: residual %.3g (tolerance %.3g), "
                        "load error %.3g (tolerance %.3g)",
                        o.iterations, o.residual, s->o.tol, o.load_error, s->o.load_tol);
+    /* A film at or below the clamp of ehl_positive_film means Newton converged on
+     * the clamp, not on a lubricated contact: the numbers (negative films, a
+     * tangential damping of 1e12) would be wrong without looking wrong. */
+    double hmin = HUGE_VAL;
+    for (int i = 0; i < s->n; i++)
+        hmin = fmin(hmin, s->H[i]);
+    if (!(ehl_positive_film(hmin) == hmin) || !(out->h_min_m > 0.0)) {
+        s->have_solution = false;
+        return td_fail(err, TD_ERR_INVALID,
+                       "EHL: the oil film vanishes (h_min = %.3g um): the surfaces would touch, which the "
+                       "smooth-surface EHL model cannot describe (w = %g N/m, u_e = %g m/s, eta0 = %g Pa s); "
+                       "raise the viscosity or the speed, or lower the load",
+                       out->h_min_m * 1e6, c->load_n_per_m, s->ue, c->eta0_pa_s);
+    }
     return TD_OK;
 }
 

@@ -13,7 +13,7 @@ double ehl_positive_film(double H)
 }
 
 /* eta/eta0 and d ln(eta/eta0) / dP */
-void ehl_viscosity(const td_ehl *s, double P, double *eb, double *dl)
+void ehl_viscosity(const td_ehl *s, double P, double *eta_bar, double *dlog_eta)
 {
     double e = 0.0, d = 0.0;
     switch (s->cs.viscosity) {
@@ -35,8 +35,8 @@ void ehl_viscosity(const td_ehl *s, double P, double *eb, double *dl)
         e = 700.0;
         d = 0.0;
     }
-    *eb = exp(e);
-    *dl = d;
+    *eta_bar = exp(e);
+    *dlog_eta = d;
 }
 
 void ehl_density(const td_ehl *s, double P, double *r, double *dr)
@@ -493,6 +493,7 @@ static int gmres(td_ehl *s, const double *F, double *dx, double rtol)
         }
         for (int i = 0; i < j; i++)
             for (int k = 0; k < N; k++)
+                /* cppcheck-suppress uninitvar ; y[0 .. j-1] were set by the back substitution */
                 dx[k] += y[i] * Z[(size_t)i * N + k];
         if (fabs(g[j]) <= rtol * beta0)
             return total;
@@ -567,7 +568,7 @@ td_status ehl_newton(td_ehl *s, int max_iterations, ehl_outcome *out, td_error *
         /* backtracking on the merit ||Phi|| */
         double t = 1.0, trial_merit = HUGE_VAL;
         double *Pt = s->trial;
-        for (int k = 0; k < MAX_HALVINGS; k++, t *= 0.5) {
+        for (int k = 0; k < MAX_HALVINGS; k++, t *= 0.5) { /* NOLINT(cert-flp30-c): k counts, t follows */
             Pt[0] = Pt[s->n - 1] = 0.0;
             for (int i = 1; i < s->n - 1; i++) { /* projected onto P >= 0 */
                 double p = s->P[i] + t * s->dx[i - 1];

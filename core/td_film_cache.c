@@ -113,6 +113,19 @@ static void get(reader *r, void *data, size_t n)
         fnv_add(&r->sum, data, n);
 }
 
+/* Damaged sizes must not make the reader map gigabytes (prefaulted) only to
+ * find the file short: the header's sizes have to add up to the file's. */
+static bool length_fits(FILE *f, uint32_t klen, int32_t positions, int32_t nodes)
+{
+    struct stat st;
+    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode))
+        return false;
+    uint64_t expect = sizeof magic + 6 * sizeof(uint32_t) + (uint64_t)klen + 2 * sizeof(double) +
+                      (uint64_t)td_film_table_block(positions, nodes) * sizeof(double) + (uint64_t)positions +
+                      sizeof(uint64_t);
+    return (uint64_t)st.st_size == expect;
+}
+
 td_status td_film_table_read(td_film_table *t, const char *path, const char *expect_key, td_error *err)
 {
     memset(t, 0, sizeof *t);
@@ -141,6 +154,8 @@ td_status td_film_table_read(td_film_table *t, const char *path, const char *exp
         why = "it was written on a machine with another byte order";
     else if (positions < 2 || positions > 1000000 || nodes < 3 || nodes > 1000000 || klen >= sizeof t->key)
         why = "its sizes are out of range";
+    else if (!length_fits(f, klen, positions, nodes))
+        why = "its length does not match the sizes in its header (truncated or damaged)";
     char key[sizeof t->key];
     if (!why) {
         get(&r, key, klen);

@@ -22,22 +22,25 @@ static groups dimensionless(double w, double r, double um, double eta0, double a
     return q;
 }
 
-double td_pan_hamrock_central_m(double w, double r, double um, double eta0, double alpha, double e)
+double td_pan_hamrock_central_m(double w_n_per_m, double r_m, double u_m_s, double eta0_pa_s, double alpha_per_pa,
+                                double e_reduced_pa)
 {
-    groups q = dimensionless(w, r, um, eta0, alpha, e);
-    return r * 2.922 * pow(q.w, -0.166) * pow(q.u, 0.692) * pow(q.g, 0.470);
+    groups q = dimensionless(w_n_per_m, r_m, u_m_s, eta0_pa_s, alpha_per_pa, e_reduced_pa);
+    return r_m * 2.922 * pow(q.w, -0.166) * pow(q.u, 0.692) * pow(q.g, 0.470);
 }
 
-double td_pan_hamrock_minimum_m(double w, double r, double um, double eta0, double alpha, double e)
+double td_pan_hamrock_minimum_m(double w_n_per_m, double r_m, double u_m_s, double eta0_pa_s, double alpha_per_pa,
+                                double e_reduced_pa)
 {
-    groups q = dimensionless(w, r, um, eta0, alpha, e);
-    return r * 1.714 * pow(q.w, -0.128) * pow(q.u, 0.694) * pow(q.g, 0.568);
+    groups q = dimensionless(w_n_per_m, r_m, u_m_s, eta0_pa_s, alpha_per_pa, e_reduced_pa);
+    return r_m * 1.714 * pow(q.w, -0.128) * pow(q.u, 0.694) * pow(q.g, 0.568);
 }
 
-double td_dowson_higginson_minimum_m(double w, double r, double um, double eta0, double alpha, double e)
+double td_dowson_higginson_minimum_m(double w_n_per_m, double r_m, double u_m_s, double eta0_pa_s, double alpha_per_pa,
+                                     double e_reduced_pa)
 {
-    groups q = dimensionless(w, r, um, eta0, alpha, e);
-    return r * 2.65 * pow(q.u, 0.70) * pow(q.g, 0.54) * pow(q.w, -0.13);
+    groups q = dimensionless(w_n_per_m, r_m, u_m_s, eta0_pa_s, alpha_per_pa, e_reduced_pa);
+    return r_m * 2.65 * pow(q.u, 0.70) * pow(q.g, 0.54) * pow(q.w, -0.13);
 }
 
 double td_martin_load_n_per_m(double eta0, double u_sum, double r, double h0)

@@ -308,6 +308,7 @@ td_status td_path_build(td_path *path, const td_gear *g, const td_params *p, td_
             double k_self = td_mesh_pair_stiffness(g, p, p->mesh_stiffness, s);
             double k_sum = k_self;
             for (int q = 0; q < no; q++) {
+                /* cppcheck-suppress uninitvar ; offsets[0 .. no-1] were set above */
                 double sp = s + offsets[q] * pb;
                 sp = fmin(fmax(sp, g->s_a_m), g->s_e_m);
                 k_sum += td_mesh_pair_stiffness(g, p, p->mesh_stiffness, sp);

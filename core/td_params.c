@@ -419,16 +419,23 @@ void td_param_format(const td_params *p, const td_param_key *k, char *buf, size_
 
 td_status td_params_check_relations(const td_params *p, td_error *err)
 {
-    if (p->steady_periods > p->periods)
-        return td_fail(err, TD_ERR_INVALID,
-                       "[solver] steady_periods = %d is more than periods = %d; steady statistics "
-                       "use the last steady_periods of the run, so it must be at most periods",
-                       p->steady_periods, p->periods);
-    if (p->atol > p->rtol)
-        return td_fail(err, TD_ERR_INVALID,
-                       "[solver] atol = %g is larger than rtol = %g; the dimensionless x and v are "
-                       "of order 1, so atol should be well below rtol",
-                       p->atol, p->rtol);
+    /* blamed keys get the file and line where they were set (td_preset_validate) */
+    if (p->steady_periods > p->periods) {
+        td_fail(err, TD_ERR_INVALID,
+                "[solver] steady_periods = %d is more than periods = %d; steady statistics "
+                "use the last steady_periods of the run, so it must be at most periods",
+                p->steady_periods, p->periods);
+        td_error_blame(err, "solver.steady_periods");
+        return TD_ERR_INVALID;
+    }
+    if (p->atol > p->rtol) {
+        td_fail(err, TD_ERR_INVALID,
+                "[solver] atol = %g is larger than rtol = %g; the dimensionless x and v are "
+                "of order 1, so atol should be well below rtol",
+                p->atol, p->rtol);
+        td_error_blame(err, "solver.atol");
+        return TD_ERR_INVALID;
+    }
     if (p->osc_phases > 0 && p->osc_phases != p->osc_harmonics) {
         td_fail(err, TD_ERR_INVALID,
                 "[oscillator] stiffness_phases_deg has %d entries but stiffness_harmonics has %d; give one "

@@ -196,8 +196,10 @@ static char *read_line(char *buf, int size, void *stream)
         any = true;
         if (ch == '\n')
             break;
-        if (ch == '\0')
+        if (ch == '\0') {
             nul = true;
+            break; /* at once: /dev/zero has no newline to wait for */
+        }
         if (n < sizeof c->linebuf - 1)
             c->linebuf[n++] = (char)ch;
         else
@@ -239,6 +241,13 @@ static char *read_line(char *buf, int size, void *stream)
                 "at most %d", overflow ? "more than " : "", n, size - 2);
         return NULL;
     }
+    if (ch == EOF && c->file) {
+        /* a file cut short in a number ("2.5" -> "2.") still parses: only the
+         * missing newline tells; tribodyn and editors end every line */
+        fail_at(c, TD_ERR_PARSE, "the file ends in the middle of the line '%.60s' (no newline after it): "
+                "it looks truncated; if the line is complete, end it with a newline", line);
+        return NULL;
+    }
     for (size_t i = 1; i < n; i++)
         if (line[i] == '#' && (line[i - 1] == ' ' || line[i - 1] == '\t'))
             line[i] = ';';
@@ -260,6 +269,10 @@ static char *read_line(char *buf, int size, void *stream)
             }
             if (!c->first_section_line)
                 c->first_section_line = c->line;
+        } else {
+            /* inih would report nothing here and blame the next key instead */
+            fail_at(c, TD_ERR_PARSE, "section header '%.60s' lacks its closing ']'", line);
+            return NULL;
         }
     }
     memcpy(buf, line, n);
@@ -404,16 +417,24 @@ td_status td_preset_load_string(const char *text, const char *name, td_params *p
 td_status td_preset_apply_set(td_params *p, const char *assignment, td_preset_origin *origin,
                               td_error *err)
 {
+    /* messages echo at most the start of a long assignment, so that the
+     * reason still fits in the message */
+    char shown[96];
+    snprintf(shown, sizeof shown, "%.80s%s", assignment, strlen(assignment) > 80 ? "..." : "");
     const char *eq = strchr(assignment, '=');
     const char *dot = strchr(assignment, '.');
     if (!eq || !dot || dot > eq)
         return td_fail(err, TD_ERR_PARSE, "--set %s: expected section.key=value, for example "
-                       "--set operating.torque_pinion_nm=300", assignment);
+                       "--set operating.torque_pinion_nm=300", shown);
     char section[64], key[128], value[256];
     size_t ls = (size_t)(dot - assignment), lk = (size_t)(eq - dot - 1), lv = strlen(eq + 1);
-    if (ls == 0 || ls >= sizeof section || lk == 0 || lk >= sizeof key || lv >= sizeof value)
-        return td_fail(err, TD_ERR_PARSE, "--set %s: expected section.key=value with a short "
-                       "section, key and value", assignment);
+    if (ls == 0 || lk == 0)
+        return td_fail(err, TD_ERR_PARSE, "--set %s: expected section.key=value, for example "
+                       "--set operating.torque_pinion_nm=300", shown);
+    if (ls >= sizeof section || lk >= sizeof key || lv >= sizeof value)
+        return td_fail(err, TD_ERR_PARSE, "--set %s: too long (section %zu, key %zu, value %zu characters); "
+                       "at most %zu, %zu and %zu", shown, ls, lk, lv, sizeof section - 1, sizeof key - 1,
+                       sizeof value - 1);
     memcpy(section, assignment, ls);
     section[ls] = '\0';
     memcpy(key, dot + 1, lk);
@@ -434,7 +455,7 @@ td_status td_preset_apply_set(td_params *p, const char *assignment, td_preset_or
         int count = 0;
         td_error perr;
         if (td_param_list_parse(list, v, items, &count, &perr) != TD_OK)
-            return td_fail(err, perr.code, "--set %s: %s", assignment, perr.msg);
+            return td_fail(err, perr.code, "--set %s: %s", shown, perr.msg);
         td_param_list_set(p, list, items, count);
         if (origin && origin->line)
             origin->line[list_key_index(list)] = -1;
@@ -443,20 +464,20 @@ td_status td_preset_apply_set(td_params *p, const char *assignment, td_preset_or
     if (!k) {
         if (!known_section(section)) {
             const char *s = suggest_section(section);
-            return td_fail(err, TD_ERR_PARSE, "--set %s: unknown section '%s'%s%s%s", assignment,
+            return td_fail(err, TD_ERR_PARSE, "--set %s: unknown section '%s'%s%s%s", shown,
                            section, s ? "; did you mean '" : "", s ? s : "", s ? "'?" : "");
         }
         const char *where = NULL;
         const char *s = td_preset_suggest(section, key, &where);
         if (s)
             return td_fail(err, TD_ERR_PARSE, "--set %s: unknown key '%s' in [%s]; did you mean "
-                           "'%s.%s'?", assignment, key, section, where, s);
-        return td_fail(err, TD_ERR_PARSE, "--set %s: unknown key '%s' in [%s]", assignment, key, section);
+                           "'%s.%s'?", shown, key, section, where, s);
+        return td_fail(err, TD_ERR_PARSE, "--set %s: unknown key '%s' in [%s]", shown, key, section);
     }
     double parsed;
     td_error perr;
     if (td_param_parse(k, v, &parsed, &perr) != TD_OK)
-        return td_fail(err, perr.code, "--set %s: %s", assignment, perr.msg);
+        return td_fail(err, perr.code, "--set %s: %s", shown, perr.msg);
     td_param_set(p, k, parsed);
     if (origin && origin->line)
         origin->line[key_index(k)] = -1;

@@ -20,7 +20,8 @@ const char *td_strerror(td_status code)
     return "unknown status";
 }
 
-td_status td_fail(td_error *err, td_status code, const char *fmt, ...)
+/* the parentheses keep the analyzer's td_fail macro (td_status.h) out of the definition */
+td_status (td_fail)(td_error *err, td_status code, const char *fmt, ...)
 {
     if (err) {
         va_list ap;

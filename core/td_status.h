@@ -39,6 +39,19 @@ const char *td_strerror(td_status code);
 td_status td_fail(td_error *err, td_status code, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
+#ifdef __clang_analyzer__
+/* clang-tidy's analyzer sees one file at a time, so it takes every
+ * `st = ok ? ... : td_fail(...)` as possibly TD_OK and reports the paths
+ * that follow. This tells it that td_fail returns its code; the build never
+ * sees it. (td_status.c defines the function as (td_fail).) */
+static inline td_status td_fail_returns_(td_status ignored, td_status code)
+{
+    (void)ignored;
+    return code;
+}
+#define td_fail(err, code, ...) td_fail_returns_(td_fail((err), (code), __VA_ARGS__), (code))
+#endif
+
 /* Prepends "prefix: " to the message already in err (context for a caller). */
 void td_error_prefix(td_error *err, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));

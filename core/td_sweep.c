@@ -545,6 +545,11 @@ td_status td_sweep_run(const td_params *p, const char *param, double from, doubl
             break;
         }
         built++;
+        long periods = o->transient_periods + o->sampled_periods;
+        if ((st = td_dynamics_check_work(models[i].scaling.omega_e, periods, err)) != TD_OK) {
+            td_error_prefix(err, "--param %s = %.10g", param, r->values[i]);
+            break;
+        }
         r->omega_e[i] = models[i].scaling.omega_e;
         r->f_m[i] = models[i].scaling.f_m;
         r->f_e[i] = models[i].scaling.f_e;
@@ -575,6 +580,7 @@ td_status td_sweep_run(const td_params *p, const char *param, double from, doubl
     long per_value = o->transient_periods + o->sampled_periods +
                      (o->lyapunov ? o->sampled_periods + o->sampled_periods / 10 : 0);
     shared_progress sh = {progress, (long)n * ndirs * per_value, 0, 0, "sweep"};
+    /* NOLINTNEXTLINE(clang-analyzer-deadcode.DeadStores): read by the omp pragma, which the analyzer skips */
     int nthreads = r->opts.threads < ntasks ? r->opts.threads : ntasks;
     td_status first = TD_OK;
     td_error first_err;
@@ -855,6 +861,7 @@ td_status td_basin_run(const td_model *m, const td_basin_opts *o, td_basin *b, c
     for (int j = 0; j < nv; j++)
         b->v0[j] = o->v_min + (o->v_max - o->v_min) * j / (nv - 1);
     shared_progress sh = {progress, (long)cells * (o->transient_periods + o->sampled_periods), 0, 0, "basin"};
+    /* NOLINTNEXTLINE(clang-analyzer-deadcode.DeadStores): read by the omp pragma, which the analyzer skips */
     int nthreads = o->threads > 0 ? o->threads : cores();
     td_status first = TD_OK;
     td_error first_err;

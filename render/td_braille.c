@@ -168,7 +168,8 @@ static int utf8_decode(const unsigned char *s, uint32_t *cp)
     if (b < 0x80) {
         *cp = b;
         return 1;
-    } else if ((b & 0xE0) == 0xC0) {
+    }
+    if ((b & 0xE0) == 0xC0) {
         len = 2, v = b & 0x1Fu, min = 0x80;
     } else if ((b & 0xF0) == 0xE0) {
         len = 3, v = b & 0x0Fu, min = 0x800;
@@ -249,7 +250,7 @@ static char superscript(uint32_t cp)
     case 0x00B3: return '3';
     case 0x207A: return '+';
     case 0x207B: return '-';
-    default: return (cp >= 0x2074 && cp <= 0x2079) ? (char)('4' + (cp - 0x2074)) : 0;
+    default: return (char)((cp >= 0x2074 && cp <= 0x2079) ? '4' + (cp - 0x2074) : 0);
     }
 }
 
@@ -879,7 +880,7 @@ static void compose_data(td_canvas *c)
             if (c->utf8) {
                 utf8_encode(0x2800u + bits, c->glyph[i]);
             } else {
-                c->glyph[i][0] = c->dmark[d] == TD_MARK_POINTS ? 'o' : density[__builtin_popcount(bits)];
+                c->glyph[i][0] = (char)(c->dmark[d] == TD_MARK_POINTS ? 'o' : density[__builtin_popcount(bits)]);
                 c->glyph[i][1] = '\0';
             }
             c->color[i] = c->dcolor[d];

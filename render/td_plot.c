@@ -641,7 +641,9 @@ static void place(const td_figure *f, pstate *ps, int rows, int cols, double x0,
     }
     for (int k = 0; k < f->npanels; k++) {
         pstate *s = &ps[k];
+        /* cppcheck-suppress uninitvar ; a panel's column and row are inside the grid, all of it set above */
         s->cx = colx[s->col];
+        /* cppcheck-suppress uninitvar ; as the column */
         s->cy = rowy[s->row];
         s->cw = ml[s->col] + dw + mr[s->col];
         s->ch = mt[s->row] + dh + mb[s->row];
@@ -1170,8 +1172,9 @@ static void occ_build(occupancy *o, const pstate *s)
                 continue;
             }
             double u = frac(&s->x, se->x[i]), w = frac(ya, se->y[i]);
+            /* a point of a scatter, and (the last branch) the first point of a line */
             if (se->kind == TD_SERIES_SCATTER)
-                occ_mark(o, u, w);
+                occ_mark(o, u, w); /* NOLINT(bugprone-branch-clone) */
             else if (se->kind == TD_SERIES_STEM) {
                 if (u >= 0 && u <= 1)
                     occ_segment(o, u, base, u, clampd(w, 0, 1));
@@ -1647,7 +1650,7 @@ static char *csv_path_for(const char *path)
     char *out = malloc(stem + 5);
     if (!out)
         return NULL;
-    memcpy(out, path, stem);
+    memcpy(out, path, stem); /* NOLINT(bugprone-not-null-terminated-result): the next copy ends it */
     memcpy(out + stem, ".csv", 5);
     return out;
 }

@@ -426,7 +426,7 @@ void td_text_plain(const char *markup_text, char *buf, size_t size)
                     put_char(&k, '_');
                 s += d ? 2 : 1;
             }
-        } else if (c == '_') {
+        } else if (c == '_') { /* NOLINT(bugprone-branch-clone): '_' stays; the last branch maps the rest to it */
             put_char(&k, '_');
             s++;
         } else if (c == '/') {

@@ -102,6 +102,7 @@ static void ticks_at_most(double lo, double hi, int most, td_ticks *t)
         if (last - first + 1 < 2)
             break; /* coarser would leave one tick: keep these */
         t->n = 0;
+        /* NOLINTNEXTLINE(cert-flp30-c): whole numbers far below 2^53, and at most TD_MAX_TICKS of them */
         for (double k = first; k <= last && t->n < TD_MAX_TICKS; k++)
             t->v[t->n++] = k == 0 ? 0.0 : k * step;
         t->step = step;
@@ -1242,7 +1243,7 @@ static char *csv_path(const char *path)
     size_t stem = dot && (!slash || dot > slash) && dot[1] ? (size_t)(dot - path) : strlen(path);
     char *p = malloc(stem + 5);
     if (p) {
-        memcpy(p, path, stem);
+        memcpy(p, path, stem); /* NOLINT(bugprone-not-null-terminated-result): the next copy ends it */
         memcpy(p + stem, ".csv", 5);
     }
     return p;

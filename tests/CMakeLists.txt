@@ -34,6 +34,10 @@ td_render_test(test_figures)
 td_test(test_cli)
 # the end-to-end test runs the binary
 add_dependencies(test_cli tribodyn)
+# bad input, meaningless parameters, output and cache faults, end to end
+td_test(test_catalogue)
+add_dependencies(test_catalogue tribodyn)
+set_tests_properties(test_catalogue PROPERTIES TIMEOUT 600)
 
 # the explorer in a real terminal (tmux)
 find_program(TMUX tmux)

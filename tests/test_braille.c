@@ -228,7 +228,7 @@ static void diagonal_without_gaps(void **state)
     /* dot 7 (bottom left) of the first cell, dot 4 (top right) of the last */
     assert_true(cell_bits(c, a.c0, a.r0 + a.nr - 1) & 64);
     assert_true(cell_bits(c, a.c0 + a.nc - 1, a.r0) & 8);
-    bool has[600];
+    bool has[600] = {false};
     dot_columns(c, has);
     for (int k = 0; k < 2 * a.nc; k++)
         if (!has[k])
@@ -249,7 +249,7 @@ static void clipping(void **state)
     area a = data_area(c);
     assert_true(cell_bits(c, a.c0, a.r0 + a.nr - 1) & 64);
     assert_true(cell_bits(c, a.c0 + a.nc - 1, a.r0) & 8);
-    bool has[600];
+    bool has[600] = {false};
     dot_columns(c, has);
     for (int k = 0; k < 2 * a.nc; k++)
         assert_true(has[k]);
@@ -312,7 +312,7 @@ static void nan_breaks_a_line(void **state)
     area a = data_area(c);
     int w = 2 * a.nc;
     long k1 = lround(0.3 * (w - 1)), k2 = lround(0.7 * (w - 1));
-    bool has[600];
+    bool has[600] = {false};
     dot_columns(c, has);
     for (int k = 0; k < w; k++) {
         if (k > k1 && k < k2 && has[k])

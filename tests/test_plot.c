@@ -688,7 +688,7 @@ static int tmp_count(const tmpdir *t)
     int n = 0;
     struct dirent *e;
     while ((e = readdir(d)))
-        if (strcmp(e->d_name, ".") && strcmp(e->d_name, ".."))
+        if (strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0)
             n++;
     closedir(d);
     return n;
@@ -704,7 +704,7 @@ static void tmp_remove(tmpdir *t)
     struct dirent *e;
     char p[512];
     while ((e = readdir(d)))
-        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) {
+        if (strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0) {
             snprintf(p, sizeof p, "%s/%s", t->dir, e->d_name);
             unlink(p);
         }
@@ -1304,9 +1304,8 @@ static void test_csv_details(void **state)
     tmp_path(&td, "d.csv", path, sizeof path);
     /* numbers with a '.', in any locale the program may have set */
     char *old = strdup(setlocale(LC_NUMERIC, NULL));
-    const char *de = setlocale(LC_NUMERIC, "de_DE.UTF-8");
-    if (!de)
-        de = setlocale(LC_NUMERIC, "fr_FR.UTF-8");
+    if (!setlocale(LC_NUMERIC, "de_DE.UTF-8"))
+        setlocale(LC_NUMERIC, "fr_FR.UTF-8");
     td_error err;
     assert_int_equal(td_plot_write_csv(&f, path, &err), TD_OK);
     setlocale(LC_NUMERIC, old);
@@ -1610,6 +1609,7 @@ static long ink_between_panels(cairo_surface_t *s)
         }
     }
     long ink = 0;
+    /* NOLINTNEXTLINE(clang-analyzer-core.UndefinedBinaryOperatorResult): assert_true(ne >= 4) stopped short */
     for (int y = edges[1] + 12; y < edges[2] - 2; y++) /* past 3.5 pt tick marks at 2 px per pt */
         for (int x = left + 3; x < right - 3; x++)
             ink += black(pixel(s, x, y));

@@ -26,7 +26,9 @@ static char *parse_string(parser *p)
     p->i++;
     size_t cap = 16, n = 0;
     char *buf = malloc(cap);
-    while (buf && p->s[p->i] && p->s[p->i] != '"') {
+    if (!buf)
+        return NULL;
+    while (p->s[p->i] && p->s[p->i] != '"') {
         char c = p->s[p->i++];
         if ((unsigned char)c < 0x20) {
             free(buf);
@@ -65,7 +67,7 @@ static char *parse_string(parser *p)
         }
         buf[n++] = c;
     }
-    if (!buf || p->s[p->i] != '"') {
+    if (p->s[p->i] != '"') {
         free(buf);
         return NULL;
     }
@@ -184,21 +186,21 @@ static int parse_value(parser *p, mj_value *out, int depth)
         out->string = parse_string(p);
         return out->string != NULL;
     case 't':
-        if (strncmp(s, "true", 4))
+        if (strncmp(s, "true", 4) != 0)
             return 0;
         p->i += 4;
         out->type = MJ_BOOL;
         out->number = 1;
         return 1;
     case 'f':
-        if (strncmp(s, "false", 5))
+        if (strncmp(s, "false", 5) != 0)
             return 0;
         p->i += 5;
         out->type = MJ_BOOL;
         out->number = 0;
         return 1;
     case 'n':
-        if (strncmp(s, "null", 4))
+        if (strncmp(s, "null", 4) != 0)
             return 0;
         p->i += 4;
         out->type = MJ_NULL;

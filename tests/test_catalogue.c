@@ -1,0 +1,1083 @@
+/* The catalogue of bad input: malformed presets and command lines for every
+ * command, each with the exit status and the words its message must hold,
+ * and a check that nothing was written; physically meaningless parameters
+ * (an error or a flagged warning, never a silent NaN); output faults (the
+ * previous file intact); damaged film cache files (noticed and rebuilt).
+ *
+ * The binary runs with a timeout and, for the output faults, a file-size
+ * limit (RLIMIT_FSIZE): a write that fails part-way, whoever runs the test
+ * (root ignores permissions, not rlimits). */
+/* pipe2, nftw; a feature-test macro is reserved by design */
+#define _GNU_SOURCE /* NOLINT(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp) */
+#include <errno.h>
+#include <fcntl.h>
+#include <ftw.h>
+#include <math.h>
+#include <poll.h>
+#include <setjmp.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+#include "minijson.h"
+
+#define ASSERT_HAS(haystack, needle)                                                                        \
+    do {                                                                                                    \
+        if (!strstr((haystack), (needle)))                                                                  \
+            fail_msg("expected \"%s\" in: %s", (needle), (haystack));                                       \
+    } while (0)
+
+static char tmpdir[64], cache_env[128], startdir[4096];
+
+/* ---- running the binary: several at once, each with a timeout ---- */
+
+enum { TIMEOUT_S = 120, PARALLEL = 4, MAX_ARGS = 32, ARGV_MAX = 256 };
+
+typedef struct {
+    pid_t pid;
+    int fd[2];          /* stdout, stderr */
+    char *text[2];
+    size_t len[2], cap[2];
+    int status;         /* exit status, or 128 + signal */
+} proc;
+
+static void append(proc *p, int k, const char *data, size_t n)
+{
+    if (p->len[k] + n + 1 > p->cap[k]) {
+        size_t cap = (p->cap[k] + n + 1) * 2;
+        char *nb = realloc(p->text[k], cap);
+        if (!nb)
+            fail_msg("out of memory");
+        p->text[k] = nb;
+        p->cap[k] = cap;
+    }
+    memcpy(p->text[k] + p->len[k], data, n);
+    p->len[k] += n;
+    p->text[k][p->len[k]] = '\0';
+}
+
+/* argv[0] is replaced by $TD_BINARY. fsize > 0: RLIMIT_FSIZE of the child,
+ * with SIGXFSZ ignored so that the write fails with EFBIG instead. */
+static void proc_start(proc *p, const char *const *argv, const char *const *env, long fsize)
+{
+    memset(p, 0, sizeof *p);
+    append(p, 0, "", 0);
+    append(p, 1, "", 0);
+    const char *bin = getenv("TD_BINARY");
+    if (!bin)
+        fail_msg("TD_BINARY is not set");
+    int po[2], pe[2];
+    if (pipe2(po, O_CLOEXEC) || pipe2(pe, O_CLOEXEC))
+        fail_msg("pipe: %s", strerror(errno));
+    p->pid = fork();
+    if (p->pid < 0)
+        fail_msg("fork: %s", strerror(errno));
+    if (p->pid == 0) {
+        int devnull = open("/dev/null", O_RDONLY);
+        dup2(devnull, 0);
+        dup2(po[1], 1);
+        dup2(pe[1], 2);
+        putenv(cache_env);
+        for (const char *const *e = env; e && *e; e++)
+            putenv((char *)*e);
+        if (fsize > 0) {
+            struct rlimit rl;
+            getrlimit(RLIMIT_FSIZE, &rl);
+            rl.rlim_cur = (rlim_t)fsize;
+            setrlimit(RLIMIT_FSIZE, &rl);
+            signal(SIGXFSZ, SIG_IGN);
+        }
+        alarm(TIMEOUT_S); /* kept across exec: a hang ends as SIGALRM, a failure */
+        char *args[ARGV_MAX + 1];
+        int n = 0;
+        args[n++] = (char *)bin;
+        for (int i = 1; argv[i] && n < ARGV_MAX; i++)
+            args[n++] = (char *)argv[i];
+        args[n] = NULL;
+        execv(bin, args);
+        _exit(127);
+    }
+    close(po[1]);
+    close(pe[1]);
+    p->fd[0] = po[0];
+    p->fd[1] = pe[0];
+}
+
+static void procs_wait(proc *ps, int n)
+{
+    for (;;) {
+        struct pollfd fds[2 * PARALLEL];
+        int map[2 * PARALLEL], nf = 0;
+        for (int i = 0; i < n; i++)
+            for (int k = 0; k < 2; k++)
+                if (ps[i].fd[k] >= 0) {
+                    fds[nf] = (struct pollfd){ps[i].fd[k], POLLIN, 0};
+                    map[nf++] = 2 * i + k;
+                }
+        if (nf == 0)
+            break;
+        if (poll(fds, (nfds_t)nf, -1) < 0 && errno != EINTR)
+            fail_msg("poll: %s", strerror(errno));
+        char chunk[65536];
+        for (int f = 0; f < nf; f++) {
+            if (!(fds[f].revents & (POLLIN | POLLHUP | POLLERR)))
+                continue;
+            proc *p = &ps[map[f] / 2];
+            int k = map[f] % 2;
+            ssize_t got = read(p->fd[k], chunk, sizeof chunk);
+            if (got > 0) {
+                append(p, k, chunk, (size_t)got);
+            } else {
+                close(p->fd[k]);
+                p->fd[k] = -1;
+            }
+        }
+    }
+    for (int i = 0; i < n; i++) {
+        int st;
+        waitpid(ps[i].pid, &st, 0);
+        ps[i].status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    }
+}
+
+static void proc_free(proc *p)
+{
+    free(p->text[0]);
+    free(p->text[1]);
+}
+
+static proc run_env(const char *const *argv, const char *const *env, long fsize)
+{
+    proc p;
+    proc_start(&p, argv, env, fsize);
+    procs_wait(&p, 1);
+    return p;
+}
+
+static proc run(const char *const *argv)
+{
+    return run_env(argv, NULL, 0);
+}
+
+/* ---- what the temp directory holds: names, types, sizes, times ---- */
+
+typedef struct {
+    char *buf;
+    size_t len, cap;
+} strbuf;
+
+static strbuf *walk_out;
+
+static int walk_entry(const char *path, const struct stat *st, int type, struct FTW *ftw)
+{
+    (void)type;
+    (void)ftw;
+    char line[4200];
+    int n = snprintf(line, sizeof line, "%s %o %lld %lld.%09ld\n", path + strlen(tmpdir), (unsigned)st->st_mode,
+                     (long long)st->st_size, (long long)st->st_mtim.tv_sec, st->st_mtim.tv_nsec);
+    if (walk_out->len + (size_t)n + 1 > walk_out->cap) {
+        walk_out->cap = (walk_out->cap + (size_t)n + 1) * 2;
+        walk_out->buf = realloc(walk_out->buf, walk_out->cap);
+        if (!walk_out->buf)
+            return -1;
+    }
+    memcpy(walk_out->buf + walk_out->len, line, (size_t)n + 1);
+    walk_out->len += (size_t)n;
+    return 0;
+}
+
+static int cmp_lines(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+/* One line per entry under tmpdir, sorted: equal texts, nothing written. */
+static char *snapshot(void)
+{
+    strbuf sb = {NULL, 0, 0};
+    walk_out = &sb;
+    if (nftw(tmpdir, walk_entry, 16, FTW_PHYS) != 0 || !sb.buf)
+        fail_msg("cannot list %s", tmpdir);
+    size_t n = 0;
+    for (size_t i = 0; i < sb.len; i++)
+        n += sb.buf[i] == '\n';
+    char **lines = calloc(n, sizeof *lines);
+    size_t k = 0;
+    for (char *save = NULL, *l = strtok_r(sb.buf, "\n", &save); l; l = strtok_r(NULL, "\n", &save))
+        lines[k++] = l;
+    qsort(lines, k, sizeof *lines, cmp_lines);
+    char *out = calloc(sb.len + 2, 1);
+    for (size_t i = 0; i < k; i++) {
+        strcat(out, lines[i]);
+        strcat(out, "\n");
+    }
+    free(lines);
+    free(sb.buf);
+    return out;
+}
+
+static void write_file(const char *name, const char *data, size_t len)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s", tmpdir, name);
+    FILE *f = fopen(path, "wb");
+    if (!f || fwrite(data, 1, len, f) != len || fclose(f) != 0)
+        fail_msg("cannot write %s", path);
+}
+
+static char *read_file(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    char *buf = malloc((size_t)n + 1);
+    if (buf && fread(buf, 1, (size_t)n, f) != (size_t)n) {
+        free(buf);
+        buf = NULL;
+    }
+    fclose(f);
+    if (buf) {
+        buf[n] = '\0';
+        *len = (size_t)n;
+    }
+    return buf;
+}
+
+/* ---- the catalogue ---- */
+
+typedef struct {
+    const char *name;       /* the preset, if any, is written to <name>.ini */
+    const char *text;       /* preset contents; NULL: no file of its own */
+    size_t len;             /* bytes of text when it holds NUL bytes; 0: strlen */
+    int status;
+    const char *args[MAX_ARGS]; /* after "tribodyn"; "@P": the preset, "@T...": in the temp dir */
+    const char *expect[3];  /* words the message must hold */
+} cat_case;
+
+#define SWEEP_ARGS "--param", "operating.speed_pinion_rpm", "--from", "500", "--to", "1500", "--steps", "3"
+#define SCRIPT "--script", "@T/script.txt"
+
+static const char elf[] = "\x7f" "ELF\x02\x01\x01\0\0\0\0\0\0\0\0\0\x03\0>\0\x01\0\0\0";
+static const char png[] = "\x89PNG\r\n\x1a\n\0\0\0\rIHDR";
+static const char nul_value[] = "version = 1\n[gear]\nmodule_mm = 2\0.5\n";
+
+static const cat_case cases[] = {
+    /* ---- malformed presets, through run ---- */
+    {"truncated", "version = 1\n[gear]\nmodule_mm = 2.", 0, 1, {"run", "--preset", "@P", "--json"},
+     {"truncated.ini:3", "looks truncated", "module_mm = 2."}},
+    {"truncated_key", "version = 1\n[operating]\ntorque_pin\n", 0, 1, {"run", "--preset", "@P", "--json"},
+     {"truncated_key.ini:3", "expected 'key = value'"}},
+    {"truncated_section", "version = 1\n[gea\nmodule_mm = 2.5\n", 0, 1, {"run", "--preset", "@P"},
+     {"truncated_section.ini:2", "lacks its closing ']'"}},
+    {"binary_elf", elf, sizeof elf - 1, 1, {"run", "--preset", "@P", "--json"},
+     {"binary_elf.ini:1", "NUL byte", "not a text preset"}},
+    {"binary_png", png, sizeof png - 1, 1, {"run", "--preset", "@P"},
+     {"binary_png.ini:2", "control character 0x1a"}},
+    {"nul_in_value", nul_value, sizeof nul_value - 1, 1, {"run", "--preset", "@P"},
+     {"nul_in_value.ini:3", "NUL byte"}},
+    {"huge_number", "version = 1\n[gear]\nmodule_mm = 1e400\n", 0, 1, {"run", "--preset", "@P", "--json"},
+     {"huge_number.ini:3", "module_mm", "too large; expected a number in (0, 100]"}},
+    {"negative_zero", "version = 1\n[operating]\nbacklash_um = -0\n", 0, 1, {"run", "--preset", "@P"},
+     {"negative_zero.ini:3", "backlash_um", "-0 is out of range; expected a number in (0, 10000]"}},
+    {"hex", "version = 1\n[gear]\nteeth_pinion = 0x10\n", 0, 1, {"run", "--preset", "@P"},
+     {"hex.ini:3", "teeth_pinion", "hexadecimal is not accepted"}},
+    {"locale_comma", "version = 1\n[gear]\nmodule_mm = 2,5\n", 0, 1, {"run", "--preset", "@P"},
+     {"locale_comma.ini:3", "use a decimal point, not a comma"}},
+    {"nan", "version = 1\n[gear]\nmodule_mm = nan\n", 0, 1, {"run", "--preset", "@P"},
+     {"nan.ini:3", "'nan' is not a number"}},
+    {"fullwidth_digits", "version = 1\n[gear]\nmodule_mm = \xef\xbc\x92.5\n", 0, 1, {"run", "--preset", "@P"},
+     {"fullwidth_digits.ini:3", "is not a number"}},
+    {"bad_switch", "version = 1\n[model]\nfilm_stiffness = maybe\n", 0, 1, {"run", "--preset", "@P"},
+     {"bad_switch.ini:3", "expected on or off"}},
+    {"bad_choice", "version = 1\n[model]\nmesh_stiffness = fem\n", 0, 1, {"run", "--preset", "@P"},
+     {"bad_choice.ini:3", "one of ishikawa, iso6336, potential"}},
+    {"bad_list", "version = 1\n[oscillator]\nstiffness_harmonics = 0.1, x\n", 0, 1, {"run", "--preset", "@P"},
+     {"bad_list.ini:3", "entry 2, 'x', is not a number"}},
+    {"key_before_section", "version = 1\nmodule_mm = 2.5\n[gear]\n", 0, 1, {"run", "--preset", "@P"},
+     {"key_before_section.ini:2", "outside any section"}},
+    {"missing_version", "[gear]\nmodule_mm = 2.5\n", 0, 1, {"run", "--preset", "@P"},
+     {"missing_version.ini:1", "missing 'version = 1'"}},
+    {"wrong_version", "version = 2\n[gear]\n", 0, 1, {"run", "--preset", "@P"},
+     {"wrong_version.ini:1", "version = 2 is not supported"}},
+    {"unknown_section", "version = 1\n[gears]\nmodule_mm = 2.5\n", 0, 1, {"run", "--preset", "@P"},
+     {"unknown_section.ini:2", "unknown section [gears]", "did you mean [gear]"}},
+    {"repeated_key", "version = 1\n[gear]\nmodule_mm = 2.5\nface_width_mm = 20\nmodule_mm = 3\n", 0, 1,
+     {"run", "--preset", "@P"}, {"repeated_key.ini:5", "module_mm is given twice (first on line 3)"}},
+    {"unknown_key", "version = 1\n[operating]\nspeed_pinon_rpm = 1000\n", 0, 1, {"run", "--preset", "@P"},
+     {"unknown_key.ini:3", "unknown key 'speed_pinon_rpm'", "did you mean 'speed_pinion_rpm'"}},
+    {"key_in_wrong_section", "version = 1\n[gear]\ntorque_pinion_nm = 300\n", 0, 1, {"run", "--preset", "@P"},
+     {"key_in_wrong_section.ini:3", "did you mean 'torque_pinion_nm' in [operating]"}},
+    {"line_100k", "@LONGLINE", 0, 1, {"run", "--preset", "@P"},
+     {"line_100k.ini:3", "line is too long (more than 16383 characters)"}},
+    {"value_10k", "@LONGVALUE", 0, 1, {"run", "--preset", "@P"},
+     {"value_10k.ini:3", "line is too long (10012 characters)", "at most 198"}},
+    {"empty_file", "", 0, 1, {"run", "--preset", "@P", "--json"}, {"empty_file.ini:1", "missing 'version = 1'"}},
+    {"relation", "version = 1\n[solver]\nperiods = 10\nsteady_periods = 20\n", 0, 1, {"run", "--preset", "@P"},
+     {"relation.ini:4", "steady_periods = 20 is more than periods = 10"}},
+    {"preset_directory", NULL, 0, 1, {"run", "--preset", "@T/adir", "--json"}, {"adir", "it is a directory"}},
+    {"preset_missing", NULL, 0, 1, {"run", "--preset", "@T/nosuch.ini"}, {"nosuch.ini", "No such file"}},
+    {"preset_dev_zero", NULL, 0, 1, {"run", "--preset", "/dev/zero"}, {"/dev/zero:1", "NUL byte"}},
+    {"unreadable", "version = 1\n", 0, 1, {"run", "--preset", "@P"}, {"unreadable.ini", "Permission denied"}},
+
+    /* ---- the same faults through the other commands ---- */
+    {"ehl_truncated", "version = 1\n[gear]\nmodule_mm = 2.", 0, 1, {"ehl", "--preset", "@P", "--json"},
+     {"ehl_truncated.ini:3", "truncated"}},
+    {"ehl_binary", elf, sizeof elf - 1, 1, {"ehl", "--preset", "@P"}, {"ehl_binary.ini:1", "NUL byte"}},
+    {"film_truncated", "version = 1\n[gear]\nmodule_mm = 2.", 0, 1, {"film", "--preset", "@P", "--json"},
+     {"film_truncated.ini:3", "truncated"}},
+    {"film_binary", png, sizeof png - 1, 1, {"film", "--preset", "@P"}, {"film_binary.ini:2", "control character"}},
+    {"film_directory", NULL, 0, 1, {"film", "--preset", "@T/adir", "--csv", "@T/f.csv"}, {"it is a directory"}},
+    {"figures_truncated", "version = 1\n[gear]\nmodule_mm = 2.", 0, 1,
+     {"figures", "--preset", "@P", "--out", "@T/figs"}, {"figures_truncated.ini:3", "truncated"}},
+    {"figures_directory", NULL, 0, 1, {"figures", "--preset", "@T/adir", "--out", "@T/figs"}, {"it is a directory"}},
+    {"sweep_truncated", "version = 1\n[gear]\nmodule_mm = 2.", 0, 1, {"sweep", SWEEP_ARGS, "--preset", "@P", "--json"},
+     {"sweep_truncated.ini:3", "truncated"}},
+    {"sweep_directory", NULL, 0, 1, {"sweep", SWEEP_ARGS, "--preset", "@T/adir"}, {"it is a directory"}},
+    {"tui_truncated", "version = 1\n[gear]\nmodule_mm = 2.", 0, 1, {"tui", SCRIPT, "--preset", "@P"},
+     {"tui_truncated.ini:3", "truncated"}},
+    {"tui_binary", elf, sizeof elf - 1, 1, {"tui", SCRIPT, "--preset", "@P"}, {"NUL byte"}},
+    {"tui_directory", NULL, 0, 1, {"tui", SCRIPT, "--preset", "@T/adir"}, {"it is a directory"}},
+
+    /* ---- command lines: run ---- */
+    {"run_set_no_equals", NULL, 0, 1, {"run", "--set", "gear.module_mm", "--json"},
+     {"--set gear.module_mm", "expected section.key=value"}},
+    {"run_set_unknown_key", NULL, 0, 1, {"run", "--set", "operating.torque=300"},
+     {"unknown key 'torque'", "did you mean 'operating.torque_pinion_nm'"}},
+    {"run_set_unknown_section", NULL, 0, 1, {"run", "--set", "lubricant_x.eta0_pa_s=1"},
+     {"unknown section 'lubricant_x'"}},
+    {"run_set_long_value", NULL, 0, 1, {"run", "--set", "@LONGSET"}, {"too long", "value 10000 characters", "255"}},
+    {"run_set_out_of_range", NULL, 0, 1, {"run", "--set", "gear.module_mm=-1", "--json"},
+     {"module_mm", "-1 is out of range; expected a number in (0, 100]"}},
+    {"run_set_hex", NULL, 0, 1, {"run", "--set", "operating.speed_pinion_rpm=0x3e8"}, {"hexadecimal"}},
+    {"run_set_missing_value", NULL, 0, 2, {"run", "--set"}, {"--set needs a value"}},
+    {"run_preset_missing_value", NULL, 0, 2, {"run", "--preset"}, {"--preset needs a value"}},
+    {"run_periods_missing_value", NULL, 0, 2, {"run", "--json", "--periods"}, {"--periods needs a value"}},
+    {"run_periods_0", NULL, 0, 2, {"run", "--periods", "0", "--json"}, {"--periods 0", "[1, 1000000]"}},
+    {"run_periods_exponent", NULL, 0, 2, {"run", "--periods", "1e3"}, {"--periods 1e3", "an integer"}},
+    {"run_periods_huge", NULL, 0, 2, {"run", "--periods", "99999999999999999999"}, {"[1, 1000000]"}},
+    {"run_model_bad", NULL, 0, 2, {"run", "--model", "quantum"},
+     {"conventional, stiffness, normal, tangential or enhanced"}},
+    {"run_switch_bad", NULL, 0, 2, {"run", "--film-stiffness", "maybe"}, {"--film-stiffness maybe", "on or off"}},
+    {"run_all_with_csv", NULL, 0, 2, {"run", "--model", "all", "--csv", "@T/all.csv"}, {"cannot be combined"}},
+    {"run_unknown_option", NULL, 0, 2, {"run", "--frobnicate"}, {"unknown option '--frobnicate'"}},
+    {"run_too_many_sets", NULL, 0, 2, {"run", "@MANYSETS"}, {"too many --set options"}},
+
+    /* ---- ehl ---- */
+    {"ehl_at_missing_value", NULL, 0, 2, {"ehl", "--at"}, {"--at needs a value"}},
+    {"ehl_at_bad", NULL, 0, 2, {"ehl", "--at", "middle", "--json"}, {"approach, pitch, recession or s_mm=VALUE"}},
+    {"ehl_at_not_number", NULL, 0, 2, {"ehl", "--at", "s_mm=abc"}, {"'abc' is not a number of millimetres"}},
+    {"ehl_at_hex", NULL, 0, 2, {"ehl", "--at", "s_mm=0x16"}, {"'0x16' is not a number"}},
+    {"ehl_at_outside", NULL, 0, 1, {"ehl", "--at", "s_mm=50", "--json"},
+     {"path of contact runs from A = 19.2389 mm to E = 32.6744 mm"}},
+    {"ehl_nodes_low", NULL, 0, 2, {"ehl", "--nodes", "20"}, {"--nodes 20", "[33, 16385]"}},
+    {"ehl_nodes_missing_value", NULL, 0, 2, {"ehl", "--nodes"}, {"--nodes needs a value"}},
+    {"ehl_unknown_option", NULL, 0, 2, {"ehl", "--newtonion"}, {"unknown option '--newtonion'"}},
+    {"ehl_set_bad", NULL, 0, 1, {"ehl", "--set", "lubricant.eta0_pa_s=0"}, {"eta0_pa_s", "(0, 10000]"}},
+
+    /* ---- film ---- */
+    {"film_csv_missing_value", NULL, 0, 2, {"film", "--csv"}, {"--csv needs a value"}},
+    {"film_unknown_option", NULL, 0, 2, {"film", "--nodes", "121"}, {"unknown option '--nodes'"}},
+    {"film_increment_zero", NULL, 0, 1, {"film", "--set", "model.film_increment=0", "--json"},
+     {"film_increment", "(0, 0.5]"}},
+    {"film_set_unknown", NULL, 0, 1, {"film", "--set", "solver.ehl_node=121"}, {"did you mean 'solver.ehl_nodes'"}},
+
+    /* ---- figures ---- */
+    {"figures_dpi_low", NULL, 0, 2, {"figures", "--dpi", "5", "--out", "@T/figs"}, {"--dpi 5", "[72, 600]"}},
+    {"figures_dpi_hex", NULL, 0, 2, {"figures", "--dpi", "0x96", "--out", "@T/figs"}, {"--dpi 0x96"}},
+    {"figures_dpi_missing_value", NULL, 0, 2, {"figures", "--out", "@T/figs", "--dpi"}, {"--dpi needs a value"}},
+    {"figures_format_bad", NULL, 0, 2, {"figures", "--format", "gif", "--out", "@T/figs"}, {"png, svg or pdf"}},
+    {"figures_only_unknown", NULL, 0, 2, {"figures", "--only", "nosuch", "--out", "@T/figs"},
+     {"no figure called 'nosuch'"}},
+    {"figures_only_empty", NULL, 0, 2, {"figures", "--only", ",", "--out", "@T/figs", "--json"},
+     {"no figure selected"}},
+    {"figures_only_outside_group", NULL, 0, 2,
+     {"figures", "--only", "basin-of-attraction", "--group", "paper", "--out", "@T/figs"}, {"no figure selected"}},
+    {"figures_out_is_file", NULL, 0, 1, {"figures", "--out", "@T/afile"}, {"afile is not a directory"}},
+    {"figures_out_under_file", NULL, 0, 1, {"figures", "--out", "@T/afile/figs"}, {"Not a directory"}},
+    {"figures_unknown_option", NULL, 0, 2, {"figures", "--dpi=150", "--size", "3"}, {"unknown option '--size'"}},
+
+    /* ---- sweep ---- */
+    {"sweep_needs_steps", NULL, 0, 2, {"sweep", "--param", "omega_e", "--from", "0.5", "--to", "1"},
+     {"needs --param KEY --from A --to B --steps N"}},
+    {"sweep_steps_1", NULL, 0, 2, {"sweep", "--param", "omega_e", "--from", "0.5", "--to", "1", "--steps", "1"},
+     {"--steps 1", "[2, 100000]"}},
+    {"sweep_from_equals_to", NULL, 0, 2, {"sweep", "--param", "omega_e", "--from", "1", "--to", "1", "--steps", "3"},
+     {"--from must be below --to"}},
+    {"sweep_from_comma", NULL, 0, 2, {"sweep", "--param", "omega_e", "--from", "0,5", "--to", "1", "--steps", "3"},
+     {"--from 0,5", "expected a number"}},
+    {"sweep_from_hex", NULL, 0, 2, {"sweep", "--param", "omega_e", "--from", "0x1", "--to", "2", "--steps", "3"},
+     {"--from 0x1"}},
+    {"sweep_param_unknown", NULL, 0, 1, {"sweep", "--param", "operating.speed_pinon_rpm", "--from", "1", "--to", "2",
+     "--steps", "3", "--json"}, {"did you mean operating.speed_pinion_rpm"}},
+    {"sweep_param_switch", NULL, 0, 1, {"sweep", "--param", "model.film_stiffness", "--from", "0", "--to", "1",
+     "--steps", "2"}, {"cannot be swept"}},
+    {"sweep_param_range", NULL, 0, 1, {"sweep", "--param", "operating.speed_pinion_rpm", "--from", "-5", "--to",
+     "2", "--steps", "3"}, {"-5 is out of range", "(0, 1000000]"}},
+    {"sweep_direction_bad", NULL, 0, 2, {"sweep", SWEEP_ARGS, "--direction", "sideways"}, {"up, down or both"}},
+    {"sweep_continuation_bad", NULL, 0, 2, {"sweep", SWEEP_ARGS, "--continuation", "maybe"}, {"on or off"}},
+    {"sweep_threads_0", NULL, 0, 2, {"sweep", SWEEP_ARGS, "--threads", "0"}, {"--threads 0", "[1, 1024]"}},
+    {"sweep_transient_negative", NULL, 0, 2, {"sweep", SWEEP_ARGS, "--transient", "-1"}, {"[0, 1000000]"}},
+    {"sweep_x0_bad", NULL, 0, 2, {"sweep", SWEEP_ARGS, "--x0", "inf"}, {"--x0 inf", "expected a number"}},
+    {"sweep_lyapunov_value", NULL, 0, 2, {"sweep", SWEEP_ARGS, "--lyapunov=off"}, {"unknown option '--lyapunov=off'"}},
+    {"sweep_steps_missing_value", NULL, 0, 2, {"sweep", "--param", "omega_e", "--steps"}, {"--steps needs a value"}},
+    {"sweep_unknown_option", NULL, 0, 2, {"sweep", SWEEP_ARGS, "--values", "3"}, {"unknown option '--values'"}},
+    {"sweep_quasi_static", NULL, 0, 1, {"sweep", "--param", "operating.speed_pinion_rpm", "--from", "0.001", "--to",
+     "1", "--steps", "2"}, {"quasi-static", "speed_pinion_rpm = 0.001"}},
+
+    /* ---- bench ---- */
+    {"bench_runs_0", NULL, 0, 2, {"bench", "--runs", "0"}, {"--runs 0", "[1, 100000]"}},
+    {"bench_runs_bad", NULL, 0, 2, {"bench", "--runs", "ten", "--json"}, {"--runs ten"}},
+    {"bench_runs_missing_value", NULL, 0, 2, {"bench", "--runs"}, {"--runs needs a value"}},
+    {"bench_only_unknown", NULL, 0, 2, {"bench", "--only", "nosuch", "--json"}, {"no benchmark named 'nosuch'"}},
+    {"bench_unknown_option", NULL, 0, 2, {"bench", "--repeat", "3"}, {"unknown option '--repeat'"}},
+
+    /* ---- tui (scripted) ---- */
+    {"tui_script_missing_value", NULL, 0, 2, {"tui", "--script"}, {"--script needs a value"}},
+    {"tui_script_missing", NULL, 0, 1, {"tui", "--script", "@T/nosuch.txt"}, {"nosuch.txt", "No such file"}},
+    {"tui_script_directory", NULL, 0, 1, {"tui", "--script", "@T/adir"}, {"it is a directory"}},
+    {"tui_set_bad", NULL, 0, 1, {"tui", SCRIPT, "--set", "gear.module_mm=0"}, {"(0, 100]"}},
+    {"tui_unknown_option", NULL, 0, 2, {"tui", SCRIPT, "--scrpt"}, {"unknown option '--scrpt'"}},
+    {"tui_needs_terminal", NULL, 0, 2, {"tui"}, {"needs a terminal"}},
+
+    /* ---- no command ---- */
+    {"unknown_command", NULL, 0, 2, {"frobnicate"}, {"unknown command 'frobnicate'"}},
+};
+
+#define NCASES ((int)(sizeof cases / sizeof cases[0]))
+
+static bool unreadable_skipped;
+
+/* The preset files, the script and the fixtures, made once before the
+ * catalogue so that a single snapshot stands for "before". */
+static void make_fixtures(void)
+{
+    for (int i = 0; i < NCASES; i++) {
+        const cat_case *c = &cases[i];
+        if (!c->text)
+            continue;
+        char name[128];
+        snprintf(name, sizeof name, "%s.ini", c->name);
+        if (strcmp(c->text, "@LONGLINE") == 0 || strcmp(c->text, "@LONGVALUE") == 0) {
+            size_t n = strcmp(c->text, "@LONGLINE") == 0 ? 100000 : 10000;
+            const char *head = "version = 1\n[gear]\nmodule_mm = ";
+            size_t lh = strlen(head);
+            char *buf = malloc(lh + n + 2);
+            if (!buf)
+                fail_msg("out of memory");
+            /* a byte buffer written with its length, no terminator wanted */
+            memcpy(buf, head, lh); // NOLINT(bugprone-not-null-terminated-result)
+            memset(buf + lh, '2', n);
+            buf[lh + n] = '\n';
+            write_file(name, buf, lh + n + 1);
+            free(buf);
+        } else {
+            write_file(name, c->text, c->len ? c->len : strlen(c->text));
+        }
+    }
+    write_file("script.txt", "key q\n", 6);
+    write_file("afile", "a regular file\n", 15);
+    char path[512];
+    snprintf(path, sizeof path, "%s/adir", tmpdir);
+    assert_int_equal(mkdir(path, 0755), 0);
+    /* chmod 000 does not stop root (CAP_DAC_OVERRIDE): try it and skip that one case if it reads */
+    snprintf(path, sizeof path, "%s/unreadable.ini", tmpdir);
+    assert_int_equal(chmod(path, 0), 0);
+    FILE *f = fopen(path, "r");
+    unreadable_skipped = f != NULL;
+    if (f)
+        fclose(f);
+}
+
+/* argv of a case with the placeholders filled in; the strings live in store */
+static int expand(const cat_case *c, const char **argv, char store[][512], char **big)
+{
+    int n = 0;
+    argv[n++] = "tribodyn";
+    for (int k = 0; k < MAX_ARGS && c->args[k] && n < ARGV_MAX - 1; k++) {
+        const char *a = c->args[k];
+        if (strcmp(a, "@P") == 0) {
+            snprintf(store[n], 512, "%s/%s.ini", tmpdir, c->name);
+            argv[n] = store[n];
+        } else if (strncmp(a, "@T", 2) == 0) {
+            snprintf(store[n], 512, "%s%s", tmpdir, a + 2);
+            argv[n] = store[n];
+        } else if (strcmp(a, "@LONGSET") == 0) {
+            const char *head = "gear.module_mm=";
+            *big = malloc(strlen(head) + 10001);
+            strcpy(*big, head);
+            memset(*big + strlen(head), '1', 10000);
+            (*big)[strlen(head) + 10000] = '\0';
+            argv[n] = *big;
+        } else if (strcmp(a, "@MANYSETS") == 0) {
+            for (int m = 0; m < 129 && n < ARGV_MAX - 1; m++) /* the limit is 128 */
+                argv[n++] = "--set=operating.torque_pinion_nm=300";
+            continue;
+        } else {
+            argv[n] = a;
+        }
+        n++;
+    }
+    argv[n] = NULL;
+    return n;
+}
+
+static void check_case(const cat_case *c, const proc *p, const char *before, int *failures)
+{
+    char why[4096] = "";
+    size_t used = 0;
+#define WHY(...) used += (size_t)snprintf(why + used, used < sizeof why ? sizeof why - used : 0, __VA_ARGS__)
+    if (p->status != c->status)
+        WHY("exit status %d, expected %d; ", p->status, c->status);
+    if (p->status >= 128)
+        WHY("killed by signal %d (%s); ", p->status - 128, p->status - 128 == SIGALRM ? "timeout: a hang" : "a crash");
+    if (p->text[0][0])
+        WHY("wrote to stdout (%.120s); ", p->text[0]);
+    if (strncmp(p->text[1], "tribodyn", 8) != 0)
+        WHY("the message does not start with 'tribodyn'; ");
+    if (strlen(p->text[1]) > 2000)
+        WHY("the message is %zu characters long; ", strlen(p->text[1]));
+    for (int k = 0; k < 3 && c->expect[k]; k++)
+        if (!strstr(p->text[1], c->expect[k]))
+            WHY("the message lacks \"%s\"; ", c->expect[k]);
+    if (before) {
+        char *after = snapshot();
+        if (strcmp(before, after) != 0)
+            WHY("the temporary directory changed:\n--- before\n%s--- after\n%s", before, after);
+        free(after);
+    }
+#undef WHY
+    if (why[0]) {
+        print_message("FAIL %s: %s\n  stderr: %.600s\n", c->name, why, p->text[1]);
+        (*failures)++;
+    }
+}
+
+static void catalogue(void **state)
+{
+    (void)state;
+    make_fixtures();
+    char *before = snapshot();
+    int failures = 0, counted[8] = {0};
+    static const char *const commands[8] = {"run", "ehl", "film", "figures", "sweep", "bench", "tui", "other"};
+    for (int start = 0; start < NCASES; start += PARALLEL) {
+        int batch = NCASES - start < PARALLEL ? NCASES - start : PARALLEL;
+        proc ps[PARALLEL] = {0};
+        char *big[PARALLEL] = {NULL};
+        static char store[PARALLEL][ARGV_MAX][512];
+        int live = 0;
+        const cat_case *live_case[PARALLEL];
+        for (int b = 0; b < batch; b++) {
+            const cat_case *c = &cases[start + b];
+            int cmd = 7;
+            for (int k = 0; k < 7; k++)
+                if (strcmp(c->args[0], commands[k]) == 0)
+                    cmd = k;
+            counted[cmd]++;
+            if (strcmp(c->name, "unreadable") == 0 && unreadable_skipped) {
+                print_message("skipped case unreadable: running as root (or with CAP_DAC_OVERRIDE), chmod 000 "
+                              "does not stop reading\n");
+                continue;
+            }
+            const char *argv[ARGV_MAX];
+            expand(c, argv, store[b], &big[b]);
+            proc_start(&ps[live], argv, NULL, 0);
+            live_case[live++] = c;
+        }
+        procs_wait(ps, live);
+        /* one snapshot per batch; a change is pinned on its case by running them again one by one */
+        char *after = snapshot();
+        bool changed = strcmp(before, after) != 0;
+        free(after);
+        for (int b = 0; b < live; b++) {
+            check_case(live_case[b], &ps[b], changed ? NULL : before, &failures);
+            proc_free(&ps[b]);
+        }
+        for (int b = 0; b < batch; b++)
+            free(big[b]);
+        if (changed) {
+            print_message("a case of %s..%s changed the temporary directory; running them one by one\n",
+                          cases[start].name, cases[start + batch - 1].name);
+            for (int b = 0; b < live; b++) {
+                const cat_case *c = live_case[b];
+                char *now = snapshot();
+                char *one = NULL;
+                static char st1[ARGV_MAX][512];
+                const char *argv[ARGV_MAX];
+                expand(c, argv, st1, &one);
+                proc p = run(argv);
+                check_case(c, &p, now, &failures);
+                proc_free(&p);
+                free(one);
+                free(now);
+            }
+            free(before);
+            before = snapshot();
+            failures++;
+        }
+    }
+    free(before);
+    print_message("catalogue: %d cases (run %d, ehl %d, film %d, figures %d, sweep %d, bench %d, tui %d, other %d)\n",
+                  NCASES, counted[0], counted[1], counted[2], counted[3], counted[4], counted[5], counted[6],
+                  counted[7]);
+    if (failures)
+        fail_msg("%d catalogue cases failed (see above)", failures);
+}
+
+/* ---- physically meaningless but parseable parameters ---- */
+
+/* Small EHL settings: the film table in a fraction of a second. */
+#define SMALL "--set", "solver.ehl_nodes=121", "--set", "solver.path_positions=40"
+
+typedef struct {
+    const char *name;
+    const char *args[MAX_ARGS];
+    const char *error;      /* exit 1 with this in the message, or (NULL) exit 0 with a flag in the output */
+    const char *flag;       /* with exit 0: a JSON key whose value must be > 0 (or false), or text for text output */
+} physics_case;
+
+static const physics_case physics[] = {
+    {"contact ratio below 1", {"run", "--set", "gear.addendum_coefficient=0.3", "--json"}, "contact ratio 0.5777 is below 1", NULL},
+    {"contact ratio below 1 (ehl)", {"ehl", "--set", "gear.addendum_coefficient=0.3", "--json"}, "is below 1", NULL},
+    {"contact ratio below 1 (film)", {"film", SMALL, "--set", "gear.addendum_coefficient=0.3", "--json"}, "is below 1", NULL},
+    {"undercut", {"run", "--set", "gear.teeth_pinion=8", "--json"}, "the pinion is undercut", NULL},
+    {"undercut (ehl)", {"ehl", "--set", "gear.teeth_pinion=8"}, "undercut", NULL},
+    {"tip interference", {"run", "--set", "gear.profile_shift_pinion=-1", "--json"}, "tip interference", NULL},
+    {"pointed teeth", {"film", SMALL, "--set", "gear.addendum_coefficient=2", "--json"}, "pointed", NULL},
+    {"film vanishes: eta0 tiny (ehl)", {"ehl", SMALL, "--set", "lubricant.eta0_pa_s=1e-9", "--json"},
+     "the oil film vanishes", NULL},
+    {"film vanishes: eta0 tiny (film)", {"film", SMALL, "--set", "lubricant.eta0_pa_s=1e-9", "--json"},
+     "the oil film vanishes", NULL},
+    {"film vanishes: eta0 tiny (run)", {"run", "--model", "enhanced", SMALL, "--set", "lubricant.eta0_pa_s=1e-9",
+     "--json"}, "the oil film vanishes", NULL},
+    {"film vanishes: speed tiny (ehl)", {"ehl", SMALL, "--set", "operating.speed_pinion_rpm=1e-6", "--json"},
+     "the oil film vanishes", NULL},
+    {"film vanishes: speed tiny (film)", {"film", SMALL, "--set", "operating.speed_pinion_rpm=1e-6", "--json"},
+     "the oil film vanishes", NULL},
+    {"speed tiny (run, conventional)", {"run", "--set", "operating.speed_pinion_rpm=1e-6", "--json"},
+     "quasi-static", NULL},
+    {"speed tiny (run, oscillator)", {"run", "--set", "oscillator.enabled=on", "--set", "oscillator.omega=1e-7",
+     "--json"}, "quasi-static", NULL},
+    {"speed huge (ehl)", {"ehl", SMALL, "--set", "operating.speed_pinion_rpm=1e6", "--json"}, "EHL solver diverged", NULL},
+    {"speed huge (run)", {"run", "--model", "enhanced", SMALL, "--set", "operating.speed_pinion_rpm=1e6", "--json"},
+     "EHL solver diverged", NULL},
+    {"torque huge (ehl)", {"ehl", SMALL, "--set", "operating.torque_pinion_nm=1e7", "--json"}, "did not converge", NULL},
+    {"torque huge (film)", {"film", SMALL, "--set", "operating.torque_pinion_nm=1e7", "--json"}, "EHL solver", NULL},
+    {"torque huge (run)", {"run", "--model", "enhanced", SMALL, "--set", "operating.torque_pinion_nm=1e7", "--json"},
+     "EHL solver", NULL},
+    /* parseable, computable, and dubious: a warning travels with the numbers */
+    {"heavy load (film)", {"film", SMALL, "--set", "operating.torque_pinion_nm=1e4", "--json"}, NULL, "invalid"},
+    {"heavy load (film, text)", {"film", SMALL, "--set", "operating.torque_pinion_nm=1e4"}, NULL,
+     "have a film term that is not positive"},
+    {"heavy load (run)", {"run", "--model", "enhanced", SMALL, "--set", "operating.torque_pinion_nm=1e4", "--json"},
+     NULL, "film_table.invalid"},
+    {"heavy load (run, text)", {"run", "--model", "normal", SMALL, "--set", "operating.torque_pinion_nm=1e4"}, NULL,
+     "non-positive film term"},
+};
+
+/* Every null in the JSON (the writer's NaN and infinity), by path. */
+static void find_nulls(const mj_value *v, const char *path, char *out, size_t size)
+{
+    char sub[256];
+    if (v->type == MJ_NULL) {
+        size_t n = strlen(out);
+        snprintf(out + n, size - n, "%s ", path);
+    } else if (v->type == MJ_OBJECT) {
+        for (size_t i = 0; i < v->count; i++) {
+            snprintf(sub, sizeof sub, "%s%s%s", path, path[0] ? "." : "", v->keys[i]);
+            find_nulls(&v->items[i], sub, out, size);
+        }
+    } else if (v->type == MJ_ARRAY) {
+        for (size_t i = 0; i < v->count; i++) {
+            snprintf(sub, sizeof sub, "%s[%zu]", path, i);
+            find_nulls(&v->items[i], sub, out, size);
+        }
+    }
+}
+
+/* The value at "a.b" in the JSON. */
+static const mj_value *json_path(const mj_value *j, const char *path)
+{
+    char buf[128];
+    snprintf(buf, sizeof buf, "%s", path);
+    const mj_value *v = j;
+    for (char *save = NULL, *k = strtok_r(buf, ".", &save); k && v; k = strtok_r(NULL, ".", &save))
+        v = mj_get(v, k);
+    /* cppcheck-suppress CastIntegerToAddressAtReturn ; v is a pointer (mj_get's), cppcheck loses the type */
+    return v;
+}
+
+/* An empty string when the outcome of c is right, else why not. */
+static void judge_physics(const physics_case *c, bool json, const proc *p, char *why, size_t size)
+{
+    why[0] = '\0';
+    if (p->status >= 128) {
+        snprintf(why, size, "killed by signal %d", p->status - 128);
+    } else if (c->error) {
+        mj_value *j = NULL;
+        size_t at = 0;
+        if (p->status != 1)
+            snprintf(why, size, "exit %d, expected 1", p->status);
+        else if (!strstr(p->text[1], c->error))
+            snprintf(why, size, "the message lacks \"%s\"", c->error);
+        else if (p->text[0][0] && !(json && (j = mj_parse(p->text[0], &at)) && mj_get(j, "converged") &&
+                                     mj_get(j, "converged")->type == MJ_BOOL && !mj_get(j, "converged")->number))
+            /* after a failure stdout is empty, or a whole result marked converged = false */
+            snprintf(why, size, "stdout holds output that is not flagged: %.200s", p->text[0]);
+        mj_free(j);
+    } else if (p->status != 0) {
+        snprintf(why, size, "exit %d, expected 0 with a warning", p->status);
+    } else if (json) {
+        size_t at = 0;
+        mj_value *j = mj_parse(p->text[0], &at);
+        if (!j) {
+            snprintf(why, size, "invalid JSON at %zu", at);
+        } else {
+            const mj_value *flag = json_path(j, c->flag);
+            bool flagged = flag && ((flag->type == MJ_NUMBER && flag->number > 0) ||
+                                    (flag->type == MJ_BOOL && flag->number == 0));
+            char nulls[1024] = "";
+            find_nulls(j, "", nulls, sizeof nulls);
+            if (!flagged)
+                snprintf(why, size, "the warning %s is not set", c->flag);
+            /* null is a number that is not finite: allowed only beside the flag (which counts
+             * them) and where the contract says null (no film table, not settled) */
+            for (char *save = NULL, *t = strtok_r(nulls, " ", &save); t && !why[0]; t = strtok_r(NULL, " ", &save))
+                if (strcmp(t, "film_table") != 0 && strcmp(t, "settling_periods") != 0 && !flagged)
+                    snprintf(why, size, "null at %s without a warning", t);
+            mj_free(j);
+        }
+    } else if (!strstr(p->text[0], c->flag) || !strstr(p->text[0], "warning")) {
+        snprintf(why, size, "the output lacks the warning \"%s\"", c->flag);
+    }
+    if (!json && (strstr(p->text[0], " nan") || strstr(p->text[0], "-nan") || strstr(p->text[0], " inf") ||
+                  strstr(p->text[0], "-inf")))
+        snprintf(why + strlen(why), size - strlen(why), "; NaN or infinity printed");
+}
+
+static void physically_meaningless(void **state)
+{
+    (void)state;
+    int failures = 0;
+    const int n = (int)(sizeof physics / sizeof physics[0]);
+    for (int start = 0; start < n; start += PARALLEL) {
+        int batch = n - start < PARALLEL ? n - start : PARALLEL;
+        proc ps[PARALLEL] = {0};
+        bool json[PARALLEL];
+        for (int b = 0; b < batch; b++) {
+            const physics_case *c = &physics[start + b];
+            const char *argv[MAX_ARGS + 1] = {"tribodyn"};
+            int k = 0;
+            for (; k < MAX_ARGS && c->args[k]; k++)
+                argv[k + 1] = c->args[k];
+            argv[k + 1] = NULL;
+            json[b] = strcmp(argv[k], "--json") == 0;
+            proc_start(&ps[b], argv, NULL, 0);
+        }
+        procs_wait(ps, batch);
+        for (int b = 0; b < batch; b++) {
+            char why[2048];
+            judge_physics(&physics[start + b], json[b], &ps[b], why, sizeof why);
+            if (why[0]) {
+                print_message("FAIL %s: %s\n  stderr: %.400s\n", physics[start + b].name, why, ps[b].text[1]);
+                failures++;
+            }
+            proc_free(&ps[b]);
+        }
+    }
+    if (failures)
+        fail_msg("%d physics cases failed (see above)", failures);
+}
+
+/* ---- output faults ---- */
+
+static void path_in(char *buf, size_t size, const char *name)
+{
+    snprintf(buf, size, "%s/%s", tmpdir, name);
+}
+
+/* no NAME.tmp-XXXXXX left behind in dir */
+static void assert_no_temporaries(const char *dir)
+{
+    char cmd[1200];
+    snprintf(cmd, sizeof cmd, "ls -a '%s' | grep -q '\\.tmp-'", dir);
+    if (system(cmd) == 0)
+        fail_msg("a temporary file was left in %s", dir);
+}
+
+/* A device that fails every write with ENOSPC: a private /dev/full when
+ * we may make one (root), else /dev/full itself (then we are not root and
+ * cannot replace it by mistake). */
+static const char *full_device(char *buf, size_t size)
+{
+    path_in(buf, size, "full");
+    if (mknod(buf, S_IFCHR | 0666, makedev(1, 7)) == 0)
+        return buf;
+    return "/dev/full";
+}
+
+static void expect_fail(const char *const *argv, long fsize, const char *what, const char *word)
+{
+    proc p = run_env(argv, NULL, fsize);
+    if (p.status != 1 || !strstr(p.text[1], word) || p.text[0][0])
+        fail_msg("%s: exit %d (expected 1), stderr: %s (expected \"%s\"), stdout: %.200s", what, p.status,
+                 p.text[1], word, p.text[0]);
+    proc_free(&p);
+}
+
+static void output_faults(void **state)
+{
+    (void)state;
+    char csv[512], dev[512], sub[700];
+    /* a directory, a missing directory, a parent that is a file */
+    path_in(csv, sizeof csv, "adir2");
+    mkdir(csv, 0755);
+    const char *to_dir[] = {"tribodyn", "run", "--periods", "2", "--csv", csv, NULL};
+    expect_fail(to_dir, 0, "--csv to a directory", "it is a directory");
+    path_in(csv, sizeof csv, "no/such/dir/out.csv");
+    const char *missing[] = {"tribodyn", "film", SMALL, "--csv", csv, "--json", NULL};
+    expect_fail(missing, 0, "--csv into a missing directory", "No such file or directory");
+    path_in(csv, sizeof csv, "afile2");
+    write_file("afile2", "x\n", 2);
+    snprintf(sub, sizeof sub, "%s/out.csv", csv);
+    const char *under_file[] = {"tribodyn", "ehl", "--nodes", "121", "--csv", sub, NULL};
+    expect_fail(under_file, 0, "--csv below a regular file", "Not a directory");
+
+    /* ENOSPC at write: the device stays a device (as root the rename of the
+     * atomic writer would have put a plain file in its place) */
+    const char *full = full_device(dev, sizeof dev);
+    const char *run_full[] = {"tribodyn", "run", "--periods", "20", "--csv", full, "--json", NULL};
+    expect_fail(run_full, 0, "run --csv /dev/full", "No space left on device");
+    const char *ehl_full[] = {"tribodyn", "ehl", "--nodes", "121", "--csv", full, NULL};
+    expect_fail(ehl_full, 0, "ehl --csv /dev/full", "No space left on device");
+    struct stat st;
+    assert_int_equal(stat(full, &st), 0);
+    assert_true(S_ISCHR(st.st_mode));
+    if (strcmp(full, "/dev/full") != 0)
+        unlink(full);
+
+    /* a good CSV, then a second write that fails part-way (file-size limit):
+     * the first file stays as it was, byte for byte, and no temporary is left */
+    path_in(csv, sizeof csv, "good.csv");
+    const char *first[] = {"tribodyn", "run", "--periods", "2", "--set", "solver.samples_per_period=8", "--csv", csv,
+                           NULL};
+    proc p = run(first);
+    assert_int_equal(p.status, 0);
+    proc_free(&p);
+    size_t n0 = 0, n1 = 0;
+    char *before = read_file(csv, &n0);
+    assert_non_null(before);
+    assert_true(n0 > 500 && n0 < 4000);
+    const char *second_run[] = {"tribodyn", "run", "--periods", "40", "--csv", csv, NULL};
+    expect_fail(second_run, 8192, "run --csv over a good file, the write failing", "the previous file");
+    const char *second_film[] = {"tribodyn", "film", SMALL, "--set", "solver.path_positions=200", "--csv", csv, "--json",
+                                 NULL};
+    expect_fail(second_film, 8192, "film --csv over a good file, the write failing", "File too large");
+    const char *second_ehl[] = {"tribodyn", "ehl", "--nodes", "481", "--csv", csv, "--json", NULL};
+    expect_fail(second_ehl, 8192, "ehl --csv over a good file, the write failing", "File too large");
+    char *after = read_file(csv, &n1);
+    assert_non_null(after);
+    assert_true(n0 == n1 && memcmp(before, after, n0) == 0);
+    free(after);
+    assert_no_temporaries(tmpdir);
+
+    /* a read-only directory stops only someone who is not root */
+    char ro[512], ro_csv[600];
+    path_in(ro, sizeof ro, "readonly");
+    mkdir(ro, 0755);
+    snprintf(ro_csv, sizeof ro_csv, "%s/good.csv", ro);
+    write_file("readonly/good.csv", before, n0);
+    chmod(ro, 0555);
+    snprintf(sub, sizeof sub, "%s/probe", ro);
+    int fd = open(sub, O_WRONLY | O_CREAT | O_EXCL, 0644);
+    if (fd >= 0) {
+        close(fd);
+        unlink(sub);
+        print_message("skipped: a read-only directory does not stop root; the file-size limit above stands "
+                      "for the failing write\n");
+    } else {
+        const char *ro_run[] = {"tribodyn", "run", "--periods", "5", "--csv", ro_csv, NULL};
+        expect_fail(ro_run, 0, "run --csv in a read-only directory", "Permission denied");
+        after = read_file(ro_csv, &n1);
+        assert_true(after && n0 == n1 && memcmp(before, after, n0) == 0);
+        free(after);
+        const char *ro_fig[] = {"tribodyn", "figures", "--out", ro, "--only", "mesh-stiffness-models", NULL};
+        expect_fail(ro_fig, 0, "figures --out a read-only directory", "cannot write to");
+    }
+    chmod(ro, 0755);
+    free(before);
+
+    /* figures: out is a file, below a file, or the figure fails part-way */
+    path_in(sub, sizeof sub, "afile2/figs");
+    const char *fig_under[] = {"tribodyn", "figures", "--out", sub, "--only", "mesh-stiffness-models", NULL};
+    expect_fail(fig_under, 0, "figures --out below a regular file", "Not a directory");
+    path_in(sub, sizeof sub, "figs");
+    const char *fig_big[] = {"tribodyn", "figures", "--out", sub, "--only", "mesh-stiffness-models", SMALL, "--set",
+                             "solver.periods=20", "--set", "solver.steady_periods=10", "--json", NULL};
+    proc f = run_env(fig_big, NULL, 4096);
+    if (f.status != 1 || !strstr(f.text[1], "mesh-stiffness-models.png"))
+        fail_msg("figures with a failing write: exit %d, stderr %s", f.status, f.text[1]);
+    proc_free(&f);
+    char png_path[800];
+    snprintf(png_path, sizeof png_path, "%s/mesh-stiffness-models.png", sub);
+    assert_int_not_equal(access(png_path, F_OK), 0); /* no partial figure */
+    assert_no_temporaries(sub);
+}
+
+/* ---- damaged film cache files ---- */
+
+static void cache_file(const char *dir, char *path, size_t size)
+{
+    char cmd[700];
+    snprintf(cmd, sizeof cmd, "ls %s/film-*.bin", dir);
+    FILE *ls = popen(cmd, "r");
+    assert_non_null(ls);
+    if (!fgets(path, (int)size, ls))
+        fail_msg("no film cache file in %s", dir);
+    path[strcspn(path, "\n")] = '\0';
+    pclose(ls);
+}
+
+static void patch(const char *path, long offset, const void *bytes, size_t n)
+{
+    FILE *f = fopen(path, "r+b");
+    assert_non_null(f);
+    fseek(f, offset, SEEK_SET);
+    assert_int_equal(fwrite(bytes, 1, n, f), n);
+    fclose(f);
+}
+
+/* film --json with the cache in dir: where the table came from, and stderr */
+static void film_origin(const char *env, char *origin, size_t size, char *err, size_t esize)
+{
+    const char *argv[] = {"tribodyn", "film", SMALL, "--json", NULL};
+    const char *envv[] = {env, NULL};
+    proc p = run_env(argv, envv, 0);
+    if (p.status != 0)
+        fail_msg("film: exit %d: %s", p.status, p.text[1]);
+    size_t at = 0;
+    mj_value *j = mj_parse(p.text[0], &at);
+    assert_non_null(j);
+    snprintf(origin, size, "%s", mj_str(j, "cache") ? mj_str(j, "cache") : "?");
+    snprintf(err, esize, "%s", p.text[1]);
+    mj_free(j);
+    proc_free(&p);
+}
+
+static void cache_faults(void **state)
+{
+    (void)state;
+    char dir[512], env[600], file[700], origin[32], err[2048];
+    path_in(dir, sizeof dir, "filmcache");
+    snprintf(env, sizeof env, "TRIBODYN_CACHE_DIR=%s", dir);
+    film_origin(env, origin, sizeof origin, err, sizeof err);
+    assert_string_equal(origin, "built");
+    cache_file(dir, file, sizeof file);
+    size_t good_len = 0;
+    char *good = read_file(file, &good_len);
+    assert_non_null(good);
+    assert_true(good_len > 1000);
+    static const struct {
+        const char *what, *note;
+        long offset;       /* bytes written there; -1: truncate to half, -2: append */
+        const char *bytes;
+        size_t n;
+    } damage[] = {
+        {"flipped bytes", "checksum does not match", -3, NULL, 0},
+        {"truncated", "truncated", -1, NULL, 0},
+        {"trailing data", "does not match the sizes", -2, NULL, 0},
+        {"wrong version", "another format version", 8, "\x02\0\0\0", 4},
+        {"foreign byte order", "another byte order", 12, "\x01\x02\x03\x04", 4},
+        {"not a film table", "not a tribodyn film table", 0, "TDFILX\r\n", 8},
+        {"huge sizes", "does not match the sizes", 20, "\x40\x42\x0f\0\x40\x42\x0f\0", 8},
+    };
+    for (size_t i = 0; i < sizeof damage / sizeof damage[0]; i++) {
+        if (damage[i].offset >= 0) {
+            patch(file, damage[i].offset, damage[i].bytes, damage[i].n);
+        } else if (damage[i].offset == -1) {
+            assert_int_equal(truncate(file, (off_t)(good_len / 2)), 0);
+        } else if (damage[i].offset == -2) {
+            FILE *f = fopen(file, "ab");
+            fputs("more", f);
+            fclose(f);
+        } else {
+            unsigned char flip[4];
+            memcpy(flip, good + good_len / 2, 4);
+            for (int k = 0; k < 4; k++)
+                flip[k] ^= 0x5a;
+            patch(file, (long)(good_len / 2), flip, 4);
+        }
+        film_origin(env, origin, sizeof origin, err, sizeof err);
+        if (strcmp(origin, "built") != 0 || !strstr(err, "note:") || !strstr(err, damage[i].note))
+            fail_msg("%s: cache '%s' (expected built), stderr: %s (expected a note \"%s\")", damage[i].what,
+                     origin, err, damage[i].note);
+        /* rebuilt and replaced: the table is built bit for bit the same, so the new file is the
+         * good one but for the build time and the checksum over it */
+        size_t len;
+        char *now = read_file(file, &len);
+        assert_non_null(now);
+        assert_int_equal(len, good_len);
+        uint32_t klen;
+        memcpy(&klen, good + 28, sizeof klen);
+        size_t t_ms = 40 + klen; /* magic 8, six u32, the key, f64 increment, then f64 table_ms */
+        assert_true(t_ms + 8 < good_len - 8);
+        if (memcmp(now, good, t_ms) != 0 || memcmp(now + t_ms + 8, good + t_ms + 8, good_len - t_ms - 16) != 0)
+            fail_msg("%s: the rebuilt cache file differs from the good one", damage[i].what);
+        free(now);
+        assert_no_temporaries(dir);
+    }
+    /* and it is valid: read from disk without a note */
+    film_origin(env, origin, sizeof origin, err, sizeof err);
+    if (strcmp(origin, "disk") != 0 || strstr(err, "note:"))
+        fail_msg("after the rebuilds the cache is '%s' (expected disk), stderr: %s", origin, err);
+    free(good);
+}
+
+/* ---- set-up ---- */
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(tmpdir, sizeof tmpdir, "/tmp/td_catalogue_XXXXXX");
+    if (!mkdtemp(tmpdir) || !getcwd(startdir, sizeof startdir))
+        return -1;
+    snprintf(cache_env, sizeof cache_env, "TRIBODYN_CACHE_DIR=%s/cache", tmpdir);
+    /* the binary's working directory is the temp dir: a default output
+     * (./figures) would show in the snapshot */
+    return chdir(tmpdir);
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    if (chdir(startdir) != 0)
+        return -1;
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "chmod -R u+rwx %s; rm -rf %s", tmpdir, tmpdir);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(catalogue),
+        cmocka_unit_test(physically_meaningless),
+        cmocka_unit_test(output_faults),
+        cmocka_unit_test(cache_faults),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
