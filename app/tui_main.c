@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <termios.h>
 #include <unistd.h>
 #include <wchar.h>
 
@@ -97,8 +98,28 @@ static void quiet_stderr(void)
     unlink(path); /* nobody reads it after we are gone */
 }
 
+/* A program killed with SIGKILL (or a crash the handler could not catch)
+ * leaves the terminal raw. ncurses saves the modes it finds as the "shell
+ * modes" that endwin() restores, so without this a clean quit after such a
+ * kill would leave the terminal raw again: line mode with echo is what a
+ * shell hands to a program it starts. */
+static void sane_shell_modes(int fd)
+{
+    struct termios tio;
+    if (tcgetattr(fd, &tio) != 0)
+        return;
+    tcflag_t want_l = ICANON | ECHO | ECHOE | ECHOK | ISIG | IEXTEN;
+    if ((tio.c_lflag & (ICANON | ECHO)) == (ICANON | ECHO))
+        return;
+    tio.c_lflag |= want_l;
+    tio.c_iflag |= ICRNL | IXON;
+    tio.c_oflag |= OPOST | ONLCR;
+    tcsetattr(fd, TCSANOW, &tio);
+}
+
 static bool start_screen(tui *t, td_cli *cli)
 {
+    sane_shell_modes(STDOUT_FILENO);
     /* an unknown TERM (kitty, foot on a Debian without their terminfo) must
      * not end the program: fall back to a terminal everyone has */
     static const char *const fallbacks[] = {NULL, "xterm-256color", "xterm", "vt100"};

@@ -173,6 +173,56 @@ expect "period-1" "an unknown TERM falls back"
 keys q
 expect "EXITED-0" "quits after the fallback"
 
+# ---- faults: a cancelled computation, a killed explorer ----
+# a film table from an empty cache at full resolution takes seconds: time to
+# cancel it, and to kill the explorer while it runs
+tmux -L "$SOCK" kill-server 2>/dev/null
+STARTS=$((STARTS + 1))
+SOCK="tribodyn-test-$$-$STARTS"
+FAULTS_CACHE="$WORK/cache-faults"
+# the pane: the explorer, killed below; then the explorer again in the same
+# terminal; then what the terminal's modes are after it
+tmux -L "$SOCK" -f /dev/null new-session -d -s tui -x 80 -y 24 \
+    "cd '$WORK' && export TERM=xterm-256color LANG=C.UTF-8 LC_ALL=C.UTF-8 TRIBODYN_CACHE_DIR='$FAULTS_CACHE'; \
+     sh -c 'echo \$\$ > \"$WORK/tui.pid\"; exec \"\$0\" tui' '$BIN'; echo KILLED-\$?; \
+     '$BIN' tui --set solver.ehl_nodes=241; echo EXITED-\$?; \
+     stty -a | tr ';' '\n' | tr ' ' '\n' | grep -x -e icanon -e -icanon -e echo -e -echo | tr '\n' ' '; \
+     echo MODES-END; sleep 30"
+expect "period-1" "the explorer computes the paper's case (fault tests)"
+wait_for "ready"
+keys s
+expect "running:" "s starts the film table job"
+keys Escape
+expect "the previous results stay" "Esc cancels the film table job"
+wait_for "running:" absent || fail "the cancelled job ends"
+expect "period-1" "the conventional result is still on the screen after the cancel"
+expect "x = DTE/b" "the displacement view is still drawn after the cancel"
+screen | grep -q "S:off N:off T:off" || fail "after the cancel the toggles show the model on the screen (S:off)"
+# kill it in the middle of the film table job
+keys s
+expect "running:" "s starts the film table job again"
+kill -KILL "$(cat "$WORK/tui.pid")"
+expect "KILLED-137" "the explorer was killed mid-run"
+# the next start in the same terminal works and, once it quits, leaves a
+# terminal in line mode with echo (not the raw mode the killed one left)
+wait_for "KILLED-137" absent || fail "the next start clears the screen the killed one left"
+expect "period-1" "the next start after the kill computes and draws"
+expect "teeth_pinion" "the next start draws the parameter pane"
+keys 4
+expect "v = dx/dt" "the next start takes keys"
+keys q
+expect "EXITED-0" "the next start quits"
+expect "MODES-END" "stty reports the modes"
+modes=$(screen | grep -o '.*MODES-END' | tail -n 1)
+case " $modes " in
+*" icanon "*) ;;
+*) fail "after a killed explorer and a clean start/quit the terminal is not in line mode: $modes" ;;
+esac
+case " $modes " in
+*" echo "*) ;;
+*) fail "after a killed explorer and a clean start/quit the terminal does not echo: $modes" ;;
+esac
+
 if [ $FAILED -ne 0 ]; then
     echo "test_tui: FAILED"
     exit 1
