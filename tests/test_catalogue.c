@@ -23,7 +23,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <linux/capability.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
+#include <sys/syscall.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
 #include <sys/wait.h>
@@ -52,6 +55,47 @@ typedef struct {
     size_t len[2], cap[2];
     int status;         /* exit status, or 128 + signal */
 } proc;
+
+/* Root (CAP_DAC_OVERRIDE, CAP_DAC_READ_SEARCH) reads a chmod 000 file and
+ * writes into a read-only directory, so that the permission cases would
+ * test nothing in a root container. The binary runs without those two
+ * capabilities: dropped from the bounding and inheritable sets too, or
+ * exec as uid 0 would hand them back. Best effort: where that is not
+ * allowed, the cases that need it say they were skipped. */
+static void drop_dac_capabilities(void)
+{
+    if (geteuid() != 0)
+        return;
+    prctl(PR_CAPBSET_DROP, CAP_DAC_OVERRIDE, 0, 0, 0);
+    prctl(PR_CAPBSET_DROP, CAP_DAC_READ_SEARCH, 0, 0, 0);
+    struct __user_cap_header_struct hdr = {_LINUX_CAPABILITY_VERSION_3, 0};
+    struct __user_cap_data_struct data[2];
+    if (syscall(SYS_capget, &hdr, data) != 0)
+        return;
+    const unsigned mask = ~((1u << CAP_DAC_OVERRIDE) | (1u << CAP_DAC_READ_SEARCH));
+    data[0].effective &= mask;
+    data[0].permitted &= mask;
+    data[0].inheritable &= mask;
+    syscall(SYS_capset, &hdr, data);
+}
+
+/* Whether a process like the binary's children is refused open(path, flags). */
+static bool refused_to_child(const char *path, int flags)
+{
+    pid_t pid = fork();
+    if (pid < 0)
+        fail_msg("fork: %s", strerror(errno));
+    if (pid == 0) {
+        drop_dac_capabilities();
+        int fd = open(path, flags, 0644);
+        if (fd >= 0 && (flags & O_CREAT))
+            unlink(path);
+        _exit(fd < 0 ? 0 : 1);
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
 
 static void append(proc *p, int k, const char *data, size_t n)
 {
@@ -99,6 +143,7 @@ static void proc_start(proc *p, const char *const *argv, const char *const *env,
             setrlimit(RLIMIT_FSIZE, &rl);
             signal(SIGXFSZ, SIG_IGN);
         }
+        drop_dac_capabilities();
         alarm(TIMEOUT_S); /* kept across exec: a hang ends as SIGALRM, a failure */
         char *args[ARGV_MAX + 1];
         int n = 0;
@@ -497,10 +542,7 @@ static void make_fixtures(void)
     /* chmod 000 does not stop root (CAP_DAC_OVERRIDE): try it and skip that one case if it reads */
     snprintf(path, sizeof path, "%s/unreadable.ini", tmpdir);
     assert_int_equal(chmod(path, 0), 0);
-    FILE *f = fopen(path, "r");
-    unreadable_skipped = f != NULL;
-    if (f)
-        fclose(f);
+    unreadable_skipped = !refused_to_child(path, O_RDONLY);
 }
 
 /* argv of a case with the placeholders filled in; the strings live in store */
@@ -589,7 +631,7 @@ static void catalogue(void **state)
                     cmd = k;
             counted[cmd]++;
             if (strcmp(c->name, "unreadable") == 0 && unreadable_skipped) {
-                print_message("skipped case unreadable: running as root (or with CAP_DAC_OVERRIDE), chmod 000 "
+                print_message("skipped case unreadable: CAP_DAC_OVERRIDE could not be dropped, chmod 000 "
                               "does not stop reading\n");
                 continue;
             }
@@ -903,10 +945,7 @@ static void output_faults(void **state)
     write_file("readonly/good.csv", before, n0);
     chmod(ro, 0555);
     snprintf(sub, sizeof sub, "%s/probe", ro);
-    int fd = open(sub, O_WRONLY | O_CREAT | O_EXCL, 0644);
-    if (fd >= 0) {
-        close(fd);
-        unlink(sub);
+    if (!refused_to_child(sub, O_WRONLY | O_CREAT | O_EXCL)) {
         print_message("skipped: a read-only directory does not stop root; the file-size limit above stands "
                       "for the failing write\n");
     } else {
