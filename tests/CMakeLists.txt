@@ -38,6 +38,8 @@ add_dependencies(test_cli tribodyn)
 td_test(test_catalogue)
 add_dependencies(test_catalogue tribodyn)
 set_tests_properties(test_catalogue PROPERTIES TIMEOUT 600)
+# docs/guide.md's preset reference against the key table (TD_SOURCE_DIR finds it)
+td_test(test_guide)
 
 # the explorer in a real terminal (tmux)
 find_program(TMUX tmux)
