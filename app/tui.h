@@ -95,6 +95,16 @@ const tui_view_info *tui_view_get(tui_view v);
 
 typedef enum { OVERLAY_NONE, OVERLAY_CONVENTIONAL, OVERLAY_PREVIOUS } tui_overlay;
 
+/* Raster views as cells of block symbols (the default: works everywhere),
+ * or as inline images for terminals that show them. */
+typedef enum { IMAGES_OFF, IMAGES_SIXEL, IMAGES_KITTY, IMAGES_COUNT } tui_images;
+
+typedef struct {
+    struct _cairo_surface *img; /* NOLINT(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp) */
+    tui_images mode;
+    int y, x, rows, cols;
+} tui_placement;
+
 /* ---- the state ---- */
 
 typedef struct {
@@ -121,6 +131,9 @@ typedef struct {
     td_params sweep_params;  /* the parameters it was swept at */
     short raster_pair[256 * 256]; /* colour pairs of the raster view, by fg * 256 + bg */
     int raster_next;
+    tui_images images;       /* raster views as inline images (off by default) */
+    tui_placement image_want;   /* where this frame wants the inline image (img NULL: none) */
+    tui_placement image_shown;  /* where the terminal shows one now */
     char film_key[1024];
     bool film_failed;        /* the last film job failed: do not retry until the inputs change */
 
@@ -197,6 +210,15 @@ void tui_request_sweep(tui *t);
 bool tui_same_params(const td_params *a, const td_params *b);
 /* Draws an image with chafa into the rectangle (colours as the terminal has them). */
 void tui_raster_draw(tui *t, struct _cairo_surface *img, int y0, int x0, int rows, int cols);
+/* After the frame is on the terminal: shows, moves or removes the inline
+ * image the frame asked for (image_want). */
+void tui_images_flush(tui *t);
+/* The terminal lost or will lose the image (resize, full redraw): removes
+ * a kitty placement and places it anew at the next flush. */
+void tui_images_forget(tui *t);
+/* "off", "sixel", "kitty"; -1 for another name. */
+const char *tui_images_name(tui_images m);
+int tui_images_parse(const char *name);
 /* Collects a finished job and starts a queued one. Returns true if the
  * screen must be redrawn. */
 bool tui_poll_worker(tui *t);

@@ -271,9 +271,11 @@ void tui_draw(tui *t)
     int rows, cols;
     getmaxyx(stdscr, rows, cols);
     erase();
+    memset(&t->image_want, 0, sizeof t->image_want);
     if (rows < 10 || cols < 40) {
         put(0, 0, "tribodyn: the terminal is too small (at least 40 x 10); q quits", cols);
         refresh();
+        tui_images_flush(t);
         return;
     }
     draw_title(t, cols);
@@ -283,10 +285,13 @@ void tui_draw(tui *t)
     draw_message(t, rows - 3, cols);
     draw_status(t, rows - 2, cols);
     draw_keybar(t, rows - 1, cols);
-    if (t->help)
+    if (t->help) {
         draw_help(t, rows, cols);
+        memset(&t->image_want, 0, sizeof t->image_want); /* the help is on top */
+    }
     if (t->prompt != PROMPT_NONE && t->prompt != PROMPT_QUIT)
         draw_message(t, rows - 3, cols); /* leaves the cursor at the prompt */
     refresh();
+    tui_images_flush(t);
     t->last_frame_ms = tui_now_ms() - t0;
 }

@@ -112,6 +112,16 @@ static void surface_kind(tui *t)
 
 static void next_view(tui *t) { set_view(t, (tui_view)((t->view + 1) % VIEW_COUNT)); }
 
+static void cycle_images(tui *t)
+{
+    t->images = (tui_images)((t->images + 1) % IMAGES_COUNT);
+    if (t->images == IMAGES_OFF)
+        tui_set_message(t, false, "raster views as text cells (works in every terminal)");
+    else
+        tui_set_message(t, false, "raster views as %s images: the terminal must show %s (I switches)",
+                        tui_images_name(t->images), tui_images_name(t->images));
+}
+
 /* the time window of the histories, in mesh periods */
 static double run_periods(const tui *t)
 {
@@ -254,6 +264,7 @@ static void cancel(tui *t)
 
 static void redraw(tui *t)
 {
+    tui_images_forget(t);
     clearok(curscr, TRUE);
     t->dirty_screen = true;
 }
@@ -278,6 +289,8 @@ static const binding bindings[] = {
     {'9', 0, "9", "view: oil film tangential damping along the path", view_9},
     {'0', 0, "0", "view: 3-D pressure (or film) over the contact and the path", view_0},
     {'f', 0, "f", "3-D view: switch between pressure and film", surface_kind},
+    {'I', 0, "I", "3-D view: text cells, sixel or kitty inline images (for terminals that show them)",
+     cycle_images},
     {'S', 0, "S", "view: spectrum of the steady DTE in mesh orders", view_spectrum},
     {'B', 0, "B", "view: sweep of omega_e up and down (bifurcation, frequency response)", view_sweep},
     {'\t', 0, "Tab", "next view", next_view},

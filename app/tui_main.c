@@ -431,6 +431,7 @@ static void prompt_key(tui *t, int key)
 static void handle_input(tui *t, int key)
 {
     if (key == KEY_RESIZE) {
+        tui_images_forget(t); /* the terminal may have dropped it; placed anew */
         t->dirty_screen = true;
         return;
     }
@@ -557,13 +558,15 @@ static bool script_step(tui *t)
 
 static void usage(void)
 {
-    puts("usage: tribodyn [tui] [--preset FILE] [--set SECTION.KEY=VALUE] [--no-cache]\n"
+    puts("usage: tribodyn [tui] [--preset FILE] [--set SECTION.KEY=VALUE] [--no-cache] [--images MODE]\n"
          "\n"
          "The explorer: parameters on the left, the plot on the right. ? shows the keys.\n"
          "s, n and t toggle the oil film stiffness, normal damping and tangential damping;\n"
          "1-9 switch views; o overlays the conventional model or the previous run; p renders\n"
          "the view to PNG. Works over SSH, in 80 x 24 and up, with or without colours.\n"
          "\n"
+         "  --images MODE  the 3-D view as text cells (off, the default) or as sixel or\n"
+         "                 kitty inline images, for terminals that show them (key I)\n"
          "  --script FILE  read keys from FILE instead of the keyboard (for tests):\n"
          "                 key K | type TEXT | wait | dump FILE | resize COLSxROWS | timing FILE");
 }
@@ -573,6 +576,7 @@ int cmd_tui(int argc, char **argv)
     double t_start = tui_now_ms();
     td_cli cli = {.command = "tui"};
     const char *script = NULL;
+    int images = IMAGES_OFF;
     for (int i = 1; i < argc; i++) {
         int c = cli_common_option(&cli, argc, argv, &i);
         if (c < 0)
@@ -582,6 +586,14 @@ int cmd_tui(int argc, char **argv)
         if (cli_is_option(argv[i], "script")) {
             if (!(script = cli_option_value(&cli, argc, argv, &i)))
                 return TD_EXIT_USAGE;
+        } else if (cli_is_option(argv[i], "images")) {
+            const char *v = cli_option_value(&cli, argc, argv, &i);
+            if (!v)
+                return TD_EXIT_USAGE;
+            if ((images = tui_images_parse(v)) < 0) {
+                cli_error(&cli, "--images %s: expected off, sixel or kitty", v);
+                return TD_EXIT_USAGE;
+            }
         } else {
             cli_error(&cli, "unknown option '%s' (see tribodyn tui --help)", argv[i]);
             return TD_EXIT_USAGE;
@@ -597,6 +609,7 @@ int cmd_tui(int argc, char **argv)
     if (rc != TD_EXIT_OK)
         return rc;
     t.saved = t.params;
+    t.images = (tui_images)images;
     if (cli.preset)
         cli_resolve_preset(cli.preset, t.preset_path, sizeof t.preset_path);
     if (script && !(t.script = fopen(script, "r"))) {

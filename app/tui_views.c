@@ -382,7 +382,10 @@ void tui_view_draw(tui *t, int y0, int x0, int rows, int cols)
         break;
     case VIEW_SURFACE:
         if (t->surface_img && t->surface_img_pressure == t->surface_pressure) {
-            tui_raster_draw(t, t->surface_img, y0, x0, rows - 1, cols);
+            if (t->images == IMAGES_OFF)
+                tui_raster_draw(t, t->surface_img, y0, x0, rows - 1, cols);
+            else /* the cells stay blank; the image goes in after the frame */
+                t->image_want = (tui_placement){t->surface_img, t->images, y0, x0, rows - 1, cols};
             mvaddnstr(y0 + rows - 1, x0, t->surface_pressure ? " pressure over the contact and the path (f: film)"
                                                              : " film over the contact and the path (f: pressure)",
                       cols);

@@ -173,6 +173,37 @@ expect "period-1" "an unknown TERM falls back"
 keys q
 expect "EXITED-0" "quits after the fallback"
 
+# ---- inline images: the 3-D view as sixel or kitty images, off by default ----
+# (scripted, the escape sequences read from the output: tmux shows neither)
+ESC=$(printf '\033')
+printf '%s\n' wait "key 0" wait "key 1" "key 0" "key ?" "key Esc" "key q" > "$WORK/images.script"
+for mode in off sixel kitty; do
+    (cd "$WORK" && TERM=xterm-256color "$BIN" tui --images "$mode" --script images.script \
+        --set solver.ehl_nodes=241 > "images-$mode.out" 2> "images-$mode.err") ||
+        fail "tui --images $mode failed ($(cat "$WORK/images-$mode.err"))"
+done
+# count MODE PATTERN: occurrences of PATTERN in the output of --images MODE
+count() { grep -a -o -- "$2" "$WORK/images-$1.out" | wc -l; }
+# sixel: DCS P1;P2;P3 q, then the raster attributes "Pan;Pad;Ph;Pv
+sixel_re="${ESC}P[0-9;]*q\"[0-9]*;[0-9]*;[0-9][0-9]*;[0-9][0-9]*"
+kitty_re="${ESC}_Ga=T,f=32,s=[0-9][0-9]*,v=[0-9][0-9]*"
+kitty_del="${ESC}_Ga=d"
+if [ "$(count off "${ESC}P[0-9;]*q")" -ne 0 ] || [ "$(count off "${ESC}_G")" -ne 0 ]; then
+    fail "--images off (the default) wrote a sixel or kitty sequence"
+fi
+# shown on 0, removed on 1, shown on 0, removed under the help, shown after it
+n=$(count sixel "$sixel_re")
+[ "$n" -eq 3 ] || fail "--images sixel: expected 3 sixel images (view 0, back to it, after the help), got $n"
+[ "$(count sixel "${ESC}_G")" -eq 0 ] || fail "--images sixel wrote kitty sequences"
+n=$(count kitty "$kitty_re")
+[ "$n" -eq 3 ] || fail "--images kitty: expected 3 kitty images, got $n"
+n=$(count kitty "$kitty_del")
+[ "$n" -eq 2 ] || fail "--images kitty: expected 2 deletions (leaving the view, opening the help), got $n"
+if "$BIN" tui --images png > /dev/null 2> "$WORK/images-bad.err"; then
+    fail "--images png was accepted"
+fi
+grep -q "expected off, sixel or kitty" "$WORK/images-bad.err" || fail "--images png: no message naming the modes"
+
 # ---- faults: a cancelled computation, a killed explorer ----
 # a film table from an empty cache at full resolution takes seconds: time to
 # cancel it, and to kill the explorer while it runs
