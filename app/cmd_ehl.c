@@ -52,7 +52,7 @@ static int parse_point(const td_cli *cli, const char *at, const td_gear *g, doub
             return TD_EXIT_USAGE;
         }
         *s = v * 1e-3;
-        *label = "s";
+        *label = "custom";
         if (!(*s >= g->s_a_m && *s <= g->s_e_m)) {
             cli_error(cli, "--at %s: the path of contact runs from A = %.4f mm to E = %.4f mm (from N1)", at,
                       g->s_a_m * 1e3, g->s_e_m * 1e3);
@@ -147,7 +147,7 @@ static void print_json(const td_ehl_result *r, const td_ehl_case *c, const char 
 static void print_summary(const td_ehl_result *r, const td_ehl_case *c, const char *label, double s)
 {
     film_formulas f = formulas(c, r);
-    printf("tribodyn ehl: %s point, s = %.4f mm from N1 (%s)\n", label, s * 1e3,
+    printf("tribodyn ehl: %s point, s = %.4f mm from N1 (%s)\n", strcmp(label, "custom") == 0 ? "chosen" : label, s * 1e3,
            isinf(c->tau0_pa) ? "Newtonian" : "Ree-Eyring");
     printf("  contact   w = %.4g kN/m, R = %.4g mm, u_e = %.4g m/s, u_s = %.4g m/s\n", r->load_n_per_m * 1e-3,
            r->radius_m * 1e3, r->u_entrain_m_s, r->u_slide_m_s);

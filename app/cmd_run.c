@@ -281,7 +281,7 @@ int cmd_run(int argc, char **argv)
     td_error err;
     td_error_clear(&err);
     if (model && strcmp(model, "all") != 0 && td_model_select(&p, model, &err) != TD_OK) {
-        cli_error(&cli, "--model %s", err.msg);
+        cli_error(&cli, "--model %s: %s (or all, the five side by side)", model, err.msg);
         return TD_EXIT_USAGE;
     }
     for (int s = 0; s < 3; s++)

@@ -323,7 +323,7 @@ int cmd_sweep(int argc, char **argv)
     td_error err;
     td_error_clear(&err);
     if (model && td_model_select(&p, model, &err) != TD_OK) {
-        cli_error(&cli, "--model %s", err.msg);
+        cli_error(&cli, "--model %s: %s", model, err.msg);
         return TD_EXIT_USAGE;
     }
     cli_install_interrupt();
