@@ -3,11 +3,16 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 add_library(tdrender STATIC
   td_plot.c
+  td_plot_layout.c
+  td_plot_legend.c
+  td_plot_file.c
   td_plot_ticks.c
   td_plot_text.c
   td_colormap.c
   td_glctx_osmesa.c
   td_surface.c
+  td_surface_scene.c
+  td_surface_raster.c
   td_figures.c
   td_braille.c
 )

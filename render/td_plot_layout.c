@@ -1,0 +1,610 @@
+/* The figure's layout: validation of the figure data, axis ranges from the
+ * data, ticks fitted to the axis lengths, margins from the measured labels,
+ * and the panel grid with its data rectangles aligned across rows and
+ * columns. */
+#include "td_plot_internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+    double lo, hi;
+    bool any;
+} span;
+
+/* ---- small helpers ---- */
+
+bool plot_finite_pos(double v)
+{
+    return isfinite(v) && v > 0;
+}
+
+bool plot_value_ok(double v, bool log)
+{
+    return isfinite(v) && (!log || v > 0);
+}
+
+static void span_add(span *s, double v)
+{
+    if (!s->any) {
+        s->lo = s->hi = v;
+        s->any = true;
+    } else {
+        if (v < s->lo)
+            s->lo = v;
+        if (v > s->hi)
+            s->hi = v;
+    }
+}
+
+/* position of v along the axis, 0 at lo and 1 at hi, bounded so that it
+ * can become a device coordinate; v must be plot_value_ok */
+double plot_frac(const axis *a, double v)
+{
+    double u;
+    if (a->log)
+        u = (log10(v) - a->l0) / (a->l1 - a->l0);
+    else
+        u = (v / 2 - a->lo / 2) / (a->hi / 2 - a->lo / 2); /* halves: no overflow near DBL_MAX */
+    if (!(u > -1e6))
+        return -1e6;
+    return u > 1e6 ? 1e6 : u;
+}
+
+bool plot_axis_has(const axis *a, double v)
+{
+    double mn = fmin(a->lo, a->hi), mx = fmax(a->lo, a->hi);
+    double tol = a->log ? 0 : (mx / 2 - mn / 2) * 2e-9;
+    return v >= mn - tol && v <= mx + tol;
+}
+
+void plot_grid_of(const td_figure *f, int *rows, int *cols)
+{
+    int r = f->rows, c = f->cols, n = f->npanels > 0 ? f->npanels : 1;
+    if (r <= 0 && c <= 0) {
+        r = n;
+        c = 1;
+    } else if (r <= 0)
+        r = (n + c - 1) / c;
+    else if (c <= 0)
+        c = (n + r - 1) / r;
+    *rows = r;
+    *cols = c;
+}
+
+void td_plot_page_size(const td_figure *f, double *width_pt, double *height_pt)
+{
+    int rows = 1, cols = 1;
+    if (f) {
+        plot_grid_of(f, &rows, &cols);
+        if (rows < 1 || rows > MAX_GRID)
+            rows = 1;
+        if (cols < 1 || cols > MAX_GRID)
+            cols = 1;
+    }
+    /* one panel is a 3:2 slide or column figure; stacked histories get
+     * shorter panels (3 rows: 480 x 570, each data area about 140 pt) */
+    double w = 480 + 200 * (cols - 1), h = 320 + 125 * (rows - 1);
+    if (f && plot_finite_pos(f->width_pt) && f->width_pt <= MAX_PAGE_PT)
+        w = f->width_pt;
+    if (f && plot_finite_pos(f->height_pt) && f->height_pt <= MAX_PAGE_PT)
+        h = f->height_pt;
+    if (width_pt)
+        *width_pt = w;
+    if (height_pt)
+        *height_pt = h;
+}
+
+/* ---- validation: every error is found before anything is drawn ---- */
+
+static td_status check_axis(const td_axis *a, int k, const char *name, td_error *err)
+{
+    if (isinf(a->lo) || isinf(a->hi))
+        return td_fail(err, TD_ERR_INVALID,
+                       "panel %d: the %s axis limits are %g .. %g; give finite limits, or NAN for a limit "
+                       "from the data",
+                       k, name, a->lo, a->hi);
+    if (a->log && ((!isnan(a->lo) && a->lo <= 0) || (!isnan(a->hi) && a->hi <= 0)))
+        return td_fail(err, TD_ERR_INVALID,
+                       "panel %d: the %s axis is logarithmic but its limits are %g .. %g; give positive "
+                       "limits, or NAN for a limit from the data",
+                       k, name, a->lo, a->hi);
+    return TD_OK;
+}
+
+td_status plot_validate(const td_figure *f, td_error *err)
+{
+    if (!f)
+        return td_fail(err, TD_ERR_INVALID, "no figure given (NULL)");
+    if (f->npanels <= 0 || !f->panels)
+        return td_fail(err, TD_ERR_INVALID,
+                       "the figure has no panels (npanels = %d, panels %s); give at least one panel", f->npanels,
+                       f->panels ? "set" : "NULL");
+    if (f->rows < 0 || f->cols < 0 || f->rows > MAX_GRID || f->cols > MAX_GRID)
+        return td_fail(err, TD_ERR_INVALID, "the panel grid is %d x %d; rows and cols must be 0 .. %d (0, 0: "
+                       "one column)", f->rows, f->cols, MAX_GRID);
+    int rows, cols;
+    plot_grid_of(f, &rows, &cols);
+    if (rows > MAX_GRID || cols > MAX_GRID || (long)rows * cols < f->npanels)
+        return td_fail(err, TD_ERR_INVALID,
+                       "a grid of %d x %d panels cannot hold the figure's %d panels; give rows x cols >= npanels "
+                       "(at most %d each way)",
+                       rows, cols, f->npanels, MAX_GRID);
+    if (isnan(f->width_pt) || isnan(f->height_pt) || f->width_pt < 0 || f->height_pt < 0 ||
+        f->width_pt > MAX_PAGE_PT || f->height_pt > MAX_PAGE_PT)
+        return td_fail(err, TD_ERR_INVALID, "the page size is %g x %g pt; give 0 (default) or 1 .. %g pt",
+                       f->width_pt, f->height_pt, MAX_PAGE_PT);
+    for (int k = 0; k < f->npanels; k++) {
+        const td_panel *p = &f->panels[k];
+        if (p->nseries < 0 || (p->nseries > 0 && !p->series))
+            return td_fail(err, TD_ERR_INVALID, "panel %d: nseries is %d with series %s; give nseries >= 0 and "
+                           "the series array", k + 1, p->nseries, p->series ? "set" : "NULL");
+        td_status st;
+        if ((st = check_axis(&p->x, k + 1, "x", err)) != TD_OK ||
+            (st = check_axis(&p->y, k + 1, "y", err)) != TD_OK ||
+            (st = check_axis(&p->y2, k + 1, "right y", err)) != TD_OK)
+            return st;
+        for (int j = 0; j < p->nseries; j++) {
+            const td_series *s = &p->series[j];
+            if (s->kind != TD_SERIES_LINE && s->kind != TD_SERIES_SCATTER && s->kind != TD_SERIES_STEM)
+                return td_fail(err, TD_ERR_INVALID, "panel %d, series %d: kind is %d; use TD_SERIES_LINE, "
+                               "TD_SERIES_SCATTER or TD_SERIES_STEM", k + 1, j + 1, (int)s->kind);
+            if (s->axis != 0 && s->axis != 1)
+                return td_fail(err, TD_ERR_INVALID, "panel %d, series %d: axis is %d; use 0 (left y axis) or 1 "
+                               "(right y axis)", k + 1, j + 1, s->axis);
+        }
+    }
+    return TD_OK;
+}
+
+/* ---- ranges and ticks ---- */
+
+bool plot_series_usable(const td_series *s)
+{
+    return s->x && s->y && s->n > 0;
+}
+
+static const td_axis *yspec(const td_panel *p, int which)
+{
+    return which ? &p->y2 : &p->y;
+}
+
+/* x range of the drawable points */
+static span x_data(const td_panel *p, bool xlog)
+{
+    span s = {0, 0, false};
+    for (int j = 0; j < p->nseries; j++) {
+        const td_series *se = &p->series[j];
+        if (!plot_series_usable(se))
+            continue;
+        bool ylog = yspec(p, se->axis)->log;
+        for (int i = 0; i < se->n; i++)
+            if (plot_value_ok(se->x[i], xlog) && plot_value_ok(se->y[i], ylog))
+                span_add(&s, se->x[i]);
+    }
+    return s;
+}
+
+/* y range of one axis over the points whose x is visible */
+static span y_data(const td_panel *p, int which, const axis *x)
+{
+    span s = {0, 0, false};
+    bool ylog = yspec(p, which)->log;
+    for (int j = 0; j < p->nseries; j++) {
+        const td_series *se = &p->series[j];
+        if (se->axis != which || !plot_series_usable(se))
+            continue;
+        bool any = false;
+        for (int i = 0; i < se->n; i++)
+            if (plot_value_ok(se->x[i], x->log) && plot_value_ok(se->y[i], ylog) && plot_axis_has(x, se->x[i])) {
+                span_add(&s, se->y[i]);
+                any = true;
+            }
+        if (any && se->kind == TD_SERIES_STEM && !ylog)
+            span_add(&s, 0); /* stems stand on zero */
+    }
+    return s;
+}
+
+bool plot_degenerate(double lo, double hi)
+{
+    double d = fabs(hi / 2 - lo / 2) * 2;
+    return !(d >= 1e-303) || d <= fmax(fabs(lo), fabs(hi)) * 1e-10;
+}
+
+/* the axis range: explicit ends kept, the others from the data widened to
+ * nice ticks; never degenerate, never non-finite */
+static void resolve_range(axis *a, double elo, double ehi, span data, bool log, int target)
+{
+    a->log = log;
+    double lo, hi;
+    if (!isnan(elo) && !isnan(ehi)) {
+        lo = elo;
+        hi = ehi;
+        bool bad = log ? !(fmax(lo, hi) > fmin(lo, hi) * (1 + 1e-10)) : plot_degenerate(lo, hi);
+        if (bad) {
+            td_ticks_nice_range(&lo, &hi, target, log);
+        }
+    } else {
+        double dlo = data.any ? data.lo : (log ? 1 : 0), dhi = data.any ? data.hi : (log ? 10 : 1);
+        lo = isnan(elo) ? dlo : elo;
+        hi = isnan(ehi) ? dhi : ehi;
+        if (lo > hi) { /* one explicit end beyond all the data: a range from that end */
+            if (!isnan(elo))
+                hi = lo;
+            else
+                lo = hi;
+        }
+        td_ticks_nice_range(&lo, &hi, target, log);
+        double nlo = lo, nhi = hi;
+        if (!isnan(elo))
+            lo = elo;
+        if (!isnan(ehi))
+            hi = ehi;
+        if (!(hi > lo) || (log ? !(hi > lo * (1 + 1e-10)) : plot_degenerate(lo, hi))) {
+            lo = nlo;
+            hi = nhi;
+        }
+    }
+    if (log) {
+        if (!plot_finite_pos(lo))
+            lo = 1;
+        if (!plot_finite_pos(hi) || hi == lo)
+            hi = lo * 10;
+        a->l0 = log10(lo);
+        a->l1 = log10(hi);
+        if (!(fabs(a->l1 - a->l0) > 1e-12)) {
+            lo = 1;
+            hi = 10;
+            a->l0 = 0;
+            a->l1 = 1;
+        }
+    } else if (!isfinite(lo) || !isfinite(hi) || plot_degenerate(lo, hi)) {
+        lo = 0;
+        hi = 1;
+    }
+    a->lo = lo;
+    a->hi = hi;
+}
+
+static int exponent_of(double v)
+{
+    int e = (int)floor(log10(fabs(v)));
+    double m = fabs(v) / pow(10.0, e);
+    if (m >= 10 * (1 - 1e-12))
+        e++;
+    else if (m < 1 - 1e-12)
+        e--;
+    return e;
+}
+
+/* v x 10^e, exact-operand style: 10^|e| is exact up to 10^22 */
+static double scale10(double v, int e)
+{
+    return e >= 0 ? v * pow(10.0, e) : v / pow(10.0, -e);
+}
+
+static void make_ticks(cairo_t *cr, axis *a, int target)
+{
+    double mn = fmin(a->lo, a->hi), mx = fmax(a->lo, a->hi);
+    td_ticks t;
+    if (a->log)
+        td_ticks_log(mn, mx, target, &t);
+    else
+        td_ticks_linear(mn, mx, target, &t);
+    /* keep the ticks on the axis (a degenerate explicit range may give others) */
+    int n = 0;
+    for (int i = 0; i < t.n; i++)
+        if (plot_axis_has(a, t.v[i]))
+            t.v[n++] = t.v[i];
+    t.n = n;
+    a->ticks = t;
+    a->label_w = a->label_asc = a->label_desc = a->first_w = a->last_w = 0;
+    /* one factor for the axis reads better than 10^e on every tick */
+    td_ticks shown = t;
+    a->scaled = false;
+    double mag = 0;
+    for (int i = 0; i < t.n; i++)
+        mag = fmax(mag, fabs(t.v[i]));
+    if (!a->log && t.exponent && mag > 0 && t.step > 0) {
+        int e = exponent_of(mag), es = exponent_of(t.step);
+        double sm = t.step / pow(10.0, es);
+        for (int i = 0; i < t.n; i++)
+            shown.v[i] = scale10(t.v[i], -e);
+        shown.step = scale10(t.step, -e);
+        shown.exponent = false;
+        int dec = e - es + (fabs(sm - 2.5) < 1e-6 ? 1 : 0);
+        shown.decimals = dec > 0 ? dec : 0;
+        a->scaled = true;
+        a->factor = e;
+    }
+    for (int i = 0; i < t.n; i++) {
+        td_ticks_label_markup(&shown, shown.v[i], a->labels[i], sizeof a->labels[i]);
+        td_text_extent e;
+        td_text_measure(cr, a->labels[i], FS_TICK, &e);
+        a->label_w = fmax(a->label_w, e.width);
+        a->label_asc = fmax(a->label_asc, e.ascent);
+        a->label_desc = fmax(a->label_desc, e.descent);
+        if (i == 0)
+            a->first_w = e.width;
+        a->last_w = e.width;
+    }
+}
+
+/* the smallest distance in points between neighbouring ticks */
+double plot_tick_spacing(const axis *a, double length)
+{
+    double best = INFINITY;
+    for (int i = 1; i < a->ticks.n; i++) {
+        double d = fabs(plot_frac(a, a->ticks.v[i]) - plot_frac(a, a->ticks.v[i - 1])) * length;
+        if (d < best)
+            best = d;
+    }
+    return best;
+}
+
+/* tick intervals wanted along an axis of len points */
+static int x_target(double len)
+{
+    int t = (int)lround(len / 65);
+    return t < 2 ? 2 : t > 10 ? 10 : t;
+}
+
+static int y_target(double len)
+{
+    int t = (int)lround(len / 38);
+    return t < 2 ? 2 : t > 8 ? 8 : t;
+}
+
+/* the axis label as drawn: with the factor of scaled tick labels put in
+ * front of the unit, "F_{m} (N)" -> "F_{m} (10^{9} N)", or appended */
+static void axis_text(axis *a, const char *label)
+{
+    const char *l = label ? label : "";
+    if (!a->scaled) {
+        snprintf(a->text, sizeof a->text, "%s", l);
+        return;
+    }
+    char f[48];
+    snprintf(f, sizeof f, "10^{%s%d}", a->factor < 0 ? "\xe2\x88\x92" : "", abs(a->factor));
+    size_t n = strlen(l);
+    while (n > 0 && l[n - 1] == ' ')
+        n--;
+    const char *open = NULL;
+    if (n > 0 && l[n - 1] == ')')
+        for (const char *c = l; c < l + n - 1; c++)
+            if (*c == '(')
+                open = c;
+    if (open)
+        snprintf(a->text, sizeof a->text, "%.*s%s %s", (int)(open + 1 - l), l, f, open + 1);
+    else if (n > 0)
+        snprintf(a->text, sizeof a->text, "%.*s (\xc3\x97%s)", (int)n, l, f);
+    else
+        snprintf(a->text, sizeof a->text, "\xc3\x97%s", f);
+}
+
+/* fewer ticks until the labels stand apart */
+void plot_fit_ticks(cairo_t *cr, axis *a, double length, bool horizontal, const char *label)
+{
+    int target = horizontal ? x_target(length) : y_target(length);
+    make_ticks(cr, a, target);
+    while (target > 2 && a->ticks.n > 2) {
+        double need = horizontal ? a->label_w + 8 : (a->label_asc + a->label_desc) * 1.8;
+        if (plot_tick_spacing(a, length) >= need)
+            break;
+        make_ticks(cr, a, --target);
+    }
+    axis_text(a, label);
+}
+
+/* raises the top of a data span so that the data keep below 1 - h of the axis */
+static void lift(span *sp, bool log, double h)
+{
+    if (!sp->any || !(sp->hi > sp->lo))
+        return;
+    double nh;
+    if (log)
+        nh = pow(10.0, log10(sp->lo) + (log10(sp->hi) - log10(sp->lo)) / (1 - h));
+    else
+        nh = sp->lo + 2 * ((sp->hi / 2 - sp->lo / 2) / (1 - h));
+    if (isfinite(nh) && nh > sp->hi)
+        sp->hi = nh;
+}
+
+/* ranges of every panel (shared x columns together), for data areas of the
+ * given sizes */
+static void compute_ranges(const td_figure *f, pstate *ps, int cols, const double *len_x, const double *len_y)
+{
+    for (int k = 0; k < f->npanels; k++) {
+        pstate *s = &ps[k];
+        const td_panel *p = s->p;
+        if (s->fills)
+            continue;
+        bool xlog = p->x.log;
+        double elo = p->x.lo, ehi = p->x.hi;
+        span xs = x_data(p, xlog);
+        if (f->share_x) {
+            /* one x axis per column: the bottom panel's scale, the union of the data, explicit limits of any */
+            int bottom = k;
+            while (bottom + cols < f->npanels)
+                bottom += cols;
+            xlog = f->panels[bottom].x.log;
+            xs.any = false;
+            bool have_lo = false, have_hi = false;
+            for (int q = s->col; q < f->npanels; q += cols) {
+                if (ps[q].fills)
+                    continue;
+                const td_panel *pq = &f->panels[q];
+                span sq = x_data(pq, xlog);
+                if (sq.any) {
+                    span_add(&xs, sq.lo);
+                    span_add(&xs, sq.hi);
+                }
+                if (!have_lo && !isnan(pq->x.lo) && (!xlog || pq->x.lo > 0)) {
+                    elo = pq->x.lo;
+                    have_lo = true;
+                }
+                if (!have_hi && !isnan(pq->x.hi) && (!xlog || pq->x.hi > 0)) {
+                    ehi = pq->x.hi;
+                    have_hi = true;
+                }
+            }
+            if (!have_lo)
+                elo = NAN;
+            if (!have_hi)
+                ehi = NAN;
+        }
+        resolve_range(&s->x, elo, ehi, xs, xlog, x_target(len_x[k]));
+        span y0s = y_data(p, 0, &s->x), y1s = y_data(p, 1, &s->x);
+        if (s->headroom > 0) {
+            if (isnan(p->y.hi))
+                lift(&y0s, p->y.log, s->headroom);
+            if (isnan(p->y2.hi))
+                lift(&y1s, p->y2.log, s->headroom);
+        }
+        resolve_range(&s->y, p->y.lo, p->y.hi, y0s, p->y.log, y_target(len_y[k]));
+        resolve_range(&s->y2, p->y2.lo, p->y2.hi, y1s, p->y2.log, y_target(len_y[k]));
+        s->has_data = y0s.any || y1s.any;
+        s->has_y2 = false;
+        for (int j = 0; j < p->nseries; j++)
+            if (p->series[j].axis == 1)
+                s->has_y2 = true;
+    }
+}
+
+/* ---- layout ---- */
+
+double plot_text_h(cairo_t *cr, const char *markup, double size)
+{
+    if (!markup || !*markup)
+        return 0;
+    td_text_extent e;
+    td_text_measure(cr, markup, size, &e);
+    return e.ascent + e.descent;
+}
+
+bool plot_has_text(const char *s)
+{
+    return s && *s;
+}
+
+static void panel_margins(cairo_t *cr, const td_figure *f, pstate *s, double est_h)
+{
+    const td_panel *p = s->p;
+    double ylab = plot_text_h(cr, s->y.text, FS_LABEL);
+    s->ml = PAD + (ylab > 0 ? ylab + LABEL_GAP : 0) + s->y.label_w + TICK_GAP + TICK_LEN;
+    if (s->x_labels) /* the first x tick label reaches left of the frame */
+        s->ml = fmax(s->ml, PAD + s->x.first_w / 2);
+    if (s->has_y2) {
+        double y2lab = plot_text_h(cr, s->y2.text, FS_LABEL);
+        s->mr = PAD + (y2lab > 0 ? y2lab + LABEL_GAP : 0) + s->y2.label_w + TICK_GAP + TICK_LEN;
+    } else
+        s->mr = PAD + (s->x_labels ? s->x.last_w / 2 : 0);
+    s->cb_w = 0;
+    if (p->colorbar_label) {
+        s->cb_w =
+            td_plot_colorbar(cr, 0, 0, CB_W, est_h, p->colorbar_lo, p->colorbar_hi, p->colorbar_label, false);
+        s->mr = (s->has_y2 ? s->mr - PAD : 0) + CB_GAP + s->cb_w + PAD;
+    }
+    double half_label = (s->y.label_asc + s->y.label_desc) / 2 + 1;
+    s->mt = fmax(PAD * 0.75, half_label + 2);
+    if (plot_has_text(p->title))
+        s->mt = PAD * 0.75 + plot_text_h(cr, p->title, FS_PANEL_TITLE) + 7;
+    if (s->x_labels) {
+        double xlab = plot_text_h(cr, s->x.text, FS_LABEL);
+        s->mb = TICK_LEN + TICK_GAP + s->x.label_asc + s->x.label_desc + (xlab > 0 ? LABEL_GAP + xlab : 0) + PAD;
+    } else
+        s->mb = f->share_x ? fmax(SHARED_GAP, half_label) : PAD;
+}
+
+/* Data rectangles of equal size across the grid, margins aligned per row and
+ * column so that stacked axes line up. */
+static void place(const td_figure *f, pstate *ps, int rows, int cols, double x0, double y0, double w, double h)
+{
+    double ml[MAX_GRID] = {0}, mr[MAX_GRID] = {0}, mt[MAX_GRID] = {0}, mb[MAX_GRID] = {0};
+    bool colset[MAX_GRID] = {false}, rowset[MAX_GRID] = {false};
+    for (int k = 0; k < f->npanels; k++) {
+        pstate *s = &ps[k];
+        if (s->fills)
+            continue;
+        ml[s->col] = fmax(ml[s->col], s->ml);
+        mr[s->col] = fmax(mr[s->col], s->mr);
+        mt[s->row] = fmax(mt[s->row], s->mt);
+        mb[s->row] = fmax(mb[s->row], s->mb);
+        colset[s->col] = rowset[s->row] = true;
+    }
+    double sumx = 0, sumy = 0;
+    for (int c = 0; c < cols; c++) {
+        if (!colset[c])
+            ml[c] = mr[c] = PAD;
+        sumx += ml[c] + mr[c];
+    }
+    for (int r = 0; r < rows; r++) {
+        if (!rowset[r])
+            mt[r] = mb[r] = PAD;
+        sumy += mt[r] + mb[r];
+    }
+    double dw = fmax(MIN_RECT, (w - sumx) / cols), dh = fmax(MIN_RECT, (h - sumy) / rows);
+    double colx[MAX_GRID], rowy[MAX_GRID];
+    double x = x0;
+    for (int c = 0; c < cols; c++) {
+        colx[c] = x;
+        x += ml[c] + dw + mr[c];
+    }
+    double y = y0;
+    for (int r = 0; r < rows; r++) {
+        rowy[r] = y;
+        y += mt[r] + dh + mb[r];
+    }
+    for (int k = 0; k < f->npanels; k++) {
+        pstate *s = &ps[k];
+        /* cppcheck-suppress uninitvar ; a panel's column and row are inside the grid, all of it set above */
+        s->cx = colx[s->col];
+        /* cppcheck-suppress uninitvar ; as the column */
+        s->cy = rowy[s->row];
+        s->cw = ml[s->col] + dw + mr[s->col];
+        s->ch = mt[s->row] + dh + mb[s->row];
+        s->rx = s->cx + ml[s->col];
+        s->ry = s->cy + mt[s->row];
+        s->rw = dw;
+        s->rh = dh;
+    }
+}
+
+void plot_equal_aspect(pstate *s)
+{
+    if (!s->p->equal_aspect || s->x.log || s->y.log)
+        return;
+    double dx = fabs(s->x.hi / 2 - s->x.lo / 2) * 2, dy = fabs(s->y.hi / 2 - s->y.lo / 2) * 2;
+    double sx = s->rw / dx, sy = s->rh / dy;
+    if (!plot_finite_pos(sx) || !plot_finite_pos(sy))
+        return;
+    if (sx > sy) {
+        double nw = fmax(MIN_RECT, dx * sy);
+        s->rx += (s->rw - nw) / 2;
+        s->rw = nw;
+    } else {
+        double nh = fmax(MIN_RECT, dy * sx);
+        s->ry += (s->rh - nh) / 2;
+        s->rh = nh;
+    }
+}
+
+void plot_layout_pass(cairo_t *cr, const td_figure *f, pstate *ps, int rows, int cols, double top, double width,
+                      double height, const double *lx, const double *ly)
+{
+    compute_ranges(f, ps, cols, lx, ly);
+    for (int k = 0; k < f->npanels; k++) {
+        pstate *s = &ps[k];
+        if (s->fills)
+            continue;
+        plot_fit_ticks(cr, &s->x, lx[k], true, s->p->x.label);
+        plot_fit_ticks(cr, &s->y, ly[k], false, s->p->y.label);
+        if (s->has_y2)
+            plot_fit_ticks(cr, &s->y2, ly[k], false, s->p->y2.label);
+        panel_margins(cr, f, s, ly[k]);
+    }
+    place(f, ps, rows, cols, 0, top, width, height - top);
+}

@@ -1,0 +1,233 @@
+/* The legend of a panel: its entries, a box placed where it covers the
+ * least data (an occupancy grid of the series as drawn), and the room it
+ * asks above the data when it cannot avoid them. */
+#include "td_plot_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* the legend's occupancy grid over the data rectangle */
+#define GX 64
+#define GY 48
+
+static void legend_sample(cairo_t *cr, const td_series *se, double x, double y, double len)
+{
+    double lw = plot_series_width(se);
+    switch (se->kind) {
+    case TD_SERIES_SCATTER:
+        cairo_arc(cr, x + len / 2, y, fmax(lw / 2, 1.6), 0, 2 * M_PI);
+        cairo_fill(cr);
+        break;
+    case TD_SERIES_STEM:
+        cairo_set_line_width(cr, lw);
+        cairo_set_dash(cr, NULL, 0, 0);
+        cairo_move_to(cr, x + len / 2, y + 4);
+        cairo_line_to(cr, x + len / 2, y - 3);
+        cairo_stroke(cr);
+        cairo_arc(cr, x + len / 2, y - 3, lw + 0.8, 0, 2 * M_PI);
+        cairo_fill(cr);
+        break;
+    case TD_SERIES_LINE:
+    default:
+        cairo_set_line_width(cr, fmin(lw, 4));
+        plot_set_dash(cr, se, fmin(lw, 2));
+        cairo_move_to(cr, x, y);
+        cairo_line_to(cr, x + len, y);
+        cairo_stroke(cr);
+        cairo_set_dash(cr, NULL, 0, 0);
+        break;
+    }
+}
+
+/* Where the data are: a coarse grid of counts over the data rectangle, the
+ * series traced as they are drawn (lines through every cell they cross). */
+typedef struct {
+    int *cells; /* GX x GY counts */
+} occupancy;
+
+static void occ_mark(occupancy *o, double u, double w)
+{
+    if (!(u >= 0 && u <= 1 && w >= 0 && w <= 1))
+        return;
+    int i = (int)(u * GX), j = (int)(w * GY);
+    if (i >= GX)
+        i = GX - 1;
+    if (j >= GY)
+        j = GY - 1;
+    o->cells[j * GX + i]++;
+}
+
+static void occ_segment(occupancy *o, double au, double aw, double bu, double bw)
+{
+    double steps = ceil(fmax(fabs(bu - au) * GX, fabs(bw - aw) * GY) * 2);
+    int n = steps > 4 * (GX + GY) ? 4 * (GX + GY) : (int)steps;
+    for (int i = 0; i <= n; i++) {
+        double t = n > 0 ? (double)i / n : 0;
+        occ_mark(o, au + t * (bu - au), aw + t * (bw - aw));
+    }
+}
+
+static void occ_build(occupancy *o, const pstate *s)
+{
+    memset(o->cells, 0, GX * GY * sizeof *o->cells);
+    const td_panel *p = s->p;
+    for (int j = 0; j < p->nseries; j++) {
+        const td_series *se = &p->series[j];
+        if (!plot_series_usable(se))
+            continue;
+        const axis *ya = plot_y_of(s, se);
+        double base = ya->log ? 0 : plot_clampd(plot_frac(ya, 0), 0, 1);
+        bool prev = false;
+        double pu = 0, pw = 0;
+        for (int i = 0; i < se->n; i++) {
+            if (!plot_point_ok(s, se, i)) {
+                prev = false;
+                continue;
+            }
+            double u = plot_frac(&s->x, se->x[i]), w = plot_frac(ya, se->y[i]);
+            /* a point of a scatter, and (the last branch) the first point of a line */
+            if (se->kind == TD_SERIES_SCATTER)
+                occ_mark(o, u, w); /* NOLINT(bugprone-branch-clone) */
+            else if (se->kind == TD_SERIES_STEM) {
+                if (u >= 0 && u <= 1)
+                    occ_segment(o, u, base, u, plot_clampd(w, 0, 1));
+            } else if (prev) {
+                double au = pu, aw = pw, bu = u, bw = w;
+                bool c0, c1;
+                if (plot_clip_segment(&au, &aw, &bu, &bw, &c0, &c1))
+                    occ_segment(o, au, aw, bu, bw);
+            } else
+                occ_mark(o, u, w);
+            prev = true;
+            pu = u;
+            pw = w;
+        }
+    }
+}
+
+static double box_cost(const occupancy *o, const pstate *s, double bx, double by, double bw, double bh)
+{
+    /* the cells under the box, and a rim around it */
+    const double rim = 3;
+    double u0 = (bx - rim - s->rx) / s->rw, u1 = (bx + bw + rim - s->rx) / s->rw;
+    double w0 = (s->ry + s->rh - (by + bh + rim)) / s->rh, w1 = (s->ry + s->rh - (by - rim)) / s->rh;
+    int i0 = (int)floor(plot_clampd(u0, 0, 1) * GX), i1 = (int)ceil(plot_clampd(u1, 0, 1) * GX);
+    int j0 = (int)floor(plot_clampd(w0, 0, 1) * GY), j1 = (int)ceil(plot_clampd(w1, 0, 1) * GY);
+    double cost = 0;
+    for (int j = j0; j < j1 && j < GY; j++)
+        for (int i = i0; i < i1 && i < GX; i++)
+            cost += o->cells[j * GX + i];
+    return cost;
+}
+
+#define LEGEND_MAX 64
+#define LG_PAD 5.0
+#define LG_SAMPLE 18.0
+#define LG_GAP 5.0
+#define LG_ROW (FS_LEGEND * 1.42)
+#define LG_INSET 6.0
+
+typedef struct {
+    int idx[LEGEND_MAX], n;
+    double x, y, w, h;
+    double cost; /* data cells under the box where it goes */
+} legend_box;
+
+/* the entries, the box size, and the place among the corners and the top
+ * and bottom edges that covers the least data (a tie keeps the earlier) */
+static bool legend_place(cairo_t *cr, const pstate *s, const occupancy *o, legend_box *g)
+{
+    const td_panel *p = s->p;
+    double maxw = 0;
+    g->n = 0;
+    for (int j = 0; j < p->nseries && g->n < LEGEND_MAX; j++)
+        if (plot_has_text(p->series[j].label)) {
+            td_text_extent e;
+            td_text_measure(cr, p->series[j].label, FS_LEGEND, &e);
+            maxw = fmax(maxw, e.width);
+            g->idx[g->n++] = j;
+        }
+    if (g->n == 0)
+        return false;
+    /* only as many entries as fit in the data area */
+    int fit = (int)((s->rh - 2 * LG_INSET - 2 * LG_PAD + (LG_ROW - FS_LEGEND)) / LG_ROW);
+    if (fit < 1)
+        fit = 1;
+    if (g->n > fit)
+        g->n = fit;
+    maxw = fmin(maxw, fmax(40, s->rw - 2 * LG_INSET - 2 * LG_PAD - LG_SAMPLE - LG_GAP));
+    g->w = 2 * LG_PAD + LG_SAMPLE + LG_GAP + maxw;
+    g->h = 2 * (LG_PAD - 1.5) + g->n * LG_ROW;
+    static const double along[10][2] = {{1, 0},   {0, 0},    {1, 1},    {0, 1},    {0.5, 0},
+                                        {0.5, 1}, {0.25, 0}, {0.75, 0}, {0.25, 1}, {0.75, 1}};
+    double left = s->rx + LG_INSET, span_x = fmax(0, s->rw - 2 * LG_INSET - g->w);
+    double top = s->ry + LG_INSET, span_y = fmax(0, s->rh - 2 * LG_INSET - g->h);
+    g->x = left + span_x;
+    g->y = top;
+    g->cost = INFINITY;
+    for (int c = 0; c < 10; c++) {
+        double cx = left + along[c][0] * span_x, cy = top + along[c][1] * span_y;
+        double cost = o->cells ? box_cost(o, s, cx, cy, g->w, g->h) : 0;
+        if (cost < g->cost) {
+            g->cost = cost;
+            g->x = cx;
+            g->y = cy;
+        }
+    }
+    return true;
+}
+
+static void draw_legend(cairo_t *cr, const pstate *s, const legend_box *g)
+{
+    const td_panel *p = s->p;
+    cairo_save(cr);
+    cairo_rectangle(cr, g->x, g->y, g->w, g->h);
+    cairo_set_source_rgba(cr, 1, 1, 1, 0.9);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 0.7, 0.7, 0.7);
+    cairo_set_line_width(cr, 0.5);
+    cairo_stroke(cr);
+    double mid = plot_digit_mid(cr);
+    for (int k = 0; k < g->n; k++) {
+        const td_series *se = &p->series[g->idx[k]];
+        double rgb[3];
+        td_plot_color(plot_series_color(p, g->idx[k]), rgb);
+        plot_set_rgb(cr, rgb);
+        double yc = g->y + LG_PAD - 1.5 + LG_ROW * (k + 0.5);
+        legend_sample(cr, se, g->x + LG_PAD, yc, LG_SAMPLE);
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        cairo_save(cr);
+        cairo_rectangle(cr, g->x, g->y, g->w - LG_PAD / 2, g->h);
+        cairo_clip(cr);
+        td_text_draw(cr, se->label, FS_LEGEND, g->x + LG_PAD + LG_SAMPLE + LG_GAP, yc + mid, 0, 0,
+                     TD_TEXT_BASELINE);
+        cairo_restore(cr);
+    }
+    cairo_restore(cr);
+}
+
+double plot_legend_headroom(cairo_t *cr, const pstate *s)
+{
+    occupancy o = {calloc(GX * GY, sizeof(int))};
+    if (!o.cells)
+        return 0;
+    occ_build(&o, s);
+    legend_box g;
+    double headroom = 0;
+    if (legend_place(cr, s, &o, &g) && g.cost > 0)
+        headroom = fmin(0.4, (g.h + LG_INSET + 4) / s->rh);
+    free(o.cells);
+    return headroom;
+}
+
+void plot_legend_draw(cairo_t *cr, const pstate *s)
+{
+    occupancy o = {calloc(GX * GY, sizeof(int))}; /* without it the legend goes top right */
+    if (o.cells)
+        occ_build(&o, s);
+    legend_box g;
+    if (legend_place(cr, s, &o, &g))
+        draw_legend(cr, s, &g);
+    free(o.cells);
+}
