@@ -169,11 +169,17 @@ static void print_summary(const td_model *m, const td_run_result *r, const char 
     td_iso6336 iso;
     td_iso6336_stiffness(g, p, &iso);
     printf("tribodyn run: %s model (%s)\n", td_model_name(p), preset_label);
-    printf("  gear pair       %d/%d teeth, m = %g mm, contact ratio %.4f, mesh %.1f Hz\n",
-           g->teeth[0], g->teeth[1], p->module_mm, g->contact_ratio, g->mesh_frequency_hz);
-    printf("  mesh stiffness  %s: mean %.4g N/m (ISO 6336 c_gamma_alpha %.4g N/m, ratio %.2f)\n",
-           td_stiffness_model_name(p->mesh_stiffness), m->path.k_mean_n_per_m, iso.c_gamma_n_per_m,
-           m->path.k_mean_n_per_m / iso.c_gamma_n_per_m);
+    if (p->osc_enabled) {
+        /* the [oscillator] replaces the gear pair: its lines would describe nothing that ran */
+        printf("  oscillator      zeta = %g, %d stiffness harmonic%s, omega = %g (the gear pair is not used)\n",
+               p->osc_zeta, p->osc_harmonics, p->osc_harmonics == 1 ? "" : "s", p->osc_omega);
+    } else {
+        printf("  gear pair       %d/%d teeth, m = %g mm, contact ratio %.4f, mesh %.1f Hz\n", g->teeth[0],
+               g->teeth[1], p->module_mm, g->contact_ratio, g->mesh_frequency_hz);
+        printf("  mesh stiffness  %s: mean %.4g N/m (ISO 6336 c_gamma_alpha %.4g N/m, ratio %.2f)\n",
+               td_stiffness_model_name(p->mesh_stiffness), m->path.k_mean_n_per_m, iso.c_gamma_n_per_m,
+               m->path.k_mean_n_per_m / iso.c_gamma_n_per_m);
+    }
     printf("  scaling         m_e = %.4g kg, omega_n = %.6g rad/s, omega_e = %.4f, F_m = %.4f, F_e = %.3g\n",
            sc->m_e_kg, sc->omega_n_rad_s, sc->omega_e, sc->f_m, sc->f_e);
     printf("  steady state    last %d periods: mean x %.5f, rms %.5f, p-p %.5f (min %.4f, max %.4f)\n",
