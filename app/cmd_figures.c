@@ -25,8 +25,8 @@ static void usage(void)
          "\n"
          "options:\n"
          "  --out DIR                where to write (default: figures; created if missing)\n"
-         "  --format png|svg|pdf     file format (default png)\n"
-         "  --dpi N                  PNG resolution (default 150; 72 to 600)\n"
+         "  --format png|svg|pdf     file format (default: the preset's [output] format, png)\n"
+         "  --dpi N                  PNG resolution, 72 to 600 (default: [output] dpi, 150)\n"
          "  --only NAME,...          just these figures (see --list)\n"
          "  --group paper|beyond|all the paper's figures, those beyond it (sweep, spectrum,\n"
          "                           basin), or both (default)\n"
@@ -106,7 +106,7 @@ static int select_figures(const td_cli *cli, const char *only, bool *want)
 int cmd_figures(int argc, char **argv)
 {
     td_cli cli = {.command = "figures"};
-    const char *out = "figures", *format = "png", *dpi_text = NULL, *only = NULL, *group = "all";
+    const char *out = "figures", *format = NULL, *dpi_text = NULL, *only = NULL, *group = "all";
     bool list = false;
     for (int i = 1; i < argc; i++) {
         int c = cli_common_option(&cli, argc, argv, &i);
@@ -147,8 +147,8 @@ int cmd_figures(int argc, char **argv)
         return TD_EXIT_OK;
     }
     td_error err;
-    td_format fmt;
-    if (td_format_parse(format, &fmt, &err) != TD_OK) {
+    td_format fmt = TD_FORMAT_PNG;
+    if (format && td_format_parse(format, &fmt, &err) != TD_OK) {
         cli_error(&cli, "--format %s", err.msg);
         return TD_EXIT_USAGE;
     }
@@ -185,6 +185,15 @@ int cmd_figures(int argc, char **argv)
     char label[1024];
     if (rc == TD_EXIT_OK)
         rc = cli_load_params(&cli, &p, label, sizeof label);
+    if (rc == TD_EXIT_OK) {
+        /* the preset's [output] unless the command line says otherwise */
+        if (!format && td_format_parse(td_output_format_name(p.output_format), &fmt, &err) != TD_OK) {
+            cli_error(&cli, "[output] format: %s", err.msg);
+            rc = TD_EXIT_FAIL;
+        }
+        if (!dpi_text)
+            dpi = p.output_dpi;
+    }
     if (rc == TD_EXIT_OK)
         rc = prepare_dir(&cli, out);
     if (rc != TD_EXIT_OK) {

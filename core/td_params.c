@@ -10,9 +10,11 @@
 
 static const char *const stiffness_choices[] = {"ishikawa", "iso6336", "potential", NULL};
 static const char *const integrator_choices[] = {"auto", "arkode", "dp45", NULL};
+static const char *const format_choices[] = {"png", "svg", "pdf", NULL};
 
 /* TD_KEY_ENUM fields are read and written as one enum type */
 _Static_assert(sizeof(td_integrator) == sizeof(td_stiffness_model), "enum fields share one size");
+_Static_assert(sizeof(td_output_format) == sizeof(td_stiffness_model), "enum fields share one size");
 
 #define OFF(field) offsetof(td_params, field)
 #define INF HUGE_VAL
@@ -114,10 +116,16 @@ static const td_param_key keys[] = {
     {"solver", "ehl_outlet", TD_KEY_REAL, OFF(ehl_outlet), 1, 20, TD_KEY_MIN_OPEN, NULL, "half-widths",
      "EHL domain outlet in Hertz half-widths (the paper: 1.5)"},
     {"solver", "threads", TD_KEY_INT, OFF(threads), 0, 64, TD_KEY_MIN_OPEN | TD_KEY_AUTO, NULL, "threads",
-     "threads for the film table (its steady and transient marches run side by side); auto = cores"},
+     "threads for the film table: its steady and transient marches run side by side on 2 or more, one "
+     "after the other on 1 (more than 2 changes nothing); auto = 2 on a multi-core machine"},
     {"solver", "integrator", TD_KEY_ENUM, OFF(integrator), 0, 2, 0, integrator_choices, "",
      "dynamics integrator: arkode (SUNDIALS, the reference), dp45 (tribodyn's own Dormand-Prince 5(4), "
      "same method and error control, about 4 times faster); auto = dp45"},
+
+    {"output", "format", TD_KEY_ENUM, OFF(output_format), 0, 2, 0, format_choices, "",
+     "file format of tribodyn figures (--format overrides it; the explorer's p and P keys write PNG)"},
+    {"output", "dpi", TD_KEY_INT, OFF(output_dpi), 72, 600, 0, NULL, "dots per inch",
+     "resolution of PNG figures (--dpi overrides it)"},
 
     {"oscillator", "enabled", TD_KEY_BOOL, OFF(osc_enabled), 0, 1, 0, NULL, "",
      "use the dimensionless Kahraman-Singh oscillator of this section instead of the gear pair"},
@@ -207,6 +215,8 @@ void td_params_default(td_params *p)
     p->ehl_outlet = 1.5;
     p->threads = 0;
     p->integrator = TD_INTEGRATOR_AUTO;
+    p->output_format = TD_OUTPUT_PNG;
+    p->output_dpi = 150;
 
     /* Kahraman & Singh's (1990) typical values; off: the gear pair of Table 1 */
     p->osc_enabled = false;
@@ -571,4 +581,11 @@ const char *td_stiffness_model_name(td_stiffness_model m)
     if ((int)m < 0 || (int)m >= TD_STIFFNESS_MODELS)
         return "unknown";
     return stiffness_choices[m];
+}
+
+const char *td_output_format_name(td_output_format f)
+{
+    if ((int)f < 0 || (int)f > 2)
+        return "unknown";
+    return format_choices[f];
 }

@@ -29,6 +29,9 @@ typedef enum {
     TD_INTEGRATOR_DP45 = 2    /* tribodyn's own Dormand-Prince 5(4) for this 2-variable system */
 } td_integrator;
 
+/* [output] format of the figures (tribodyn figures, the explorer's P key) */
+typedef enum { TD_OUTPUT_PNG = 0, TD_OUTPUT_SVG = 1, TD_OUTPUT_PDF = 2 } td_output_format;
+
 /* Most stiffness harmonics of the dimensionless oscillator. */
 #define TD_OSC_MAX_HARMONICS 16
 
@@ -87,6 +90,10 @@ typedef struct {
     double ehl_outlet;             /* EHL domain end (the paper: 1.5) */
     int threads;                   /* worker threads for the film table; 0 = one per core (at most 2) */
     td_integrator integrator;      /* which integrator runs the dynamics */
+
+    /* [output] defaults of the figure options (--format, --dpi override them) */
+    td_output_format output_format;
+    int output_dpi;                /* PNG resolution */
 
     /* [oscillator] the dimensionless Kahraman-Singh form, used instead of the
      * gear sections when enabled: x'' + 2 zeta x' + k(t) f(x) = f_m
@@ -187,5 +194,7 @@ td_status td_params_check_relations(const td_params *p, td_error *err);
 
 const char *td_stiffness_model_name(td_stiffness_model m);
 const char *td_integrator_name(td_integrator i);
+/* "png", "svg", "pdf" */
+const char *td_output_format_name(td_output_format f);
 
 #endif

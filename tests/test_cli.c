@@ -224,6 +224,50 @@ static void preset_by_name_and_file(void **state)
     td_spawn_free(&r);
 }
 
+/* [output] format and dpi are the defaults of figures' --format and --dpi */
+static void output_section_sets_the_figure_defaults(void **state)
+{
+    (void)state;
+    char out[400], svg[500], png[500], set_dpi[64];
+    snprintf(out, sizeof out, "%s/figs", tmpdir);
+    snprintf(svg, sizeof svg, "%s/mesh-stiffness-models.svg", out);
+    snprintf(png, sizeof png, "%s/mesh-stiffness-models.png", out);
+    const char *a[] = {"tribodyn", "figures", "--set", "output.format=svg", "--only", "mesh-stiffness-models",
+                       "--out", out, NULL};
+    td_spawn_result r = run(a);
+    assert_int_equal(r.status, 0);
+    td_spawn_free(&r);
+    struct stat st;
+    assert_int_equal(stat(svg, &st), 0);
+    assert_int_not_equal(stat(png, &st), 0);
+    /* the command line wins over the preset */
+    const char *b[] = {"tribodyn", "figures", "--set", "output.format=svg", "--format", "png", "--only",
+                       "mesh-stiffness-models", "--out", out, NULL};
+    r = run(b);
+    assert_int_equal(r.status, 0);
+    td_spawn_free(&r);
+    assert_int_equal(stat(png, &st), 0);
+    /* dpi: the PNG's width scales with it (its page size is fixed in points) */
+    FILE *f = fopen(png, "rb");
+    assert_non_null(f);
+    unsigned char h[24];
+    assert_int_equal(fread(h, 1, 24, f), 24);
+    fclose(f);
+    unsigned w150 = (unsigned)h[16] << 24 | (unsigned)h[17] << 16 | (unsigned)h[18] << 8 | h[19];
+    snprintf(set_dpi, sizeof set_dpi, "output.dpi=300");
+    const char *c[] = {"tribodyn", "figures", "--set", set_dpi, "--only", "mesh-stiffness-models", "--out", out, NULL};
+    r = run(c);
+    assert_int_equal(r.status, 0);
+    td_spawn_free(&r);
+    f = fopen(png, "rb");
+    assert_non_null(f);
+    assert_int_equal(fread(h, 1, 24, f), 24);
+    fclose(f);
+    unsigned w300 = (unsigned)h[16] << 24 | (unsigned)h[17] << 16 | (unsigned)h[18] << 8 | h[19];
+    assert_true(w150 > 100);
+    assert_true(w300 >= 2 * w150 - 2 && w300 <= 2 * w150 + 2);
+}
+
 static void ehl_command(void **state)
 {
     (void)state;
@@ -487,6 +531,7 @@ int main(void)
         cmocka_unit_test(ehl_command),
         cmocka_unit_test_setup_teardown(film_and_the_enhanced_models, make_tmpdir, remove_tmpdir),
         cmocka_unit_test(teaching_presets),
+        cmocka_unit_test_setup_teardown(output_section_sets_the_figure_defaults, make_tmpdir, remove_tmpdir),
         cmocka_unit_test(bench_json),
     };
     return cmocka_run_group_tests(tests, make_tmpdir, remove_tmpdir);
