@@ -224,10 +224,10 @@ static td_status fig_conventional_poincare(builder *b)
 static td_status fig_case_histories(builder *b, int model)
 {
     b->fig.share_x = true;
-    b->fig.rows = 2;
+    b->fig.rows = 3; /* the paper's panels a, b, c */
     b->fig.cols = 1;
-    b->fig.height_pt = 460;
-    for (int k = 0; k < 2; k++) {
+    b->fig.height_pt = 620;
+    for (int k = 0; k < 3; k++) {
         td_panel *p = add_panel(b, k == 0 ? model_label[model] : NULL, time_label, history_label[k]);
         history_axis(p, &b->s->run[CONVENTIONAL].rec);
         for (int m = 0; m < 2; m++) {
@@ -651,26 +651,26 @@ static const figure_def defs[] = {
     {{"normal-damping-along-loa", "mesh, oil film and combined normal damping (Fig. 9b)", false}, fig_damping_loa},
     {{"tangential-damping-along-loa", "oil film tangential damping along the line of action (Fig. 9c)", false},
      fig_tangential_loa},
-    {{"stiffness-vs-conventional-histories", "film stiffness vs conventional: x and v histories (Fig. 10)", false},
+    {{"stiffness-vs-conventional-histories", "film stiffness vs conventional: x, v and a histories (Fig. 10a-c)", false},
      fig_stiffness_histories},
     {{"stiffness-vs-conventional-phase-plane", "film stiffness vs conventional: steady orbits (Fig. 10)", false},
      fig_stiffness_phase},
     {{"stiffness-vs-conventional-poincare", "film stiffness vs conventional: Poincare maps (Fig. 10)", false},
      fig_stiffness_poincare},
-    {{"normal-damping-vs-conventional-histories", "normal damping vs conventional: histories (Fig. 11)", false},
+    {{"normal-damping-vs-conventional-histories", "normal damping vs conventional: x, v and a histories (Fig. 11a-c)", false},
      fig_normal_histories},
     {{"normal-damping-vs-conventional-phase-plane", "normal damping vs conventional: steady orbits (Fig. 11)", false},
      fig_normal_phase},
     {{"normal-damping-vs-conventional-poincare", "normal damping vs conventional: Poincare maps (Fig. 11)", false},
      fig_normal_poincare},
-    {{"tangential-damping-vs-conventional-histories", "tangential damping vs conventional: histories (Fig. 12)", false},
+    {{"tangential-damping-vs-conventional-histories", "tangential damping vs conventional: x, v and a histories (Fig. 12a-c)", false},
      fig_tangential_histories},
     {{"tangential-damping-vs-conventional-phase-plane",
       "tangential damping vs conventional: steady orbits (Fig. 12)", false},
      fig_tangential_phase},
     {{"tangential-damping-vs-conventional-poincare", "tangential damping vs conventional: Poincare maps (Fig. 12)", false},
      fig_tangential_poincare},
-    {{"enhanced-vs-conventional-histories", "enhanced (all three terms) vs conventional: histories (Fig. 13)", false},
+    {{"enhanced-vs-conventional-histories", "enhanced (all three terms) vs conventional: x, v and a histories (Fig. 13a-c)", false},
      fig_enhanced_histories},
     {{"enhanced-vs-conventional-phase-plane", "enhanced vs conventional: steady orbits (Fig. 13)", false},
      fig_enhanced_phase},
