@@ -507,7 +507,11 @@ td_status td_preset_validate(const td_params *p, const td_preset_origin *origin,
     int line = origin->line[k ? key_index(k) : list_key_index(lk)];
     if (line > 0)
         td_error_prefix(err, "%s:%d", origin->file, line);
-    else if (line < 0)
+    else if (line < 0 && k) {
+        char value[64];
+        td_param_format(p, k, value, sizeof value);
+        td_error_prefix(err, "--set %s=%s", err->key, value);
+    } else if (line < 0)
         td_error_prefix(err, "--set %s", err->key);
     else if (origin->file[0])
         td_error_prefix(err, "%s (%s not set there: the default applies)", origin->file, err->key);
