@@ -70,16 +70,6 @@ static void stencil(const td_ehl *s, int i, int *a, int *b)
     *b = i < s->n - 1 ? i + 1 : i;
 }
 
-/* Yang-Wen factors (rho/eta)_e / (rho/eta) and rho_star / rho at node i
- * for film point f, evaluated at density r. */
-static void yang_wen_factors(const td_film_point *f, double r, double *fe, double *fw)
-{
-    td_yang_wen yw;
-    td_yang_wen_coefficients(f, r, &yw);
-    *fe = yw.rho_eta_e * f->eta / r;
-    *fw = yw.rho_star / r;
-}
-
 /* The film point at node i (dimensional) and the density there. */
 static td_film_point film_point(const td_ehl *s, const double *P, const double *H, int i, double *rho,
                                 double *dlog_eta, double *dgrid)
@@ -102,31 +92,23 @@ static td_film_point film_point(const td_ehl *s, const double *P, const double *
     return f;
 }
 
-/* The Yang-Wen factors at every node from the current pressure gradient
- * and film. */
-static void non_newtonian_factors(td_ehl *s, const double *P, const double *H)
-{
-    if (isinf(s->cs.tau0_pa)) {
-        for (int i = 0; i < s->n; i++)
-            s->epsfac[i] = s->wfac[i] = 1.0;
-        return;
-    }
-    for (int i = 0; i < s->n; i++) {
-        double r, dl, dgrid;
-        td_film_point f = film_point(s, P, H, i, &r, &dl, &dgrid);
-        yang_wen_factors(&f, r, &s->epsfac[i], &s->wfac[i]);
-    }
-}
-
-/* Their derivatives, for the Newton step. The factors depend on
+/* The Yang-Wen factors (rho/eta)_e / (rho/eta) and rho_star / rho at every
+ * node from the current pressure gradient and film, and their derivatives,
+ * for the Newton step. The factors depend on
  * b = h p_x/tau0 and kappa = eta du/(h tau0) only (analytic derivatives in
  * td_yang_wen_factor_derivatives); the chain rule gives the gradient, the
  * pressure (through eta) and the film: dF/dH = (b F_b - kappa F_kappa)/H. */
-static void non_newtonian_derivatives(td_ehl *s, const double *P, const double *H)
+/* With the factors themselves (the same quadrature gives both): a Newton
+ * iteration needs the factors at each trial of its line search and the
+ * derivatives at the accepted one, so computing both at every trial saves
+ * the separate factor pass. */
+static void non_newtonian_factors_and_derivatives(td_ehl *s, const double *P, const double *H)
 {
     if (isinf(s->cs.tau0_pa)) {
-        for (int i = 0; i < s->n; i++)
+        for (int i = 0; i < s->n; i++) {
+            s->epsfac[i] = s->wfac[i] = 1.0;
             s->fe_g[i] = s->fe_p[i] = s->fe_h[i] = s->fw_g[i] = s->fw_p[i] = s->fw_h[i] = 0.0;
+        }
         return;
     }
     const double gscale = s->ph / s->ell;
@@ -135,6 +117,8 @@ static void non_newtonian_derivatives(td_ehl *s, const double *P, const double *
         td_film_point f = film_point(s, P, H, i, &r, &dl, &dgrid);
         td_yang_wen_factors d;
         td_yang_wen_factor_derivatives(&f, &d);
+        s->epsfac[i] = d.fe;
+        s->wfac[i] = d.fw;
         const double db_dg = f.h / f.tau0 * gscale / dgrid, hh = ehl_positive_film(H[i]);
         s->fe_g[i] = d.fe_b * db_dg;
         s->fw_g[i] = d.fw_b * db_dg;
@@ -537,7 +521,7 @@ td_status ehl_newton(td_ehl *s, int max_iterations, ehl_outcome *out, td_error *
     /* H and the Yang-Wen factors always belong to the current P, H0: the
      * line search leaves them so for the accepted step */
     ehl_film(s, s->P, s->H0, s->H);
-    non_newtonian_factors(s, s->P, s->H);
+    non_newtonian_factors_and_derivatives(s, s->P, s->H);
     for (; it <= max_iterations; it++) {
         double merit = system_residual(s, s->P, s->H, s->F, true);
         res = reynolds_residual(s);
@@ -552,7 +536,6 @@ td_status ehl_newton(td_ehl *s, int max_iterations, ehl_outcome *out, td_error *
         }
         if (it == max_iterations)
             break;
-        non_newtonian_derivatives(s, s->P, s->H);
         /* the preconditioner is reused while GMRES converges fast with it:
          * the Krylov solve uses the exact Jacobian, the preconditioner only
          * needs to be close */
@@ -576,7 +559,7 @@ td_status ehl_newton(td_ehl *s, int max_iterations, ehl_outcome *out, td_error *
             }
             double h0t = s->H0 + t * s->dx[N - 1];
             ehl_film(s, Pt, h0t, s->H);
-            non_newtonian_factors(s, Pt, s->H);
+            non_newtonian_factors_and_derivatives(s, Pt, s->H);
             trial_merit = system_residual(s, Pt, s->H, s->F + N, false);
             if ((isfinite(trial_merit) && trial_merit < (1.0 - 1e-4 * t) * merit) || k == MAX_HALVINGS - 1)
                 break;
