@@ -192,6 +192,12 @@ static const double gl8_x[4] = {0.1834346424956498, 0.5255324099163290, 0.796666
 static const double gl8_w[4] = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745,
                                 0.1012285362903763};
 
+/* 6-point Gauss-Legendre: J_k and D_k to round-off (1e-15 of J_0, against
+ * 40 points, a in [-4, 4]) for |b| <= 0.5, where 95 % of the nodes of the
+ * Table 1 film table are; 4 points would leave 7e-13 at |b| = 0.1 */
+static const double gl6_x[3] = {0.2386191860831969, 0.6612093864662645, 0.9324695142031521};
+static const double gl6_w[3] = {0.4679139345726910, 0.3607615730481386, 0.1713244923791704};
+
 void td_yang_wen_coefficients(const td_film_point *f, double rho, td_yang_wen *out)
 {
     const double h = f->h, du = f->u_g - f->u_p, ue = 0.5 * (f->u_p + f->u_g);
@@ -241,9 +247,11 @@ void td_yang_wen_factor_derivatives(const td_film_point *f, td_yang_wen_factors 
     film_state st = solve_state(f);
     const double a = st.a, b = st.b;
     double J[3] = {0, 0, 0}, D[4] = {0, 0, 0, 0};
-    const bool few = fabs(b) <= 2.0;
-    const double *xs = few ? gl8_x : gl_x, *ws = few ? gl8_w : gl_w;
-    for (int k = 0; k < (few ? 4 : 8); k++) {
+    const double ab = fabs(b);
+    const int pairs = ab <= 0.5 ? 3 : ab <= 2.0 ? 4 : 8;
+    const double *xs = pairs == 3 ? gl6_x : pairs == 4 ? gl8_x : gl_x;
+    const double *ws = pairs == 3 ? gl6_w : pairs == 4 ? gl8_w : gl_w;
+    for (int k = 0; k < pairs; k++) {
         double w = 0.5 * ws[k];
         for (int side = 0; side < 2; side++) {
             double z = 0.5 * (1.0 + (side ? xs[k] : -xs[k]));
@@ -267,18 +275,25 @@ void td_yang_wen_factor_derivatives(const td_film_point *f, td_yang_wen_factors 
     double fe_bp = 12.0 * (D[3] - 2.0 * r * D[2] + r * r * D[1]);
     double r_a = (D[1] - r * D[0]) / J[0], r_b = (D[2] - r * D[1]) / J[0];
     double fw_a = -du * r_a / ue, fw_bp = -du * r_b / ue;
-    /* a(b, kappa) from G = cosh(a) C1(b) + sinh(a) S1(b) - kappa = 0 */
-    double half = sinhc(0.5 * b), c1 = 0.5 * b * half * half, s1 = sinhc(b);
-    double c1p, s1p; /* C1'(b), S1'(b) */
+    /* a(b, kappa) from G = cosh(a) C1(b) + sinh(a) S1(b) - kappa = 0. Only
+     * the derivatives use what follows (the Newton step, not the solution),
+     * so one exp for a and one for b do, their cancellation near 0 harmless. */
+    double c1, s1, c1p, s1p; /* C1, S1 and C1'(b), S1'(b) */
     if (fabs(b) < 0.05) {
         double b2 = b * b;
+        c1 = b * (0.5 + b2 * (1.0 / 24.0 + b2 / 720.0));
+        s1 = 1.0 + b2 * (1.0 / 6.0 + b2 * (1.0 / 120.0 + b2 / 5040.0));
         c1p = 0.5 + b2 * (1.0 / 8.0 + b2 / 144.0);
         s1p = b * (1.0 / 3.0 + b2 / 30.0);
     } else {
-        c1p = (b * sinh(b) - cosh(b) + 1.0) / (b * b);
-        s1p = (b * cosh(b) - sinh(b)) / (b * b);
+        double eb = exp(b), ib = 1.0 / eb, sb = 0.5 * (eb - ib), cb = 0.5 * (eb + ib);
+        c1 = (cb - 1.0) / b;
+        s1 = sb / b;
+        c1p = (b * sb - cb + 1.0) / (b * b);
+        s1p = (b * cb - sb) / (b * b);
     }
-    double ga = sinh(a) * c1 + cosh(a) * s1, gb = cosh(a) * c1p + sinh(a) * s1p;
+    double ea = exp(a), ia = 1.0 / ea, sa = 0.5 * (ea - ia), ca = 0.5 * (ea + ia);
+    double ga = sa * c1 + ca * s1, gb = ca * c1p + sa * s1p;
     double da_dk = 1.0 / ga, da_db = -gb / ga;
     out->fe_k = fe_a * da_dk;
     out->fw_k = fw_a * da_dk;
