@@ -196,9 +196,12 @@ static double diagonal(const td_ehl *s, int i)
  * (d_i: the diagonal of row i, frozen during a Newton step). With
  * set_active the diagonal is recomputed and the active set (rows where the
  * P_i branch is taken) recorded for the Newton step. Returns ||Phi||_2. */
-static double system_residual(td_ehl *s, const double *P, double *H, double *F, bool set_active)
+/* props_current: ehl_properties ran for this P, H already (the accepted
+ * line-search trial), so it is not run again. */
+static double system_residual(td_ehl *s, const double *P, double *H, double *F, bool set_active, bool props_current)
 {
-    ehl_properties(s, P, H);
+    if (!props_current)
+        ehl_properties(s, P, H);
     reynolds(s, P, H, s->L);
     double sum = 0.0;
     for (int i = 1; i < s->n - 1; i++) {
@@ -523,7 +526,7 @@ td_status ehl_newton(td_ehl *s, int max_iterations, ehl_outcome *out, td_error *
     ehl_film(s, s->P, s->H0, s->H);
     non_newtonian_factors_and_derivatives(s, s->P, s->H);
     for (; it <= max_iterations; it++) {
-        double merit = system_residual(s, s->P, s->H, s->F, true);
+        double merit = system_residual(s, s->P, s->H, s->F, true, it > 0);
         res = reynolds_residual(s);
         lerr = fabs(ehl_load(s, s->P) - s->load_target) / s->load_target;
         if (!isfinite(merit)) {
@@ -560,7 +563,7 @@ td_status ehl_newton(td_ehl *s, int max_iterations, ehl_outcome *out, td_error *
             double h0t = s->H0 + t * s->dx[N - 1];
             ehl_film(s, Pt, h0t, s->H);
             non_newtonian_factors_and_derivatives(s, Pt, s->H);
-            trial_merit = system_residual(s, Pt, s->H, s->F + N, false);
+            trial_merit = system_residual(s, Pt, s->H, s->F + N, false, false);
             if ((isfinite(trial_merit) && trial_merit < (1.0 - 1e-4 * t) * merit) || k == MAX_HALVINGS - 1)
                 break;
         }
