@@ -51,6 +51,16 @@ void ehl_density(const td_ehl *s, double P, double *r, double *dr)
     *dr = s->dens_a / (q * q);
 }
 
+/* eps from the viscosity and density already at each node, H and the
+ * Yang-Wen factor */
+static void film_coefficients(td_ehl *s, const double *H)
+{
+    for (int i = 0; i < s->n; i++) {
+        double hh = ehl_positive_film(H[i]);
+        s->eps[i] = s->rho[i] * hh * hh * hh / (s->etab[i] * s->lambda) * s->epsfac[i];
+    }
+}
+
 /* Per-node properties from P and H (eps with the Yang-Wen factor). */
 void ehl_properties(td_ehl *s, const double *P, const double *H)
 {
@@ -58,9 +68,8 @@ void ehl_properties(td_ehl *s, const double *P, const double *H)
         double p = P[i] > 0.0 ? P[i] : 0.0;
         ehl_viscosity(s, p, &s->etab[i], &s->dleta[i]);
         ehl_density(s, p, &s->rho[i], &s->drho[i]);
-        double hh = ehl_positive_film(H[i]);
-        s->eps[i] = s->rho[i] * hh * hh * hh / (s->etab[i] * s->lambda) * s->epsfac[i];
     }
+    film_coefficients(s, H);
 }
 
 /* Gradient stencil at node i: central inside, one-sided at the ends. */
@@ -71,15 +80,19 @@ static void stencil(const td_ehl *s, int i, int *a, int *b)
 }
 
 /* The film point at node i (dimensional) and the density there. */
-static td_film_point film_point(const td_ehl *s, const double *P, const double *H, int i, double *rho,
+static td_film_point film_point(td_ehl *s, const double *P, const double *H, int i, double *rho,
                                 double *dlog_eta, double *dgrid)
 {
     int a, b;
     stencil(s, i, &a, &b);
     const double hscale = s->ell * s->ell / s->cs.radius_m, gscale = s->ph / s->ell;
-    double p = P[i] > 0.0 ? P[i] : 0.0, eb, dr;
-    ehl_viscosity(s, p, &eb, dlog_eta);
-    ehl_density(s, p, rho, &dr);
+    /* kept: the residual that follows at the same P needs them too */
+    double p = P[i] > 0.0 ? P[i] : 0.0;
+    ehl_viscosity(s, p, &s->etab[i], &s->dleta[i]);
+    ehl_density(s, p, &s->rho[i], &s->drho[i]);
+    const double eb = s->etab[i];
+    *dlog_eta = s->dleta[i];
+    *rho = s->rho[i];
     *dgrid = (b - a) * s->h;
     td_film_point f = {
         .eta = s->cs.eta0_pa_s * eb,
@@ -196,12 +209,17 @@ static double diagonal(const td_ehl *s, int i)
  * (d_i: the diagonal of row i, frozen during a Newton step). With
  * set_active the diagonal is recomputed and the active set (rows where the
  * P_i branch is taken) recorded for the Newton step. Returns ||Phi||_2. */
-/* props_current: ehl_properties ran for this P, H already (the accepted
- * line-search trial), so it is not run again. */
-static double system_residual(td_ehl *s, const double *P, double *H, double *F, bool set_active, bool props_current)
+/* What of the per-node properties is already there for this P, H: all of
+ * them (the accepted line-search trial), the viscosity and density (the
+ * non-Newtonian factor pass just ran at this P), or nothing. */
+typedef enum { PROPS_NONE, PROPS_P, PROPS_ALL } props_state;
+
+static double system_residual(td_ehl *s, const double *P, double *H, double *F, bool set_active, props_state have)
 {
-    if (!props_current)
+    if (have == PROPS_NONE)
         ehl_properties(s, P, H);
+    else if (have == PROPS_P)
+        film_coefficients(s, H);
     reynolds(s, P, H, s->L);
     double sum = 0.0;
     for (int i = 1; i < s->n - 1; i++) {
@@ -526,7 +544,9 @@ td_status ehl_newton(td_ehl *s, int max_iterations, ehl_outcome *out, td_error *
     ehl_film(s, s->P, s->H0, s->H);
     non_newtonian_factors_and_derivatives(s, s->P, s->H);
     for (; it <= max_iterations; it++) {
-        double merit = system_residual(s, s->P, s->H, s->F, true, it > 0);
+        const bool newtonian = isinf(s->cs.tau0_pa);
+        double merit = system_residual(s, s->P, s->H, s->F, true,
+                                       it > 0 ? PROPS_ALL : newtonian ? PROPS_NONE : PROPS_P);
         res = reynolds_residual(s);
         lerr = fabs(ehl_load(s, s->P) - s->load_target) / s->load_target;
         if (!isfinite(merit)) {
@@ -563,7 +583,8 @@ td_status ehl_newton(td_ehl *s, int max_iterations, ehl_outcome *out, td_error *
             double h0t = s->H0 + t * s->dx[N - 1];
             ehl_film(s, Pt, h0t, s->H);
             non_newtonian_factors_and_derivatives(s, Pt, s->H);
-            trial_merit = system_residual(s, Pt, s->H, s->F + N, false, false);
+            trial_merit = system_residual(s, Pt, s->H, s->F + N, false,
+                                          isinf(s->cs.tau0_pa) ? PROPS_NONE : PROPS_P);
             if ((isfinite(trial_merit) && trial_merit < (1.0 - 1e-4 * t) * merit) || k == MAX_HALVINGS - 1)
                 break;
         }
