@@ -17,4 +17,6 @@ add_library(tdrender STATIC
   td_braille.c
 )
 target_include_directories(tdrender PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(tdrender PUBLIC tdcore PkgConfig::CAIRO PkgConfig::OSMESA ${MATH_LIBRARY})
+# OSMesa's headers only: the library is opened at the first 3-D view (td_gl.h)
+target_include_directories(tdrender PRIVATE ${OSMESA_INCLUDE_DIRS})
+target_link_libraries(tdrender PUBLIC tdcore PkgConfig::CAIRO ${MATH_LIBRARY} ${CMAKE_DL_LIBS} Threads::Threads)

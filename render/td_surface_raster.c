@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "td_gl.h"
 #include "td_glctx.h"
 
 static double colour_value(const scene *sc, double z)

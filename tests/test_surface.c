@@ -20,6 +20,7 @@
 
 #include <GL/gl.h>
 
+#include "td_gl.h"
 #include "td_glctx.h"
 #include "td_surface.h"
 
