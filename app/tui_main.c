@@ -483,6 +483,18 @@ static void dump_screen(const char *path)
                 line[n++] = ' ';
                 continue;
             }
+            if ((a & A_ALTCHARSET) && wc[0] < 128) {
+                /* line drawing as the terminal's ACS letters (lqqk, x): the frame as ASCII */
+                char c = (char)wc[0];
+                if (strchr("lkmjtunwv", c))
+                    c = '+';
+                else if (c == 'q')
+                    c = '-';
+                else if (c == 'x')
+                    c = '|';
+                line[n++] = c;
+                continue;
+            }
             char mb[16];
             int len = (int)wcrtomb(mb, wc[0], &(mbstate_t){0});
             if (len <= 0) {
