@@ -40,7 +40,9 @@ const char *cli_option_value(const td_cli *cli, int argc, char **argv, int *i)
     return argv[++*i];
 }
 
-int cli_common_option(td_cli *cli, int argc, char **argv, int *i)
+/* 1: argv[*i] was a shared option (consumed with its value), 0: not one,
+ * -1: a usage error, reported */
+static int common_option(td_cli *cli, int argc, char **argv, int *i)
 {
     const char *a = argv[*i];
     if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
@@ -74,6 +76,32 @@ int cli_common_option(td_cli *cli, int argc, char **argv, int *i)
         return 1;
     }
     return 0;
+}
+
+int cli_parse(td_cli *cli, int argc, char **argv, const cli_option *opts)
+{
+    for (int i = 1; i < argc; i++) {
+        int c = common_option(cli, argc, argv, &i);
+        if (c < 0)
+            return TD_EXIT_USAGE;
+        if (c > 0)
+            continue;
+        const cli_option *o = opts;
+        /* a flag matches only itself: --lyapunov=off must not turn it on */
+        while (o->name && !(o->flag ? strncmp(argv[i], "--", 2) == 0 && strcmp(argv[i] + 2, o->name) == 0
+                                    : cli_is_option(argv[i], o->name)))
+            o++;
+        if (!o->name) {
+            cli_error(cli, "unknown option '%s' (see tribodyn %s --help)", argv[i], cli->command);
+            return TD_EXIT_USAGE;
+        }
+        if (o->flag) {
+            *o->flag = true;
+        } else if (!(*o->value = cli_option_value(cli, argc, argv, &i))) {
+            return TD_EXIT_USAGE;
+        }
+    }
+    return TD_EXIT_OK;
 }
 
 const char *cli_resolve_preset(const char *arg, char *buf, size_t size)

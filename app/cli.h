@@ -23,10 +23,19 @@ typedef struct {
     bool no_cache;           /* --no-cache: the film table is neither read from nor written to disk */
 } td_cli;
 
-/* If argv[*i] is a shared option (--preset, --set, --json, --no-cache, --help), consumes
- * it (and its value) and returns 1; returns 0 if not shared, -1 after a usage
- * error (already reported). */
-int cli_common_option(td_cli *cli, int argc, char **argv, int *i);
+/* An option of one command: "--name VALUE" or "--name=VALUE" stores VALUE
+ * in *value (the last one given wins); a flag, "--name" exactly, sets *flag. */
+typedef struct {
+    const char *name;
+    const char **value;
+    bool *flag;
+} cli_option;
+
+/* Parses the whole command line: the shared options (--preset, --set,
+ * --json, --no-cache, --help) and `opts`, ended by a NULL name. Anything
+ * else is a usage error pointing to the command's --help. Returns
+ * TD_EXIT_OK, or TD_EXIT_USAGE after reporting. */
+int cli_parse(td_cli *cli, int argc, char **argv, const cli_option *opts);
 
 /* The value of option argv[*i]: "--opt=value" or "--opt value". Reports a
  * usage error and returns NULL if it is missing. */

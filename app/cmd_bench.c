@@ -21,29 +21,16 @@ int cmd_bench(int argc, char **argv)
 {
     td_cli cli = {.command = "bench"};
     int runs = 11;
-    const char *only = NULL;
-    for (int i = 1; i < argc; i++) {
-        int c = cli_common_option(&cli, argc, argv, &i);
-        if (c < 0)
-            return TD_EXIT_USAGE;
-        if (c > 0)
-            continue;
-        if (cli_is_option(argv[i], "runs")) {
-            const char *v = cli_option_value(&cli, argc, argv, &i);
-            if (!v || !cli_parse_int(&cli, "--runs", v, 1, 100000, &runs))
-                return TD_EXIT_USAGE;
-        } else if (cli_is_option(argv[i], "only")) {
-            if (!(only = cli_option_value(&cli, argc, argv, &i)))
-                return TD_EXIT_USAGE;
-        } else {
-            cli_error(&cli, "unknown option '%s' (see tribodyn bench --help)", argv[i]);
-            return TD_EXIT_USAGE;
-        }
-    }
+    const char *only = NULL, *runs_text = NULL;
+    const cli_option opts[] = {{"runs", &runs_text, NULL}, {"only", &only, NULL}, {0}};
+    if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
+        return TD_EXIT_USAGE;
     if (cli.help) {
         usage();
         return TD_EXIT_OK;
     }
+    if (runs_text && !cli_parse_int(&cli, "--runs", runs_text, 1, 100000, &runs))
+        return TD_EXIT_USAGE;
     if (cli.preset || cli.nsets)
         cli_error(&cli, "note: benchmarks always use the Table 1 case; --preset/--set are ignored");
     /* checked before the first byte of JSON: a usage error leaves stdout empty */

@@ -170,28 +170,10 @@ int cmd_ehl(int argc, char **argv)
     td_cli cli = {.command = "ehl"};
     const char *at = "pitch", *csv = NULL, *nodes = NULL;
     bool newtonian = false;
-    for (int i = 1; i < argc; i++) {
-        int c = cli_common_option(&cli, argc, argv, &i);
-        if (c < 0)
-            return TD_EXIT_USAGE;
-        if (c > 0)
-            continue;
-        if (cli_is_option(argv[i], "at")) {
-            if (!(at = cli_option_value(&cli, argc, argv, &i)))
-                return TD_EXIT_USAGE;
-        } else if (cli_is_option(argv[i], "csv")) {
-            if (!(csv = cli_option_value(&cli, argc, argv, &i)))
-                return TD_EXIT_USAGE;
-        } else if (cli_is_option(argv[i], "nodes")) {
-            if (!(nodes = cli_option_value(&cli, argc, argv, &i)))
-                return TD_EXIT_USAGE;
-        } else if (strcmp(argv[i], "--newtonian") == 0) {
-            newtonian = true;
-        } else {
-            cli_error(&cli, "unknown option '%s' (see tribodyn ehl --help)", argv[i]);
-            return TD_EXIT_USAGE;
-        }
-    }
+    const cli_option opts[] = {
+        {"at", &at, NULL}, {"csv", &csv, NULL}, {"nodes", &nodes, NULL}, {"newtonian", NULL, &newtonian}, {0}};
+    if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
+        return TD_EXIT_USAGE;
     if (cli.help) {
         usage();
         return TD_EXIT_OK;

@@ -108,34 +108,11 @@ int cmd_figures(int argc, char **argv)
     td_cli cli = {.command = "figures"};
     const char *out = "figures", *format = NULL, *dpi_text = NULL, *only = NULL, *group = "all";
     bool list = false;
-    for (int i = 1; i < argc; i++) {
-        int c = cli_common_option(&cli, argc, argv, &i);
-        if (c < 0)
-            return TD_EXIT_USAGE;
-        if (c > 0)
-            continue;
-        if (cli_is_option(argv[i], "out")) {
-            if (!(out = cli_option_value(&cli, argc, argv, &i)))
-                return TD_EXIT_USAGE;
-        } else if (cli_is_option(argv[i], "format")) {
-            if (!(format = cli_option_value(&cli, argc, argv, &i)))
-                return TD_EXIT_USAGE;
-        } else if (cli_is_option(argv[i], "dpi")) {
-            if (!(dpi_text = cli_option_value(&cli, argc, argv, &i)))
-                return TD_EXIT_USAGE;
-        } else if (cli_is_option(argv[i], "only")) {
-            if (!(only = cli_option_value(&cli, argc, argv, &i)))
-                return TD_EXIT_USAGE;
-        } else if (cli_is_option(argv[i], "group")) {
-            if (!(group = cli_option_value(&cli, argc, argv, &i)))
-                return TD_EXIT_USAGE;
-        } else if (strcmp(argv[i], "--list") == 0) {
-            list = true;
-        } else {
-            cli_error(&cli, "unknown option '%s' (see tribodyn figures --help)", argv[i]);
-            return TD_EXIT_USAGE;
-        }
-    }
+    const cli_option opts[] = {{"out", &out, NULL},       {"format", &format, NULL}, {"dpi", &dpi_text, NULL},
+                               {"only", &only, NULL},     {"group", &group, NULL},   {"list", NULL, &list},
+                               {0}};
+    if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
+        return TD_EXIT_USAGE;
     if (cli.help) {
         usage();
         return TD_EXIT_OK;

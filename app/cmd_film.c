@@ -217,20 +217,9 @@ int cmd_film(int argc, char **argv)
 {
     td_cli cli = {.command = "film"};
     const char *csv = NULL;
-    for (int i = 1; i < argc; i++) {
-        int c = cli_common_option(&cli, argc, argv, &i);
-        if (c < 0)
-            return TD_EXIT_USAGE;
-        if (c > 0)
-            continue;
-        if (cli_is_option(argv[i], "csv")) {
-            if (!(csv = cli_option_value(&cli, argc, argv, &i)))
-                return TD_EXIT_USAGE;
-        } else {
-            cli_error(&cli, "unknown option '%s' (see tribodyn film --help)", argv[i]);
-            return TD_EXIT_USAGE;
-        }
-    }
+    const cli_option opts[] = {{"csv", &csv, NULL}, {0}};
+    if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
+        return TD_EXIT_USAGE;
     if (cli.help) {
         usage();
         return TD_EXIT_OK;

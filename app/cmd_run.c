@@ -245,36 +245,15 @@ int cmd_run(int argc, char **argv)
     static const char *const switch_opts[3] = {"film-stiffness", "normal-damping", "tangential-damping"};
     static const char *const switch_keys[3] = {"film_stiffness", "normal_damping", "tangential_damping"};
     const char *periods = NULL;
-    for (int i = 1; i < argc; i++) {
-        int c = cli_common_option(&cli, argc, argv, &i);
-        if (c < 0)
-            return TD_EXIT_USAGE;
-        if (c > 0)
-            continue;
-        const char *a = argv[i];
-        int matched = 0;
-        for (int s = 0; s < 3; s++)
-            if (cli_is_option(a, switch_opts[s])) {
-                if (!(switches[s] = cli_option_value(&cli, argc, argv, &i)))
-                    return TD_EXIT_USAGE;
-                matched = 1;
-            }
-        if (matched)
-            continue;
-        if (cli_is_option(a, "model")) {
-            if (!(model = cli_option_value(&cli, argc, argv, &i)))
-                return TD_EXIT_USAGE;
-        } else if (cli_is_option(a, "csv")) {
-            if (!(csv = cli_option_value(&cli, argc, argv, &i)))
-                return TD_EXIT_USAGE;
-        } else if (cli_is_option(a, "periods")) {
-            if (!(periods = cli_option_value(&cli, argc, argv, &i)))
-                return TD_EXIT_USAGE;
-        } else {
-            cli_error(&cli, "unknown option '%s' (see tribodyn run --help)", a);
-            return TD_EXIT_USAGE;
-        }
-    }
+    const cli_option opts[] = {{"model", &model, NULL},
+                               {"csv", &csv, NULL},
+                               {"periods", &periods, NULL},
+                               {switch_opts[0], &switches[0], NULL},
+                               {switch_opts[1], &switches[1], NULL},
+                               {switch_opts[2], &switches[2], NULL},
+                               {0}};
+    if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
+        return TD_EXIT_USAGE;
     if (cli.help) {
         usage();
         return TD_EXIT_OK;

@@ -223,82 +223,43 @@ int cmd_sweep(int argc, char **argv)
                *model = NULL;
     td_sweep_opts o;
     td_sweep_opts_default(&o);
-    for (int i = 1; i < argc; i++) {
-        int c = cli_common_option(&cli, argc, argv, &i);
-        if (c < 0)
-            return TD_EXIT_USAGE;
-        if (c > 0)
-            continue;
-        const char *a = argv[i], *v = NULL;
-        double num;
-        if (strcmp(a, "--lyapunov") == 0) { /* a flag: --lyapunov=off must not turn it on */
-            o.lyapunov = true;
-            continue;
-        }
-        static const char *const valued[] = {"param", "from", "to", "steps", "direction", "continuation",
-                                             "transient", "sampled", "samples", "threads", "x0", "v0",
-                                             "csv", "poincare-csv", "model", NULL};
-        int which = -1;
-        for (int k = 0; valued[k]; k++)
-            if (cli_is_option(a, valued[k]))
-                which = k;
-        if (which < 0) {
-            cli_error(&cli, "unknown option '%s' (see tribodyn sweep --help)", a);
-            return TD_EXIT_USAGE;
-        }
-        if (!(v = cli_option_value(&cli, argc, argv, &i)))
-            return TD_EXIT_USAGE;
-        td_error err;
-        switch (which) {
-        case 0: param = v; break;
-        case 1: from_s = v; break;
-        case 2: to_s = v; break;
-        case 3: steps_s = v; break;
-        case 4:
-            if (td_sweep_direction_parse(v, &o.direction, &err) != TD_OK) {
-                cli_error(&cli, "--%s", err.msg);
-                return TD_EXIT_USAGE;
-            }
-            break;
-        case 5:
-            if (!parse_switch(&cli, "--continuation", v, &o.continuation))
-                return TD_EXIT_USAGE;
-            break;
-        case 6:
-            if (!cli_parse_int(&cli, "--transient", v, 0, 1000000, &o.transient_periods))
-                return TD_EXIT_USAGE;
-            break;
-        case 7:
-            if (!cli_parse_int(&cli, "--sampled", v, 1, 1000000, &o.sampled_periods))
-                return TD_EXIT_USAGE;
-            break;
-        case 8:
-            if (!cli_parse_int(&cli, "--samples", v, 4, 4096, &o.samples_per_period))
-                return TD_EXIT_USAGE;
-            break;
-        case 9:
-            if (!cli_parse_int(&cli, "--threads", v, 1, 1024, &o.threads))
-                return TD_EXIT_USAGE;
-            break;
-        case 10:
-            if (!parse_number(&cli, "--x0", v, &num))
-                return TD_EXIT_USAGE;
-            o.x0 = num;
-            break;
-        case 11:
-            if (!parse_number(&cli, "--v0", v, &num))
-                return TD_EXIT_USAGE;
-            o.v0 = num;
-            break;
-        case 12: csv = v; break;
-        case 13: pcsv = v; break;
-        case 14: model = v; break;
-        }
-    }
+    const char *direction = NULL, *continuation = NULL, *transient = NULL, *sampled = NULL, *samples = NULL,
+               *threads = NULL, *x0 = NULL, *v0 = NULL;
+    const cli_option opts[] = {{"param", &param, NULL},
+                               {"from", &from_s, NULL},
+                               {"to", &to_s, NULL},
+                               {"steps", &steps_s, NULL},
+                               {"direction", &direction, NULL},
+                               {"continuation", &continuation, NULL},
+                               {"transient", &transient, NULL},
+                               {"sampled", &sampled, NULL},
+                               {"samples", &samples, NULL},
+                               {"threads", &threads, NULL},
+                               {"x0", &x0, NULL},
+                               {"v0", &v0, NULL},
+                               {"csv", &csv, NULL},
+                               {"poincare-csv", &pcsv, NULL},
+                               {"model", &model, NULL},
+                               {"lyapunov", NULL, &o.lyapunov},
+                               {0}};
+    if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
+        return TD_EXIT_USAGE;
     if (cli.help) {
         usage();
         return TD_EXIT_OK;
     }
+    td_error perr;
+    if (direction && td_sweep_direction_parse(direction, &o.direction, &perr) != TD_OK) {
+        cli_error(&cli, "--%s", perr.msg);
+        return TD_EXIT_USAGE;
+    }
+    if ((continuation && !parse_switch(&cli, "--continuation", continuation, &o.continuation)) ||
+        (transient && !cli_parse_int(&cli, "--transient", transient, 0, 1000000, &o.transient_periods)) ||
+        (sampled && !cli_parse_int(&cli, "--sampled", sampled, 1, 1000000, &o.sampled_periods)) ||
+        (samples && !cli_parse_int(&cli, "--samples", samples, 4, 4096, &o.samples_per_period)) ||
+        (threads && !cli_parse_int(&cli, "--threads", threads, 1, 1024, &o.threads)) ||
+        (x0 && !parse_number(&cli, "--x0", x0, &o.x0)) || (v0 && !parse_number(&cli, "--v0", v0, &o.v0)))
+        return TD_EXIT_USAGE;
     if (!param || !from_s || !to_s || !steps_s) {
         cli_error(&cli, "needs --param KEY --from A --to B --steps N (see tribodyn sweep --help)");
         return TD_EXIT_USAGE;

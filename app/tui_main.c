@@ -587,33 +587,18 @@ int cmd_tui(int argc, char **argv)
 {
     double t_start = tui_now_ms();
     td_cli cli = {.command = "tui"};
-    const char *script = NULL;
-    int images = IMAGES_OFF;
-    for (int i = 1; i < argc; i++) {
-        int c = cli_common_option(&cli, argc, argv, &i);
-        if (c < 0)
-            return TD_EXIT_USAGE;
-        if (c > 0)
-            continue;
-        if (cli_is_option(argv[i], "script")) {
-            if (!(script = cli_option_value(&cli, argc, argv, &i)))
-                return TD_EXIT_USAGE;
-        } else if (cli_is_option(argv[i], "images")) {
-            const char *v = cli_option_value(&cli, argc, argv, &i);
-            if (!v)
-                return TD_EXIT_USAGE;
-            if ((images = tui_images_parse(v)) < 0) {
-                cli_error(&cli, "--images %s: expected off, sixel or kitty", v);
-                return TD_EXIT_USAGE;
-            }
-        } else {
-            cli_error(&cli, "unknown option '%s' (see tribodyn tui --help)", argv[i]);
-            return TD_EXIT_USAGE;
-        }
-    }
+    const char *script = NULL, *images_text = NULL;
+    const cli_option opts[] = {{"script", &script, NULL}, {"images", &images_text, NULL}, {0}};
+    if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
+        return TD_EXIT_USAGE;
     if (cli.help) {
         usage();
         return TD_EXIT_OK;
+    }
+    int images = images_text ? tui_images_parse(images_text) : IMAGES_OFF;
+    if (images < 0) {
+        cli_error(&cli, "--images %s: expected off, sixel or kitty", images_text);
+        return TD_EXIT_USAGE;
     }
     static tui t; /* large; one per process */
     memset(&t, 0, sizeof t);
