@@ -24,7 +24,8 @@ static pthread_mutex_t fftw_planner_lock = PTHREAD_MUTEX_INITIALIZER;
 struct td_ehl_state {
     int n;
     double *P;
-    double H0, sol_ell, sol_c, sol_ph, sol_hc, sol_w, beta;
+    double H0, beta;
+    ehl_solution_scale sol;
     td_ehl_case cs; /* the case solved: restoring rebuilds its scaling */
     bool have_solution;
 };
@@ -349,8 +350,8 @@ static void start_warm(td_ehl *s)
      * of the Hertz half-width, and scaled to carry the new load: a load
      * increment over a fixed domain keeps the film parallel, and along the
      * path the profile follows the contact */
-    double ratio = s->ell / s->sol_ell * s->sol_c / s->c;
-    double pscale = s->sol_ph / s->ph * s->cs.load_n_per_m / s->sol_w * s->sol_c / s->c;
+    double ratio = s->ell / s->sol.ell * s->sol.c / s->c;
+    double pscale = s->sol.ph / s->ph * s->cs.load_n_per_m / s->sol.w * s->sol.c / s->c;
     if (fabs(ratio - 1.0) > 1e-14 || fabs(pscale - 1.0) > 1e-14) {
         double *old = s->trial;
         memcpy(old, s->P, (size_t)s->n * sizeof *old);
@@ -361,7 +362,7 @@ static void start_warm(td_ehl *s)
         s->P[0] = s->P[s->n - 1] = 0.0;
     }
     ehl_film(s, s->P, 0.0, s->H);
-    s->H0 = s->sol_hc * s->cs.radius_m / (s->ell * s->ell) - interpolate(s, s->H, 0.0);
+    s->H0 = s->sol.hc * s->cs.radius_m / (s->ell * s->ell) - interpolate(s, s->H, 0.0);
 }
 
 /* Previous time level, mapped to the current grid in current units. */
@@ -546,12 +547,12 @@ td_status td_ehl_solve(td_ehl *s, const td_ehl_case *c, td_ehl_start start, doub
         return TD_ERR_NOCONV;
     }
     s->have_solution = true;
-    s->sol_ell = s->ell;
-    s->sol_c = s->c;
-    s->sol_ph = s->ph;
-    s->sol_w = c->load_n_per_m;
+    s->sol.ell = s->ell;
+    s->sol.c = s->c;
+    s->sol.ph = s->ph;
+    s->sol.w = c->load_n_per_m;
     fill_result(s, out, t0);
-    s->sol_hc = out->h_central_m;
+    s->sol.hc = out->h_central_m;
     out->cycles = o.iterations;
     out->residual = o.residual;
     out->load_error = o.load_error;
@@ -604,11 +605,7 @@ td_ehl_state *td_ehl_state_save(const td_ehl *s)
     }
     memcpy(st->P, s->P, (size_t)st->n * sizeof *st->P);
     st->H0 = s->H0;
-    st->sol_ell = s->sol_ell;
-    st->sol_c = s->sol_c;
-    st->sol_ph = s->sol_ph;
-    st->sol_hc = s->sol_hc;
-    st->sol_w = s->sol_w;
+    st->sol = s->sol;
     st->beta = s->beta;
     st->cs = s->cs;
     st->have_solution = s->have_solution;
@@ -619,11 +616,7 @@ void td_ehl_state_restore(td_ehl *s, const td_ehl_state *st)
 {
     memcpy(s->P, st->P, (size_t)st->n * sizeof *st->P);
     s->H0 = st->H0;
-    s->sol_ell = st->sol_ell;
-    s->sol_c = st->sol_c;
-    s->sol_ph = st->sol_ph;
-    s->sol_hc = st->sol_hc;
-    s->sol_w = st->sol_w;
+    s->sol = st->sol;
     s->have_solution = st->have_solution;
     if (st->have_solution)
         scale(s, &st->cs);

@@ -14,6 +14,12 @@
 #define MAX_KRYLOV 200   /* Krylov iterations per Newton step */
 #define MAX_HALVINGS 12  /* backtracking steps of the line search */
 
+/* The scaling, Hertz half-width, central film and load of the current
+ * solution: what a warm start stretches from. */
+typedef struct {
+    double ell, c, ph, hc, w;
+} ehl_solution_scale;
+
 struct td_ehl {
     td_ehl_opts o;
     int n;            /* nodes; unknowns: interior pressures 1..n-2 and H0 */
@@ -53,8 +59,7 @@ struct td_ehl {
     double visc_a, visc_b, dens_a, dens_b;
     double homotopy;  /* 0..1: scales the pressure-viscosity exponent (continuation) */
     bool have_solution;
-    /* scaling, Hertz half-width, central film and load of the current solution */
-    double sol_ell, sol_c, sol_ph, sol_hc, sol_w;
+    ehl_solution_scale sol;
     bool have_prev;
     double *prev_x, *prev_rhoh;
     double *out;
