@@ -9,6 +9,7 @@ add_library(tdcore STATIC
   td_pwgrid.c
   td_cycle.c
   td_dynamics.c
+  td_stepper.c
   td_analysis.c
   td_rheology.c
   td_ehl.c

@@ -258,3 +258,18 @@ int td_cycle_zone(const td_cycle *cy, double tau)
 {
     return td_pwgrid_zone(&cy->grid, tau - floor(tau));
 }
+
+double td_cycle_next_edge(const td_cycle *cy, double tau_abs, double phase0, double T, double *tau_edge)
+{
+    double m = floor(tau_abs);
+    double frac = tau_abs - m;
+    *tau_edge = m + 1.0 + cy->grid.edge[1];
+    for (int z = 1; z <= cy->grid.zones; z++) {
+        double e = cy->grid.edge[z]; /* edge[zones] = 1 */
+        if (e > frac + 1e-12) {
+            *tau_edge = m + e;
+            break;
+        }
+    }
+    return (*tau_edge - phase0) * T;
+}

@@ -110,4 +110,8 @@ static inline void td_cycle_eval_inline(const td_cycle *cy, int zone, double tau
 /* Zone containing tau mod 1 (a break belongs to the zone that starts there). */
 int td_cycle_zone(const td_cycle *cy, double tau);
 
+/* The first zone edge after the absolute phase tau_abs (mesh cycles): its
+ * phase in *tau_edge, and its time (tau_edge - phase0) T returned. */
+double td_cycle_next_edge(const td_cycle *cy, double tau_abs, double phase0, double T, double *tau_edge);
+
 #endif

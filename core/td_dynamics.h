@@ -25,7 +25,7 @@ typedef struct {
     int samples_per_period;  /* 0: no sampled output (Poincare points only) */
     double x0, v0;           /* initial state (the paper: 0, 0) */
     double t0;               /* start time; Poincare instants stay at multiples of 2 pi / w_e */
-    td_integrator integrator;/* AUTO and ARKODE: ARKODE; DP45: td_stepper */
+    td_integrator integrator;/* ARKODE: SUNDIALS ARKODE; AUTO and DP45: td_stepper */
 } td_run_opts;
 
 typedef struct {
@@ -75,6 +75,10 @@ void td_record_free(td_record *rec);
 
 /* The backlash function of Eq. (8): x - 1, 0 or x + 1. */
 double td_backlash(double x);
+
+/* The contact mode of state (x, v): +1 tooth contact, 0 free flight, -1
+ * back contact; on a boundary, the side the velocity leads to. */
+int td_contact_mode(double x, double v);
 
 /* ---- td_stepper: Dormand-Prince 5(4) for x'' + c x' + k f(x) = F(t) ----
  *
