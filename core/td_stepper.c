@@ -313,6 +313,11 @@ static inline void rhs_n(const td_stepper *s, double t, const double *y, double 
 static inline __attribute__((always_inline)) td_status step_n(td_stepper *s, double t_stop, td_error *err,
                                                               const int n)
 {
+#ifdef __clang_analyzer__
+    /* the analyzer also takes step_n alone, n unknown: n is 2, 4 or 6 (td_stepper_init) */
+    if (n < 2)
+        return TD_ERR_INVALID;
+#endif
     apply_pending(s);
     const bool zone_limits = s->t_zone_next <= t_stop;
     const double t_lim = zone_limits ? s->t_zone_next : t_stop;
