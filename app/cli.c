@@ -188,12 +188,6 @@ bool cli_interrupted(void)
     return interrupted != 0;
 }
 
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 int cli_progress(void *user, double fraction, const char *what)
 {
@@ -202,7 +196,7 @@ int cli_progress(void *user, double fraction, const char *what)
         return 1;
     if (!s || !isatty(STDERR_FILENO))
         return 0;
-    double t = now_ms();
+    double t = td_now_ms();
     if (s->start_ms == 0.0)
         s->start_ms = t;
     if (t - s->start_ms < 1000.0 || t - s->last_ms < 100.0)

@@ -36,12 +36,6 @@ static void usage(void)
          "  --preset FILE, --set SECTION.KEY=VALUE, --help");
 }
 
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 /* mkdir -p, then prove the directory takes a file */
 static int prepare_dir(const td_cli *cli, const char *dir)
@@ -183,7 +177,7 @@ int cmd_figures(int argc, char **argv)
     td_progress progress = {cli_progress, &ps};
     td_film_cache *cache = cli_film_cache(&cli, 1);
     td_study study;
-    double t0 = now_ms();
+    double t0 = td_now_ms();
     td_status st = cache ? td_study_run(&study, &p, cache, with_analysis, &progress, &err)
                          : td_fail(&err, TD_ERR_NOMEM, "out of memory");
     cli_progress_done(&ps);
@@ -198,7 +192,7 @@ int cmd_figures(int argc, char **argv)
             cli_error(&cli, "note: %s", study.model[i].film_note);
             break;
         }
-    double t1 = now_ms();
+    double t1 = td_now_ms();
     td_figure_done *done = calloc((size_t)nfig, sizeof *done);
     if (!done) {
         td_study_free(&study);
@@ -236,7 +230,7 @@ int cmd_figures(int argc, char **argv)
     if (cli.json) {
         json_end_array(&j);
         json_kv_number(&j, "study_ms", t1 - t0);
-        json_kv_number(&j, "render_ms", now_ms() - t1);
+        json_kv_number(&j, "render_ms", td_now_ms() - t1);
         json_kv_bool(&j, "complete", rc == TD_EXIT_OK);
         json_end_object(&j);
         json_finish(&j);

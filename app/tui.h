@@ -230,6 +230,4 @@ void tui_help_line(int i, char *buf, size_t size);
 /* Renders the current view (figure of the set) or the whole set to PNG. */
 void tui_render_png(tui *t, bool whole_set);
 
-double tui_now_ms(void);
-
 #endif

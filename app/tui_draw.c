@@ -143,7 +143,7 @@ static void draw_status(const tui *t, int y, int cols)
             bar[i] = i < filled ? '#' : '.';
         bar[barw < (int)sizeof bar - 1 ? barw : (int)sizeof bar - 1] = '\0';
         snprintf(buf, sizeof buf, " running: %s [%s] %3.0f%%  %.1f s  (Esc cancels)", t->worker.what, bar,
-                 100.0 * f, (tui_now_ms() - t->worker.started_ms) / 1e3);
+                 100.0 * f, (td_now_ms() - t->worker.started_ms) / 1e3);
     } else if (t->have_cur) {
         /* the most useful first: what ran and what it did; the rest as far
          * as the width allows */
@@ -267,7 +267,7 @@ static void draw_help(tui *t, int rows, int cols)
 
 void tui_draw(tui *t)
 {
-    double t0 = tui_now_ms();
+    double t0 = td_now_ms();
     int rows, cols;
     getmaxyx(stdscr, rows, cols);
     erase();
@@ -293,5 +293,5 @@ void tui_draw(tui *t)
         draw_message(t, rows - 3, cols); /* leaves the cursor at the prompt */
     refresh();
     tui_images_flush(t);
-    t->last_frame_ms = tui_now_ms() - t0;
+    t->last_frame_ms = td_now_ms() - t0;
 }

@@ -210,7 +210,7 @@ void tui_request_run(tui *t)
     }
     t->pending_run = false;
     t->measuring = true;
-    t->last_key_ms = tui_now_ms();
+    t->last_key_ms = td_now_ms();
     if (!tui_worker_start(&t->worker, JOB_RUN, &t->params, t->overlay == OVERLAY_CONVENTIONAL))
         tui_set_message(t, true, "cannot start the computation (out of threads)");
 }
@@ -585,7 +585,7 @@ static void usage(void)
 
 int cmd_tui(int argc, char **argv)
 {
-    double t_start = tui_now_ms();
+    double t_start = td_now_ms();
     td_cli cli = {.command = "tui"};
     const char *script = NULL, *images_text = NULL;
     const cli_option opts[] = {{"script", &script, NULL}, {"images", &images_text, NULL}, {0}};
@@ -658,10 +658,10 @@ int cmd_tui(int argc, char **argv)
             t.dirty_screen = false;
             if (t.first_result_pending) {
                 t.first_result_pending = false;
-                t.first_result_ms = tui_now_ms() - t_start;
+                t.first_result_ms = td_now_ms() - t_start;
             }
             if (t.measuring && !t.worker.running && t.have_cur) {
-                t.key_to_frame_ms = tui_now_ms() - t.last_key_ms;
+                t.key_to_frame_ms = td_now_ms() - t.last_key_ms;
                 t.measuring = false;
             }
         }

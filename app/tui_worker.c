@@ -8,12 +8,6 @@
 #include "td_figures.h"
 #include "tui.h"
 
-double tui_now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 void tui_result_free(tui_result *r)
 {
@@ -157,7 +151,7 @@ static td_status sweep_job(tui_worker *w)
 static void *worker_main(void *arg)
 {
     tui_worker *w = arg;
-    double t0 = tui_now_ms();
+    double t0 = td_now_ms();
     switch (w->kind) {
     case JOB_RUN: w->status = run_job(w); break;
     case JOB_FILM: w->status = film_job(w); break;
@@ -165,7 +159,7 @@ static void *worker_main(void *arg)
     case JOB_FIGURES: w->status = figures_job(w); break;
     case JOB_SWEEP: w->status = sweep_job(w); break;
     }
-    w->result.ms = tui_now_ms() - t0;
+    w->result.ms = td_now_ms() - t0;
     atomic_store(&w->done, 1);
     return NULL;
 }
@@ -184,7 +178,7 @@ bool tui_worker_start(tui_worker *w, tui_job_kind kind, const td_params *p, bool
     atomic_store(&w->fraction, 0.0);
     static const char *const what[] = {"running", "oil film table", "3-D view", "the five models", "sweep"};
     snprintf(w->what, sizeof w->what, "%s", what[kind]);
-    w->started_ms = tui_now_ms();
+    w->started_ms = td_now_ms();
     if (pthread_create(&w->thread, NULL, worker_main, w) != 0)
         return false;
     w->running = true;

@@ -10,12 +10,6 @@
 #include "td_pipeline.h"
 #include "td_sweep.h"
 
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 static int cmp_double(const void *a, const void *b)
 {
@@ -306,9 +300,9 @@ td_status td_bench_run(const char *name, int runs, td_bench_result *out, td_erro
     if (st == TD_OK)
         st = benches[b].run(&s, err); /* warm-up */
     for (int i = 0; st == TD_OK && i < runs; i++) {
-        double t0 = now_ms();
+        double t0 = td_now_ms();
         st = benches[b].run(&s, err);
-        t[i] = now_ms() - t0;
+        t[i] = td_now_ms() - t0;
     }
     if (st == TD_OK) {
         qsort(t, (size_t)runs, sizeof *t, cmp_double);

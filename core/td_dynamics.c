@@ -220,12 +220,6 @@ static td_status advance(integrator *in, double target, double t_stop, td_run_st
     }
 }
 
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 
 static td_status alloc_record(td_record *rec, const td_run_opts *opts, double T, td_error *err)
@@ -349,7 +343,7 @@ td_status td_dynamics_run(const td_cycle *cy, const td_scaling *sc, const td_run
      * arkode stays available as the reference */
     if (opts->integrator != TD_INTEGRATOR_ARKODE)
         return run_dp45(cy, sc, opts, rec, progress, err);
-    double t_start_ms = now_ms();
+    double t_start_ms = td_now_ms();
 
     const double T = 2.0 * M_PI / sc->omega_e;
     const int spp = opts->samples_per_period;
@@ -479,7 +473,7 @@ done:
     if (st != TD_OK)
         td_record_free(rec);
     else
-        rec->run_ms = now_ms() - t_start_ms;
+        rec->run_ms = td_now_ms() - t_start_ms;
     return st;
 }
 
@@ -487,7 +481,7 @@ done:
 static td_status run_dp45(const td_cycle *cy, const td_scaling *sc, const td_run_opts *opts, td_record *rec,
                           const td_progress *progress, td_error *err)
 {
-    double t_start_ms = now_ms();
+    double t_start_ms = td_now_ms();
     const double T = 2.0 * M_PI / sc->omega_e;
     const int spp = opts->samples_per_period;
     const int stream = spp > 0 ? spp : 1;
@@ -550,7 +544,7 @@ static td_status run_dp45(const td_cycle *cy, const td_scaling *sc, const td_run
         rec->stats.contact_events++;
     if (s.pending_zone)
         rec->stats.zone_changes++;
-    rec->run_ms = now_ms() - t_start_ms;
+    rec->run_ms = td_now_ms() - t_start_ms;
     return TD_OK;
 fail:
     td_record_free(rec);

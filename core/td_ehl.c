@@ -40,12 +40,6 @@ void td_ehl_opts_default(td_ehl_opts *o)
     o->load_tol = 1e-8;
 }
 
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 /* ---- deformation ---- */
 
@@ -448,7 +442,7 @@ static void fill_result(td_ehl *s, td_ehl_result *r, double t0)
     r->spike_x_m = ispike >= 0 ? x[ispike] : x[imax];
     r->traction_n_per_m = traction;
     r->friction_coefficient = fabs(traction) / s->cs.load_n_per_m;
-    r->solve_ms = now_ms() - t0;
+    r->solve_ms = td_now_ms() - t0;
 }
 
 /* Cold start on the coarsest grid: Newton from the Hertz pressure, and if
@@ -499,7 +493,7 @@ static td_status cold_start_continuation(td_ehl *s, ehl_outcome *o, td_error *er
 td_status td_ehl_solve(td_ehl *s, const td_ehl_case *c, td_ehl_start start, double dt_s,
                        td_ehl_result *out, td_error *err)
 {
-    double t0 = now_ms();
+    double t0 = td_now_ms();
     memset(out, 0, sizeof *out);
     td_status st = td_ehl_check_case(c, err);
     if (st != TD_OK)

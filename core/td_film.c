@@ -146,12 +146,6 @@ int td_film_unconverged(const td_film_table *t)
     return n;
 }
 
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 /* Linear interpolation of v (over ascending x, n points) at xq; 0 outside. */
 static double lerp(const double *x, const double *v, int n, double xq, bool *inside)
@@ -481,7 +475,7 @@ static int worker_threads(const td_params *p)
 td_status td_film_table_build(td_film_table *t, const td_gear *g, const td_path *path, const td_params *p,
                               const td_progress *progress, td_error *err)
 {
-    double t0 = now_ms();
+    double t0 = td_now_ms();
     const int n = path->grid.nodes;
     td_status st = td_film_table_alloc(t, n, p->ehl_nodes, err);
     if (st != TD_OK)
@@ -557,6 +551,6 @@ td_status td_film_table_build(td_film_table *t, const td_gear *g, const td_path 
         td_film_table_free(t);
         return st;
     }
-    t->table_ms = now_ms() - t0;
+    t->table_ms = td_now_ms() - t0;
     return TD_OK;
 }

@@ -40,12 +40,6 @@ td_status td_model_select(td_params *p, const char *name, td_error *err)
                    name);
 }
 
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 void td_model_free(td_model *m)
 {
@@ -59,7 +53,7 @@ void td_model_free(td_model *m)
 td_status td_model_build(td_model *m, const td_params *p, td_film_cache *cache, const td_progress *progress,
                          td_error *err)
 {
-    double t0 = now_ms();
+    double t0 = td_now_ms();
     memset(m, 0, sizeof *m);
     m->params = *p;
     td_status st = td_params_check_relations(p, err);
@@ -77,7 +71,7 @@ td_status td_model_build(td_model *m, const td_params *p, td_film_cache *cache, 
             td_model_free(m);
             return st;
         }
-        m->build_ms = now_ms() - t0;
+        m->build_ms = td_now_ms() - t0;
         return TD_OK;
     }
     td_scaling_init(&m->scaling, &m->gear, &m->path, p);
@@ -102,7 +96,7 @@ td_status td_model_build(td_model *m, const td_params *p, td_film_cache *cache, 
         td_model_free(m);
         return st;
     }
-    m->build_ms = now_ms() - t0;
+    m->build_ms = td_now_ms() - t0;
     return TD_OK;
 }
 

@@ -3,6 +3,7 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 
 const char *td_strerror(td_status code)
 {
@@ -80,4 +81,11 @@ int td_progress_report(const td_progress *progress, double fraction, const char 
     if (!progress || !progress->fn)
         return 0;
     return progress->fn(progress->user, fraction, what);
+}
+
+double td_now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }

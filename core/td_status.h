@@ -74,4 +74,7 @@ typedef struct {
 /* Calls the callback if there is one; returns non-zero when cancelled. */
 int td_progress_report(const td_progress *progress, double fraction, const char *what);
 
+/* Monotonic wall time in milliseconds, for the timings reported with results. */
+double td_now_ms(void);
+
 #endif

@@ -15,12 +15,6 @@ const char *td_study_model_name(int i)
     return i >= 0 && i < TD_STUDY_MODELS ? names[i] : "?";
 }
 
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 void td_study_free(td_study *s)
 {
@@ -143,7 +137,7 @@ static td_status analysis(td_study *s, const td_params *p, td_error *err)
 td_status td_study_run(td_study *s, const td_params *p, td_film_cache *cache, bool with_analysis,
                        const td_progress *progress, td_error *err)
 {
-    double t0 = now_ms();
+    double t0 = td_now_ms();
     memset(s, 0, sizeof *s);
     s->params = *p;
     /* without a cache the film table would be built four times: keep one */
@@ -216,6 +210,6 @@ td_status td_study_run(td_study *s, const td_params *p, td_film_cache *cache, bo
         }
     }
     td_progress_report(progress, 1.0, "the study");
-    s->study_ms = now_ms() - t0;
+    s->study_ms = td_now_ms() - t0;
     return TD_OK;
 }

@@ -13,12 +13,6 @@
 #include "td_preset.h"
 #include "td_spectrum.h"
 
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 static int cores(void)
 {
@@ -479,7 +473,7 @@ td_status td_sweep_run(const td_params *p, const char *param, double from, doubl
                        const td_sweep_opts *o, td_film_cache *cache, td_sweep_result *r,
                        const td_progress *progress, td_error *err)
 {
-    double t_start = now_ms();
+    double t_start = td_now_ms();
     memset(r, 0, sizeof *r);
     if (steps < 2 || steps > 100000)
         return td_fail(err, TD_ERR_INVALID, "--steps %d: a sweep needs 2 to 100000 values", steps);
@@ -631,7 +625,7 @@ td_status td_sweep_run(const td_params *p, const char *param, double from, doubl
     if (!chains && both)
         branch_copy(&r->down, &r->up, n, r->points);
     td_progress_report(progress, 1.0, "sweep");
-    r->sweep_ms = now_ms() - t_start;
+    r->sweep_ms = td_now_ms() - t_start;
     return TD_OK;
 }
 
@@ -827,7 +821,7 @@ static bool same_orbit(const td_attractor *a, const cell_orbit *c, double match)
 td_status td_basin_run(const td_model *m, const td_basin_opts *o, td_basin *b, const td_progress *progress,
                        td_error *err)
 {
-    double t_start = now_ms();
+    double t_start = td_now_ms();
     memset(b, 0, sizeof *b);
     if (o->nx < 2 || o->nv < 2 || (long)o->nx * o->nv > 4000000)
         return td_fail(err, TD_ERR_INVALID, "basin grid %d x %d: need at least 2 x 2 and at most 4e6 cells", o->nx,
@@ -938,7 +932,7 @@ td_status td_basin_run(const td_model *m, const td_basin_opts *o, td_basin *b, c
         b->attractor[id].cells++;
     }
     free(orbit);
-    b->basin_ms = now_ms() - t_start;
+    b->basin_ms = td_now_ms() - t_start;
     return TD_OK;
 }
 

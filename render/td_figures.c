@@ -783,11 +783,9 @@ static void *set_thread(void *arg)
         if (atomic_load(&w->failed) || (w->cancel && *w->cancel))
             break;
         td_figure_done *d = &w->done[i];
-        struct timespec a, b;
-        clock_gettime(CLOCK_MONOTONIC, &a);
+        double t0 = td_now_ms();
         d->status = td_figures_write(w->s, i, w->dir, w->fmt, w->dpi, d->path, sizeof d->path, &d->err);
-        clock_gettime(CLOCK_MONOTONIC, &b);
-        d->ms = (b.tv_sec - a.tv_sec) * 1e3 + (b.tv_nsec - a.tv_nsec) * 1e-6;
+        d->ms = td_now_ms() - t0;
         d->written = d->status == TD_OK;
         if (d->status != TD_OK)
             atomic_store(&w->failed, 1);
