@@ -1,0 +1,33 @@
+/* What sweeps (td_sweep.c) and basins (td_basin.c) share: many independent
+ * runs spread over the cores (OpenMP), one progress report for them all.
+ * Private to core/. */
+#ifndef TD_SWEEP_INTERNAL_H
+#define TD_SWEEP_INTERNAL_H
+
+#include "td_params.h"
+#include "td_status.h"
+
+typedef struct {
+    const td_progress *user;
+    long total, done;        /* in mesh periods; done is updated atomically */
+    int cancel;              /* atomically */
+    const char *what;
+} shared_progress;
+
+typedef struct {
+    shared_progress *sh;
+    long units;              /* of the run in progress */
+} run_progress;
+
+/* The progress callback of one run (user: its run_progress): adds the
+ * run's fraction to what is done, reports to the user's callback one
+ * thread at a time, and cancels every run once it asks to stop. */
+int sweep_on_run_progress(void *user, double fraction, const char *what);
+/* A run of `units` mesh periods is done. */
+void sweep_add_done(shared_progress *sh, long units);
+/* The cores OpenMP would use (1 without OpenMP). */
+int sweep_cores(void);
+/* The integrator a run uses: ARKODE when asked for, else DP45. */
+td_integrator sweep_integrator(const td_params *p);
+
+#endif
