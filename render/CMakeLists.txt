@@ -7,6 +7,7 @@ add_library(tdrender STATIC
   td_plot_legend.c
   td_plot_file.c
   td_plot_ticks.c
+  td_clip.c
   td_plot_text.c
   td_colormap.c
   td_glctx_osmesa.c

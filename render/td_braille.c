@@ -642,51 +642,12 @@ static void dot_box(const td_canvas *c, double *xmax, double *ymax)
     *ymax = 4.0 * c->drows - 0.5 - 1e-9;
 }
 
-/* Liang-Barsky: clips the segment to the dot box; false if nothing is left. A
- * clipped end is put exactly on the edge that cut it and its other coordinate is
- * clamped into the box: with ends at 1e300, x0 + t dx has lost everything below
- * 1e284, and a vertical line would otherwise shrink to a dot. */
+/* clips the segment to the dot box; false if nothing is left */
 static bool clip(const td_canvas *c, double *x0, double *y0, double *x1, double *y1)
 {
-    double xmax, ymax, xmin = -0.5, ymin = -0.5;
-    dot_box(c, &xmax, &ymax);
-    double dx = *x1 - *x0, dy = *y1 - *y0, t0 = 0, t1 = 1;
-    double p[4] = {-dx, dx, -dy, dy};
-    double q[4] = {*x0 - xmin, xmax - *x0, *y0 - ymin, ymax - *y0};
-    const double edge[4] = {xmin, xmax, ymin, ymax};
-    int e0 = -1, e1 = -1;
-    for (int i = 0; i < 4; i++) {
-        if (p[i] == 0) {
-            if (q[i] < 0)
-                return false;
-        } else {
-            double r = q[i] / p[i];
-            if (p[i] < 0) {
-                if (r > t1)
-                    return false;
-                if (r > t0)
-                    t0 = r, e0 = i;
-            } else {
-                if (r < t0)
-                    return false;
-                if (r < t1)
-                    t1 = r, e1 = i;
-            }
-        }
-    }
-    double ax = *x0 + t0 * dx, ay = *y0 + t0 * dy, bx = *x0 + t1 * dx, by = *y0 + t1 * dy;
-    if (e0 >= 0)
-        *(e0 < 2 ? &ax : &ay) = edge[e0];
-    if (e1 >= 0)
-        *(e1 < 2 ? &bx : &by) = edge[e1];
-    /* a NaN from an overflowed difference must not reach the integer conversion */
-    if (!isfinite(ax) || !isfinite(ay) || !isfinite(bx) || !isfinite(by))
-        return false;
-    *x0 = fmin(fmax(ax, xmin), xmax);
-    *y0 = fmin(fmax(ay, ymin), ymax);
-    *x1 = fmin(fmax(bx, xmin), xmax);
-    *y1 = fmin(fmax(by, ymin), ymax);
-    return true;
+    double box[4] = {-0.5, 0.0, -0.5, 0.0};
+    dot_box(c, &box[1], &box[3]);
+    return td_clip_segment(box, x0, y0, x1, y1, NULL, NULL);
 }
 
 static int dot_round(double v, int n)

@@ -36,39 +36,11 @@ static double Y(const pstate *s, double w)
     return s->ry + s->rh - w * s->rh;
 }
 
-/* Liang-Barsky against [lo, hi]^2 in axis fractions; c0, c1: an end was moved */
+/* Clips a segment in panel fractions to the panel with a small margin. */
 bool plot_clip_segment(double *ax, double *ay, double *bx, double *by, bool *c0, bool *c1)
 {
-    const double lo = -0.02, hi = 1.02;
-    double dx = *bx - *ax, dy = *by - *ay, t0 = 0, t1 = 1;
-    double p[4] = {-dx, dx, -dy, dy}, q[4] = {*ax - lo, hi - *ax, *ay - lo, hi - *ay};
-    for (int i = 0; i < 4; i++) {
-        if (p[i] == 0) {
-            if (q[i] < 0)
-                return false;
-        } else {
-            double r = q[i] / p[i];
-            if (p[i] < 0) {
-                if (r > t1)
-                    return false;
-                if (r > t0)
-                    t0 = r;
-            } else {
-                if (r < t0)
-                    return false;
-                if (r < t1)
-                    t1 = r;
-            }
-        }
-    }
-    double nax = *ax + t0 * dx, nay = *ay + t0 * dy, nbx = *ax + t1 * dx, nby = *ay + t1 * dy;
-    *ax = nax;
-    *ay = nay;
-    *bx = nbx;
-    *by = nby;
-    *c0 = t0 > 0;
-    *c1 = t1 < 1;
-    return true;
+    static const double box[4] = {-0.02, 1.02, -0.02, 1.02};
+    return td_clip_segment(box, ax, ay, bx, by, c0, c1);
 }
 
 const axis *plot_y_of(const pstate *s, const td_series *se)

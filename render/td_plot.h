@@ -128,6 +128,10 @@ typedef struct {
  * TD_MAX_TICKS ticks. For a log axis (lo, hi > 0; others are replaced) the
  * ticks are decades, every 1, 2, 5, 10, ... of them, when the range spans
  * two decades or more, else 1-2-5 (or 1..9) x 10^k, else linear. */
+/* Clips the segment (x0, y0)-(x1, y1) to box = {xmin, xmax, ymin, ymax};
+ * false if nothing is left. *cut0, *cut1 (may be NULL): that end moved. */
+bool td_clip_segment(const double box[4], double *x0, double *y0, double *x1, double *y1, bool *cut0, bool *cut1);
+
 void td_ticks_linear(double lo, double hi, int target, td_ticks *t);
 void td_ticks_log(double lo, double hi, int target, td_ticks *t);
 
