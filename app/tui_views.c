@@ -224,33 +224,23 @@ static void draw_profiles(tui *t, int y0, int x0, int rows, int cols)
     temp_free(&tp);
 }
 
-typedef enum { Q_KG, Q_KO, Q_KM, Q_CG, Q_CNO, Q_CM, Q_CTO } quantity;
-
 /* the film quantities along the path, per tooth pair */
-static double *along(const tui *t, temp *tp, quantity q, double **s_mm)
+static double *along(const tui *t, temp *tp, td_pair_quantity q, double **s_mm)
 {
     const td_model *m = &t->cur.model;
-    const td_film_table *f = &t->film;
-    int n = f->positions;
+    int n = t->film.positions;
     double *v = temp_alloc(tp, n);
     if (!*s_mm)
         *s_mm = temp_alloc(tp, n);
     if (!v || !*s_mm || m->path.grid.nodes != n)
         return NULL;
-    for (int i = 0; i < n; i++) {
-        td_pair_coefficients pc;
-        td_cycle_pair_enhanced(&m->path, f, true, true, true, td_pwgrid_node_zone(&m->path.grid, i), f->s_m[i],
-                               &pc);
-        const double values[] = {pc.k_g, pc.k_o, pc.k, pc.c_g, pc.c_no, pc.c_m, pc.c_to};
-        v[i] = values[q];
-        (*s_mm)[i] = f->s_m[i] * 1e3;
-    }
+    td_cycle_pair_along(&m->path, &t->film, q, v, *s_mm);
     return v;
 }
 
-static void draw_along(tui *t, int y0, int x0, int rows, int cols, quantity top_q, const char *top_label,
-                       const char *top_unit, const quantity *bottom_q, const char *const *bottom_labels, int nb,
-                       const char *bottom_unit)
+static void draw_along(tui *t, int y0, int x0, int rows, int cols, td_pair_quantity top_q,
+                       const char *top_label, const char *top_unit, const td_pair_quantity *bottom_q,
+                       const char *const *bottom_labels, int nb, const char *bottom_unit)
 {
     temp tp = {0};
     double *s = NULL;
@@ -366,19 +356,19 @@ void tui_view_draw(tui *t, int y0, int x0, int rows, int cols)
     case VIEW_POINCARE: draw_phase(t, y0, x0, rows, cols, true); break;
     case VIEW_PROFILES: draw_profiles(t, y0, x0, rows, cols); break;
     case VIEW_STIFFNESS: {
-        const quantity b[] = {Q_KG, Q_KM};
+        const td_pair_quantity b[] = {TD_PAIR_K_G, TD_PAIR_K};
         const char *const l[] = {"teeth k_g", "combined k_m"};
-        draw_along(t, y0, x0, rows, cols, Q_KO, "oil film k_o", "k_o (N/m)", b, l, 2, "k (N/m)");
+        draw_along(t, y0, x0, rows, cols, TD_PAIR_K_O, "oil film k_o", "k_o (N/m)", b, l, 2, "k (N/m)");
         break;
     }
     case VIEW_DAMPING: {
-        const quantity b[] = {Q_CG, Q_CM};
+        const td_pair_quantity b[] = {TD_PAIR_C_G, TD_PAIR_C_M};
         const char *const l[] = {"mesh c_g", "combined c_m"};
-        draw_along(t, y0, x0, rows, cols, Q_CNO, "oil film c_no", "c_no (N s/m)", b, l, 2, "c (N s/m)");
+        draw_along(t, y0, x0, rows, cols, TD_PAIR_C_NO, "oil film c_no", "c_no (N s/m)", b, l, 2, "c (N s/m)");
         break;
     }
     case VIEW_TANGENTIAL:
-        draw_along(t, y0, x0, rows, cols, Q_CTO, "oil film c_to", "c_to (N s/m)", NULL, NULL, 0, NULL);
+        draw_along(t, y0, x0, rows, cols, TD_PAIR_C_TO, "oil film c_to", "c_to (N s/m)", NULL, NULL, 0, NULL);
         break;
     case VIEW_SURFACE:
         if (t->surface_img && t->surface_img_pressure == t->surface_pressure) {

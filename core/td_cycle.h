@@ -60,6 +60,18 @@ typedef struct {
 void td_cycle_pair_enhanced(const td_path *path, const td_film_table *film, bool stiffness, bool normal,
                             bool tangential, int zone, double s, td_pair_coefficients *out);
 
+/* One coefficient of td_pair_coefficients, by name. */
+typedef enum {
+    TD_PAIR_K_G, TD_PAIR_K_O, TD_PAIR_K, TD_PAIR_C_G, TD_PAIR_C_NO, TD_PAIR_C_M, TD_PAIR_C_TO
+} td_pair_quantity;
+
+/* Quantity q of a tooth pair, every film term on, at each of the film
+ * table's positions: v[i] at s_mm[i] (mm from N1), film->positions of
+ * each (Figs 8, 9 and the explorer's views along the path). The path must
+ * be the one the table was built on. */
+void td_cycle_pair_along(const td_path *path, const td_film_table *film, td_pair_quantity q, double *v,
+                         double *s_mm);
+
 /* The cycle of the enhanced model with the switches of p (all off: the
  * conventional cycle, bit for bit). A film term that is not positive at a
  * position is left out there (see td_film_invalid). */

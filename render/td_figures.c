@@ -324,33 +324,22 @@ static td_status fig_profiles(builder *b)
     return TD_OK;
 }
 
-/* one quantity per position along the LOA (per tooth pair) */
-typedef enum { Q_KG, Q_KO, Q_KM, Q_CG, Q_CNO, Q_CM, Q_CTO } loa_quantity;
-
-static double *loa_values(builder *b, loa_quantity q, double **s_mm)
+static double *loa_values(builder *b, td_pair_quantity q, double **s_mm)
 {
     const td_model *m = film_model(b->s);
-    const td_film_table *t = &m->film;
-    int n = t->positions;
+    int n = m->film.positions;
     double *v = scratch_alloc(&b->sc, n);
     if (!*s_mm)
         *s_mm = scratch_alloc(&b->sc, n);
     if (!v || !*s_mm)
         return NULL;
-    for (int i = 0; i < n; i++) {
-        td_pair_coefficients pc;
-        td_cycle_pair_enhanced(&m->path, t, true, true, true, td_pwgrid_node_zone(&m->path.grid, i), t->s_m[i],
-                               &pc);
-        const double values[] = {pc.k_g, pc.k_o, pc.k, pc.c_g, pc.c_no, pc.c_m, pc.c_to};
-        v[i] = values[q];
-        (*s_mm)[i] = t->s_m[i] * 1e3;
-    }
+    td_cycle_pair_along(&m->path, &m->film, q, v, *s_mm);
     return v;
 }
 
 static const char *const s_label = "position along the line of action, s (mm from N_{1})";
 
-static td_status loa_figure(builder *b, const char *title, const loa_quantity *q, const char *const *labels,
+static td_status loa_figure(builder *b, const char *title, const td_pair_quantity *q, const char *const *labels,
                             const char *const *columns, int nq, const char *ylabel, bool log)
 {
     td_panel *p = add_panel(b, title, s_label, ylabel);
@@ -371,14 +360,14 @@ static td_status loa_figure(builder *b, const char *title, const loa_quantity *q
 
 static td_status fig_film_stiffness(builder *b)
 {
-    const loa_quantity q[] = {Q_KO};
+    const td_pair_quantity q[] = {TD_PAIR_K_O};
     const char *const l[] = {"k_{o}"}, *const c[] = {"k_o_n_per_m"};
     return loa_figure(b, "Oil film normal stiffness per tooth pair", q, l, c, 1, "k_{o} (N/m)", false);
 }
 
 static td_status fig_film_normal_damping(builder *b)
 {
-    const loa_quantity q[] = {Q_CNO};
+    const td_pair_quantity q[] = {TD_PAIR_C_NO};
     const char *const l[] = {"c_{no}"}, *const c[] = {"c_no_n_s_per_m"};
     return loa_figure(b, "Oil film normal damping per tooth pair (compression time = the step between positions)",
                       q, l, c, 1, "c_{no} (N s/m)", false);
@@ -386,7 +375,7 @@ static td_status fig_film_normal_damping(builder *b)
 
 static td_status fig_stiffness_loa(builder *b)
 {
-    const loa_quantity q[] = {Q_KG, Q_KO, Q_KM};
+    const td_pair_quantity q[] = {TD_PAIR_K_G, TD_PAIR_K_O, TD_PAIR_K};
     const char *const l[] = {"teeth, k_{g}", "oil film, k_{o}", "combined, k_{m}"};
     const char *const c[] = {"k_g_n_per_m", "k_o_n_per_m", "k_m_n_per_m"};
     return loa_figure(b, "Mesh, oil film and combined stiffness per tooth pair", q, l, c, 3, "stiffness (N/m)", true);
@@ -394,7 +383,7 @@ static td_status fig_stiffness_loa(builder *b)
 
 static td_status fig_damping_loa(builder *b)
 {
-    const loa_quantity q[] = {Q_CG, Q_CNO, Q_CM};
+    const td_pair_quantity q[] = {TD_PAIR_C_G, TD_PAIR_C_NO, TD_PAIR_C_M};
     const char *const l[] = {"mesh, c_{g}", "oil film, c_{no}", "combined, c_{m}"};
     const char *const c[] = {"c_g_n_s_per_m", "c_no_n_s_per_m", "c_m_n_s_per_m"};
     return loa_figure(b, "Mesh, oil film and combined normal damping per tooth pair", q, l, c, 3,
@@ -403,7 +392,7 @@ static td_status fig_damping_loa(builder *b)
 
 static td_status fig_tangential_loa(builder *b)
 {
-    const loa_quantity q[] = {Q_CTO};
+    const td_pair_quantity q[] = {TD_PAIR_C_TO};
     const char *const l[] = {"c_{to}"}, *const c[] = {"c_to_n_s_per_m"};
     return loa_figure(b, "Oil film tangential damping per tooth pair", q, l, c, 1, "c_{to} (N s/m)", false);
 }
