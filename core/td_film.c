@@ -245,6 +245,26 @@ static bool solved(td_status st, const td_ehl_result *r)
     return st == TD_OK || (st == TD_ERR_NOCONV && r->nodes > 0);
 }
 
+/* The solve at the load raised by dw from the solution the solver holds
+ * (warm start, time step dt: 0 for steady), the solver then put back to
+ * that solution for the next position. */
+static td_status increment_solve(td_ehl *solver, const td_ehl_case *c, double half_width_m, double dw, double dt,
+                                 td_ehl_result *ri, td_error *e)
+{
+    td_ehl_state *saved = td_ehl_state_save(solver);
+    if (!saved) {
+        ri->nodes = 0;
+        return td_fail(e, TD_ERR_NOMEM, "out of memory in the film table");
+    }
+    td_ehl_case ci = *c;
+    ci.length_scale_m = half_width_m;
+    ci.load_n_per_m += dw;
+    td_status st = td_ehl_solve(solver, &ci, TD_EHL_START_WARM, dt, ri, e);
+    td_ehl_state_restore(solver, saved);
+    td_ehl_state_free(saved);
+    return st;
+}
+
 /* One march along the path: the transient one (the film as it runs, with
  * c_no, c_to and the profiles) or the steady one (k_o). The two share
  * nothing but the read-only inputs and the cancel flag, and write disjoint
@@ -356,19 +376,9 @@ static void march_transient(march *m)
          * steady film, and the increment is a step of the next spacing */
         if (i == 0)
             td_ehl_commit(solver);
-        td_ehl_state *saved = td_ehl_state_save(solver);
-        if (!saved) {
-            m->status = td_fail(&m->err, TD_ERR_NOMEM, "out of memory in the film table");
-            return;
-        }
         const double dw = c.load_n_per_m * m->p->film_increment;
-        td_ehl_case ci = c;
-        ci.length_scale_m = r.half_width_m;
-        ci.load_n_per_m += dw;
         td_ehl_result ri;
-        td_status si = td_ehl_solve(solver, &ci, TD_EHL_START_WARM, t->dt_s[i], &ri, &e);
-        td_ehl_state_restore(solver, saved);
-        td_ehl_state_free(saved);
+        td_status si = increment_solve(solver, &c, r.half_width_m, dw, t->dt_s[i], &ri, &e);
         if (!solved(si, &ri)) {
             m->status = td_fail(&m->err, si, "film table, transient increment at position %d (s = %.4f mm): %s",
                                 i, s * 1e3, e.msg);
@@ -422,18 +432,8 @@ static void march_steady(march *m)
         if (!ok)
             m->last = e;
         profile_copy(steady, &r);
-        td_ehl_state *saved = td_ehl_state_save(solver);
-        if (!saved) {
-            m->status = td_fail(&m->err, TD_ERR_NOMEM, "out of memory in the film table");
-            return;
-        }
         const double dw = c.load_n_per_m * m->p->film_increment;
-        td_ehl_case ci = c;
-        ci.length_scale_m = r.half_width_m;
-        ci.load_n_per_m += dw;
-        td_status si = td_ehl_solve(solver, &ci, TD_EHL_START_WARM, 0.0, &ri, &e);
-        td_ehl_state_restore(solver, saved);
-        td_ehl_state_free(saved);
+        td_status si = increment_solve(solver, &c, r.half_width_m, dw, 0.0, &ri, &e);
         if (!solved(si, &ri)) {
             m->status = td_fail(&m->err, si, "film table, steady increment at position %d (s = %.4f mm): %s", i,
                                 s * 1e3, e.msg);
