@@ -692,6 +692,8 @@ typedef struct {
     const char *flag;       /* with exit 0: a JSON key whose value must be > 0 (or false), or text for text output */
 } physics_case;
 
+/* 0.5777 by hand: (sqrt(ra1^2 - rb1^2) + sqrt(ra2^2 - rb2^2) - a sin 20 deg) /
+ * (pi m cos 20 deg) with tip radii r + 0.3 m, 61/101 teeth, m = 2.5 mm */
 static const physics_case physics[] = {
     {"contact ratio below 1", {"run", "--set", "gear.addendum_coefficient=0.3", "--json"}, "contact ratio 0.5777 is below 1", NULL},
     {"contact ratio below 1 (ehl)", {"ehl", "--set", "gear.addendum_coefficient=0.3", "--json"}, "is below 1", NULL},
