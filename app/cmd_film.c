@@ -53,9 +53,8 @@ static bool columns_fill(columns *c, const td_model *m)
     for (size_t k = 0; k < ncols; k++)
         *cols[k] = block + k * (size_t)c->n;
     for (int i = 0; i < c->n; i++) {
-        int zone = td_pwgrid_node_zone(&path->grid, i);
         td_pair_coefficients pc;
-        td_cycle_pair_enhanced(path, t, true, true, true, zone, t->s_m[i], &pc);
+        td_cycle_pair_at(path, t, i, &pc);
         c->s_mm[i] = t->s_m[i] * 1e3;
         c->pairs[i] = path->pairs[i];
         c->load_n[i] = path->load_n[i];

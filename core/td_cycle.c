@@ -274,12 +274,17 @@ double td_cycle_next_edge(const td_cycle *cy, double tau_abs, double phase0, dou
     return (*tau_edge - phase0) * T;
 }
 
+void td_cycle_pair_at(const td_path *path, const td_film_table *film, int i, td_pair_coefficients *out)
+{
+    td_cycle_pair_enhanced(path, film, true, true, true, td_pwgrid_node_zone(&path->grid, i), film->s_m[i], out);
+}
+
 void td_cycle_pair_along(const td_path *path, const td_film_table *film, td_pair_quantity q, double *v,
                          double *s_mm)
 {
     for (int i = 0; i < film->positions; i++) {
         td_pair_coefficients pc;
-        td_cycle_pair_enhanced(path, film, true, true, true, td_pwgrid_node_zone(&path->grid, i), film->s_m[i], &pc);
+        td_cycle_pair_at(path, film, i, &pc);
         const double values[] = {pc.k_g, pc.k_o, pc.k, pc.c_g, pc.c_no, pc.c_m, pc.c_to};
         v[i] = values[q];
         s_mm[i] = film->s_m[i] * 1e3;

@@ -60,6 +60,10 @@ typedef struct {
 void td_cycle_pair_enhanced(const td_path *path, const td_film_table *film, bool stiffness, bool normal,
                             bool tangential, int zone, double s, td_pair_coefficients *out);
 
+/* The coefficients of a pair at position i of the film table (path node i,
+ * the path the table was built on), every film term on. */
+void td_cycle_pair_at(const td_path *path, const td_film_table *film, int i, td_pair_coefficients *out);
+
 /* One coefficient of td_pair_coefficients, by name. */
 typedef enum {
     TD_PAIR_K_G, TD_PAIR_K_O, TD_PAIR_K, TD_PAIR_C_G, TD_PAIR_C_NO, TD_PAIR_C_M, TD_PAIR_C_TO
