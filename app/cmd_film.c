@@ -125,6 +125,8 @@ static td_status write_csv(const char *path, const columns *c, const td_model *m
     fprintf(f, "# tribodyn %s film\n# preset=%s\n", TD_VERSION, label);
     fprintf(f, "# positions=%d\n# ehl_nodes=%d\n# film_increment=%.6g\n# ehl_inlet=%.6g\n# ehl_outlet=%.6g\n", c->n,
             p->ehl_nodes, p->film_increment, p->ehl_inlet, p->ehl_outlet);
+    fprintf(f, "# derivatives=%s\n# k_o_solved=%d (interpolated between, estimated error %.2g)\n",
+            m->film.increment > 0.0 ? "increment" : "tangent", m->film.k_o_solved, m->film.k_o_error);
     fprintf(f, "# newtonian=%s\n# mesh_stiffness=%s\n", p->newtonian ? "on" : "off",
             td_stiffness_model_name(p->mesh_stiffness));
     fprintf(f, "# per tooth pair, SI units: stiffness N/m, damping N s/m; dt_s = the compression time of "
@@ -167,6 +169,9 @@ static void print_json(const columns *c, const td_model *m)
     json_kv_number(&j, "k_m_mean_n_per_m", m->cycle.k_mean * m->scaling.k_ref_n_per_m);
     json_kv_number(&j, "pitch_s_mm", m->gear.s_p_m * 1e3);
     json_kv_number(&j, "increment", t->increment);
+    json_kv_string(&j, "derivatives", t->increment > 0.0 ? "increment" : "tangent");
+    json_kv_int(&j, "k_o_solved", t->k_o_solved);
+    json_kv_number(&j, "k_o_interpolation_error", t->k_o_error);
     json_kv_int(&j, "ehl_nodes", t->nodes);
     json_kv_int(&j, "unconverged", td_film_unconverged(t));
     json_kv_int(&j, "invalid", td_film_invalid(t));
@@ -181,8 +186,11 @@ static void print_summary(const columns *c, const td_model *m, const char *label
     const td_film_table *t = &m->film;
     const int n = c->n;
     printf("tribodyn film: oil film along the path of contact (%s)\n", label);
-    printf("  table      %d positions A..E, %d EHL nodes, load increment %.3g %%, ", n, t->nodes,
-           100.0 * t->increment);
+    printf("  table      %d positions A..E, %d EHL nodes, ", n, t->nodes);
+    if (t->increment > 0.0)
+        printf("load increments of %.3g %%, ", 100.0 * t->increment);
+    else
+        printf("load derivatives, ");
     if (m->film_origin == TD_FILM_BUILT)
         printf("built in %.0f ms\n", t->table_ms);
     else
@@ -191,7 +199,9 @@ static void print_summary(const columns *c, const td_model *m, const char *label
     printf("  film       h_c %.4f..%.4f um, h_min %.4f..%.4f um, p_max %.3f..%.3f GPa (highest at s = %.3f mm)\n",
            hc.lo, hc.hi, hm.lo, hm.hi, pm.lo, pm.hi, c->s_mm[pm.at_hi]);
     range ko = range_of(c->k_o, n), kog = ratio_range(c->k_o, c->k_g, n), kmg = ratio_range(c->k_m, c->k_g, n);
-    printf("  k_o        %.4g..%.4g N/m; k_o/k_g %.1f..%.1f\n", ko.lo, ko.hi, kog.lo, kog.hi);
+    printf("  k_o        %.4g..%.4g N/m; k_o/k_g %.1f..%.1f; solved at %d positions, interpolated between "
+           "(estimated error %.2g %%)\n",
+           ko.lo, ko.hi, kog.lo, kog.hi, t->k_o_solved, 100.0 * t->k_o_error);
     double kg_mean = m->path.k_mean_n_per_m, km_mean = m->cycle.k_mean * m->scaling.k_ref_n_per_m;
     printf("  k_m/k_g    %.4f..%.4f per pair; mesh cycle mean %.4g N/m vs k_g %.4g N/m (%.2f %%)\n", kmg.lo, kmg.hi,
            km_mean, kg_mean, 100.0 * km_mean / kg_mean);

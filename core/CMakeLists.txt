@@ -16,6 +16,7 @@ add_library(tdcore STATIC
   td_ehl_newton.c
   td_film_formulas.c
   td_film.c
+  td_film_build.c
   td_film_cache.c
   td_pipeline.c
   td_study.c
@@ -32,3 +33,8 @@ find_library(FFTW_THREADS fftw3_threads REQUIRED)
 target_link_libraries(tdcore PUBLIC OpenMP::OpenMP_C ${FFTW_THREADS})
 target_link_libraries(tdcore PUBLIC PkgConfig::INIH PkgConfig::FFTW PkgConfig::LAPACKE Threads::Threads ${CMAKE_DL_LIBS}
                       ${SUNDIALS_ARKODE} ${SUNDIALS_NVECSERIAL} ${MATH_LIBRARY})
+# The EHL solver's inner loops (the banded triangular solves, the Jacobian
+# products, the Gram-Schmidt of GMRES) are short loops over contiguous
+# arrays that gcc vectorizes at -O3 only: the film table is ~25 % faster.
+set_source_files_properties(td_ehl.c td_ehl_newton.c td_rheology.c PROPERTIES
+                            COMPILE_OPTIONS "$<$<CONFIG:Release>:-O3>")

@@ -28,6 +28,8 @@ struct td_ehl_state {
     ehl_solution_scale sol;
     td_ehl_case cs; /* the case solved: restoring rebuilds its scaling */
     bool have_solution;
+    double *prev_x, *prev_rhoh; /* the previous time level (td_ehl_commit) */
+    bool have_prev;
 };
 
 void td_ehl_opts_default(td_ehl_opts *o)
@@ -54,8 +56,8 @@ static double kernel(int k, double h)
 /* out_i = -(1/pi) sum_j K_|i-j| v_j (the deformation part of H), by FFT */
 void ehl_deform(td_ehl *s, const double *v, double *out)
 {
-    memset(s->fin, 0, (size_t)s->m * sizeof *s->fin);
     memcpy(s->fin, v, (size_t)s->n * sizeof *s->fin);
+    memset(s->fin + s->n, 0, (size_t)(s->m - s->n) * sizeof *s->fin);
     fftw_execute_dft_r2c(s->fwd, s->fin, s->fout);
     for (int k = 0; k <= s->m / 2; k++) {
         double re = s->fout[k][0] * s->khat[k][0] - s->fout[k][1] * s->khat[k][1];
@@ -159,20 +161,21 @@ td_ehl *td_ehl_create(const td_ehl_opts *o, td_error *err)
     s->n = n;
     s->nu = n - 1;
     s->h = (o->x_out - o->x_in) / (n - 1);
-    s->kl = BAND + 3;
-    s->ku = BAND + 2;
-    s->ldab = 2 * s->kl + s->ku + 1;
+    s->couplings = MAX_BAND;
+    s->kl = MAX_BAND + 3;
+    s->ku = MAX_BAND + 2;
+    s->ldab = 2 * s->kl + s->ku + 1; /* the storage, for the widest band */
     const size_t N = (size_t)s->nu;
-    s->X = calloc((size_t)n * 29, sizeof *s->X);
+    s->X = calloc((size_t)n * (29 + JC_COUNT), sizeof *s->X);
     s->active = calloc((size_t)n * 2, 1);
     s->F = calloc(N * 2, sizeof *s->F);
-    s->dx = calloc(N, sizeof *s->dx);
+    s->dx = calloc(N * 2, sizeof *s->dx);
     s->V = calloc(N * (KRYLOV + 1), sizeof *s->V);
     s->Z = calloc(N * KRYLOV, sizeof *s->Z);
     s->hess = calloc((KRYLOV + 1) * (KRYLOV + 1) + 3 * (KRYLOV + 1), sizeof *s->hess);
     s->band = calloc((size_t)s->ldab * N, sizeof *s->band);
     s->ipiv = calloc(N, sizeof *s->ipiv);
-    s->prev_x = calloc((size_t)n * 2, sizeof *s->prev_x);
+    s->prev_x = calloc((size_t)n * 5, sizeof *s->prev_x);
     s->out = calloc((size_t)n * 6, sizeof *s->out);
     s->m = 1;
     while (s->m < 2 * n)
@@ -187,16 +190,22 @@ td_ehl *td_ehl_create(const td_ehl_opts *o, td_error *err)
         return NULL;
     }
     s->active_built = s->active + n;
+    s->tangent = s->dx + N;
     double **arrays[] = {&s->K, &s->P, &s->H, &s->rho, &s->drho, &s->etab, &s->dleta, &s->eps,
                          &s->epsfac, &s->wfac, &s->rhoh_old, &s->L, &s->diag, &s->trial, &s->dH,
                          &s->tmp, &s->hcol, &s->z2, &s->de, &s->dw, &s->drh,
                          &s->fe_g, &s->fe_p, &s->fe_h, &s->fw_g, &s->fw_p, &s->fw_h};
     for (size_t a = 0; a < sizeof arrays / sizeof arrays[0]; a++)
         *arrays[a] = s->X + (a + 1) * (size_t)n;
+    for (int k = 0; k < JC_COUNT; k++)
+        s->jc[k] = s->X + (29 + (size_t)k) * (size_t)n;
     s->rot_c = s->hess + (KRYLOV + 1) * (KRYLOV + 1);
     s->rot_s = s->rot_c + (KRYLOV + 1);
     s->g = s->rot_s + (KRYLOV + 1);
     s->prev_rhoh = s->prev_x + n;
+    s->hist_P[0] = s->prev_x + 2 * n;
+    s->hist_P[1] = s->prev_x + 3 * n;
+    s->entry_P = s->prev_x + 4 * n;
     for (int i = 0; i < n; i++) {
         s->X[i] = o->x_in + i * s->h;
         s->K[i] = kernel(i, s->h);
@@ -255,6 +264,7 @@ void td_ehl_free(td_ehl *s)
     free(s->ipiv);
     free(s->prev_x);
     free(s->out);
+    free(s->sens);
     free(s);
 }
 
@@ -274,6 +284,13 @@ static void scale(td_ehl *s, const td_ehl_case *c)
     s->lambda = 12.0 * c->eta0_pa_s * s->ue * R * R / (s->ell * s->ell * s->ell * s->ph);
     s->moes_m = W / sqrt(2.0 * U);
     s->moes_l = G * pow(2.0 * U, 0.25);
+    /* the preconditioner's deformation couplings: at light loads (M of a
+     * few) the Reynolds terms dominate the rows and 8 neighbours do; at
+     * heavy loads the film is nearly flat over the Hertz zone, the rows are
+     * the deformation's, and a narrow band costs many more Krylov
+     * iterations than a wide one (M = 20: it does not converge with 16) */
+    int couplings = (int)lround(6.0 * s->moes_m);
+    s->couplings = couplings < 8 ? 8 : couplings > MAX_BAND ? MAX_BAND : couplings;
     if (c->viscosity == TD_VISCOSITY_ROELANDS) {
         s->visc_a = log(c->eta0_pa_s) + 9.67;
         s->visc_b = td_roelands_z0(c->alpha_per_pa, c->eta0_pa_s);
@@ -313,16 +330,9 @@ static void start_hertz(td_ehl *s)
     s->H0 = target - interpolate(s, s->H, 0.0);
 }
 
-/* Cold start on the coarse grid, interpolated (cubic) to this one. False
- * if the coarse solve failed (then start from Hertz here). */
-static bool start_from_coarse(td_ehl *s, const td_ehl_case *c)
+/* The coarse grid's solution, interpolated (cubic) to this one. */
+static void prolongate(td_ehl *s)
 {
-    td_ehl_result r;
-    td_error e;
-    td_status st = td_ehl_solve(s->coarse, c, TD_EHL_START_HERTZ, 0.0, &r, &e);
-    /* a coarse film that vanishes is still a start: the fine grid decides */
-    if (st != TD_OK && st != TD_ERR_NOCONV && !(st == TD_ERR_INVALID && r.nodes > 0))
-        return false;
     const td_ehl *q = s->coarse;
     for (int J = 0; J < q->n; J++)
         s->P[2 * J] = q->P[J];
@@ -333,13 +343,88 @@ static bool start_from_coarse(td_ehl *s, const td_ehl_case *c)
         s->P[2 * J + 1] = v > 0.0 ? v : 0.0;
     }
     s->H0 = q->H0;
+}
+
+/* A transient step is started from the same step on the coarse grid, its
+ * previous film every other node of this one's. */
+static void restrict_previous(td_ehl *s)
+{
+    td_ehl *q = s->coarse;
+    for (int J = 0; J < q->n; J++) {
+        q->prev_x[J] = s->prev_x[2 * J];
+        q->prev_rhoh[J] = s->prev_rhoh[2 * J];
+    }
+    q->have_prev = true;
+}
+
+/* Does a solve on the coarse grid give a start? A film that vanishes there
+ * is still one: the fine grid decides. */
+static bool coarse_start(td_status st, const td_ehl_result *r)
+{
+    return st == TD_OK || st == TD_ERR_NOCONV || (st == TD_ERR_INVALID && r->nodes > 0);
+}
+
+/* Cold start on the coarse grid, interpolated to this one. False if the
+ * coarse solve failed (then start from Hertz here). */
+static bool start_from_coarse(td_ehl *s, const td_ehl_case *c, double dt_s)
+{
+    td_ehl_result r;
+    td_error e;
+    if (dt_s > 0.0)
+        restrict_previous(s);
+    td_status st = td_ehl_solve(s->coarse, c, TD_EHL_START_HERTZ, dt_s, &r, &e);
+    if (!coarse_start(st, &r))
+        return false;
+    prolongate(s);
+    return true;
+}
+
+/* Warm start on the coarse grid from every other node of the warm start
+ * here (P, with the central film hc), interpolated back. Where the
+ * cavitation boundary has to move many nodes, Newton moves it about one
+ * node an iteration: on the coarser grids that is fewer nodes at a lower
+ * cost each, and the grids above then move it the last node or so. */
+static bool start_from_coarse_warm(td_ehl *s, const td_ehl_case *c, double dt_s, double hc)
+{
+    td_ehl *q = s->coarse;
+    for (int J = 0; J < q->n; J++)
+        q->P[J] = s->P[2 * J];
+    q->sol = (ehl_solution_scale){.ell = s->ell, .c = s->c, .ph = s->ph, .hc = hc, .w = c->load_n_per_m};
+    q->have_solution = true;
+    q->history = 0;
+    q->predict_order = 0;
+    q->have_preconditioner = false;
+    q->homotopy = 1.0;
+    if (dt_s > 0.0)
+        restrict_previous(s);
+    td_ehl_result r;
+    td_error e;
+    td_status st = td_ehl_solve(q, c, TD_EHL_START_WARM, dt_s, &r, &e);
+    if (!coarse_start(st, &r))
+        return false;
+    prolongate(s);
     return true;
 }
 
 /* The current solution mapped onto the new case: the same physical
- * pressure profile and central film. */
-static void start_warm(td_ehl *s)
+ * pressure profile and central film, or with a prediction the Lagrange
+ * extrapolation from the current solution and the ones before it
+ * (td_ehl_predict), where all had the same scaling relative to their Hertz
+ * widths. */
+static double start_warm(td_ehl *s, int order, const double *w)
 {
+    double hc = s->sol.hc;
+    bool same = order > 0 && s->history >= order;
+    for (int k = 0; same && k < order; k++)
+        same = fabs(s->hist[k].ell / s->hist[k].c - s->sol.ell / s->sol.c) < 1e-12;
+    if (same) {
+        const double *h0 = s->hist_P[0], *h1 = s->hist_P[1];
+        for (int i = 1; i < s->n - 1; i++) {
+            double p = w[0] * s->P[i] + w[1] * h0[i] + (order > 1 ? w[2] * h1[i] : 0.0);
+            s->P[i] = p > 0.0 ? p : 0.0;
+        }
+        hc = w[0] * s->sol.hc + w[1] * s->hist[0].hc + (order > 1 ? w[2] * s->hist[1].hc : 0.0);
+    }
     /* the old pressure profile stretched like a Hertz contact, x in units
      * of the Hertz half-width, and scaled to carry the new load: a load
      * increment over a fixed domain keeps the film parallel, and along the
@@ -356,7 +441,8 @@ static void start_warm(td_ehl *s)
         s->P[0] = s->P[s->n - 1] = 0.0;
     }
     ehl_film(s, s->P, 0.0, s->H);
-    s->H0 = s->sol.hc * s->cs.radius_m / (s->ell * s->ell) - interpolate(s, s->H, 0.0);
+    s->H0 = hc * s->cs.radius_m / (s->ell * s->ell) - interpolate(s, s->H, 0.0);
+    return hc;
 }
 
 /* Previous time level, mapped to the current grid in current units. */
@@ -381,6 +467,24 @@ static void previous_level(td_ehl *s)
     }
 }
 
+/* The shear stresses on both surfaces and the mid-film speed at node i
+ * for the pressure P and film H (dimensionless). */
+static void node_shear(const td_ehl *s, const double *P, const double *H, int i, double *tau_p, double *tau_g,
+                       double *u_mid)
+{
+    const int n = s->n;
+    const double hscale = s->ell * s->ell / s->cs.radius_m;
+    int a = i > 0 ? i - 1 : i, b = i < n - 1 ? i + 1 : i;
+    double p = P[i] > 0.0 ? P[i] : 0.0, eb, dl;
+    ehl_viscosity(s, p, &eb, &dl);
+    td_film_point f = {s->cs.eta0_pa_s * eb, ehl_positive_film(H[i]) * hscale,
+                       s->ph / s->ell * (P[b] - P[a]) / ((b - a) * s->h), s->cs.u_p_m_s, s->cs.u_g_m_s,
+                       s->cs.tau0_pa};
+    *tau_p = td_ree_eyring_surface_stress(&f);
+    *tau_g = *tau_p + f.h * f.p_x;
+    *u_mid = td_ree_eyring_velocity(&f, *tau_p, 0.5 * f.h);
+}
+
 static void fill_result(td_ehl *s, td_ehl_result *r, double t0)
 {
     const int n = s->n;
@@ -391,15 +495,7 @@ static void fill_result(td_ehl *s, td_ehl_result *r, double t0)
         x[i] = s->X[i] * s->ell;
         p[i] = s->P[i] * s->ph;
         h[i] = s->H[i] * hscale;
-        int a = i > 0 ? i - 1 : i, b = i < n - 1 ? i + 1 : i;
-        double P = s->P[i] > 0.0 ? s->P[i] : 0.0, eb, dl;
-        ehl_viscosity(s, P, &eb, &dl);
-        td_film_point f = {s->cs.eta0_pa_s * eb, ehl_positive_film(s->H[i]) * hscale,
-                           s->ph / s->ell * (s->P[b] - s->P[a]) / ((b - a) * s->h), s->cs.u_p_m_s,
-                           s->cs.u_g_m_s, s->cs.tau0_pa};
-        tp[i] = td_ree_eyring_surface_stress(&f);
-        tg[i] = tp[i] + f.h * f.p_x;
-        um[i] = td_ree_eyring_velocity(&f, tp[i], 0.5 * f.h);
+        node_shear(s, s->P, s->H, i, &tp[i], &tg[i], &um[i]);
         if (s->P[i] > 0.0)
             traction += tp[i] * s->h * s->ell;
     }
@@ -453,13 +549,13 @@ static td_status cold_start_continuation(td_ehl *s, ehl_outcome *o, td_error *er
 {
     start_hertz(s);
     s->homotopy = 1.0;
-    td_status st = ehl_newton(s, 30, o, err);
+    td_status st = ehl_newton(s, 30, false, o, err);
     if (st == TD_OK && o->converged)
         return TD_OK;
     start_hertz(s);
     double done = 0.0, step = 0.25;
     s->homotopy = 0.0;
-    st = ehl_newton(s, s->o.max_cycles, o, err);
+    st = ehl_newton(s, s->o.max_cycles, false, o, err);
     if (st != TD_OK || !o->converged)
         return st;
     td_ehl_state *saved = td_ehl_state_save(s);
@@ -468,7 +564,7 @@ static td_status cold_start_continuation(td_ehl *s, ehl_outcome *o, td_error *er
     while (done < 1.0) {
         double next = fmin(1.0, done + step);
         s->homotopy = next;
-        st = ehl_newton(s, 20, o, err);
+        st = ehl_newton(s, 20, false, o, err);
         if (st == TD_OK && o->converged) {
             done = next;
             step *= 1.5;
@@ -486,7 +582,7 @@ static td_status cold_start_continuation(td_ehl *s, ehl_outcome *o, td_error *er
     td_ehl_state_free(saved);
     s->homotopy = 1.0;
     if (done < 1.0 && st == TD_OK)
-        return ehl_newton(s, s->o.max_cycles, o, err);
+        return ehl_newton(s, s->o.max_cycles, false, o, err);
     return st;
 }
 
@@ -495,6 +591,7 @@ td_status td_ehl_solve(td_ehl *s, const td_ehl_case *c, td_ehl_start start, doub
 {
     double t0 = td_now_ms();
     memset(out, 0, sizeof *out);
+    s->count.solves++;
     td_status st = td_ehl_check_case(c, err);
     if (st != TD_OK)
         return st;
@@ -516,19 +613,49 @@ td_status td_ehl_solve(td_ehl *s, const td_ehl_case *c, td_ehl_start start, doub
     if (s->beta > 0.0)
         previous_level(s);
     ehl_outcome o = {0, HUGE_VAL, HUGE_VAL, false};
+    /* the solution this solve starts from becomes the history of the next
+     * prediction if it succeeds */
+    s->have_entry = s->have_solution;
+    if (s->have_entry) {
+        memcpy(s->entry_P, s->P, (size_t)s->n * sizeof *s->P);
+        s->entry = s->sol;
+    }
+    const int order = s->predict_order;
+    const double w[3] = {s->predict_w[0], s->predict_w[1], s->predict_w[2]};
+    s->predict_order = 0;
     bool warm = start == TD_EHL_START_WARM && s->have_solution;
     if (!warm)
         s->have_preconditioner = false;
-    if (warm) {
-        start_warm(s);
-        st = ehl_newton(s, s->o.max_cycles, &o, err);
+    if (warm && order > 0) {
+        /* a prediction that does not converge fast was a bad one (a march
+         * past a jump): then the plain warm start */
+        start_warm(s, order, w);
+        st = ehl_newton(s, 8, true, &o, err);
+        if (st != TD_OK || !o.converged) {
+            memcpy(s->P, s->entry_P, (size_t)s->n * sizeof *s->P);
+            s->have_preconditioner = false;
+            start_warm(s, 0, w);
+            st = ehl_newton(s, s->o.max_cycles, true, &o, err);
+        }
+    } else if (warm) {
+        start_warm(s, 0, w);
+        st = ehl_newton(s, s->o.max_cycles, true, &o, err);
+    }
+    /* a warm start that stalls (the cavitation boundary far from where it
+     * was): the same start on the coarse grids first */
+    if (warm && (st != TD_OK || !o.converged) && s->coarse) {
+        memcpy(s->P, s->entry_P, (size_t)s->n * sizeof *s->P);
+        s->have_preconditioner = false;
+        double hc = start_warm(s, 0, w);
+        if (start_from_coarse_warm(s, c, dt_s, hc))
+            st = ehl_newton(s, s->o.max_cycles, true, &o, err);
     }
     /* a cold start, or a warm start too far from the new case (a sudden
      * jump of load or speed): start over from the coarse grids */
     if (!warm || st != TD_OK || !o.converged) {
         s->have_preconditioner = false;
-        if (s->coarse && start_from_coarse(s, c))
-            st = ehl_newton(s, s->o.max_cycles, &o, err);
+        if (s->coarse && start_from_coarse(s, c, dt_s))
+            st = ehl_newton(s, s->o.max_cycles, false, &o, err);
         else
             st = cold_start_continuation(s, &o, err);
     }
@@ -540,6 +667,16 @@ td_status td_ehl_solve(td_ehl *s, const td_ehl_case *c, td_ehl_start start, doub
                 o.iterations, c->load_n_per_m, c->radius_m * 1e3, s->ue, s->moes_m, s->moes_l);
         return TD_ERR_NOCONV;
     }
+    if (s->have_entry) {
+        double *t = s->hist_P[1];
+        s->hist_P[1] = s->hist_P[0];
+        s->hist[1] = s->hist[0];
+        s->hist_P[0] = s->entry_P;
+        s->hist[0] = s->entry;
+        s->entry_P = t;
+        s->history = s->history < 2 ? s->history + 1 : 2;
+    } else
+        s->history = 0;
     s->have_solution = true;
     s->sol.ell = s->ell;
     s->sol.c = s->c;
@@ -591,13 +728,19 @@ td_ehl_state *td_ehl_state_save(const td_ehl *s)
     td_ehl_state *st = malloc(sizeof *st);
     if (!st)
         return NULL;
+    const size_t n = (size_t)s->n;
     st->n = s->n;
-    st->P = malloc((size_t)st->n * sizeof *st->P);
+    st->P = malloc(n * 3 * sizeof *st->P);
     if (!st->P) {
         free(st);
         return NULL;
     }
-    memcpy(st->P, s->P, (size_t)st->n * sizeof *st->P);
+    st->prev_x = st->P + n;
+    st->prev_rhoh = st->P + 2 * n;
+    memcpy(st->P, s->P, n * sizeof *st->P);
+    memcpy(st->prev_x, s->prev_x, n * sizeof *st->prev_x);
+    memcpy(st->prev_rhoh, s->prev_rhoh, n * sizeof *st->prev_rhoh);
+    st->have_prev = s->have_prev;
     st->H0 = s->H0;
     st->sol = s->sol;
     st->beta = s->beta;
@@ -608,14 +751,20 @@ td_ehl_state *td_ehl_state_save(const td_ehl *s)
 
 void td_ehl_state_restore(td_ehl *s, const td_ehl_state *st)
 {
-    memcpy(s->P, st->P, (size_t)st->n * sizeof *st->P);
+    const size_t n = (size_t)st->n;
+    memcpy(s->P, st->P, n * sizeof *st->P);
+    memcpy(s->prev_x, st->prev_x, n * sizeof *s->prev_x);
+    memcpy(s->prev_rhoh, st->prev_rhoh, n * sizeof *s->prev_rhoh);
+    s->have_prev = st->have_prev;
     s->H0 = st->H0;
     s->sol = st->sol;
     s->have_solution = st->have_solution;
     if (st->have_solution)
         scale(s, &st->cs);
     s->beta = st->beta;
+    s->homotopy = 1.0; /* a saved state is a solution of the full problem */
     ehl_film(s, s->P, s->H0, s->H);
+    s->jacobian_current = false;
 }
 
 void td_ehl_state_free(td_ehl_state *st)
@@ -623,4 +772,117 @@ void td_ehl_state_free(td_ehl_state *st)
     if (st)
         free(st->P);
     free(st);
+}
+
+td_status td_ehl_load_sensitivity(td_ehl *s, double dt_s, td_ehl_sensitivity *out, td_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (!s->have_solution)
+        return td_fail(err, TD_ERR_INVALID, "EHL: a load derivative needs a converged solution");
+    if (dt_s < 0.0 || !isfinite(dt_s))
+        return td_fail(err, TD_ERR_INVALID, "EHL: time step %g s; it must be 0 (steady) or positive", dt_s);
+    const int n = s->n;
+    if (!s->sens && !(s->sens = malloc((size_t)n * 8 * sizeof *s->sens)))
+        return td_fail(err, TD_ERR_NOMEM, "out of memory for the EHL load derivative");
+    double *dP = s->sens, *dH = dP + n, *dh = dH + n, *dtau = dh + n, *du = dtau + n, *Pt = du + n, *Ht = Pt + n,
+           *xm = Ht + n;
+    double dH0, relres;
+    int its;
+    /* a restored state: the per-node properties, factors and active set
+     * of its own equation first */
+    if (!s->jacobian_current) {
+        for (int i = 0; i < n; i++) {
+            s->rhoh_old[i] = 0.0;
+            s->epsfac[i] = s->wfac[i] = 1.0;
+        }
+        if (s->beta > 0.0) {
+            if (!s->have_prev)
+                return td_fail(err, TD_ERR_INVALID, "EHL: the restored transient state has no previous level");
+            previous_level(s);
+        }
+        ehl_linearize(s);
+    }
+    const double beta = dt_s > 0.0 ? s->ell / (s->ue * dt_s) : 0.0;
+    td_status st = ehl_load_tangent(s, beta, dP, &dH0, &relres, &its, err);
+    if (st != TD_OK)
+        return st;
+    if (s->cs.rigid)
+        for (int i = 0; i < n; i++)
+            dH[i] = dH0;
+    else {
+        ehl_deform(s, dP, dH);
+        for (int i = 0; i < n; i++)
+            dH[i] += dH0;
+    }
+    /* per unit of the dimensional load: the target is w / (p_h l) */
+    const double per_w = 1.0 / (s->ph * s->ell), hscale = s->ell * s->ell / s->cs.radius_m;
+    double big = 0.0;
+    for (int i = 0; i < n; i++)
+        big = fmax(big, fmax(fabs(dP[i]), fabs(dH[i])));
+    /* the shear and speed are explicit in P, H and the gradient: their
+     * derivative along (dP, dH) by a central difference of a step small
+     * enough (1e-6 of the state) for a truncation of 1e-12 */
+    const double e = big > 0.0 ? 1e-6 / big : 1.0;
+    double tp[2], tg[2], um[2];
+    for (int i = 0; i < n; i++) {
+        for (int side = 0; side < 2; side++) {
+            double sg = side ? -e : e;
+            for (int j = i - 1; j <= i + 1; j++)
+                if (j >= 0 && j < n) {
+                    Pt[j] = s->P[j] + sg * dP[j];
+                    Ht[j] = s->H[j] + sg * dH[j];
+                }
+            node_shear(s, Pt, Ht, i, &tp[side], &tg[side], &um[side]);
+        }
+        dtau[i] = (0.5 * (tp[0] + tg[0]) - 0.5 * (tp[1] + tg[1])) / (2.0 * e) * per_w;
+        du[i] = (um[0] - um[1]) / (2.0 * e) * per_w;
+        dh[i] = dH[i] * hscale * per_w;
+        xm[i] = s->X[i] * s->ell;
+    }
+    out->nodes = n;
+    out->x_m = xm;
+    out->dh_dw = dh;
+    out->dtau_mid_dw = dtau;
+    out->du_mid_dw = du;
+    out->half_width_m = s->c;
+    out->length_scale_m = s->ell;
+    out->residual = relres;
+    out->iterations = its;
+    if (!(relres < 1e-6))
+        return td_fail(err, TD_ERR_NOCONV, "EHL: the load derivative's linear solve reached a residual of %.3g only",
+                       relres);
+    return TD_OK;
+}
+
+void td_ehl_predict(td_ehl *s, int order, const double at[4])
+{
+    s->predict_order = 0;
+    if (order < 1 || order > 2)
+        return;
+    /* Lagrange weights of the nodes at[1..order+1] at at[0] */
+    for (int k = 1; k <= order + 1; k++) {
+        double w = 1.0;
+        for (int l = 1; l <= order + 1; l++)
+            if (l != k) {
+                double d = at[k] - at[l];
+                if (!(fabs(d) > 0.0) || !isfinite(d))
+                    return;
+                w *= (at[0] - at[l]) / d;
+            }
+        s->predict_w[k - 1] = w;
+    }
+    s->predict_order = order;
+}
+
+void td_ehl_get_counters(const td_ehl *s, td_ehl_counters *c)
+{
+    *c = s->count;
+    if (s->coarse) { /* the nested grids of cold starts */
+        td_ehl_counters k;
+        td_ehl_get_counters(s->coarse, &k);
+        c->newton_steps += k.newton_steps;
+        c->krylov_iterations += k.krylov_iterations;
+        c->factorizations += k.factorizations;
+        c->factor_passes += k.factor_passes;
+    }
 }

@@ -105,6 +105,16 @@ void td_ehl_free(td_ehl *s);
 td_status td_ehl_solve(td_ehl *s, const td_ehl_case *c, td_ehl_start start, double dt_s,
                        td_ehl_result *out, td_error *err);
 
+/* The next warm start extrapolates from the current solution and the
+ * order solutions before it (order 1 or 2), for a march whose cases change
+ * smoothly with a coordinate (the position along the path): by the
+ * Lagrange polynomial through the coordinates at[1] (the current
+ * solution's), at[2], at[3] (those before), evaluated at at[0] (the coming
+ * solve's). Used by the next solve only; no effect without enough earlier
+ * solutions or where they were scaled differently; a prediction that does
+ * not converge fast falls back to the plain warm start. */
+void td_ehl_predict(td_ehl *s, int order, const double at[4]);
+
 /* Makes the current solution the previous time level of the next transient step. */
 void td_ehl_commit(td_ehl *s);
 
@@ -113,6 +123,32 @@ typedef struct td_ehl_state td_ehl_state;
 td_ehl_state *td_ehl_state_save(const td_ehl *s);
 void td_ehl_state_restore(td_ehl *s, const td_ehl_state *st);
 void td_ehl_state_free(td_ehl_state *st);
+
+/* The derivative of the current (converged) solution with respect to the
+ * load per unit width, at the same physical domain: one linear solve with
+ * the Newton system's exact Jacobian (the implicit function theorem), the
+ * limit of a load increment solve as the increment goes to zero. dt_s = 0:
+ * of the steady solution; dt_s > 0: of a transient step of that length
+ * from the previous state (which, being data, drops out of the derivative).
+ * Arrays over the nodes, valid until the next call. */
+typedef struct {
+    int nodes;
+    const double *x_m;         /* the nodes, m */
+    const double *dh_dw;       /* film thickness, m per N/m */
+    const double *dtau_mid_dw; /* mid-film shear stress (mean of the surface stresses), Pa per N/m */
+    const double *du_mid_dw;   /* mid-film fluid speed, m/s per N/m */
+    double half_width_m, length_scale_m;
+    double residual;           /* relative residual of the linear solve */
+    int iterations;
+} td_ehl_sensitivity;
+
+td_status td_ehl_load_sensitivity(td_ehl *s, double dt_s, td_ehl_sensitivity *out, td_error *err);
+
+/* Work done by a solver since it was made (for benchmarks and tuning). */
+typedef struct {
+    long solves, newton_steps, krylov_iterations, factorizations, factor_passes, tangents;
+} td_ehl_counters;
+void td_ehl_get_counters(const td_ehl *s, td_ehl_counters *c);
 
 /* Checks a case (positive load, radius, speeds, viscosity...). */
 td_status td_ehl_check_case(const td_ehl_case *c, td_error *err);

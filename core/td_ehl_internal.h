@@ -9,10 +9,13 @@
 
 #include "td_ehl.h"
 
-#define BAND 48          /* deformation couplings kept in the preconditioner: |i - j| <= BAND */
+#define MAX_BAND 48     /* deformation couplings the preconditioner can keep: |i - j| <= MAX_BAND */
 #define KRYLOV 40        /* GMRES restart length */
 #define MAX_KRYLOV 200   /* Krylov iterations per Newton step */
 #define MAX_HALVINGS 12  /* backtracking steps of the line search */
+
+/* the Jacobian's per-node coefficients (jacobian_prepare) */
+enum { JC_EP, JC_EH, JC_EG, JC_WP, JC_WH, JC_WG, JC_RP, JC_RH, JC_PW, JC_PE, JC_EW, JC_EE, JC_ID, JC_COUNT };
 
 /* The scaling, Hertz half-width, central film and load of the current
  * solution: what a warm start stretches from. */
@@ -37,9 +40,18 @@ struct td_ehl {
     /* derivatives of the Yang-Wen factors f (eps and wedge) at each node:
      * df_i = fg (P_b - P_a) + fp dP_i + fh dH_i, a/b the gradient stencil */
     double *fe_g, *fe_p, *fe_h, *fw_g, *fw_p, *fw_h;
+    double *jc[JC_COUNT];        /* the Jacobian's coefficients at the current state */
     unsigned char *active;
     unsigned char *active_built; /* the active set the preconditioner was built with */
     bool have_preconditioner;    /* a factorised preconditioner is at hand */
+    double prec_beta;            /* the squeeze coefficient it was built with */
+    td_ehl_counters count;       /* work done since the solver was made */
+    bool jacobian_current;       /* the per-node arrays belong to P, H0 and beta (a converged Newton) */
+    /* the last load tangent (ehl_load_tangent), a start for the next */
+    double *tangent;
+    bool have_tangent;
+    double tangent_beta, tangent_scaling;
+    int tangent_krylov;          /* GMRES iterations of the last tangent */
     int krylov_used;             /* GMRES iterations of the last step */
     double H0;
 
@@ -48,7 +60,9 @@ struct td_ehl {
     double *V, *Z, *hess, *rot_c, *rot_s, *g;
     double *band;     /* LAPACK band storage of the preconditioner */
     lapack_int *ipiv;
-    int kl, ku, ldab;
+    int kl, ku, ldab; /* of the last factorisation: kl = band + 3, ku = band + 2 */
+    int couplings;    /* deformation couplings kept in it, |i - j| <= couplings (set per case) */
+    int u_bandwidth;  /* superdiagonals of the factor U that are not all zero */
 
     /* the case and its scaling */
     td_ehl_case cs;
@@ -60,9 +74,19 @@ struct td_ehl {
     double homotopy;  /* 0..1: scales the pressure-viscosity exponent (continuation) */
     bool have_solution;
     ehl_solution_scale sol;
+    /* the two solutions before the current one, most recent first, for
+     * td_ehl_predict (entry: the one a solve started with, which joins the
+     * history if the solve succeeds) */
+    int history;
+    bool have_entry;
+    ehl_solution_scale hist[2], entry;
+    double *hist_P[2], *entry_P;
+    int predict_order;       /* of the next warm start (0: none) */
+    double predict_w[3];     /* its weights of the current solution and the history */
     bool have_prev;
     double *prev_x, *prev_rhoh;
     double *out;
+    double *sens;     /* the load derivatives of the last td_ehl_load_sensitivity and their work: 8 n */
     td_ehl *coarse;   /* half the nodes: nested iteration for a cold start */
 };
 
@@ -85,8 +109,19 @@ typedef struct {
 } ehl_outcome;
 
 /* Newton iterations from the current P, H0 until the tolerances are met
- * or max_iterations are spent. TD_ERR_NOCONV only for a non-finite state
+ * or max_iterations are spent, or, with give_up_on_stall, as soon as four
+ * iterations have not halved the residual (a warm start too far away: the
+ * coarse grids are faster then). TD_ERR_NOCONV only for a non-finite state
  * (not for running out of iterations: see out->converged). */
-td_status ehl_newton(td_ehl *s, int max_iterations, ehl_outcome *out, td_error *err);
+td_status ehl_newton(td_ehl *s, int max_iterations, bool give_up_on_stall, ehl_outcome *out, td_error *err);
+
+/* The per-node properties, Yang-Wen factors and derivatives, diagonal and
+ * active set at the current P, H0 (with rhoh_old of the equation set):
+ * what a Newton step or a tangent linearises. */
+void ehl_linearize(td_ehl *s);
+
+/* d[P; H0]/d(load target) at the current solution (see td_ehl_newton.c). */
+td_status ehl_load_tangent(td_ehl *s, double beta, double *dP, double *dH0, double *relres, int *iterations,
+                           td_error *err);
 
 #endif

@@ -117,6 +117,7 @@ static td_film_point film_point(td_ehl *s, const double *P, const double *H, int
  * the separate factor pass. */
 static void non_newtonian_factors_and_derivatives(td_ehl *s, const double *P, const double *H)
 {
+    s->count.factor_passes++;
     if (isinf(s->cs.tau0_pa)) {
         for (int i = 0; i < s->n; i++) {
             s->epsfac[i] = s->wfac[i] = 1.0;
@@ -243,6 +244,41 @@ static double system_residual(td_ehl *s, const double *P, double *H, double *F, 
 /* J v for the current state (Reynolds rows linearised exactly, with the
  * Yang-Wen factors frozen; active rows are identity; the load row). Rows
  * scaled by the diagonal like the residual. */
+/* The coefficients of the Jacobian rows at the current state, once per
+ * linearisation instead of at every product: the perturbations of eps,
+ * w = rho* H and rho H at node i are
+ *   de = e_p v_i + e_h dH_i + e_g (v_b - v_a),   dw = (w_p, w_h, w_g) alike,
+ *   drh = r_p v_i + r_h dH_i,
+ * and the Poiseuille term's differences and 1/diag of each row. */
+static void jacobian_prepare(td_ehl *s)
+{
+    const int n = s->n;
+    const double h2 = s->h * s->h;
+    double *const *j = s->jc;
+    for (int i = 0; i < n; i++) {
+        const double hh = ehl_positive_film(s->H[i]), e = s->eps[i], ef = e / s->epsfac[i];
+        const double r = s->rho[i], H = s->H[i], dr = s->drho[i], wf = s->wfac[i];
+        j[JC_EP][i] = e * (dr / r - s->dleta[i]) + ef * s->fe_p[i];
+        j[JC_EH][i] = e * 3.0 / hh + ef * s->fe_h[i];
+        j[JC_EG][i] = ef * s->fe_g[i];
+        j[JC_WP][i] = wf * dr * H + r * H * s->fw_p[i];
+        j[JC_WH][i] = wf * r + r * H * s->fw_h[i];
+        j[JC_WG][i] = r * H * s->fw_g[i];
+        j[JC_RP][i] = dr * H;
+        j[JC_RH][i] = r;
+    }
+    for (int i = 1; i < n - 1; i++) {
+        j[JC_PW][i] = (s->P[i - 1] - s->P[i]) / h2;
+        j[JC_PE][i] = (s->P[i + 1] - s->P[i]) / h2;
+        j[JC_EW][i] = 0.5 * (s->eps[i - 1] + s->eps[i]) / h2;
+        j[JC_EE][i] = 0.5 * (s->eps[i] + s->eps[i + 1]) / h2;
+        j[JC_ID][i] = 1.0 / s->diag[i];
+    }
+}
+
+/* J v for the current state (Reynolds rows linearised exactly, including
+ * the Yang-Wen factors; active rows are identity; the load row). Rows
+ * scaled by the diagonal like the residual. */
 static void jacobian_times(td_ehl *s, const double *v, double *out)
 {
     const int n = s->n;
@@ -251,42 +287,35 @@ static void jacobian_times(td_ehl *s, const double *v, double *out)
     for (int i = 1; i < n - 1; i++)
         vp[i] = v[i - 1];
     double vh0 = v[s->nu - 1];
+    double *dH = s->dH;
     if (s->cs.rigid)
         for (int i = 0; i < n; i++)
-            s->dH[i] = vh0;
+            dH[i] = vh0;
     else {
-        ehl_deform(s, vp, s->dH);
+        ehl_deform(s, vp, dH);
         for (int i = 0; i < n; i++)
-            s->dH[i] += vh0;
+            dH[i] += vh0;
     }
-    const double h2 = s->h * s->h;
-    /* perturbations of eps, w = rho* H, rho H at the nodes */
+    double *const *j = s->jc;
     double *de = s->de, *dw = s->dw, *drh = s->drh;
     for (int i = 0; i < n; i++) {
-        double hh = ehl_positive_film(s->H[i]);
-        double drho_v = s->drho[i] * vp[i];
-        int a, b;
-        stencil(s, i, &a, &b);
-        double dfe = s->fe_g[i] * (vp[b] - vp[a]) + s->fe_p[i] * vp[i] + s->fe_h[i] * s->dH[i];
-        double dfw = s->fw_g[i] * (vp[b] - vp[a]) + s->fw_p[i] * vp[i] + s->fw_h[i] * s->dH[i];
-        de[i] = s->eps[i] * ((s->drho[i] / s->rho[i] - s->dleta[i]) * vp[i] + 3.0 * s->dH[i] / hh + dfe / s->epsfac[i]);
-        dw[i] = s->wfac[i] * (drho_v * s->H[i] + s->rho[i] * s->dH[i]) + s->rho[i] * s->H[i] * dfw;
-        drh[i] = drho_v * s->H[i] + s->rho[i] * s->dH[i];
+        const int a = i > 0 ? i - 1 : i, b = i < n - 1 ? i + 1 : i;
+        const double g = vp[b] - vp[a];
+        de[i] = j[JC_EP][i] * vp[i] + j[JC_EH][i] * dH[i] + j[JC_EG][i] * g;
+        dw[i] = j[JC_WP][i] * vp[i] + j[JC_WH][i] * dH[i] + j[JC_WG][i] * g;
+        drh[i] = j[JC_RP][i] * vp[i] + j[JC_RH][i] * dH[i];
     }
+    const double c0 = 1.5 / s->h, c1 = -2.0 / s->h, c2 = 0.5 / s->h, beta = s->beta;
     for (int i = 1; i < n - 1; i++) {
         if (s->active[i]) {
             out[i - 1] = vp[i];
             continue;
         }
-        double ew = 0.5 * (s->eps[i - 1] + s->eps[i]), ee = 0.5 * (s->eps[i] + s->eps[i + 1]);
-        double dew = 0.5 * (de[i - 1] + de[i]), dee = 0.5 * (de[i] + de[i + 1]);
-        double poise = (dew * (s->P[i - 1] - s->P[i]) + ew * (vp[i - 1] - vp[i]) + dee * (s->P[i + 1] - s->P[i]) +
-                        ee * (vp[i + 1] - vp[i])) /
-                       h2;
-        double c[3];
-        upwind(i, s->h, c);
-        double wdg = c[0] * dw[i] + c[1] * dw[i - 1] + (i >= 2 ? c[2] * dw[i - 2] : 0.0);
-        out[i - 1] = -(poise - wdg - s->beta * drh[i]) / s->diag[i];
+        const double poise = 0.5 * (de[i - 1] + de[i]) * j[JC_PW][i] + j[JC_EW][i] * (vp[i - 1] - vp[i]) +
+                             0.5 * (de[i] + de[i + 1]) * j[JC_PE][i] + j[JC_EE][i] * (vp[i + 1] - vp[i]);
+        /* second-order upwind wedge, first order at the first interior node */
+        const double wdg = i >= 2 ? c0 * dw[i] + c1 * dw[i - 1] + c2 * dw[i - 2] : (dw[i] - dw[i - 1]) / s->h;
+        out[i - 1] = -(poise - wdg - beta * drh[i]) * j[JC_ID][i];
     }
     double sum = 0.0;
     for (int i = 1; i < n - 1; i++)
@@ -323,8 +352,8 @@ static void band_node(td_ehl *s, int row, int j, double cp, double ch, double cg
     *h0col += ch;
     if (s->cs.rigid || ch == 0.0)
         return;
-    /* columns k - 1 for nodes k = j - BAND .. j + BAND, inside the band of row */
-    int lo = j - BAND, hi = j + BAND;
+    /* columns k - 1 for nodes k = j - band .. j + band, inside the band of row */
+    int lo = j - s->couplings, hi = j + s->couplings;
     if (lo < 1)
         lo = 1;
     if (hi > s->n - 2)
@@ -338,9 +367,45 @@ static void band_node(td_ehl *s, int row, int j, double cp, double ch, double cg
         AB(row, k - 1) += scale * s->K[abs(j - k)];
 }
 
+/* b = A^-1 b with the LU factors of dgbtrf (what dgbtrs does, in two
+ * loops over contiguous columns: the BLAS calls of dgbtrs cost more than
+ * their arithmetic on bands this narrow). L: the row interchanges and the
+ * multipliers below the diagonal (rows kl+ku+1 ...); U: kl+ku superdiagonals. */
+static void band_solve(const td_ehl *s, double *restrict b)
+{
+    const int n = s->nu - 1, kl = s->kl, kd = s->kl + s->ku, ubw = s->u_bandwidth;
+    const size_t ld = (size_t)s->ldab;
+    const double *restrict band = s->band;
+    for (int j = 0; j < n - 1; j++) {
+        const int l = s->ipiv[j] - 1;
+        const double bj = b[l];
+        if (l != j) {
+            b[l] = b[j];
+            b[j] = bj;
+        }
+        const int lm = kl < n - 1 - j ? kl : n - 1 - j;
+        const double *restrict m = band + (size_t)j * ld + kd + 1;
+        double *restrict bt = b + j + 1;
+        for (int k = 0; k < lm; k++)
+            bt[k] -= bj * m[k];
+    }
+    for (int j = n - 1; j >= 0; j--) {
+        const double *restrict col = band + (size_t)j * ld;
+        const double bj = b[j] / col[kd];
+        b[j] = bj;
+        const int top = j - ubw > 0 ? j - ubw : 0;
+        const double *restrict u = col + kd - j; /* u[i] = U(i, j) */
+        for (int i = top; i < j; i++)
+            b[i] -= bj * u[i];
+    }
+}
+
 static td_status build_preconditioner(td_ehl *s, td_error *err)
 {
     const int n = s->n, ni = s->nu - 1;
+    s->kl = s->couplings + 3;
+    s->ku = s->couplings + 2;
+    s->ldab = 2 * s->kl + s->ku + 1;
     memset(s->band, 0, (size_t)s->ldab * (size_t)ni * sizeof *s->band);
     const double h2 = s->h * s->h;
     for (int i = 1; i < n - 1; i++) {
@@ -387,14 +452,30 @@ static td_status build_preconditioner(td_ehl *s, td_error *err)
         }
         s->hcol[row] = h0col;
     }
+    s->prec_beta = s->beta;
+    s->count.factorizations++;
     lapack_int info = LAPACKE_dgbtrf_work(LAPACK_COL_MAJOR, ni, ni, s->kl, s->ku, s->band, s->ldab, s->ipiv);
     if (info < 0)
         return td_fail(err, TD_ERR_SOLVER, "EHL: LAPACK dgbtrf argument %d invalid", (int)-info);
     if (info > 0)
         return td_fail(err, TD_ERR_NOCONV, "EHL: the preconditioner is singular at row %d", (int)info);
+    /* U has room for kl + ku superdiagonals (the fill-in of the row
+     * interchanges); how many hold anything is known now, and the solves
+     * need not run over the zeros (here about half the room) */
+    const int kd = s->kl + s->ku;
+    int ubw = 0;
+    for (int j = 0; j < ni; j++) {
+        const double *col = s->band + (size_t)j * (size_t)s->ldab;
+        for (int m = kd < j ? kd : j; m > ubw; m--)
+            if (col[kd - m] != 0.0) {
+                ubw = m;
+                break;
+            }
+    }
+    s->u_bandwidth = ubw;
     /* bordering: z2 = M^-1 hcol once per factorisation */
     memcpy(s->z2, s->hcol, (size_t)ni * sizeof *s->z2);
-    LAPACKE_dgbtrs_work(LAPACK_COL_MAJOR, 'N', ni, s->kl, s->ku, 1, s->band, s->ldab, s->ipiv, s->z2, ni);
+    band_solve(s, s->z2);
     return TD_OK;
 }
 
@@ -404,7 +485,7 @@ static void precondition(td_ehl *s, const double *r, double *x)
 {
     const int ni = s->nu - 1;
     memcpy(x, r, (size_t)ni * sizeof *x);
-    LAPACKE_dgbtrs_work(LAPACK_COL_MAJOR, 'N', ni, s->kl, s->ku, 1, s->band, s->ldab, s->ipiv, x, ni);
+    band_solve(s, x);
     double cw = s->h / (s->X[s->n - 1] - s->X[0]);
     double c1 = 0.0, c2 = 0.0;
     for (int k = 0; k < ni; k++) {
@@ -418,13 +499,14 @@ static void precondition(td_ehl *s, const double *r, double *x)
 }
 
 /* Right-preconditioned restarted GMRES for J dx = -F; relative tolerance rtol. */
-static int gmres(td_ehl *s, const double *F, double *dx, double rtol)
+static int gmres(td_ehl *s, const double *F, double *dx, double rtol, bool guess)
 {
     const int N = s->nu;
     double *V = s->V, *Z = s->Z, *Hs = s->hess, *cs = s->rot_c, *sn = s->rot_s, *g = s->g;
     double beta0 = 0.0;
     for (int k = 0; k < N; k++) {
-        dx[k] = 0.0;
+        if (!guess)
+            dx[k] = 0.0;
         beta0 += F[k] * F[k];
     }
     beta0 = sqrt(beta0);
@@ -432,6 +514,15 @@ static int gmres(td_ehl *s, const double *F, double *dx, double rtol)
         return 0;
     int total = 0;
     double *w = s->F + N; /* scratch after F */
+    if (guess) {
+        /* a guess worse than none is dropped */
+        jacobian_times(s, dx, w);
+        double r = 0.0;
+        for (int k = 0; k < N; k++)
+            r += (F[k] + w[k]) * (F[k] + w[k]);
+        if (!(sqrt(r) < beta0))
+            memset(dx, 0, (size_t)N * sizeof *dx);
+    }
     while (total < MAX_KRYLOV) {
         /* r = -F - J dx */
         jacobian_times(s, dx, w);
@@ -532,8 +623,28 @@ static bool active_changed(const td_ehl *s)
     return changed > 4 + s->n / 100;
 }
 
-td_status ehl_newton(td_ehl *s, int max_iterations, ehl_outcome *out, td_error *err)
+void ehl_linearize(td_ehl *s)
 {
+    ehl_film(s, s->P, s->H0, s->H);
+    non_newtonian_factors_and_derivatives(s, s->P, s->H);
+    system_residual(s, s->P, s->H, s->F, true, isinf(s->cs.tau0_pa) ? PROPS_NONE : PROPS_P);
+    jacobian_prepare(s);
+    s->jacobian_current = true;
+}
+
+/* Is a preconditioner built with squeeze coefficient a close enough for
+ * b? Steady and transient are different equations; the squeeze of
+ * neighbouring steps of a march (u_e changes a little) is not. */
+static bool same_equation(double a, double b)
+{
+    if ((a == 0.0) != (b == 0.0))
+        return false;
+    return fabs(a - b) <= 0.25 * fmax(fabs(a), fabs(b));
+}
+
+td_status ehl_newton(td_ehl *s, int max_iterations, bool give_up_on_stall, ehl_outcome *out, td_error *err)
+{
+    double history[4] = {HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL};
     const int N = s->nu;
     double res = HUGE_VAL, lerr = HUGE_VAL;
     int it = 0;
@@ -547,6 +658,7 @@ td_status ehl_newton(td_ehl *s, int max_iterations, ehl_outcome *out, td_error *
         const bool newtonian = isinf(s->cs.tau0_pa);
         double merit = system_residual(s, s->P, s->H, s->F, true,
                                        it > 0 ? PROPS_ALL : newtonian ? PROPS_NONE : PROPS_P);
+        jacobian_prepare(s);
         res = reynolds_residual(s);
         lerr = fabs(ehl_load(s, s->P) - s->load_target) / s->load_target;
         if (!isfinite(merit)) {
@@ -559,10 +671,14 @@ td_status ehl_newton(td_ehl *s, int max_iterations, ehl_outcome *out, td_error *
         }
         if (it == max_iterations)
             break;
+        if (give_up_on_stall && it >= 4 && merit > 0.5 * history[it % 4])
+            break;
+        history[it % 4] = merit;
         /* the preconditioner is reused while GMRES converges fast with it:
          * the Krylov solve uses the exact Jacobian, the preconditioner only
          * needs to be close */
-        if (!s->have_preconditioner || s->krylov_used > 12 || active_changed(s)) {
+        if (!s->have_preconditioner || s->krylov_used > 12 || !same_equation(s->prec_beta, s->beta) ||
+            active_changed(s)) {
             if ((st = build_preconditioner(s, err)) != TD_OK) {
                 failed = true;
                 break;
@@ -570,7 +686,9 @@ td_status ehl_newton(td_ehl *s, int max_iterations, ehl_outcome *out, td_error *
             s->have_preconditioner = true;
             memcpy(s->active_built, s->active, (size_t)s->n);
         }
-        s->krylov_used = gmres(s, s->F, s->dx, fmin(1e-2, fmax(1e-6, merit)));
+        s->krylov_used = gmres(s, s->F, s->dx, fmin(1e-2, fmax(1e-6, merit)), false);
+        s->count.newton_steps++;
+        s->count.krylov_iterations += s->krylov_used;
         /* backtracking on the merit ||Phi|| */
         double t = 1.0, trial_merit = HUGE_VAL;
         double *Pt = s->trial;
@@ -596,6 +714,7 @@ td_status ehl_newton(td_ehl *s, int max_iterations, ehl_outcome *out, td_error *
     for (int i = 0; !failed && i < s->n; i++)
         if (!isfinite(s->P[i]) || !isfinite(s->H[i]))
             failed = true;
+    s->jacobian_current = converged && !failed;
     out->iterations = it;
     out->residual = res;
     out->load_error = lerr;
@@ -605,5 +724,78 @@ td_status ehl_newton(td_ehl *s, int max_iterations, ehl_outcome *out, td_error *
             return st;
         return td_fail(err, TD_ERR_NOCONV, "EHL solver diverged after %d iterations", it);
     }
+    return TD_OK;
+}
+
+/* The tangent of the solution with respect to the load target at the
+ * current solution: J [dP; dH0] = -dPhi/dtarget, where the target enters
+ * only the load row (the Reynolds rows and the deformation do not contain
+ * the load once P is held in the units of the solved case). The active set
+ * (the cavitated nodes) is the solution's: the one-sided derivative of the
+ * complementarity system that keeps the rupture node where it is. beta
+ * selects the equation: 0 the steady one, > 0 the transient step with that
+ * squeeze coefficient (the previous level is data and drops out). dP has n
+ * entries (0 at the ends); out the relative residual of the linear solve. */
+td_status ehl_load_tangent(td_ehl *s, double beta, double *dP, double *dH0, double *relres, int *iterations,
+                           td_error *err)
+{
+    const int N = s->nu, n = s->n;
+    const double beta_solved = s->beta;
+    s->beta = beta;
+    for (int i = 1; i < n - 1; i++) {
+        s->diag[i] = diagonal(s, i);
+        s->jc[JC_ID][i] = 1.0 / s->diag[i];
+    }
+    /* the preconditioner of the last Newton steps serves if it was built
+     * for this equation (GMRES applies the exact Jacobian) */
+    if (!s->have_preconditioner || !same_equation(s->prec_beta, beta) || active_changed(s) || s->tangent_krylov > 16) {
+        td_status st = build_preconditioner(s, err);
+        if (st != TD_OK) {
+            s->beta = beta_solved;
+            s->have_preconditioner = false;
+            return st;
+        }
+        s->have_preconditioner = true;
+        memcpy(s->active_built, s->active, (size_t)n);
+    }
+    double *F = s->F; /* gmres solves J dx = -F */
+    memset(F, 0, (size_t)N * sizeof *F);
+    F[N - 1] = -1.0 / (s->X[n - 1] - s->X[0]);
+    /* the last tangent, if of the same equation and scaling, is a start:
+     * along a march it changes little from one position to the next */
+    const double scaling = s->ell / s->c;
+    bool guess = s->have_tangent && same_equation(s->tangent_beta, beta) && fabs(s->tangent_scaling - scaling) < 1e-12;
+    if (guess)
+        memcpy(s->dx, s->tangent, (size_t)N * sizeof *s->dx);
+    int its = gmres(s, F, s->dx, 1e-7, guess);
+    s->count.tangents++;
+    s->tangent_krylov = its;
+    s->count.krylov_iterations += its;
+    /* the residual actually reached, with the exact product */
+    double *w = s->F + N;
+    jacobian_times(s, s->dx, w);
+    double num = 0.0, den = 0.0;
+    for (int k = 0; k < N; k++) {
+        num += (w[k] + F[k]) * (w[k] + F[k]);
+        den += F[k] * F[k];
+    }
+    *relres = sqrt(num / den);
+    *iterations = its;
+    memcpy(s->tangent, s->dx, (size_t)N * sizeof *s->tangent);
+    s->have_tangent = true;
+    s->tangent_beta = beta;
+    s->tangent_scaling = scaling;
+    dP[0] = dP[n - 1] = 0.0;
+    for (int i = 1; i < n - 1; i++)
+        dP[i] = s->dx[i - 1];
+    *dH0 = s->dx[N - 1];
+    s->beta = beta_solved;
+    for (int i = 1; i < n - 1; i++) {
+        s->diag[i] = diagonal(s, i);
+        s->jc[JC_ID][i] = 1.0 / s->diag[i];
+    }
+    for (int k = 0; k < N; k++)
+        if (!isfinite(s->dx[k]))
+            return td_fail(err, TD_ERR_NOCONV, "EHL: the load derivative is not finite");
     return TD_OK;
 }

@@ -19,7 +19,7 @@
 
 /* Bumped whenever the computation of the table changes (a cached table of
  * another version is rebuilt). */
-#define TD_FILM_ALGORITHM 1
+#define TD_FILM_ALGORITHM 2
 
 /* EHL options from the parameter set ([solver] ehl_*). */
 void td_film_ehl_opts(const td_params *p, td_ehl_opts *o);
@@ -36,7 +36,7 @@ td_status td_film_ehl_case(const td_gear *g, const td_path *path, const td_param
 typedef struct {
     int positions;       /* = path grid nodes */
     int nodes;           /* EHL grid nodes of the stored profiles */
-    double increment;    /* relative load increment used */
+    double increment;    /* relative load increment used; 0: load derivatives */
     double *s_m;         /* position from N1 */
     double *dt_s;        /* time from the previous position (the compression time of Eq. 24) */
     double *k_o;         /* oil film normal stiffness, N/m */
@@ -48,6 +48,8 @@ typedef struct {
     double *X;           /* nodes of the dimensionless EHL grid */
     double *P, *H;       /* profiles [position][node], dimensionless (Hertz scaling of each position) */
     double table_ms;     /* time it took to compute (kept in the cache) */
+    int k_o_solved;      /* positions where k_o was solved; interpolated at the others */
+    double k_o_error;    /* estimated relative error of the interpolated k_o (0: none interpolated) */
     size_t block_bytes;  /* the mapping behind s_m */
     char key[1024];      /* the inputs it was computed from (see td_film_key) */
 } td_film_table;

@@ -22,8 +22,9 @@ const char *td_film_origin_name(td_film_origin o)
 /* ---- the file format ----
  * magic "TDFILM\r\n" (catches text-mode mangling), then u32 version,
  * u32 0x01020304 (byte order), u32 sizeof(double), i32 positions,
- * i32 nodes, u32 key length, the key, f64 increment, f64 table_ms, the
- * double block, the converged flags, and u64 FNV-1a of everything before. */
+ * i32 nodes, u32 key length, the key, f64 increment, f64 table_ms,
+ * i32 k_o_solved, f64 k_o_error, the double block, the converged flags,
+ * and u64 FNV-1a of everything before. */
 static const char magic[8] = {'T', 'D', 'F', 'I', 'L', 'M', '\r', '\n'};
 static const uint32_t byte_order = 0x01020304u;
 
@@ -88,6 +89,9 @@ td_status td_film_table_write(const td_film_table *t, const char *path, td_error
     put(&w, t->key, klen);
     put(&w, &t->increment, sizeof t->increment);
     put(&w, &t->table_ms, sizeof t->table_ms);
+    int32_t solved = t->k_o_solved;
+    put(&w, &solved, sizeof solved);
+    put(&w, &t->k_o_error, sizeof t->k_o_error);
     put(&w, t->s_m, td_film_table_block(t->positions, t->nodes) * sizeof *t->s_m);
     put(&w, t->converged, (size_t)t->positions);
     uint64_t sum = w.sum.h;
@@ -120,7 +124,7 @@ static bool length_fits(FILE *f, uint32_t klen, int32_t positions, int32_t nodes
     struct stat st;
     if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode))
         return false;
-    uint64_t expect = sizeof magic + 6 * sizeof(uint32_t) + (uint64_t)klen + 2 * sizeof(double) +
+    uint64_t expect = sizeof magic + 7 * sizeof(uint32_t) + (uint64_t)klen + 3 * sizeof(double) +
                       (uint64_t)td_film_table_block(positions, nodes) * sizeof(double) + (uint64_t)positions +
                       sizeof(uint64_t);
     return (uint64_t)st.st_size == expect;
@@ -174,6 +178,10 @@ td_status td_film_table_read(td_film_table *t, const char *path, const char *exp
         memcpy(t->key, key, klen + 1);
         get(&r, &t->increment, sizeof t->increment);
         get(&r, &t->table_ms, sizeof t->table_ms);
+        int32_t solved = 0;
+        get(&r, &solved, sizeof solved);
+        t->k_o_solved = solved;
+        get(&r, &t->k_o_error, sizeof t->k_o_error);
         get(&r, t->s_m, td_film_table_block(positions, nodes) * sizeof *t->s_m);
         get(&r, t->converged, (size_t)positions);
         uint64_t expect = r.sum.h, sum = 0;
@@ -203,6 +211,8 @@ td_status td_film_table_copy(td_film_table *dst, const td_film_table *src, td_er
     memcpy(dst->converged, src->converged, (size_t)src->positions);
     dst->increment = src->increment;
     dst->table_ms = src->table_ms;
+    dst->k_o_solved = src->k_o_solved;
+    dst->k_o_error = src->k_o_error;
     memcpy(dst->key, src->key, sizeof dst->key);
     return TD_OK;
 }

@@ -12,7 +12,7 @@
 
 #include "td_film.h"
 
-#define TD_FILM_CACHE_VERSION 1
+#define TD_FILM_CACHE_VERSION 2
 
 typedef enum {
     TD_FILM_BUILT,   /* computed now (and stored) */

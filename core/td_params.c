@@ -94,8 +94,9 @@ static const td_param_key keys[] = {
      "oil film tangential damping (Eq. 28)"},
     {"model", "mesh_phase_start", TD_KEY_REAL, OFF(mesh_phase_start), 0, 1, TD_KEY_MAX_OPEN, NULL,
      "cycles", "mesh-cycle phase at t = 0 (0 = a tooth pair enters contact at A)"},
-    {"model", "film_increment", TD_KEY_REAL, OFF(film_increment), 0, 0.5, TD_KEY_MIN_OPEN, NULL, "",
-     "relative load increment for the oil film stiffness and damping (Eqs. 23-25)"},
+    {"model", "film_increment", TD_KEY_REAL, OFF(film_increment), 0, 0.5, 0, NULL, "",
+     "oil film stiffness and damping (Eqs. 23-25): 0 for load derivatives (the small-increment limit), or "
+     "a relative load increment of at least 0.001"},
 
     {"solver", "rtol", TD_KEY_REAL, OFF(rtol), 1e-14, 1e-2, 0, NULL, "",
      "relative tolerance of the Dormand-Prince 5(4) integrator"},
@@ -202,7 +203,7 @@ void td_params_default(td_params *p)
     p->normal_damping = false;
     p->tangential_damping = false;
     p->mesh_phase_start = 0.0;
-    p->film_increment = 0.02;
+    p->film_increment = 0.0;
 
     p->rtol = 1e-8;
     p->atol = 1e-9;
@@ -452,6 +453,15 @@ td_status td_params_check_relations(const td_params *p, td_error *err)
                 "phase per harmonic, or leave the phases empty for all 0",
                 p->osc_phases, p->osc_harmonics);
         td_error_blame(err, "oscillator.stiffness_phases_deg");
+        return TD_ERR_INVALID;
+    }
+    if (p->film_increment > 0.0 && p->film_increment < 1e-3) {
+        td_fail(err, TD_ERR_INVALID,
+                "[model] film_increment = %g: an increment below 0.001 is lost in the EHL solver's tolerance "
+                "(relative residual 1e-8) and gives noise; use 0 for the load derivatives, the limit of a "
+                "small increment, or an increment of at least 0.001",
+                p->film_increment);
+        td_error_blame(err, "model.film_increment");
         return TD_ERR_INVALID;
     }
     double sum = 0.0;

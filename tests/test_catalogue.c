@@ -437,8 +437,10 @@ static const cat_case cases[] = {
     /* ---- film ---- */
     {"film_csv_missing_value", NULL, 0, 2, {"film", "--csv"}, {"--csv needs a value"}},
     {"film_unknown_option", NULL, 0, 2, {"film", "--nodes", "121"}, {"unknown option '--nodes'"}},
-    {"film_increment_zero", NULL, 0, 1, {"film", "--set", "model.film_increment=0", "--json"},
-     {"film_increment", "(0, 0.5]"}},
+    {"film_increment_tiny", NULL, 0, 1, {"film", "--set", "model.film_increment=1e-5", "--json"},
+     {"film_increment", "lost in the EHL solver's tolerance", "use 0 for the load derivatives"}},
+    {"film_increment_negative", NULL, 0, 1, {"film", "--set", "model.film_increment=-0.01", "--json"},
+     {"film_increment", "[0, 0.5]"}},
     {"film_set_unknown", NULL, 0, 1, {"film", "--set", "solver.ehl_node=121"}, {"did you mean 'solver.ehl_nodes'"}},
 
     /* ---- figures ---- */
@@ -720,9 +722,10 @@ static const physics_case physics[] = {
     {"speed huge (run)", {"run", "--model", "enhanced", SMALL, "--set", "operating.speed_pinion_rpm=1e6", "--json"},
      "EHL solver diverged", NULL},
     {"torque huge (ehl)", {"ehl", SMALL, "--set", "operating.torque_pinion_nm=1e7", "--json"}, "did not converge", NULL},
-    {"torque huge (film)", {"film", SMALL, "--set", "operating.torque_pinion_nm=1e7", "--json"}, "EHL solver", NULL},
+    /* diverged, or converged on a film that vanishes: refused either way */
+    {"torque huge (film)", {"film", SMALL, "--set", "operating.torque_pinion_nm=1e7", "--json"}, "EHL", NULL},
     {"torque huge (run)", {"run", "--model", "enhanced", SMALL, "--set", "operating.torque_pinion_nm=1e7", "--json"},
-     "EHL solver", NULL},
+     "EHL", NULL},
     /* parseable, computable, and dubious: a warning travels with the numbers */
     {"heavy load (film)", {"film", SMALL, "--set", "operating.torque_pinion_nm=1e4", "--json"}, NULL, "invalid"},
     {"heavy load (film, text)", {"film", SMALL, "--set", "operating.torque_pinion_nm=1e4"}, NULL,
@@ -1041,7 +1044,7 @@ static void cache_faults(void **state)
         {"flipped bytes", "checksum does not match", -3, NULL, 0},
         {"truncated", "truncated", -1, NULL, 0},
         {"trailing data", "does not match the sizes", -2, NULL, 0},
-        {"wrong version", "another format version", 8, "\x02\0\0\0", 4},
+        {"wrong version", "another format version", 8, "\x01\0\0\0", 4},
         {"foreign byte order", "another byte order", 12, "\x01\x02\x03\x04", 4},
         {"not a film table", "not a tribodyn film table", 0, "TDFILX\r\n", 8},
         {"huge sizes", "does not match the sizes", 20, "\x40\x42\x0f\0\x40\x42\x0f\0", 8},

@@ -10,6 +10,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <cmocka.h>
@@ -351,6 +352,120 @@ static void transient_steps(void **state)
     td_ehl_free(s);
 }
 
+/* Compares the load derivative (one linear solve with the Newton
+ * Jacobian) with central differences of full nonlinear solves at w +- dw
+ * over the same domain, pointwise over the Hertz zone: the film, the
+ * mid-film shear stress and speed, steady and for a transient step. */
+static void compare_with_central_differences(td_ehl *s, const td_ehl_case *c, const td_ehl_state *before,
+                                             double dt, const char *what)
+{
+    td_error err;
+    td_ehl_result r;
+    td_ehl_state_restore(s, before);
+    if (td_ehl_solve(s, c, TD_EHL_START_WARM, dt, &r, &err) != TD_OK)
+        fail_msg("%s: %s", what, err.msg);
+    const int n = r.nodes;
+    const double half = r.half_width_m;
+    double *base = malloc((size_t)n * 6 * sizeof *base);
+    assert_non_null(base);
+    double *x = base, *dh = x + n, *dtau = x + 2 * n, *du = x + 3 * n, *hp = x + 4 * n, *hm = x + 5 * n;
+    memcpy(x, r.x_m, (size_t)n * sizeof *x);
+    td_ehl_sensitivity q;
+    if (td_ehl_load_sensitivity(s, dt, &q, &err) != TD_OK)
+        fail_msg("%s: %s", what, err.msg);
+    assert_true(q.residual < 1e-6);
+    memcpy(dh, q.dh_dw, (size_t)n * sizeof *dh);
+    memcpy(dtau, q.dtau_mid_dw, (size_t)n * sizeof *dtau);
+    memcpy(du, q.du_mid_dw, (size_t)n * sizeof *du);
+    double *tp = malloc((size_t)n * 4 * sizeof *tp), *tm = tp + n, *up = tp + 2 * n, *um = tp + 3 * n;
+    assert_non_null(tp);
+    const double dw = 2e-4 * c->load_n_per_m;
+    for (int side = 0; side < 2; side++) {
+        td_ehl_case ci = *c;
+        ci.length_scale_m = half;
+        ci.load_n_per_m += side ? -dw : dw;
+        td_ehl_state_restore(s, before);
+        td_ehl_result ri;
+        if (td_ehl_solve(s, &ci, TD_EHL_START_WARM, dt, &ri, &err) != TD_OK)
+            fail_msg("%s, increment: %s", what, err.msg);
+        for (int i = 0; i < n; i++) {
+            assert_true(fabs(ri.x_m[i] - x[i]) <= 1e-12 * half); /* the same nodes */
+            (side ? hm : hp)[i] = ri.h_m[i];
+            (side ? tm : tp)[i] = 0.5 * (ri.tau_p_pa[i] + ri.tau_g_pa[i]);
+            (side ? um : up)[i] = ri.u_mid_m_s[i];
+        }
+    }
+    double scale[3] = {0, 0, 0}, worst[3] = {0, 0, 0}, mean_t = 0, mean_c = 0;
+    int count = 0;
+    for (int i = 0; i < n; i++) {
+        if (fabs(x[i]) > half)
+            continue;
+        double cd[3] = {(hp[i] - hm[i]) / (2 * dw), (tp[i] - tm[i]) / (2 * dw), (up[i] - um[i]) / (2 * dw)};
+        double tg[3] = {dh[i], dtau[i], du[i]};
+        for (int k = 0; k < 3; k++) {
+            scale[k] = fmax(scale[k], fabs(cd[k]));
+            worst[k] = fmax(worst[k], fabs(tg[k] - cd[k]));
+        }
+        mean_t += dh[i];
+        mean_c += cd[0];
+        count++;
+    }
+    printf("# %s: derivative vs central difference over the Hertz zone, max deviation / max value: film %.2e, "
+           "shear %.2e, speed %.2e; mean film change %.5g vs %.5g nm per kN/m\n",
+           what, worst[0] / scale[0], worst[1] / scale[1], worst[2] / scale[2], mean_t / count * 1e12,
+           mean_c / count * 1e12);
+    for (int k = 0; k < 3; k++)
+        assert_true(worst[k] < 1e-3 * scale[k]);
+    assert_true(fabs(mean_t / mean_c - 1.0) < 1e-3);
+    assert_true(mean_t < 0.0); /* more load, a thinner film */
+    free(tp);
+    free(base);
+}
+
+static void load_derivative_matches_central_differences(void **state)
+{
+    (void)state;
+    td_ehl *s = solver(481);
+    td_error err;
+    td_ehl_result r;
+    /* steady, in the single-tooth zone 0.4 mm before the pitch point (at
+     * the pitch point itself, pure rolling, the mid-film stress is zero
+     * whatever the load) and at A */
+    const double single = table1_point(1) - 0.4e-3;
+    for (int q = 0; q < 2; q++) {
+        td_ehl_case c = table1_case(q == 0 ? single : table1_point(0), NULL);
+        assert_int_equal(td_ehl_solve(s, &c, TD_EHL_START_HERTZ, 0.0, &r, &err), TD_OK);
+        td_ehl_state *st = td_ehl_state_save(s);
+        compare_with_central_differences(s, &c, st, 0.0, q == 0 ? "steady, single zone" : "steady, A");
+        td_ehl_state_free(st);
+    }
+    /* a transient step of 9 us (the film table's spacing) at 5 % more load
+     * than the steady film it starts from */
+    td_ehl_case c = table1_case(single, NULL);
+    assert_int_equal(td_ehl_solve(s, &c, TD_EHL_START_HERTZ, 0.0, &r, &err), TD_OK);
+    td_ehl_commit(s);
+    td_ehl_state *st = td_ehl_state_save(s);
+    c.load_n_per_m *= 1.05;
+    compare_with_central_differences(s, &c, st, 9e-6, "transient step");
+    /* a solution saved and restored into another solver (what the film
+     * table's second thread does) gives the same derivative */
+    td_ehl_state_restore(s, st);
+    assert_int_equal(td_ehl_solve(s, &c, TD_EHL_START_WARM, 9e-6, &r, &err), TD_OK);
+    td_ehl_state *solved = td_ehl_state_save(s);
+    td_ehl_sensitivity q1, q2;
+    assert_int_equal(td_ehl_load_sensitivity(s, 9e-6, &q1, &err), TD_OK);
+    double dh_mid = q1.dh_dw[q1.nodes / 2 + 60], du_mid = q1.du_mid_dw[q1.nodes / 2 + 60];
+    td_ehl *other = solver(481);
+    td_ehl_state_restore(other, solved);
+    assert_int_equal(td_ehl_load_sensitivity(other, 9e-6, &q2, &err), TD_OK);
+    assert_true(fabs(q2.dh_dw[q2.nodes / 2 + 60] / dh_mid - 1.0) < 1e-6);
+    assert_true(fabs(q2.du_mid_dw[q2.nodes / 2 + 60] / du_mid - 1.0) < 1e-6);
+    td_ehl_free(other);
+    td_ehl_state_free(solved);
+    td_ehl_state_free(st);
+    td_ehl_free(s);
+}
+
 static void bad_input(void **state)
 {
     (void)state;
@@ -404,6 +519,7 @@ int main(void)
         cmocka_unit_test(grid_convergence),
         cmocka_unit_test(ree_eyring_tends_to_newtonian),
         cmocka_unit_test(transient_steps),
+        cmocka_unit_test(load_derivative_matches_central_differences),
         cmocka_unit_test(bad_input),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -1,6 +1,7 @@
 /* The oil film along the mesh cycle (Eqs. 23-28) and the enhanced model:
- * the paper's qualitative checklist for Figs 8 and 9, insensitivity to the
- * load increment, the two marches on one or two threads, the limits of the
+ * the paper's qualitative checklist for Figs 8 and 9, the load derivatives
+ * as the limit of the paper's load increments, the table against the
+ * previous method, one or two threads, the limits of the
  * enhanced model (film terms off, huge, each alone), the quasi-static
  * effect of the film stiffness on the dynamics, and the disk cache. The
  * tables use 241 EHL nodes (k_o within 2 % of 961 nodes) to stay quick. */
@@ -150,23 +151,124 @@ static double max_relative_change(const double *a, const double *b, int n)
     return worst;
 }
 
-static void halving_the_increment(void **state)
+static double median_relative_change(const double *a, const double *b, int n)
+{
+    double *d = malloc((size_t)n * sizeof *d);
+    assert_non_null(d);
+    for (int i = 0; i < n; i++)
+        d[i] = fabs(a[i] / b[i] - 1.0);
+    for (int i = 1; i < n; i++) /* insertion sort: a few hundred values */
+        for (int k = i; k > 0 && d[k] < d[k - 1]; k--) {
+            double t = d[k];
+            d[k] = d[k - 1];
+            d[k - 1] = t;
+        }
+    double m = d[n / 2];
+    free(d);
+    return m;
+}
+
+/* Eqs. (23)-(25) by finite load increments (a second nonlinear solve at
+ * w + dw, the paper's definition) converge to the load derivatives of the
+ * default table (one linear solve, the implicit function theorem) at
+ * first order: halving the increment halves the difference, and the
+ * Richardson extrapolation 2 v(dw/2) - v(dw) is the derivative. */
+static void the_derivatives_are_the_small_increment_limit(void **state)
 {
     (void)state;
-    fixture h;
-    h.p = F.p;
-    h.p.film_increment = 0.5 * F.p.film_increment;
-    build_or_fail(&h);
-    double dk = max_relative_change(h.t.k_o, F.t.k_o, F.t.positions);
-    double dc = max_relative_change(h.t.c_no, F.t.c_no, F.t.positions);
-    print_message("# increment %.3g -> %.3g: k_o changes by at most %.2f %%, c_no by %.2f %%\n",
-                  F.p.film_increment, h.p.film_increment, 100 * dk, 100 * dc);
-    assert_true(dk < 0.05);
-    assert_true(dc < 0.05);
-    /* and the film itself is the same march */
-    assert_true(max_relative_change(h.t.h_c_m, F.t.h_c_m, F.t.positions) < 1e-9);
-    td_film_table_free(&h.t);
-    td_path_free(&h.path);
+    assert_true(F.p.film_increment == 0.0);
+    fixture a, b;
+    a.p = b.p = F.p;
+    a.p.film_increment = 0.02;
+    b.p.film_increment = 0.01;
+    build_or_fail(&a);
+    build_or_fail(&b);
+    const int n = F.t.positions;
+    double *rich = malloc((size_t)n * sizeof *rich);
+    assert_non_null(rich);
+    const double *tangent[] = {F.t.k_o, F.t.c_no, F.t.c_to};
+    const double *inc2[] = {a.t.k_o, a.t.c_no, a.t.c_to}, *inc1[] = {b.t.k_o, b.t.c_no, b.t.c_to};
+    const char *name[] = {"k_o", "c_no", "c_to"};
+    for (int q = 0; q < 3; q++) {
+        double d2 = median_relative_change(inc2[q], tangent[q], n), d1 = median_relative_change(inc1[q], tangent[q], n);
+        for (int i = 0; i < n; i++)
+            rich[i] = 2.0 * inc1[q][i] - inc2[q][i];
+        double dr = median_relative_change(rich, tangent[q], n);
+        print_message("# %-4s median |increment / derivative - 1|: 2 %% %.3f %%, 1 %% %.3f %%, Richardson %.3f %%\n",
+                      name[q], 100 * d2, 100 * d1, 100 * dr);
+        assert_true(d2 > 1e-4);      /* a finite increment is not the derivative */
+        assert_true(d1 < 0.65 * d2); /* half the increment: closer to it */
+        if (q < 2) {
+            /* first order: half the difference; the extrapolated limit is the
+             * derivative, to the noise of the rupture node moving (~0.5 % in
+             * c_no on 241 nodes). c_to, a ratio of two increments whose
+             * first-order errors partly cancel, converges faster. */
+            assert_true(d1 > 0.3 * d2);
+            assert_true(dr < 0.5 * d1);
+        }
+    }
+    /* the film itself is the same march */
+    assert_true(max_relative_change(a.t.h_c_m, F.t.h_c_m, n) < 1e-12);
+    free(rich);
+    td_film_table_free(&a.t);
+    td_path_free(&a.path);
+    td_film_table_free(&b.t);
+    td_path_free(&b.path);
+}
+
+/* The table against tribodyn's previous method, which solved every position
+ * of a steady march and two load increments per position with full
+ * nonlinear solves (tests/data/film_reference_241x40.csv: that program's
+ * output at 1 % and 0.5 % increments; its Richardson extrapolation is the
+ * derivative it approximates). The new table shares neither the
+ * derivatives (tangents), nor the k_o positions (interpolated), nor the
+ * threads (march and derivatives apart). */
+static void the_table_matches_the_previous_method(void **state)
+{
+    (void)state;
+    char path[1024];
+    const char *dir = getenv("TD_SOURCE_DIR");
+    snprintf(path, sizeof path, "%s/tests/data/film_reference_241x40.csv", dir ? dir : TD_SOURCE_DIR);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        fail_msg("cannot open %s", path);
+    fixture c;
+    c.p = F.p;
+    c.p.path_positions = 40;
+    build_or_fail(&c);
+    const int n = c.t.positions;
+    double *want[3], *got[3] = {c.t.k_o, c.t.c_no, c.t.c_to};
+    for (int q = 0; q < 3; q++) {
+        want[q] = malloc((size_t)n * sizeof *want[q]);
+        assert_non_null(want[q]);
+    }
+    char line[512];
+    int rows = 0;
+    while (fgets(line, sizeof line, f)) {
+        double s, v[6];
+        if (line[0] == '#' || sscanf(line, "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &s, &v[0], &v[1], &v[2], &v[3], &v[4],
+                                     &v[5]) != 7)
+            continue;
+        assert_true(rows < n);
+        assert_true(fabs(s * 1e-3 - c.t.s_m[rows]) < 1e-8);
+        for (int q = 0; q < 3; q++)
+            want[q][rows] = 2.0 * v[2 * q + 1] - v[2 * q];
+        rows++;
+    }
+    fclose(f);
+    assert_int_equal(rows, n);
+    const char *name[] = {"k_o", "c_no", "c_to"};
+    const double median_tol[] = {0.005, 0.02, 0.01}, max_tol[] = {0.02, 0.08, 0.03};
+    for (int q = 0; q < 3; q++) {
+        double med = median_relative_change(got[q], want[q], n), worst = max_relative_change(got[q], want[q], n);
+        print_message("# %-4s against the previous method: median %.3f %%, max %.3f %%\n", name[q], 100 * med,
+                      100 * worst);
+        assert_true(med < median_tol[q]);
+        assert_true(worst < max_tol[q]);
+        free(want[q]);
+    }
+    td_film_table_free(&c.t);
+    td_path_free(&c.path);
 }
 
 static void one_thread_or_two_give_the_same_table(void **state)
@@ -383,7 +485,7 @@ static void the_key_holds_what_the_table_depends_on(void **state)
                               offsetof(td_params, film_increment), offsetof(td_params, face_width_mm)};
     for (size_t k = 0; k < sizeof offsets / sizeof offsets[0]; k++) {
         q = p;
-        *(double *)((char *)&q + offsets[k]) *= 1.01;
+        *(double *)((char *)&q + offsets[k]) = 1.01 * *(double *)((char *)&q + offsets[k]) + 0.01;
         td_film_key(&q, b, sizeof b);
         assert_string_not_equal(a, b);
     }
@@ -483,7 +585,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(the_papers_checklist),
-        cmocka_unit_test(halving_the_increment),
+        cmocka_unit_test(the_derivatives_are_the_small_increment_limit),
+        cmocka_unit_test(the_table_matches_the_previous_method),
         cmocka_unit_test(one_thread_or_two_give_the_same_table),
         cmocka_unit_test(switches_and_limits),
         cmocka_unit_test(film_stiffness_softens_the_mesh_quasi_statically),

@@ -205,8 +205,9 @@ fi
 grep -q "expected off, sixel or kitty" "$WORK/images-bad.err" || fail "--images png: no message naming the modes"
 
 # ---- faults: a cancelled computation, a killed explorer ----
-# a film table from an empty cache at full resolution takes seconds: time to
-# cancel it, and to kill the explorer while it runs
+# a film table from an empty cache at ten times the positions takes seconds
+# (the default one a few tenths): time to cancel it, and to kill the explorer
+# while it runs
 tmux -L "$SOCK" kill-server 2>/dev/null
 STARTS=$((STARTS + 1))
 SOCK="tribodyn-test-$$-$STARTS"
@@ -215,7 +216,7 @@ FAULTS_CACHE="$WORK/cache-faults"
 # terminal; then what the terminal's modes are after it
 tmux -L "$SOCK" -f /dev/null new-session -d -s tui -x 80 -y 24 \
     "cd '$WORK' && export TERM=xterm-256color LANG=C.UTF-8 LC_ALL=C.UTF-8 TRIBODYN_CACHE_DIR='$FAULTS_CACHE'; \
-     sh -c 'echo \$\$ > \"$WORK/tui.pid\"; exec \"\$0\" tui' '$BIN'; echo KILLED-\$?; \
+     sh -c 'echo \$\$ > \"$WORK/tui.pid\"; exec \"\$0\" tui --set solver.path_positions=2001' '$BIN'; echo KILLED-\$?; \
      '$BIN' tui --set solver.ehl_nodes=241; echo EXITED-\$?; \
      stty -a | tr ';' '\n' | tr ' ' '\n' | grep -x -e icanon -e -icanon -e echo -e -echo | tr '\n' ' '; \
      echo MODES-END; sleep 30"
