@@ -128,7 +128,7 @@ td_status td_basin_run(const td_model *m, const td_basin_opts *o, td_basin *b, c
         b->x0[i] = o->x_min + (o->x_max - o->x_min) * i / (nx - 1);
     for (int j = 0; j < nv; j++)
         b->v0[j] = o->v_min + (o->v_max - o->v_min) * j / (nv - 1);
-    shared_progress sh = {progress, (long)cells * (o->transient_periods + o->sampled_periods), 0, 0, "basin"};
+    shared_progress sh = {progress, (long)cells * (o->transient_periods + o->sampled_periods), 0, 0, "basin", 0.0};
     /* NOLINTNEXTLINE(clang-analyzer-deadcode.DeadStores): read by the omp pragma, which the analyzer skips */
     int nthreads = o->threads > 0 ? o->threads : sweep_cores();
     td_status first = TD_OK;

@@ -292,6 +292,23 @@ void td_film_cache_path(const td_film_cache *c, const td_params *p, char *path, 
     file_for_key(c, key, path, size);
 }
 
+bool td_film_cache_holds(td_film_cache *c, const td_params *p)
+{
+    char key[sizeof ((td_film_table *)0)->key];
+    td_film_key(p, key, sizeof key);
+    bool found = false;
+    pthread_mutex_lock(&c->lock);
+    for (int i = 0; i < c->used && !found; i++)
+        found = strcmp(c->tables[i].key, key) == 0;
+    pthread_mutex_unlock(&c->lock);
+    if (found)
+        return true;
+    char file[1200];
+    file_for_key(c, key, file, sizeof file);
+    struct stat sb;
+    return file[0] && stat(file, &sb) == 0 && S_ISREG(sb.st_mode);
+}
+
 /* mkdir -p */
 static bool make_dirs(const char *dir)
 {

@@ -38,6 +38,12 @@ td_status td_film_cache_get(td_film_cache *c, const td_gear *g, const td_path *p
                             const td_progress *progress, td_film_table *out, td_film_origin *origin,
                             char *note, size_t note_size, td_error *err);
 
+/* Would td_film_cache_get find the table for p without building it: in
+ * memory, or a file for its key on disk (not read: a damaged file is found
+ * out only by td_film_cache_get)? For estimates such as a sweep's progress
+ * weights, never for correctness. Thread-safe. */
+bool td_film_cache_holds(td_film_cache *c, const td_params *p);
+
 /* The file the cache uses for p (empty when there is no disk cache). */
 void td_film_cache_path(const td_film_cache *c, const td_params *p, char *path, size_t size);
 

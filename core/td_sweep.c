@@ -1,6 +1,7 @@
 #include "td_sweep.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -402,6 +403,39 @@ static td_status check_opts(const td_sweep_opts *o, td_error *err)
     return TD_OK;
 }
 
+/* The sweep's progress counts mesh periods of integration; the models'
+ * builds are weighed in the same unit so that the fraction covers them
+ * too. A film table at the defaults (201 positions, 961 EHL nodes) takes
+ * about 0.4 s on two cores, about as long as 20000 mesh periods of
+ * integration (0.03 ms each, two at a time); its cost grows about linearly
+ * with the EHL nodes and more slowly than the positions (k_o is solved at
+ * a few of them and interpolated). A table read from the cache takes
+ * milliseconds. Estimates for a progress bar, nothing more. */
+static long table_periods(const td_params *p)
+{
+    return lround(20000.0 * p->ehl_nodes / 961.0 * sqrt(p->path_positions / 201.0));
+}
+
+typedef struct {
+    const td_progress *user;
+    double total;        /* units of the whole sweep */
+    double done, units;  /* before this build, and of this build */
+    char what[64];
+    pthread_mutex_t lock;
+} build_progress;
+
+/* A film table reports from its two threads at once; the caller's
+ * callback is promised one thread at a time. */
+static int on_build_progress(void *user, double fraction, const char *what)
+{
+    (void)what;
+    build_progress *bp = user;
+    pthread_mutex_lock(&bp->lock);
+    int stop = td_progress_report(bp->user, (bp->done + fraction * bp->units) / bp->total, bp->what);
+    pthread_mutex_unlock(&bp->lock);
+    return stop;
+}
+
 static void free_models(td_model *models, int built)
 {
     for (int i = 0; i < built; i++)
@@ -470,15 +504,44 @@ td_status td_sweep_run(const td_params *p, const char *param, double from, doubl
         td_sweep_free(r);
         return td_fail(err, TD_ERR_NOMEM, "out of memory for %d models", n);
     }
+    /* what each build weighs in the progress: a film table to build, one
+     * to read, or nothing (a model without film builds in a millisecond) */
+    const bool film = !p->osc_enabled && (p->film_stiffness || p->normal_damping || p->tangential_damping);
+    const bool dirs2 = o->continuation && o->direction == TD_SWEEP_BOTH;
+    long per_value = o->transient_periods + o->sampled_periods +
+                     (o->lyapunov ? o->sampled_periods + o->sampled_periods / 10 : 0);
+    long run_units = (long)n * (dirs2 ? 2 : 1) * per_value, build_units = 0;
+    long *weight = calloc((size_t)n, sizeof *weight);
+    if (!weight) {
+        free(models);
+        free(ps);
+        td_sweep_free(r);
+        return td_fail(err, TD_ERR_NOMEM, "out of memory for %d values", n);
+    }
+    for (int i = 0; i < n && film; i++) {
+        long cold = table_periods(&ps[i]);
+        weight[i] = cache && td_film_cache_holds(cache, &ps[i]) ? cold / 100 + 1 : cold;
+        build_units += weight[i];
+    }
+    build_progress bp = {progress, (double)(build_units + run_units), 0.0, 0.0, "", PTHREAD_MUTEX_INITIALIZER};
+    td_progress build_pr = {on_build_progress, &bp};
     /* the models, serially: a film table uses the cores itself, and the
      * cache is not shared between threads */
     int built = 0;
     for (int i = 0; i < n; i++) {
-        if ((st = td_model_build(&models[i], &ps[i], cache, progress, err)) != TD_OK) {
+        bp.units = (double)weight[i];
+        snprintf(bp.what, sizeof bp.what, film ? "sweep: oil film table %d of %d" : "sweep: models", i + 1, n);
+        if ((st = td_model_build(&models[i], &ps[i], cache, progress ? &build_pr : NULL, err)) != TD_OK) {
             td_error_prefix(err, "--param %s = %.10g", param, r->values[i]);
             break;
         }
         built++;
+        /* the dynamics reads only the cycle; a film table is megabytes (3 MB
+         * at the defaults): not one kept per value */
+        if (models[i].has_film) {
+            td_film_table_free(&models[i].film);
+            models[i].has_film = false;
+        }
         long periods = o->transient_periods + o->sampled_periods;
         if ((st = td_dynamics_check_work(models[i].scaling.omega_e, periods, err)) != TD_OK) {
             td_error_prefix(err, "--param %s = %.10g", param, r->values[i]);
@@ -488,8 +551,17 @@ td_status td_sweep_run(const td_params *p, const char *param, double from, doubl
         r->f_m[i] = models[i].scaling.f_m;
         r->f_e[i] = models[i].scaling.f_e;
         r->f_a[i] = models[i].scaling.f_a;
+        bp.done += bp.units;
+        /* a table read from the cache reports nothing itself: a cancel
+         * must still get through between values */
+        if (film && td_progress_report(progress, bp.done / bp.total, bp.what)) {
+            st = td_fail(err, TD_ERR_CANCELLED, "sweep cancelled");
+            break;
+        }
     }
     free(ps);
+    free(weight);
+    pthread_mutex_destroy(&bp.lock);
     if (st != TD_OK) {
         free_models(models, built);
         td_sweep_free(r);
@@ -511,9 +583,8 @@ td_status td_sweep_run(const td_params *p, const char *param, double from, doubl
     const int ndirs = chains && both ? 2 : 1;
     const int ntasks = chains ? ndirs : n;
     td_sweep_branch *first_branch = r->has_up ? &r->up : &r->down;
-    long per_value = o->transient_periods + o->sampled_periods +
-                     (o->lyapunov ? o->sampled_periods + o->sampled_periods / 10 : 0);
-    shared_progress sh = {progress, (long)n * ndirs * per_value, 0, 0, "sweep"};
+    /* the runs take the progress on from where the builds left it */
+    shared_progress sh = {progress, build_units + run_units, build_units, 0, "sweep", 0.0};
     /* NOLINTNEXTLINE(clang-analyzer-deadcode.DeadStores): read by the omp pragma, which the analyzer skips */
     int nthreads = r->opts.threads < ntasks ? r->opts.threads : ntasks;
     td_status first = TD_OK;
@@ -709,8 +780,13 @@ int sweep_on_run_progress(void *user, double fraction, const char *what)
     done = sh->done;
     double f = ((double)done + fraction * rp->units) / (double)sh->total;
     int stop;
+    /* each thread adds its own run's part to what is done: the fractions
+     * of two threads interleave, and a progress bar must not step back */
 #pragma omp critical(td_sweep_progress)
-    stop = td_progress_report(sh->user, f > 1.0 ? 1.0 : f, sh->what);
+    {
+        sh->shown = fmax(sh->shown, f > 1.0 ? 1.0 : f);
+        stop = td_progress_report(sh->user, sh->shown, sh->what);
+    }
     if (stop) {
 #pragma omp atomic write
         sh->cancel = 1;

@@ -100,8 +100,13 @@ td_status td_sweep_params_at(const td_params *p, const td_sweep_param *sp, doubl
                              td_error *err);
 
 /* The whole sweep: every value is checked before anything is computed.
- * Film tables (a film switch on) come from cache (may be NULL). On failure
- * or cancellation r holds nothing. */
+ * Film tables (a film switch on) come from cache (may be NULL), one per
+ * value when the swept key changes the film (the speed, the load); they
+ * are not kept once the value's model is built. The progress fraction
+ * runs once from 0 to 1 over the builds and the runs together, the builds
+ * weighed by an estimate of their cost (a table to build, one in the
+ * cache); its text names the film table being built. On failure or
+ * cancellation r holds nothing. */
 td_status td_sweep_run(const td_params *p, const char *param, double from, double to, int steps,
                        const td_sweep_opts *o, td_film_cache *cache, td_sweep_result *r,
                        const td_progress *progress, td_error *err);

@@ -12,6 +12,7 @@ typedef struct {
     long total, done;        /* in mesh periods; done is updated atomically */
     int cancel;              /* atomically */
     const char *what;
+    double shown;            /* the largest fraction reported (in the critical section) */
 } shared_progress;
 
 typedef struct {

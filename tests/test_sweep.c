@@ -705,6 +705,82 @@ static void cancellation_leaves_nothing(void **state)
     assert_true(calls > 0);
 }
 
+/* The progress of a film sweep: once from 0 to 1 over the film tables and
+ * the runs, the tables named while they are built; a warm cache makes the
+ * tables a small share; a cancel during the tables leaves nothing. */
+typedef struct {
+    int calls, film_calls, other_calls, backwards;
+    double last, film_max;
+    bool stop_on_film;
+} progress_log;
+
+static int log_progress(void *user, double fraction, const char *what)
+{
+    progress_log *l = user;
+    l->calls++;
+    if (fraction < l->last - 1e-12)
+        l->backwards++;
+    l->last = fraction;
+    bool film = what && strstr(what, "oil film table");
+    if (film) {
+        l->film_calls++;
+        l->film_max = fmax(l->film_max, fraction);
+    } else {
+        l->other_calls++;
+    }
+    return l->stop_on_film && film;
+}
+
+static void film_sweep_progress_covers_the_tables(void **state)
+{
+    (void)state;
+    td_params p;
+    td_params_default(&p);
+    p.path_positions = 41; /* small tables: tens of milliseconds each */
+    p.ehl_nodes = 121;
+    td_model_select(&p, "enhanced", NULL);
+    td_sweep_opts o;
+    td_sweep_opts_default(&o);
+    o.transient_periods = 20;
+    o.sampled_periods = 10;
+    td_film_cache *cache = td_film_cache_create("", 4);
+    assert_non_null(cache);
+    td_error err;
+    td_sweep_result cold, warm;
+    progress_log l = {0};
+    td_progress pr = {log_progress, &l};
+    if (td_sweep_run(&p, "omega_e", 0.3, 0.5, 3, &o, cache, &cold, &pr, &err) != TD_OK)
+        fail_msg("%s", err.msg);
+    assert_string_equal(cold.model, "enhanced");
+    assert_int_equal(l.backwards, 0);
+    assert_true(l.film_calls > 0);
+    assert_true(l.film_max > 0.5 && l.film_max < 1.0); /* three tables to build outweigh 180 periods */
+    assert_true(l.last == 1.0);
+    l = (progress_log){0};
+    if (td_sweep_run(&p, "omega_e", 0.3, 0.5, 3, &o, cache, &warm, &pr, &err) != TD_OK)
+        fail_msg("%s", err.msg);
+    assert_int_equal(l.backwards, 0);
+    assert_true(l.film_max < 0.5); /* read from memory: a small share */
+    assert_true(l.last == 1.0);
+    /* the same tables, the same dynamics */
+    assert_memory_equal(cold.up.poincare_x, warm.up.poincare_x, sizeof(double) * 3 * 10);
+    assert_memory_equal(cold.down.poincare_x, warm.down.poincare_x, sizeof(double) * 3 * 10);
+    td_sweep_free(&cold);
+    td_sweep_free(&warm);
+    td_film_cache_free(cache);
+    /* a cancel while the first table is built */
+    cache = td_film_cache_create("", 4);
+    assert_non_null(cache);
+    l = (progress_log){.stop_on_film = true};
+    assert_int_equal(td_sweep_run(&p, "omega_e", 0.3, 0.5, 3, &o, cache, &cold, &pr, &err), TD_ERR_CANCELLED);
+    assert_null(cold.values);
+    assert_null(cold.up.period);
+    /* the table's two threads may both have asked before the stop took */
+    assert_true(l.film_calls >= 1 && l.film_calls <= 2);
+    assert_int_equal(l.other_calls, 0); /* no run was started */
+    td_film_cache_free(cache);
+}
+
 /* ---- presets ---- */
 
 static void kahraman_singh_preset(void **state)
@@ -913,6 +989,7 @@ int main(void)
         cmocka_unit_test(derived_parameters_map_exactly),
         cmocka_unit_test(bad_sweeps_are_refused_before_computing),
         cmocka_unit_test(cancellation_leaves_nothing),
+        cmocka_unit_test(film_sweep_progress_covers_the_tables),
         cmocka_unit_test(kahraman_singh_preset),
         cmocka_unit_test(sweep_command_json_and_csv),
         cmocka_unit_test(sweep_command_errors),
