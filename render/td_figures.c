@@ -56,7 +56,25 @@ typedef struct {
     td_film_surface fsurf;
     cairo_surface_t *image; /* a map drawn in a panel (destroyed after saving) */
     bool basin_csv;          /* the data beside it is the basin grid, not the plotted series */
+    /* the sweep and the spectrum drawn: the study's, or the caller's
+     * (td_figures_write_spectrum, td_figures_write_sweep), whose model the
+     * titles and the CSV columns then name */
+    const td_sweep_result *sweep;
+    const td_spectrum *spectrum, *spectrum_cmp;
+    const char *model, *tag;     /* NULL: the set's (conventional) titles and columns */
+    const char *cmp_label, *cmp_tag;
+    char title[4][256];
+    char column[4][6][96];
 } builder;
+
+/* "x_up" for the set, "x_up_enhanced" for a caller's data of the enhanced model */
+static const char *column_of(builder *b, int panel, int series, const char *quantity, const char *tag)
+{
+    if (!tag)
+        return quantity;
+    snprintf(b->column[panel][series], sizeof b->column[panel][series], "%s_%s", quantity, tag);
+    return b->column[panel][series];
+}
 
 static td_panel *add_panel(builder *b, const char *title, const char *xlabel, const char *ylabel)
 {
@@ -504,9 +522,15 @@ static int branch_points(builder *b, const td_sweep_result *r, const td_sweep_br
 
 static td_status fig_bifurcation(builder *b)
 {
-    const td_sweep_result *r = &b->s->sweep;
-    td_panel *p = add_panel(b, "Bifurcation diagram: Poincar\xc3\xa9 points of x, sweeping the speed up and down",
-                            omega_label, "x = DTE / b at the Poincar\xc3\xa9 instants");
+    const td_sweep_result *r = b->sweep;
+    int k0 = b->fig.npanels;
+    const char *title = "Bifurcation diagram: Poincar\xc3\xa9 points of x, sweeping the speed up and down";
+    if (b->model) {
+        snprintf(b->title[k0], sizeof b->title[k0],
+                 "Bifurcation diagram, %s model: Poincar\xc3\xa9 points of x, speed up and down", b->model);
+        title = b->title[k0];
+    }
+    td_panel *p = add_panel(b, title, omega_label, "x = DTE / b at the Poincar\xc3\xa9 instants");
     const td_sweep_branch *br[2] = {r->has_up ? &r->up : NULL, r->has_down ? &r->down : NULL};
     static const char *const labels[2] = {"speed up", "speed down"};
     static const char *const columns[2] = {"x_up", "x_down"};
@@ -517,7 +541,8 @@ static td_status fig_bifurcation(builder *b)
         int n = branch_points(b, r, br[k], &x, &y);
         if (!n)
             return TD_ERR_NOMEM;
-        td_series *sr = add_series(p, labels[k], columns[k], x, y, n, TD_SERIES_SCATTER);
+        td_series *sr =
+            add_series(p, labels[k], column_of(b, k0, p->nseries, columns[k], b->tag), x, y, n, TD_SERIES_SCATTER);
         sr->width = k == 0 ? 2.2 : 1.2;
         sr->color = k;
     }
@@ -526,16 +551,22 @@ static td_status fig_bifurcation(builder *b)
 
 static td_status fig_frequency_response(builder *b)
 {
-    const td_sweep_result *r = &b->s->sweep;
-    td_panel *p = add_panel(b, "Frequency response: up and down sweeps (jumps and hysteresis)", omega_label,
-                            "first-harmonic amplitude of x");
+    const td_sweep_result *r = b->sweep;
+    int k0 = b->fig.npanels;
+    const char *title = "Frequency response: up and down sweeps (jumps and hysteresis)";
+    if (b->model) {
+        snprintf(b->title[k0], sizeof b->title[k0], "Frequency response, %s model: up and down sweeps", b->model);
+        title = b->title[k0];
+    }
+    td_panel *p = add_panel(b, title, omega_label, "first-harmonic amplitude of x");
     const td_sweep_branch *br[2] = {r->has_up ? &r->up : NULL, r->has_down ? &r->down : NULL};
     static const char *const labels[2] = {"speed up", "speed down"};
     static const char *const columns[2] = {"amplitude_up", "amplitude_down"};
     for (int k = 0; k < 2; k++) {
         if (!br[k])
             continue;
-        td_series *sr = add_series(p, labels[k], columns[k], r->omega_e, br[k]->amplitude, r->n, TD_SERIES_LINE);
+        td_series *sr = add_series(p, labels[k], column_of(b, k0, p->nseries, columns[k], b->tag), r->omega_e,
+                                   br[k]->amplitude, r->n, TD_SERIES_LINE);
         sr->width = 1.4;
         sr->color = k;
         sr->dashed = k == 1;
@@ -543,20 +574,39 @@ static td_status fig_frequency_response(builder *b)
     return TD_OK;
 }
 
-static td_status fig_spectrum(builder *b)
+/* the bins of orders 1/P .. 8 (the mean, order 0, is the static deflection: left out) */
+static int spectrum_bins(const td_spectrum *sp)
 {
-    const td_spectrum *sp = &b->s->spectrum;
-    td_panel *p = add_panel(b, "Spectrum of the steady dynamic transmission error (conventional model)",
-                            "mesh order", "amplitude of x");
-    /* orders up to 8; the mean (order 0) is the static deflection, left out */
     int n = 0;
     while (n + 1 < sp->bins && sp->order[n + 1] <= 8.0)
         n++;
+    return n;
+}
+
+static td_status fig_spectrum(builder *b)
+{
+    const td_spectrum *sp = b->spectrum;
+    snprintf(b->title[0], sizeof b->title[0], "Spectrum of the steady dynamic transmission error (%s model)",
+             b->model ? b->model : "conventional");
+    td_panel *p = add_panel(b, b->title[0], "mesh order", "amplitude of x");
+    int n = spectrum_bins(sp);
     p->x.lo = 0.0;
     p->x.hi = 8.0;
-    p->legend = false;
+    p->legend = b->spectrum_cmp != NULL;
     if (n > 0)
-        add_series(p, "|X|", "amplitude", sp->order + 1, sp->amplitude + 1, n, TD_SERIES_STEM)->width = 1.2;
+        add_series(p, b->spectrum_cmp ? b->model : "|X|", column_of(b, 0, 0, "amplitude", b->tag), sp->order + 1,
+                   sp->amplitude + 1, n, TD_SERIES_STEM)
+            ->width = 1.2;
+    /* the other model as markers on its stem tops: the stems of both would
+     * hide each other where they coincide */
+    const td_spectrum *c = b->spectrum_cmp;
+    int m = c ? spectrum_bins(c) : 0;
+    if (m > 0) {
+        td_series *sr = add_series(p, b->cmp_label, column_of(b, 0, 1, "amplitude", b->cmp_tag), c->order + 1,
+                                   c->amplitude + 1, m, TD_SERIES_SCATTER);
+        sr->width = 3.0;
+        sr->color = 1;
+    }
     return TD_OK;
 }
 
@@ -704,6 +754,40 @@ static bool has_everything(const td_study *s)
     return s->ran == TD_STUDY_MODELS && s->model[ENHANCED].has_film;
 }
 
+/* Builds b's figure with `build` and writes it to path (and its CSV). */
+static td_status build_and_save(builder *b, td_status (*build)(builder *), const char *name, const char *path,
+                                td_format fmt, double dpi, td_error *err)
+{
+    td_status st = build(b);
+    if (st == TD_OK && b->sc.failed)
+        st = TD_ERR_NOMEM;
+    if (st != TD_OK) {
+        scratch_free(&b->sc);
+        return td_fail(err, st, "figure %s: %s", name, st == TD_ERR_NOMEM ? "out of memory" : "no data to draw");
+    }
+    if (b->is_surface) {
+        int w = (int)lround(640.0 * dpi / 72.0), h = (int)lround(480.0 * dpi / 72.0);
+        st = td_surface_save(&b->surf, path, fmt, w, h, true, err);
+    } else {
+        if (!b->fig.rows) {
+            b->fig.rows = b->fig.npanels;
+            b->fig.cols = 1;
+        }
+        st = td_plot_save(&b->fig, path, fmt, dpi, !b->basin_csv, err);
+        if (st == TD_OK && b->basin_csv) {
+            char csv[4300];
+            const char *dot = strrchr(path, '.');
+            snprintf(csv, sizeof csv, "%.*s.csv", dot ? (int)(dot - path) : (int)strlen(path), path);
+            st = td_basin_write_csv(csv, &b->s->basin, "basins of attraction (tribodyn figures)", err);
+        }
+    }
+    scratch_free(&b->sc);
+    td_film_surface_free(&b->fsurf);
+    if (b->image)
+        cairo_surface_destroy(b->image);
+    return st;
+}
+
 td_status td_figures_write(const td_study *s, int i, const char *dir, td_format fmt, double dpi, char *path,
                            size_t path_size, td_error *err)
 {
@@ -718,37 +802,86 @@ td_status td_figures_write(const td_study *s, int i, const char *dir, td_format 
     if (fmt == TD_FORMAT_AUTO)
         fmt = TD_FORMAT_PNG;
     snprintf(path, path_size, "%s/%s.%s", dir, defs[i].e.name, td_format_extension(fmt));
-    builder b;
-    memset(&b, 0, sizeof b);
-    b.s = s;
-    td_status st = defs[i].build(&b);
-    if (st == TD_OK && b.sc.failed)
-        st = TD_ERR_NOMEM;
-    if (st != TD_OK) {
-        scratch_free(&b.sc);
-        return td_fail(err, st, "figure %s: %s", defs[i].e.name,
-                       st == TD_ERR_NOMEM ? "out of memory" : "no data to draw");
-    }
-    if (b.is_surface) {
-        int w = (int)lround(640.0 * dpi / 72.0), h = (int)lround(480.0 * dpi / 72.0);
-        st = td_surface_save(&b.surf, path, fmt, w, h, true, err);
-    } else {
-        if (!b.fig.rows) {
-            b.fig.rows = b.fig.npanels;
-            b.fig.cols = 1;
-        }
-        st = td_plot_save(&b.fig, path, fmt, dpi, !b.basin_csv, err);
-        if (st == TD_OK && b.basin_csv) {
-            char csv[4300];
-            const char *dot = strrchr(path, '.');
-            snprintf(csv, sizeof csv, "%.*s.csv", dot ? (int)(dot - path) : (int)strlen(path), path);
-            st = td_basin_write_csv(csv, &s->basin, "basins of attraction (tribodyn figures)", err);
-        }
-    }
-    scratch_free(&b.sc);
-    td_film_surface_free(&b.fsurf);
-    if (b.image)
-        cairo_surface_destroy(b.image);
+    builder *b = calloc(1, sizeof *b);
+    if (!b)
+        return td_fail(err, TD_ERR_NOMEM, "figure %s: out of memory", defs[i].e.name);
+    b->s = s;
+    b->sweep = &s->sweep;
+    b->spectrum = &s->spectrum;
+    td_status st = build_and_save(b, defs[i].build, defs[i].e.name, path, fmt, dpi, err);
+    free(b);
+    return st;
+}
+
+/* a tag as a file-name part: letters, digits and '-' */
+static bool plain_tag(const char *tag)
+{
+    if (!tag || !*tag)
+        return false;
+    for (const char *c = tag; *c; c++)
+        if (!((*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') || (*c >= '0' && *c <= '9') || *c == '-'))
+            return false;
+    return true;
+}
+
+td_status td_figures_write_spectrum(const td_spectrum *sp, const char *model, const char *tag, const td_spectrum *cmp,
+                                    const char *cmp_label, const char *cmp_tag, const char *dir, td_format fmt,
+                                    double dpi, char *path, size_t path_size, td_error *err)
+{
+    if (!plain_tag(tag) || (cmp && !plain_tag(cmp_tag)))
+        return td_fail(err, TD_ERR_INVALID, "spectrum figure: a model tag must be letters, digits and '-'");
+    if (fmt == TD_FORMAT_AUTO)
+        fmt = TD_FORMAT_PNG;
+    char name[256];
+    if (cmp)
+        snprintf(name, sizeof name, "spectrum-%s-vs-%s", tag, cmp_tag);
+    else
+        snprintf(name, sizeof name, "spectrum-%s", tag);
+    snprintf(path, path_size, "%s/%s.%s", dir, name, td_format_extension(fmt));
+    builder *b = calloc(1, sizeof *b);
+    if (!b)
+        return td_fail(err, TD_ERR_NOMEM, "figure %s: out of memory", name);
+    b->spectrum = sp;
+    b->spectrum_cmp = cmp;
+    b->model = model;
+    b->tag = tag;
+    b->cmp_label = cmp_label;
+    b->cmp_tag = cmp_tag;
+    td_status st = build_and_save(b, fig_spectrum, name, path, fmt, dpi, err);
+    free(b);
+    return st;
+}
+
+/* the two panels of a sweep: Poincare points and first-harmonic amplitude */
+static td_status fig_sweep_pair(builder *b)
+{
+    td_status st = fig_bifurcation(b);
+    if (st == TD_OK)
+        st = fig_frequency_response(b);
+    b->fig.share_x = true;
+    return st;
+}
+
+td_status td_figures_write_sweep(const td_sweep_result *r, const char *model, const char *tag, const char *dir,
+                                 td_format fmt, double dpi, char *path, size_t path_size, td_error *err)
+{
+    if (!plain_tag(tag))
+        return td_fail(err, TD_ERR_INVALID, "sweep figure: a model tag must be letters, digits and '-'");
+    if (r->param.kind != TD_SWEEP_OMEGA_E)
+        return td_fail(err, TD_ERR_INVALID, "sweep figure: the sweep is over %s, not omega_e", r->param.name);
+    if (fmt == TD_FORMAT_AUTO)
+        fmt = TD_FORMAT_PNG;
+    char name[256];
+    snprintf(name, sizeof name, "sweep-omega-e-%s", tag);
+    snprintf(path, path_size, "%s/%s.%s", dir, name, td_format_extension(fmt));
+    builder *b = calloc(1, sizeof *b);
+    if (!b)
+        return td_fail(err, TD_ERR_NOMEM, "figure %s: out of memory", name);
+    b->sweep = r;
+    b->model = model;
+    b->tag = tag;
+    td_status st = build_and_save(b, fig_sweep_pair, name, path, fmt, dpi, err);
+    free(b);
     return st;
 }
 

@@ -43,6 +43,21 @@ typedef struct {
 td_status td_figures_write_set(const td_study *s, const bool *want, const char *dir, td_format fmt, double dpi,
                                int threads, const volatile int *cancel, td_figure_done *done, td_error *err);
 
+/* Figures of data the caller holds (the explorer's current run and its
+ * sweep), drawn like the set's spectrum and sweep figures, their titles
+ * naming `model` and their CSV columns `tag` (amplitude_enhanced):
+ * - the spectrum of one model's steady DTE (orders up to 8) to
+ *   dir/spectrum-<tag>.<ext>, with another spectrum as markers on its stem
+ *   tops when cmp is not NULL (dir/spectrum-<tag>-vs-<cmp_tag>.<ext>);
+ * - a sweep over omega_e, its Poincare points and first-harmonic amplitude
+ *   up and down, to dir/sweep-omega-e-<tag>.<ext>.
+ * Tags are letters, digits and '-'. Written atomically, the CSV beside. */
+td_status td_figures_write_spectrum(const td_spectrum *sp, const char *model, const char *tag, const td_spectrum *cmp,
+                                    const char *cmp_label, const char *cmp_tag, const char *dir, td_format fmt,
+                                    double dpi, char *path, size_t path_size, td_error *err);
+td_status td_figures_write_sweep(const td_sweep_result *r, const char *model, const char *tag, const char *dir,
+                                 td_format fmt, double dpi, char *path, size_t path_size, td_error *err);
+
 /* The pressure (GPa) or the film (um) of a film table as a surface over
  * (x / b_H, s mm), the contact zone |x/b_H| <= 1.5, about 240 columns; the
  * two sides of D and B a hair apart so that the jumps show as cliffs. The

@@ -166,12 +166,66 @@ static void unwritable_directory(void **state)
     assert_int_equal(td_figures_find("no-such-figure"), -1);
 }
 
+static bool file_has(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return false;
+    char line[8192];
+    bool found = false;
+    while (!found && fgets(line, sizeof line, f))
+        found = strstr(line, text) != NULL;
+    fclose(f);
+    return found;
+}
+
+/* The explorer's figures: its run's spectrum and its sweep, named by the
+ * model they are of, in the file name and the CSV columns. */
+static void caller_data_figures(void **state)
+{
+    (void)state;
+    char path[4200], csv[4300];
+    td_error err;
+    assert_int_equal(td_figures_write_spectrum(&S.spectrum, "enhanced", "enhanced", NULL, NULL, NULL, dir,
+                                               TD_FORMAT_PNG, 72, path, sizeof path, &err),
+                     TD_OK);
+    char want[600];
+    snprintf(want, sizeof want, "%s/spectrum-enhanced.png", dir);
+    assert_string_equal(path, want);
+    snprintf(csv, sizeof csv, "%s/spectrum-enhanced.csv", dir);
+    assert_true(file_has(csv, "amplitude_enhanced"));
+    assert_true(file_has(csv, "(enhanced model)"));
+    assert_int_equal(td_figures_write_spectrum(&S.spectrum, "custom S+N", "custom-stiffness-normal", &S.spectrum,
+                                               "conventional", "conventional", dir, TD_FORMAT_PNG, 72, path,
+                                               sizeof path, &err),
+                     TD_OK);
+    snprintf(csv, sizeof csv, "%s/spectrum-custom-stiffness-normal-vs-conventional.csv", dir);
+    assert_true(file_has(csv, "amplitude_custom-stiffness-normal"));
+    assert_true(file_has(csv, "amplitude_conventional"));
+    cairo_surface_t *img = cairo_image_surface_create_from_png(path);
+    assert_int_equal(cairo_surface_status(img), CAIRO_STATUS_SUCCESS);
+    cairo_surface_destroy(img);
+    assert_int_equal(td_figures_write_sweep(&S.sweep, "stiffness", "stiffness", dir, TD_FORMAT_PNG, 72, path,
+                                            sizeof path, &err),
+                     TD_OK);
+    snprintf(want, sizeof want, "%s/sweep-omega-e-stiffness.png", dir);
+    assert_string_equal(path, want);
+    snprintf(csv, sizeof csv, "%s/sweep-omega-e-stiffness.csv", dir);
+    assert_true(file_has(csv, "x_up_stiffness"));
+    assert_true(file_has(csv, "amplitude_down_stiffness"));
+    assert_true(file_has(csv, "stiffness model"));
+    /* a tag that is not a plain file-name part */
+    assert_int_equal(td_figures_write_sweep(&S.sweep, "x", "../x", dir, TD_FORMAT_PNG, 72, path, sizeof path, &err),
+                     TD_ERR_INVALID);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(every_figure_as_png),
         cmocka_unit_test(svg_and_pdf_headers),
         cmocka_unit_test(unwritable_directory),
+        cmocka_unit_test(caller_data_figures),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
