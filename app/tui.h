@@ -30,7 +30,7 @@ typedef struct {
 
 void tui_result_free(tui_result *r);
 
-typedef enum { JOB_RUN, JOB_FILM, JOB_SURFACE, JOB_FIGURES, JOB_SWEEP } tui_job_kind;
+typedef enum { JOB_RUN, JOB_FILM, JOB_SURFACE, JOB_FIGURES, JOB_SWEEP, JOB_PNG } tui_job_kind;
 
 typedef struct {
     pthread_t thread;
@@ -53,18 +53,27 @@ typedef struct {
     bool surface_pressure;
     /* cairo's own tag for cairo_surface_t, so that this header needs no cairo.h */
     struct _cairo_surface *image;    /* NOLINT(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp) */
-    td_sweep_result sweep;   /* JOB_SWEEP */
+    td_sweep_result sweep;   /* JOB_SWEEP: the model params select, over omega_e */
     int figure;              /* JOB_FIGURES: the figure to write, -1 for the whole set */
     int figures_written;
-    char figure_path[4200];
+    char figure_path[4200];  /* JOB_FIGURES, JOB_PNG: the file written */
+    /* JOB_PNG: the figure of a view from the explorer's own data (the
+     * state's, not freed while running): a sweep, else a spectrum and the
+     * one compared with it (NULL: none); labels and file-name tags */
+    const td_sweep_result *png_sweep;
+    const td_spectrum *png_spectrum, *png_cmp;
+    char png_model[64], png_tag[64], png_cmp_label[64], png_cmp_tag[64];
     double started_ms;
 } tui_worker;
 
 /* Starts a job on its own thread; the worker must be idle (not running).
- * JOB_SURFACE reads surface_of and surface_pressure, set before. */
+ * JOB_SURFACE reads surface_of and surface_pressure, JOB_PNG the png_
+ * fields, set before. */
 bool tui_worker_start(tui_worker *w, tui_job_kind kind, const td_params *p, bool want_conv);
 /* Joins a finished (or cancelled) job; true if there was one. */
 bool tui_worker_join(tui_worker *w);
+/* The values of omega_e the sweep of the model p selects takes. */
+int tui_sweep_steps(const td_params *p);
 
 /* ---- the views ---- */
 
@@ -126,9 +135,17 @@ typedef struct {
     bool surface_failed;
     td_spectrum spectrum;    /* of the current run's steady window */
     bool have_spectrum;
-    td_sweep_result sweep;   /* the conventional model swept over omega_e, up and down */
-    bool have_sweep, sweep_failed;
-    td_params sweep_params;  /* the parameters it was swept at */
+    td_spectrum conv_spectrum; /* of the current result's conventional run (the overlay) */
+    bool have_conv_spectrum;
+    td_spectrum prev_spectrum; /* of the previous run (the other overlay) */
+    bool have_prev_spectrum;
+    td_sweep_result sweep;   /* the model of sweep_params swept over omega_e, up and down */
+    bool have_sweep;
+    td_params sweep_params;  /* the parameters and switches it was swept at */
+    /* the sweep of sweep_stop_params was cancelled (Esc) or failed: it is
+     * not started again by itself, only by B or other parameters */
+    bool sweep_stopped, sweep_stop_failed;
+    td_params sweep_stop_params;
     short raster_pair[256 * 256]; /* colour pairs of the raster view, by fg * 256 + bg */
     int raster_next;
     tui_images images;       /* raster views as inline images (off by default) */
@@ -205,9 +222,18 @@ bool tui_handle_key(tui *t, int key);
 void tui_request_run(tui *t);
 void tui_request_film(tui *t);
 void tui_request_surface(tui *t);
-void tui_request_sweep(tui *t);
+/* asked: by the B key (starts again a sweep that was cancelled or failed);
+ * else on the way (a new result in the sweep view) */
+void tui_request_sweep(tui *t, bool asked);
 /* Do two parameter sets hold the same values of every key? */
 bool tui_same_params(const td_params *a, const td_params *b);
+/* The model the switches select, for the screen ("enhanced", "custom S+N")
+ * and for file names ("enhanced", "custom-stiffness-normal"). */
+void tui_model_label(const td_params *p, char *buf, size_t size);
+void tui_model_tag(const td_params *p, char *buf, size_t size);
+/* The spectrum the overlay adds to the spectrum view (NULL: none), with
+ * its legend label and file-name tag. */
+const td_spectrum *tui_overlay_spectrum(const tui *t, const char **label, const char **tag);
 /* Draws an image with chafa into the rectangle (colours as the terminal has them). */
 void tui_raster_draw(tui *t, struct _cairo_surface *img, int y0, int x0, int rows, int cols);
 /* After the frame is on the terminal: shows, moves or removes the inline

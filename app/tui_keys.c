@@ -99,7 +99,7 @@ static void view_spectrum(tui *t) { set_view(t, VIEW_SPECTRUM); }
 static void view_sweep(tui *t)
 {
     set_view(t, VIEW_SWEEP);
-    tui_request_sweep(t);
+    tui_request_sweep(t, true);
 }
 
 static void surface_kind(tui *t)
@@ -291,8 +291,8 @@ static const binding bindings[] = {
     {'f', 0, "f", "3-D view: switch between pressure and film", surface_kind},
     {'I', 0, "I", "3-D view: text cells, sixel or kitty inline images (for terminals that show them)",
      cycle_images},
-    {'S', 0, "S", "view: spectrum of the steady DTE in mesh orders", view_spectrum},
-    {'B', 0, "B", "view: sweep of omega_e up and down (bifurcation, frequency response)", view_sweep},
+    {'S', 0, "S", "view: spectrum of the steady DTE in mesh orders (the model on screen)", view_spectrum},
+    {'B', 0, "B", "view: the model on screen swept over omega_e up and down (Esc cancels)", view_sweep},
     {'\t', 0, "Tab", "next view", next_view},
     {'+', '=', "+", "zoom in on the time axis", zoom_in},
     {'-', '_', "-", "zoom out on the time axis", zoom_out},

@@ -169,25 +169,40 @@ static void drop_surface(tui *t)
     t->surface_failed = false;
 }
 
-void tui_request_sweep(tui *t)
+void tui_request_sweep(tui *t, bool asked)
 {
     if (t->have_sweep && tui_same_params(&t->sweep_params, &t->params))
         return;
-    if (t->sweep_failed || t->worker.running)
+    if (asked)
+        t->sweep_stopped = false;
+    /* cancelled or failed at these very parameters: B asks again, the
+     * view alone does not (a cancel would otherwise start it anew) */
+    if (t->sweep_stopped && tui_same_params(&t->sweep_stop_params, &t->params))
+        return;
+    if (t->worker.running)
         return; /* asked again when the worker is done */
     if (!tui_worker_start(&t->worker, JOB_SWEEP, &t->params, false))
         tui_set_message(t, true, "cannot start the computation (out of threads)");
 }
 
-/* the spectrum of a new result's steady window */
-static void update_spectrum(tui *t)
+static bool steady_spectrum(const td_run_result *r, td_spectrum *out)
 {
-    if (t->have_spectrum)
-        td_spectrum_free(&t->spectrum);
-    t->have_spectrum = false;
-    const td_run_result *r = &t->cur.run;
-    if (r->rec.samples > 1)
-        t->have_spectrum = td_spectrum_of_record(&r->rec, r->steady.steady_periods, &t->spectrum, NULL) == TD_OK;
+    return r->rec.samples > 1 && td_spectrum_of_record(&r->rec, r->steady.steady_periods, out, NULL) == TD_OK;
+}
+
+/* the spectra of a new result's steady window and of its conventional
+ * run; the one before goes with the previous run (the overlays) */
+static void update_spectra(tui *t)
+{
+    if (t->have_prev_spectrum)
+        td_spectrum_free(&t->prev_spectrum);
+    t->prev_spectrum = t->spectrum;
+    t->have_prev_spectrum = t->have_spectrum;
+    memset(&t->spectrum, 0, sizeof t->spectrum);
+    t->have_spectrum = steady_spectrum(&t->cur.run, &t->spectrum);
+    if (t->have_conv_spectrum)
+        td_spectrum_free(&t->conv_spectrum);
+    t->have_conv_spectrum = t->cur.have_conv && steady_spectrum(&t->cur.conv_run, &t->conv_spectrum);
 }
 
 void tui_request_run(tui *t)
@@ -196,6 +211,10 @@ void tui_request_run(tui *t)
      * in the making is kept (the new run will want it too) */
     if (t->worker.running) {
         if (t->worker.kind == JOB_RUN)
+            atomic_store(&t->worker.cancel, 1);
+        /* so is a sweep of other parameters or switches (a film sweep takes
+         * seconds); the new ones are swept after the run if the view wants */
+        if (t->worker.kind == JOB_SWEEP && !tui_same_params(&t->worker.params, &t->params))
             atomic_store(&t->worker.cancel, 1);
         t->pending_run = true;
         return;
@@ -277,7 +296,7 @@ bool tui_poll_worker(tui *t)
         t->cur = w->result;
         t->have_cur = true;
         memset(&w->result, 0, sizeof w->result);
-        update_spectrum(t);
+        update_spectra(t);
         if (t->cur.model.has_film) {
             td_film_table copy;
             if (td_film_table_copy(&copy, &t->cur.model.film, NULL) == TD_OK)
@@ -289,6 +308,8 @@ bool tui_poll_worker(tui *t)
             tui_set_message(t, false, "s, n, t toggle the oil film terms; 1-9 views; ? shows every key");
     } else if (w->status == TD_OK && w->kind == JOB_FILM) {
         take_film(t, &w->film, &w->params);
+    } else if (w->kind == JOB_PNG && w->status == TD_OK) {
+        tui_set_message(t, false, "wrote %s (and its CSV)", w->figure_path);
     } else if (w->kind == JOB_FIGURES && (w->status == TD_OK || w->figures_written > 0)) {
         if (w->status != TD_OK)
             tui_set_message(t, true, "wrote %d figures, then: %s", w->figures_written, w->err.msg);
@@ -303,11 +324,19 @@ bool tui_poll_worker(tui *t)
         memset(&w->sweep, 0, sizeof w->sweep);
         t->have_sweep = true;
         t->sweep_params = w->params;
+        t->sweep_stopped = false;
     } else if (w->status == TD_OK && w->kind == JOB_SURFACE) {
         drop_surface(t);
         t->surface_img = w->image;
         t->surface_img_pressure = w->surface_pressure;
         w->image = NULL;
+    } else if (w->status == TD_ERR_CANCELLED && w->kind == JOB_SWEEP && !t->pending_run) {
+        /* Esc (a sweep made obsolete by new parameters leaves pending_run) */
+        t->sweep_stopped = true;
+        t->sweep_stop_failed = false;
+        t->sweep_stop_params = w->params;
+        tui_set_message(t, false, "%s", t->have_sweep ? "sweep cancelled; the previous sweep stays, marked (B sweeps again)"
+                                                      : "sweep cancelled; B sweeps again");
     } else if (w->status == TD_ERR_CANCELLED) {
         if (!t->pending_run)
             tui_set_message(t, false, "cancelled; the previous results stay");
@@ -317,8 +346,10 @@ bool tui_poll_worker(tui *t)
             t->film_failed = true;
         if (w->kind == JOB_SURFACE)
             t->surface_failed = true;
-        if (w->kind == JOB_SWEEP)
-            t->sweep_failed = true;
+        if (w->kind == JOB_SWEEP) {
+            t->sweep_stopped = t->sweep_stop_failed = true;
+            t->sweep_stop_params = w->params;
+        }
         t->measuring = false;
     }
     if (t->pending_run)
@@ -328,7 +359,7 @@ bool tui_poll_worker(tui *t)
     else if (t->view == VIEW_SURFACE)
         tui_request_surface(t);
     else if (t->view == VIEW_SWEEP)
-        tui_request_sweep(t);
+        tui_request_sweep(t, false);
     return true;
 }
 
@@ -346,10 +377,6 @@ static const char *figure_for_view(const tui *t)
                                            {"enhanced", "enhanced"}};
     if (t->view == VIEW_SURFACE)
         return t->surface_pressure ? "pressure-surface" : "film-surface";
-    if (t->view == VIEW_SPECTRUM)
-        return "spectrum-conventional";
-    if (t->view == VIEW_SWEEP)
-        return "bifurcation-omega-e";
     if (t->view > VIEW_POINCARE)
         return name;
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++)
@@ -362,10 +389,50 @@ static const char *figure_for_view(const tui *t)
     return name;
 }
 
+/* The spectrum and sweep views are drawn from the explorer's own data,
+ * the run and the sweep on screen, not from the figure set's study (whose
+ * are the conventional model's): their PNG is of the model they show and
+ * needs no computation. */
+static void render_own_view(tui *t)
+{
+    tui_worker *w = &t->worker;
+    w->png_sweep = NULL;
+    w->png_spectrum = w->png_cmp = NULL;
+    const td_params *of;
+    if (t->view == VIEW_SWEEP) {
+        if (!t->have_sweep || !tui_same_params(&t->sweep_params, &t->params)) {
+            tui_set_message(t, true, "no sweep of the parameters and model on screen yet: B sweeps them, then p");
+            return;
+        }
+        w->png_sweep = &t->sweep;
+        of = &t->sweep_params;
+    } else {
+        if (!t->have_cur || !t->have_spectrum) {
+            tui_set_message(t, true, "no spectrum for this run");
+            return;
+        }
+        w->png_spectrum = &t->spectrum;
+        of = &t->cur.params;
+        const char *label, *tag;
+        if ((w->png_cmp = tui_overlay_spectrum(t, &label, &tag))) {
+            snprintf(w->png_cmp_label, sizeof w->png_cmp_label, "%s", label);
+            snprintf(w->png_cmp_tag, sizeof w->png_cmp_tag, "%s", tag);
+        }
+    }
+    tui_model_label(of, w->png_model, sizeof w->png_model);
+    tui_model_tag(of, w->png_tag, sizeof w->png_tag);
+    if (!tui_worker_start(w, JOB_PNG, &t->params, false))
+        tui_set_message(t, true, "cannot start the computation (out of threads)");
+}
+
 void tui_render_png(tui *t, bool whole_set)
 {
     if (t->worker.running) {
         tui_set_message(t, true, "busy: render again when the computation is done (or Esc cancels it)");
+        return;
+    }
+    if (!whole_set && (t->view == VIEW_SPECTRUM || t->view == VIEW_SWEEP)) {
+        render_own_view(t);
         return;
     }
     int i = td_figures_find(figure_for_view(t));
@@ -709,6 +776,10 @@ int cmd_tui(int argc, char **argv)
     drop_surface(&t);
     if (t.have_spectrum)
         td_spectrum_free(&t.spectrum);
+    if (t.have_conv_spectrum)
+        td_spectrum_free(&t.conv_spectrum);
+    if (t.have_prev_spectrum)
+        td_spectrum_free(&t.prev_spectrum);
     if (t.have_sweep)
         td_sweep_free(&t.sweep);
     td_film_cache_free(t.cache);

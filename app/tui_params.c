@@ -40,6 +40,30 @@ bool tui_same_params(const td_params *a, const td_params *b)
     return true;
 }
 
+void tui_model_label(const td_params *p, char *buf, size_t size)
+{
+    const char *name = td_model_name(p);
+    if (strcmp(name, "custom") != 0) {
+        snprintf(buf, size, "%s", name);
+        return;
+    }
+    /* two of the three switches (one or three have names of their own) */
+    snprintf(buf, size, "custom %s%s%s%s%s", p->film_stiffness ? "S" : "",
+             p->film_stiffness && (p->normal_damping || p->tangential_damping) ? "+" : "", p->normal_damping ? "N" : "",
+             p->normal_damping && p->tangential_damping ? "+" : "", p->tangential_damping ? "T" : "");
+}
+
+void tui_model_tag(const td_params *p, char *buf, size_t size)
+{
+    const char *name = td_model_name(p);
+    if (strcmp(name, "custom") != 0) {
+        snprintf(buf, size, "%s", name);
+        return;
+    }
+    snprintf(buf, size, "custom%s%s%s", p->film_stiffness ? "-stiffness" : "", p->normal_damping ? "-normal" : "",
+             p->tangential_damping ? "-tangential" : "");
+}
+
 bool tui_params_dirty(const tui *t)
 {
     return !tui_same_params(&t->params, &t->saved);

@@ -19,8 +19,10 @@ static const tui_view_info views[VIEW_COUNT] = {
     [VIEW_DAMPING] = {"8", "damping", "normal-damping-along-loa", true},
     [VIEW_TANGENTIAL] = {"9", "c_to", "tangential-damping-along-loa", true},
     [VIEW_SURFACE] = {"0", "3-D", "pressure-surface", true},
-    [VIEW_SPECTRUM] = {"S", "spectrum", "spectrum-conventional", false},
-    [VIEW_SWEEP] = {"B", "sweep", "bifurcation-omega-e", false},
+    /* these two are drawn from the explorer's own run and sweep, of the
+     * model on screen, not from a figure of the set (tui_render_png) */
+    [VIEW_SPECTRUM] = {"S", "spectrum", NULL, false},
+    [VIEW_SWEEP] = {"B", "sweep", NULL, false},
 };
 
 const tui_view_info *tui_view_get(tui_view v)
@@ -265,7 +267,32 @@ static void draw_along(tui *t, int y0, int x0, int rows, int cols, td_pair_quant
     temp_free(&tp);
 }
 
-/* stems as line pieces (o, 0)-(o, a) split by NaN */
+const td_spectrum *tui_overlay_spectrum(const tui *t, const char **label, const char **tag)
+{
+    if (t->overlay == OVERLAY_CONVENTIONAL && t->have_conv_spectrum) {
+        *label = *tag = "conventional";
+        return &t->conv_spectrum;
+    }
+    if (t->overlay == OVERLAY_PREVIOUS && t->have_prev_spectrum) {
+        *label = "previous run";
+        *tag = "previous";
+        return &t->prev_spectrum;
+    }
+    return NULL;
+}
+
+/* the bins of orders 1/P .. 8 (order 0, the mean, is the static deflection) */
+static int spectrum_bins(const td_spectrum *sp)
+{
+    int n = 0;
+    while (n + 1 < sp->bins && sp->order[n + 1] <= 8.0)
+        n++;
+    return n;
+}
+
+/* The spectrum of the run on screen as stems (line pieces (o, 0)-(o, a)
+ * split by NaN); the overlay's as points on its stem tops, where its stems
+ * would hide the others. */
 static void draw_spectrum(tui *t, int y0, int x0, int rows, int cols)
 {
     if (!t->have_spectrum) {
@@ -273,9 +300,7 @@ static void draw_spectrum(tui *t, int y0, int x0, int rows, int cols)
         return;
     }
     const td_spectrum *sp = &t->spectrum;
-    int n = 0;
-    while (n + 1 < sp->bins && sp->order[n + 1] <= 8.0)
-        n++;
+    int n = spectrum_bins(sp);
     temp tp = {0};
     double *x = temp_alloc(&tp, 3 * n + 1), *y = temp_alloc(&tp, 3 * n + 1);
     if (!x || !y) {
@@ -288,22 +313,74 @@ static void draw_spectrum(tui *t, int y0, int x0, int rows, int cols)
         y[3 * i + 1] = sp->amplitude[i + 1];
         x[3 * i + 2] = y[3 * i + 2] = NAN;
     }
-    td_canvas_series s = {"|X|", x, y, 3 * n, TD_MARK_LINE, 1};
-    td_canvas_axes ax = {"spectrum of the steady DTE (mean left out)", "mesh order", "amplitude of x", 0.0, 8.0, NAN,
-                         NAN, false};
-    plot_into(t, y0, x0, rows, cols, &ax, &s, 1);
+    char model[64], title[128];
+    tui_model_label(&t->cur.params, model, sizeof model);
+    snprintf(title, sizeof title, "%s: spectrum of the steady DTE", model);
+    td_canvas_series s[2] = {{model, x, y, 3 * n, TD_MARK_LINE, 1}};
+    int ns = 1;
+    const char *cmp_label, *cmp_tag;
+    const td_spectrum *cmp = tui_overlay_spectrum(t, &cmp_label, &cmp_tag);
+    int m = cmp ? spectrum_bins(cmp) : 0;
+    double *cx = m ? temp_alloc(&tp, m) : NULL, *cy = m ? temp_alloc(&tp, m) : NULL;
+    if (cx && cy) {
+        /* points where it has a line (as the PNG): a dot on the baseline at
+         * every order in between says nothing */
+        double big = 0.0;
+        for (int i = 1; i <= n; i++)
+            big = fmax(big, sp->amplitude[i]);
+        for (int i = 1; i <= m; i++)
+            big = fmax(big, cmp->amplitude[i]);
+        int k = 0;
+        for (int i = 1; i <= m; i++)
+            if (cmp->amplitude[i] >= 5e-3 * big) {
+                cx[k] = cmp->order[i];
+                cy[k++] = cmp->amplitude[i];
+            }
+        s[ns++] = (td_canvas_series){cmp_label, cx, cy, k, TD_MARK_POINTS, 2};
+    }
+    td_canvas_axes ax = {title, "mesh order", "amplitude of x", 0.0, 8.0, NAN, NAN, ns > 1};
+    plot_into(t, y0, x0, rows, cols, &ax, s, ns);
     temp_free(&tp);
 }
 
+/* The sweep on screen is of the model and parameters on screen, or it is
+ * the previous one, marked so, with what happens to the one asked for. */
 static void draw_sweep(tui *t, int y0, int x0, int rows, int cols)
 {
-    if (!t->have_sweep || !tui_same_params(&t->sweep_params, &t->params)) {
-        centre_text(y0, x0, rows, cols,
-                    t->sweep_failed ? "the sweep failed (see the message line)"
-                                    : "sweeping omega_e up and down (conventional model)...");
+    char want[64], state[192];
+    tui_model_label(&t->params, want, sizeof want);
+    /* short enough for the plot pane of an 80-column terminal */
+    if (t->worker.running && t->worker.kind == JOB_SWEEP)
+        snprintf(state, sizeof state, "sweeping the %s model (%d values)...", want, tui_sweep_steps(&t->params));
+    else if (t->sweep_stopped && tui_same_params(&t->sweep_stop_params, &t->params))
+        snprintf(state, sizeof state,
+                 t->sweep_stop_failed ? "%s sweep failed; B retries" : "%s sweep cancelled; B sweeps again", want);
+    else if (t->worker.running)
+        snprintf(state, sizeof state, "%s sweep: after the running job", want);
+    else
+        snprintf(state, sizeof state, "B sweeps the %s model", want);
+    if (!t->have_sweep) {
+        centre_text(y0, x0, rows, cols, state);
         return;
     }
     const td_sweep_result *r = &t->sweep;
+    char shown[64], head[192];
+    tui_model_label(&t->sweep_params, shown, sizeof shown);
+    bool current = tui_same_params(&t->sweep_params, &t->params);
+    if (current)
+        snprintf(head, sizeof head, "%s model: omega_e sweep, %d values", shown, r->n);
+    else if (strcmp(shown, want) == 0)
+        snprintf(head, sizeof head, "previous sweep: %s, other parameters", shown);
+    else
+        snprintf(head, sizeof head, "previous sweep: %s model", shown);
+    attron(current ? A_BOLD : A_REVERSE | A_BOLD);
+    mvaddnstr(y0, x0, head, cols);
+    attroff(current ? A_BOLD : A_REVERSE | A_BOLD);
+    int lines = 1;
+    if (!current)
+        mvaddnstr(y0 + lines++, x0, state, cols);
+    y0 += lines;
+    rows -= lines;
     temp tp = {0};
     td_canvas_series pts[2], amp[2];
     int np = 0, na = 0;
@@ -323,7 +400,7 @@ static void draw_sweep(tui *t, int y0, int x0, int rows, int cols)
         amp[na++] = (td_canvas_series){names[k], r->omega_e, br[k]->amplitude, r->n, TD_MARK_LINE, 1 + k};
     }
     int top = rows / 2;
-    td_canvas_axes at = {"conventional model swept over omega_e: Poincare x", NULL, "x", NAN, NAN, NAN, NAN, true};
+    td_canvas_axes at = {NULL, NULL, t->utf8 ? "Poincar\xc3\xa9 x" : "Poincare x", NAN, NAN, NAN, NAN, true};
     plot_into(t, y0, x0, top, cols, &at, pts, np);
     td_canvas_axes ab = {NULL, "omega_e = mesh / natural frequency", "first-harmonic amplitude", NAN, NAN, NAN, NAN,
                          true};

@@ -92,6 +92,13 @@ static td_status surface_job(tui_worker *w)
     return st;
 }
 
+static td_status figures_dir(tui_worker *w)
+{
+    if (mkdir("figures", 0755) != 0 && errno != EEXIST)
+        return td_fail(&w->err, TD_ERR_IO, "cannot create ./figures: %s", strerror(errno));
+    return TD_OK;
+}
+
 /* The figure set needs the whole study (the five models): off the input
  * loop, like every computation, and cancellable. */
 static td_status figures_job(tui_worker *w)
@@ -102,9 +109,9 @@ static td_status figures_job(tui_worker *w)
     td_status st = td_study_run(&s, &w->params, w->cache, analysis, &pr, &w->err);
     if (st != TD_OK)
         return st;
-    if (mkdir("figures", 0755) != 0 && errno != EEXIST) {
+    if ((st = figures_dir(w)) != TD_OK) {
         td_study_free(&s);
-        return td_fail(&w->err, TD_ERR_IO, "cannot create ./figures: %s", strerror(errno));
+        return st;
     }
     snprintf(w->what, sizeof w->what, "figures");
     int n = td_figures_count();
@@ -132,20 +139,49 @@ static td_status figures_job(tui_worker *w)
     return st;
 }
 
-/* The conventional model swept over omega_e (a film model would need a
- * film table per speed: minutes, not seconds). */
+/* The sweep takes the figure set's range and periods (TD_STUDY_SWEEP_*,
+ * 150 + 50 periods: under a second for the conventional model). A film
+ * model needs a film table per speed, about 0.4 s each from a cold cache
+ * (3 MB on disk): it takes every third of those speeds, 34, so that a cold
+ * sweep takes about 15 s rather than 40 and the models still compare at
+ * the same speeds. */
+_Static_assert((TD_STUDY_SWEEP_STEPS - 1) % 3 == 0, "the film sweep takes every third value of the set's");
+
+int tui_sweep_steps(const td_params *p)
+{
+    bool film = !p->osc_enabled && (p->film_stiffness || p->normal_damping || p->tangential_damping);
+    return film ? (TD_STUDY_SWEEP_STEPS - 1) / 3 + 1 : TD_STUDY_SWEEP_STEPS;
+}
+
+/* The model the switches select, swept over omega_e; the film tables come
+ * from the explorer's cache (shared with the runs and, on disk, with other
+ * sessions), and the progress covers them. */
 static td_status sweep_job(tui_worker *w)
 {
     td_progress pr = {progress, w};
-    td_params q = w->params;
-    td_model_select(&q, "conventional", NULL);
     td_sweep_opts o;
     td_sweep_opts_default(&o);
     o.transient_periods = 150;
     o.sampled_periods = 50;
-    o.threads = q.threads;
-    return td_sweep_run(&q, "omega_e", TD_STUDY_SWEEP_FROM, TD_STUDY_SWEEP_TO, TD_STUDY_SWEEP_STEPS, &o, NULL,
-                        &w->sweep, &pr, &w->err);
+    o.threads = w->params.threads;
+    return td_sweep_run(&w->params, "omega_e", TD_STUDY_SWEEP_FROM, TD_STUDY_SWEEP_TO, tui_sweep_steps(&w->params),
+                        &o, w->cache, &w->sweep, &pr, &w->err);
+}
+
+/* A view's figure from the explorer's own data: nothing to compute, the
+ * drawing and the files off the input loop all the same. */
+static td_status png_job(tui_worker *w)
+{
+    atomic_store(&w->fraction, 0.1);
+    td_status st = figures_dir(w);
+    if (st != TD_OK)
+        return st;
+    if (w->png_sweep)
+        return td_figures_write_sweep(w->png_sweep, w->png_model, w->png_tag, "figures", TD_FORMAT_PNG,
+                                      w->params.output_dpi, w->figure_path, sizeof w->figure_path, &w->err);
+    return td_figures_write_spectrum(w->png_spectrum, w->png_model, w->png_tag, w->png_cmp, w->png_cmp_label,
+                                     w->png_cmp_tag, "figures", TD_FORMAT_PNG, w->params.output_dpi, w->figure_path,
+                                     sizeof w->figure_path, &w->err);
 }
 
 static void *worker_main(void *arg)
@@ -158,6 +194,7 @@ static void *worker_main(void *arg)
     case JOB_SURFACE: w->status = surface_job(w); break;
     case JOB_FIGURES: w->status = figures_job(w); break;
     case JOB_SWEEP: w->status = sweep_job(w); break;
+    case JOB_PNG: w->status = png_job(w); break;
     }
     w->result.ms = td_now_ms() - t0;
     atomic_store(&w->done, 1);
@@ -176,7 +213,7 @@ bool tui_worker_start(tui_worker *w, tui_job_kind kind, const td_params *p, bool
     atomic_store(&w->cancel, 0);
     atomic_store(&w->done, 0);
     atomic_store(&w->fraction, 0.0);
-    static const char *const what[] = {"running", "oil film table", "3-D view", "the five models", "sweep"};
+    static const char *const what[] = {"running", "oil film table", "3-D view", "the five models", "sweep", "PNG"};
     snprintf(w->what, sizeof w->what, "%s", what[kind]);
     w->started_ms = td_now_ms();
     if (pthread_create(&w->thread, NULL, worker_main, w) != 0)

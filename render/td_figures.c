@@ -585,28 +585,58 @@ static int spectrum_bins(const td_spectrum *sp)
 
 static td_status fig_spectrum(builder *b)
 {
-    const td_spectrum *sp = b->spectrum;
+    const td_spectrum *sp = b->spectrum, *c = b->spectrum_cmp;
     snprintf(b->title[0], sizeof b->title[0], "Spectrum of the steady dynamic transmission error (%s model)",
              b->model ? b->model : "conventional");
     td_panel *p = add_panel(b, b->title[0], "mesh order", "amplitude of x");
-    int n = spectrum_bins(sp);
+    int n = spectrum_bins(sp), m = c ? spectrum_bins(c) : 0;
     p->x.lo = 0.0;
     p->x.hi = 8.0;
-    p->legend = b->spectrum_cmp != NULL;
+    p->legend = c != NULL;
     if (n > 0)
-        add_series(p, b->spectrum_cmp ? b->model : "|X|", column_of(b, 0, 0, "amplitude", b->tag), sp->order + 1,
+        add_series(p, c ? b->model : "|X|", column_of(b, 0, 0, "amplitude", b->tag), sp->order + 1,
                    sp->amplitude + 1, n, TD_SERIES_STEM)
             ->width = 1.2;
-    /* the other model as markers on its stem tops: the stems of both would
-     * hide each other where they coincide */
-    const td_spectrum *c = b->spectrum_cmp;
-    int m = c ? spectrum_bins(c) : 0;
-    if (m > 0) {
-        td_series *sr = add_series(p, b->cmp_label, column_of(b, 0, 1, "amplitude", b->cmp_tag), c->order + 1,
-                                   c->amplitude + 1, m, TD_SERIES_SCATTER);
-        sr->width = 3.0;
-        sr->color = 1;
-    }
+    if (m < 1)
+        return TD_OK;
+    /* the other model as markers on its stem tops (its stems would hide
+     * the others), where it has a line at all: a marker on the baseline
+     * at every order in between says nothing */
+    double big = 0.0;
+    for (int i = 1; i <= n; i++)
+        big = fmax(big, sp->amplitude[i]);
+    for (int i = 1; i <= m; i++)
+        big = fmax(big, c->amplitude[i]);
+    double *x = scratch_alloc(&b->sc, m), *y = scratch_alloc(&b->sc, m);
+    if (!x || !y)
+        return TD_ERR_NOMEM;
+    int k = 0;
+    for (int i = 1; i <= m; i++)
+        if (c->amplitude[i] >= 5e-3 * big) {
+            x[k] = c->order[i];
+            y[k++] = c->amplitude[i];
+        }
+    td_series *sr = add_series(p, b->cmp_label, column_of(b, 0, 1, "amplitude", b->cmp_tag), x, y, k, TD_SERIES_SCATTER);
+    sr->width = 3.0;
+    sr->color = 1;
+    /* where the two coincide the markers sit on the stems: the difference
+     * shows what the model changes (when both have the same bins) */
+    if (c->periods != sp->periods || c->samples_per_period != sp->samples_per_period || m != n)
+        return TD_OK;
+    double *d = scratch_alloc(&b->sc, n);
+    if (!d)
+        return TD_ERR_NOMEM;
+    for (int i = 0; i < n; i++)
+        d[i] = sp->amplitude[i + 1] - c->amplitude[i + 1];
+    snprintf(b->title[1], sizeof b->title[1], "Difference: %s minus %s", b->model, b->cmp_label);
+    td_panel *q = add_panel(b, b->title[1], "mesh order", "amplitude difference");
+    q->x.lo = 0.0;
+    q->x.hi = 8.0;
+    q->legend = false;
+    char delta[96];
+    snprintf(delta, sizeof delta, "delta_amplitude_%s", b->tag ? b->tag : "model");
+    snprintf(b->column[1][0], sizeof b->column[1][0], "%s", delta);
+    add_series(q, NULL, b->column[1][0], sp->order + 1, d, n, TD_SERIES_STEM)->width = 1.2;
     return TD_OK;
 }
 
