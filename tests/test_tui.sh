@@ -48,6 +48,8 @@ expect() { wait_for "$1" || fail "expected '$1' on the screen ($2)"; }
 keys() { tmux -L "$SOCK" send-keys -t tui "$@"; }
 
 # start TERM LANG EXTRA...: a fresh explorer in an 80x24 window, in $WORK
+# (EXTRA: environment settings; TUI_ARGS: more options of tribodyn tui)
+TUI_ARGS=""
 start() {
     term=$1
     lang=$2
@@ -57,7 +59,7 @@ start() {
     SOCK="tribodyn-test-$$-$STARTS"
     tmux -L "$SOCK" -f /dev/null new-session -d -s tui -x 80 -y 24 \
         "cd '$WORK' && env TERM=$term LANG=$lang LC_ALL=$lang TRIBODYN_CACHE_DIR='$TRIBODYN_CACHE_DIR' $* \
-         '$BIN' tui --set solver.ehl_nodes=241; echo EXITED-\$?; sleep 30"
+         '$BIN' tui --set solver.ehl_nodes=241 $TUI_ARGS; echo EXITED-\$?; sleep 30"
     expect "ready" "start-up under TERM=$term LANG=$lang"
 }
 
@@ -93,8 +95,10 @@ done
 
 keys S
 expect "mesh order" "S: the spectrum view"
+expect "enhanced: spectrum of the steady DTE" "S: the spectrum of the model on screen, labelled"
 keys B
 expect "first-harmonic amplitude" "B: the sweep view (computed on demand)"
+expect "enhanced model: omega_e sweep, 34 values" "B sweeps the model on screen, labelled"
 wait_for "ready"
 keys 0
 expect "pressure over the contact" "0: the 3-D view through chafa"
@@ -154,6 +158,64 @@ expect "saved $WORK/saved.ini" "w saves the preset"
 grep -q "speed_pinion_rpm = 1200" "$WORK/saved.ini" || fail "the saved preset lacks the edit"
 keys q
 expect "EXITED-0" "no unsaved edits after the save: q quits at once"
+
+# ---- the sweep and the spectrum are of the model on screen ----
+# (the tour's cache holds the film tables of the 34 speeds: these sweeps are quick)
+start xterm-256color C.UTF-8
+expect "period-1" "the paper's case (sweeps and spectra)"
+keys s
+expect "stiffness S:on N:off T:off" "s switches the film stiffness on"
+wait_for "running:" absent
+keys B
+expect "stiffness model: omega_e sweep, 34 values" "B after s sweeps the stiffness model, labelled"
+wait_for "running:" absent || fail "the stiffness sweep ends"
+keys t
+expect "custom S+T model: omega_e sweep, 34 values" "a switch changed in the sweep view sweeps the new model"
+wait_for "running:" absent || fail "the custom sweep ends"
+keys t S
+expect "stiffness: spectrum of the steady DTE" "S shows the spectrum of the model on screen"
+wait_for "running:" absent
+keys p
+expect "wrote figures/spectrum-stiffness.png" "p on the spectrum view writes the model's spectrum"
+[ -s "$WORK/figures/spectrum-stiffness.png" ] || fail "no figures/spectrum-stiffness.png"
+grep -q "amplitude_stiffness" "$WORK/figures/spectrum-stiffness.csv" 2>/dev/null ||
+    fail "figures/spectrum-stiffness.csv lacks the model's column"
+keys o
+expect "overlay: the conventional model" "o in the spectrum view"
+wait_for "running:" absent
+expect "•• conventional" "the spectrum's overlay is in the legend (as points)"
+keys p
+expect "wrote figures/spectrum-stiffness-vs-conventional.png" "the PNG has the overlay, and says so"
+[ -s "$WORK/figures/spectrum-stiffness-vs-conventional.png" ] || fail "no spectrum-stiffness-vs-conventional.png"
+keys q n
+expect "EXITED-0" "quits after the sweeps"
+
+# Esc during a film sweep: cold tables at ten times the positions (about
+# 0.6 s each at 241 nodes, 34 of them: the sweep is still running when Esc
+# comes), in a cache of their own; the previous (conventional) sweep stays,
+# marked as such
+TUI_ARGS="--set solver.path_positions=2001"
+start xterm-256color C.UTF-8 TRIBODYN_CACHE_DIR="$WORK/cache-sweep"
+TUI_ARGS=""
+keys B
+expect "conventional model: omega_e sweep, 100 values" "B sweeps the conventional model at start"
+wait_for "running:" absent || fail "the conventional sweep ends"
+keys s
+expect "sweep: oil film table" "s in the sweep view: the run, then the sweep of the stiffness model"
+keys Escape
+expect "sweep cancelled; the previous sweep stays" "Esc cancels the film sweep"
+wait_for "running:" absent || fail "the cancelled sweep ends"
+expect "previous sweep: conventional model" "the previous sweep stays on the screen, marked"
+expect "stiffness sweep cancelled; B sweeps again" "the view says what became of the sweep asked for"
+screen | grep -q "stiffness S:on N:off T:off" || fail "the run of the model on screen stays after the cancel"
+keys B
+expect "sweep: oil film table" "B sweeps again after a cancel"
+keys s
+expect "conventional model: omega_e sweep, 100 values" "s during the sweep: it is obsolete, the conventional one current again"
+wait_for "running:" absent || fail "the obsolete sweep is cancelled"
+screen | grep -q "S:off N:off T:off" || fail "the conventional run is on the screen"
+keys q
+expect "EXITED-0" "quits after the cancelled sweeps"
 
 # ---- a plain terminal: vt100, no UTF-8, no colour ----
 start vt100 C NO_COLOR=1
