@@ -274,11 +274,13 @@ tmux -L "$SOCK" kill-server 2>/dev/null
 STARTS=$((STARTS + 1))
 SOCK="tribodyn-test-$$-$STARTS"
 FAULTS_CACHE="$WORK/cache-faults"
-# the pane: the explorer, killed below; then the explorer again in the same
-# terminal; then what the terminal's modes are after it
+# the pane: the explorer, killed below; then (once the test has read that it
+# was killed: the next start clears the screen at once) the explorer again in
+# the same terminal; then what the terminal's modes are after it
 tmux -L "$SOCK" -f /dev/null new-session -d -s tui -x 80 -y 24 \
     "cd '$WORK' && export TERM=xterm-256color LANG=C.UTF-8 LC_ALL=C.UTF-8 TRIBODYN_CACHE_DIR='$FAULTS_CACHE'; \
      sh -c 'echo \$\$ > \"$WORK/tui.pid\"; exec \"\$0\" tui --set solver.path_positions=2001' '$BIN'; echo KILLED-\$?; \
+     while [ ! -e '$WORK/next-start' ]; do sleep 0.05; done; \
      '$BIN' tui --set solver.ehl_nodes=241; echo EXITED-\$?; \
      stty -a | tr ';' '\n' | tr ' ' '\n' | grep -x -e icanon -e -icanon -e echo -e -echo | tr '\n' ' '; \
      echo MODES-END; sleep 30"
@@ -292,11 +294,15 @@ wait_for "running:" absent || fail "the cancelled job ends"
 expect "period-1" "the conventional result is still on the screen after the cancel"
 expect "x = DTE/b" "the displacement view is still drawn after the cancel"
 screen | grep -q "S:off N:off T:off" || fail "after the cancel the toggles show the model on the screen (S:off)"
-# kill it in the middle of the film table job
-keys s
-expect "running:" "s starts the film table job again"
+# kill it in the middle of the film table job: the switch stayed on (the
+# cancel kept the previous results, not the previous switches), so r reruns
+# the stiffness model and its table (s would switch it off: a run of
+# milliseconds)
+keys r
+expect "running:" "r starts the film table job again"
 kill -KILL "$(cat "$WORK/tui.pid")"
 expect "KILLED-137" "the explorer was killed mid-run"
+touch "$WORK/next-start"
 # the next start in the same terminal works and, once it quits, leaves a
 # terminal in line mode with echo (not the raw mode the killed one left)
 wait_for "KILLED-137" absent || fail "the next start clears the screen the killed one left"
