@@ -258,6 +258,13 @@ static void cancel(tui *t)
     } else if (t->worker.running) {
         atomic_store(&t->worker.cancel, 1);
         t->pending_run = t->pending_film = false;
+        /* so is a sweep the sweep view waits to start (B during a run):
+         * B asks for it again */
+        if (t->view == VIEW_SWEEP && !(t->have_sweep && tui_same_params(&t->sweep_params, &t->params))) {
+            t->sweep_stopped = true;
+            t->sweep_stop_failed = false;
+            t->sweep_stop_params = t->params;
+        }
         tui_set_message(t, false, "cancelling: the previous results stay on screen");
     }
 }
