@@ -435,8 +435,10 @@ void tui_render_png(tui *t, bool whole_set)
         render_own_view(t);
         return;
     }
-    int i = td_figures_find(figure_for_view(t));
-    t->worker.figure = whole_set ? -1 : i;
+    /* (the whole set from any view, the spectrum and sweep views included,
+     * whose entries name no figure of the set) */
+    int i = whole_set ? -1 : td_figures_find(figure_for_view(t));
+    t->worker.figure = i;
     if (!whole_set && i < 0) {
         tui_set_message(t, true, "no figure for this view");
         return;

@@ -266,6 +266,13 @@ if "$BIN" tui --images png > /dev/null 2> "$WORK/images-bad.err"; then
 fi
 grep -q "expected off, sixel or kitty" "$WORK/images-bad.err" || fail "--images png: no message naming the modes"
 
+# P on the spectrum view (an entry that names no figure of the set) writes the set
+printf '%s\n' wait "key S" "key P" wait "dump whole-set.txt" "key q" > "$WORK/whole-set.script"
+(cd "$WORK" && TERM=xterm-256color "$BIN" tui --script whole-set.script --set solver.ehl_nodes=241 \
+    > /dev/null 2> "$WORK/whole-set.err") || fail "P on the spectrum view failed ($(cat "$WORK/whole-set.err"))"
+grep -q "wrote [0-9]* figures to ./figures" "$WORK/whole-set.txt" 2>/dev/null ||
+    fail "P on the spectrum view did not write the figure set"
+
 # ---- faults: a cancelled computation, a killed explorer ----
 # a film table from an empty cache at ten times the positions takes seconds
 # (the default one a few tenths): time to cancel it, and to kill the explorer
