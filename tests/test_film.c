@@ -20,6 +20,7 @@
 
 #include "td_film_cache.h"
 #include "td_pipeline.h"
+#include "td_preset.h"
 
 typedef struct {
     td_params p;
@@ -402,6 +403,64 @@ static void film_stiffness_softens_the_mesh_quasi_statically(void **state)
     td_cycle_free(&conv);
 }
 
+/* presets/film-period-doubling.ini, the teaching case: from rest the
+ * conventional model ends on a period-1 orbit and, with the film stiffness
+ * on, the same start ends on a period-2 orbit of about twice the
+ * peak-to-peak; the two dampings alone change neither. Checked on the
+ * Poincare points themselves, not through the period detector. */
+static void poincare_last(const td_run_result *r, int back, double *x)
+{
+    const td_record *rec = &r->rec;
+    *x = rec->px[rec->poincare - 1 - back];
+}
+
+static void the_teaching_preset_changes_the_motion(void **state)
+{
+    (void)state;
+    char path[1024];
+    const char *dir = getenv("TD_SOURCE_DIR");
+    snprintf(path, sizeof path, "%s/presets/film-period-doubling.ini", dir ? dir : TD_SOURCE_DIR);
+    td_params base;
+    td_error err;
+    if (td_preset_load(path, &base, NULL, &err) != TD_OK)
+        fail_msg("%s", err.msg);
+    const char *models[] = {"conventional", "normal", "tangential", "stiffness", "enhanced"};
+    double pp[5], step1[5], step2[5];
+    for (int k = 0; k < 5; k++) {
+        td_params p = base;
+        td_model_select(&p, models[k], NULL);
+        td_model m;
+        td_run_result r;
+        if (td_model_build(&m, &p, NULL, NULL, &err) != TD_OK || td_model_run(&m, &r, NULL, &err) != TD_OK)
+            fail_msg("%s: %s", models[k], err.msg);
+        /* over the last 20 mesh periods: the largest change from one
+         * Poincare point to the next, and to the one after */
+        step1[k] = step2[k] = 0.0;
+        for (int j = 0; j < 20; j++) {
+            double a, b, c;
+            poincare_last(&r, j, &a);
+            poincare_last(&r, j + 1, &b);
+            poincare_last(&r, j + 2, &c);
+            step1[k] = fmax(step1[k], fabs(a - b));
+            step2[k] = fmax(step2[k], fabs(a - c));
+        }
+        pp[k] = r.steady.pp_x;
+        print_message("# %-12s p-p %.4f, max |x_k - x_k-1| %.2e, max |x_k - x_k-2| %.2e\n", models[k], pp[k], step1[k],
+                      step2[k]);
+        td_run_result_free(&r);
+        td_model_free(&m);
+    }
+    for (int k = 0; k < 3; k++) { /* conventional, normal, tangential: period-1 */
+        assert_true(step1[k] < 1e-4);
+        assert_true(fabs(pp[k] / pp[0] - 1.0) < 0.01);
+    }
+    for (int k = 3; k < 5; k++) { /* film stiffness, enhanced: period-2 */
+        assert_true(step2[k] < 1e-4);
+        assert_true(step1[k] > 0.5);
+        assert_true(pp[k] > 1.5 * pp[0]);
+    }
+}
+
 /* ---- the cache ---- */
 
 static char tmpdir[256];
@@ -590,6 +649,7 @@ int main(void)
         cmocka_unit_test(one_thread_or_two_give_the_same_table),
         cmocka_unit_test(switches_and_limits),
         cmocka_unit_test(film_stiffness_softens_the_mesh_quasi_statically),
+        cmocka_unit_test(the_teaching_preset_changes_the_motion),
         cmocka_unit_test(the_key_holds_what_the_table_depends_on),
         cmocka_unit_test_setup_teardown(disk_format_round_trip_and_damage, make_tmpdir, remove_tmpdir),
         cmocka_unit_test_setup_teardown(cache_memory_disk_and_rebuild, make_tmpdir, remove_tmpdir),
