@@ -218,6 +218,32 @@ static td_status setup_params(bench_state *s, td_error *err)
     return TD_OK;
 }
 
+/* The issue's film benchmark: the enhanced model over omega_e 0.2 to 1.6,
+ * 50 values up and down from a cold cache (no cache at all: every film
+ * table is built, once per value, shared by both directions). */
+static td_status setup_enhanced(bench_state *s, td_error *err)
+{
+    (void)err;
+    td_params_default(&s->p);
+    td_model_select(&s->p, "enhanced", NULL);
+    return TD_OK;
+}
+
+static td_status run_sweep_enhanced(bench_state *s, td_error *err)
+{
+    td_sweep_opts o;
+    td_sweep_opts_default(&o);
+    td_sweep_result r;
+    td_status st = td_sweep_run(&s->p, "omega_e", 0.2, 1.6, 50, &o, NULL, &r, NULL, err);
+    if (st == TD_OK) {
+        s->steps = 0;
+        for (int i = 0; i < r.n; i++)
+            s->steps += r.up.steps[i] + r.down.steps[i];
+        td_sweep_free(&r);
+    }
+    return st;
+}
+
 static td_status run_sweep_2(bench_state *s, td_error *err) { return run_sweep(s, 2, err); }
 static td_status run_sweep_1(bench_state *s, td_error *err) { return run_sweep(s, 1, err); }
 
@@ -241,31 +267,35 @@ typedef struct {
     td_status (*setup)(bench_state *, td_error *);
     td_status (*run)(bench_state *, td_error *);
     int max_runs; /* 0: as asked; the slow ones are capped */
+    bool no_warmup; /* a cold-cache benchmark: nothing to warm */
 } bench;
 
 static const bench benches[] = {
     {"dynamics-conventional", "200 mesh periods of the conventional model, rtol 1e-8, 64 samples/period (DP45)",
-     setup_model, run_conventional, 0},
+     setup_model, run_conventional, 0, false},
     {"dynamics-arkode", "the same 200 mesh periods with SUNDIALS ARKODE (the reference integrator)", setup_model,
-     run_conventional_arkode, 0},
+     run_conventional_arkode, 0, false},
     {"model-build", "params -> geometry -> Ishikawa path table -> mesh-cycle coefficients", setup_model,
-     run_build, 0},
+     run_build, 0, false},
     {"ehl-steady-pitch", "steady Ree-Eyring EHL at the Table 1 pitch point, 961 nodes, from a Hertz start",
-     setup_ehl_961, run_ehl_steady, 0},
+     setup_ehl_961, run_ehl_steady, 0, false},
     {"ehl-transient-step", "transient EHL step to the next of 200 mesh positions, warm start, 961 nodes",
-     setup_transient, run_ehl_transient, 0},
-    {"ehl-steady-241", "the steady pitch-point solve on 241 nodes", setup_ehl_241, run_ehl_steady, 0},
-    {"ehl-steady-481", "the steady pitch-point solve on 481 nodes", setup_ehl_481, run_ehl_steady, 0},
-    {"ehl-steady-1921", "the steady pitch-point solve on 1921 nodes", setup_ehl_1921, run_ehl_steady, 0},
-    {"film-table-1core", "the whole film table, Table 1: 202 positions x 4 EHL solves, 961 nodes, one thread",
-     setup_film_1, run_film, 3},
-    {"film-table", "the same film table, steady and transient marches on two threads", setup_film_auto, run_film,
-     3},
+     setup_transient, run_ehl_transient, 0, false},
+    {"ehl-steady-241", "the steady pitch-point solve on 241 nodes", setup_ehl_241, run_ehl_steady, 0, false},
+    {"ehl-steady-481", "the steady pitch-point solve on 481 nodes", setup_ehl_481, run_ehl_steady, 0, false},
+    {"ehl-steady-1921", "the steady pitch-point solve on 1921 nodes", setup_ehl_1921, run_ehl_steady, 0, false},
+    {"film-table-1core",
+     "the whole film table, Table 1: 202 positions, 961 nodes (the march, load derivatives, k_o at 23), one thread",
+     setup_film_1, run_film, 3, false},
+    {"film-table", "the same film table, the march and the derivatives on two threads", setup_film_auto, run_film,
+     3, false},
     {"run-enhanced-warm", "enhanced model from a warm disk cache: build (read the table) + 200 mesh periods",
-     setup_warm_cache, run_enhanced_warm, 0},
+     setup_warm_cache, run_enhanced_warm, 0, false},
     {"sweep-200", "speed sweep 1000-6000 rpm, 200 values up and down, 300 + 100 mesh periods each, two threads",
-     setup_params, run_sweep_2, 3},
-    {"sweep-200-1thread", "the same sweep on one thread", setup_params, run_sweep_1, 3},
+     setup_params, run_sweep_2, 3, false},
+    {"sweep-200-1thread", "the same sweep on one thread", setup_params, run_sweep_1, 3, false},
+    {"sweep-enhanced-50", "enhanced model over omega_e 0.2-1.6, 50 values up and down, cold: 50 film tables",
+     setup_enhanced, run_sweep_enhanced, 3, true},
 };
 
 #define NBENCH (sizeof benches / sizeof benches[0])
@@ -297,7 +327,7 @@ td_status td_bench_run(const char *name, int runs, td_bench_result *out, td_erro
     if (!t)
         return td_fail(err, TD_ERR_NOMEM, "out of memory");
     td_status st = benches[b].setup(&s, err);
-    if (st == TD_OK)
+    if (st == TD_OK && !benches[b].no_warmup)
         st = benches[b].run(&s, err); /* warm-up */
     for (int i = 0; st == TD_OK && i < runs; i++) {
         double t0 = td_now_ms();
