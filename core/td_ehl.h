@@ -11,10 +11,11 @@
  *   H = H0 + X^2/2 - (c/l)(1/pi) int ln|X - X'| P(X') dX',   int P dX = (c/l) pi/2,
  *
  * with beta = l/(u_e dt) for a transient step (0 when steady), ambient
- * pressure at both ends and P >= 0 (Reynolds cavitation). Multigrid (FAS)
- * with Gauss-Seidel / distributive Jacobi relaxation, deformation by FFT
+ * pressure at both ends and P >= 0 (Reynolds cavitation). Semismooth
+ * Newton with GMRES on the exact Jacobian, preconditioned by its banded
+ * part (LU), nested coarse grids for cold starts; the deformation by FFT
  * convolution with the exact kernel of piecewise-constant pressure; the
- * cost grows about linearly with the node count.
+ * cost grows about as n log n with the node count (docs/model.md, 5).
  *
  * A td_ehl is a solver object (grids, FFT plans, the current and previous
  * solution), like a SUNDIALS memory block: create once, solve many times. */
