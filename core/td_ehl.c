@@ -30,6 +30,12 @@ struct td_ehl_state {
     bool have_solution;
     double *prev_x, *prev_rhoh; /* the previous time level (td_ehl_commit) */
     bool have_prev;
+    /* with a converged solution: every per-node array of the solver (its
+     * properties, Yang-Wen factors and derivatives, active set, Jacobian
+     * coefficients), so that a solver it is restored into can take the
+     * load derivative without linearising again */
+    double *nodes;
+    unsigned char *active;
 };
 
 void td_ehl_opts_default(td_ehl_opts *o)
@@ -166,7 +172,7 @@ td_ehl *td_ehl_create(const td_ehl_opts *o, td_error *err)
     s->ku = MAX_BAND + 2;
     s->ldab = 2 * s->kl + s->ku + 1; /* the storage, for the widest band */
     const size_t N = (size_t)s->nu;
-    s->X = calloc((size_t)n * (29 + JC_COUNT), sizeof *s->X);
+    s->X = calloc((size_t)n * EHL_NODE_ARRAYS, sizeof *s->X);
     s->active = calloc((size_t)n * 2, 1);
     s->F = calloc(N * 2, sizeof *s->F);
     s->dx = calloc(N * 2, sizeof *s->dx);
@@ -198,7 +204,7 @@ td_ehl *td_ehl_create(const td_ehl_opts *o, td_error *err)
     for (size_t a = 0; a < sizeof arrays / sizeof arrays[0]; a++)
         *arrays[a] = s->X + (a + 1) * (size_t)n;
     for (int k = 0; k < JC_COUNT; k++)
-        s->jc[k] = s->X + (29 + (size_t)k) * (size_t)n;
+        s->jc[k] = s->X + (EHL_NODE_ARRAYS - JC_COUNT + (size_t)k) * (size_t)n;
     s->rot_c = s->hess + (KRYLOV + 1) * (KRYLOV + 1);
     s->rot_s = s->rot_c + (KRYLOV + 1);
     s->g = s->rot_s + (KRYLOV + 1);
@@ -730,10 +736,19 @@ td_ehl_state *td_ehl_state_save(const td_ehl *s)
         return NULL;
     const size_t n = (size_t)s->n;
     st->n = s->n;
-    st->P = malloc(n * 3 * sizeof *st->P);
+    const bool lin = s->jacobian_current;
+    st->P = malloc(n * (3 + (lin ? EHL_NODE_ARRAYS : 0)) * sizeof *st->P + (lin ? n : 0));
     if (!st->P) {
         free(st);
         return NULL;
+    }
+    st->nodes = NULL;
+    st->active = NULL;
+    if (lin) {
+        st->nodes = st->P + 3 * n;
+        st->active = (unsigned char *)(st->nodes + n * EHL_NODE_ARRAYS);
+        memcpy(st->nodes, s->X, n * EHL_NODE_ARRAYS * sizeof *st->nodes);
+        memcpy(st->active, s->active, n);
     }
     st->prev_x = st->P + n;
     st->prev_rhoh = st->P + 2 * n;
@@ -763,6 +778,12 @@ void td_ehl_state_restore(td_ehl *s, const td_ehl_state *st)
         scale(s, &st->cs);
     s->beta = st->beta;
     s->homotopy = 1.0; /* a saved state is a solution of the full problem */
+    if (st->nodes) {
+        memcpy(s->X, st->nodes, n * EHL_NODE_ARRAYS * sizeof *s->X);
+        memcpy(s->active, st->active, n);
+        s->jacobian_current = true;
+        return;
+    }
     ehl_film(s, s->P, s->H0, s->H);
     s->jacobian_current = false;
 }

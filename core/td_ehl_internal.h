@@ -17,6 +17,10 @@
 /* the Jacobian's per-node coefficients (jacobian_prepare) */
 enum { JC_EP, JC_EH, JC_EG, JC_WP, JC_WH, JC_WG, JC_RP, JC_RH, JC_PW, JC_PE, JC_EW, JC_EE, JC_ID, JC_COUNT };
 
+/* the per-node arrays, one block from X on: X, K and 27 others, then the
+ * Jacobian's coefficients (td_ehl_create lays them out) */
+#define EHL_NODE_ARRAYS (29 + JC_COUNT)
+
 /* The scaling, Hertz half-width, central film and load of the current
  * solution: what a warm start stretches from. */
 typedef struct {

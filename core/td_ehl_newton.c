@@ -18,9 +18,11 @@ void ehl_viscosity(const td_ehl *s, double P, double *eta_bar, double *dlog_eta)
     double e = 0.0, d = 0.0;
     switch (s->cs.viscosity) {
     case TD_VISCOSITY_ROELANDS: {
-        double sp = 5.1e-9 * s->ph, base = log1p(sp * P);
-        e = s->visc_a * expm1(s->visc_b * base);
-        d = s->visc_a * s->visc_b * sp * exp((s->visc_b - 1.0) * base);
+        /* (1 + sp P)^z0 once for both: q - 1 in place of expm1 loses only
+         * absolute digits of e near P = 0, where eta = exp(e) keeps all */
+        double sp = 5.1e-9 * s->ph, q = exp(s->visc_b * log1p(sp * P));
+        e = s->visc_a * (q - 1.0);
+        d = s->visc_a * s->visc_b * sp * q / (1.0 + sp * P);
         break;
     }
     case TD_VISCOSITY_BARUS:
@@ -677,7 +679,7 @@ td_status ehl_newton(td_ehl *s, int max_iterations, bool give_up_on_stall, ehl_o
         /* the preconditioner is reused while GMRES converges fast with it:
          * the Krylov solve uses the exact Jacobian, the preconditioner only
          * needs to be close */
-        if (!s->have_preconditioner || s->krylov_used > 12 || !same_equation(s->prec_beta, s->beta) ||
+        if (!s->have_preconditioner || s->krylov_used > 8 || !same_equation(s->prec_beta, s->beta) ||
             active_changed(s)) {
             if ((st = build_preconditioner(s, err)) != TD_OK) {
                 failed = true;
