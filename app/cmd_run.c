@@ -1,4 +1,5 @@
 /* tribodyn run: the dynamic response of one model at one operating point. */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -111,11 +112,17 @@ static void json_run_fields(td_json *j, const td_model *m, const td_run_result *
     json_kv_number(j, "steady_max_x", s->max_x);
     json_kv_string(j, "regime", td_regime_name(s->regime));
     json_kv_int(j, "period", s->period);
-    json_key(j, "settling_periods");
-    if (s->settling_periods >= 0)
-        json_int(j, s->settling_periods);
+    /* null when not settled (json_number writes NaN as null) */
+    json_kv_number(j, "settling_periods", s->settling_periods);
+    json_kv_number(j, "settling_tolerance", TD_SETTLING_TOL);
+    json_kv_int(j, "settling_lag_periods", s->settling_lag);
+    json_key(j, "settling_poincare_periods");
+    if (s->settling_poincare >= 0)
+        json_int(j, s->settling_poincare);
     else
         json_null(j);
+    json_kv_number(j, "first_peak_x", s->first_peak_x);
+    json_kv_number(j, "first_peak_periods", s->first_peak_periods);
     json_key(j, "poincare");
     json_begin_array(j);
     for (int i = r->rec.poincare - s->steady_periods; i < r->rec.poincare; i++) {
@@ -185,13 +192,24 @@ static void print_summary(const td_model *m, const td_run_result *r, const char 
     printf("  steady state    last %d periods: mean x %.5f, rms %.5f, p-p %.5f (min %.4f, max %.4f)\n",
            s->steady_periods, s->mean_x, s->rms_x, s->pp_x, s->min_x, s->max_x);
     if (s->period > 0)
-        printf("  motion          period-%d, %s", s->period, td_regime_name(s->regime));
+        printf("  motion          period-%d, %s\n", s->period, td_regime_name(s->regime));
     else
-        printf("  motion          no period up to %d found, %s", TD_MAX_PERIOD, td_regime_name(s->regime));
-    if (s->settling_periods >= 0)
-        printf(", settled after %d mesh periods\n", s->settling_periods);
+        printf("  motion          no period up to %d found, %s\n", TD_MAX_PERIOD, td_regime_name(s->regime));
+    char lag[16] = "T";
+    if (s->settling_lag > 1)
+        snprintf(lag, sizeof lag, "%d T", s->settling_lag);
+    if (isfinite(s->settling_periods))
+        printf("  settling        %.2f mesh periods: from then on |x(t) - x(t - %s)| < %g b to the end\n",
+               s->settling_periods, lag, TD_SETTLING_TOL);
     else
-        printf(", not settled\n");
+        printf("  settling        not settled: |x(t) - x(t - %s)| < %g b does not hold over the last %d periods\n",
+               lag, TD_SETTLING_TOL, TD_SETTLING_HOLD_PERIODS > 2 * s->settling_lag ? TD_SETTLING_HOLD_PERIODS
+                                                                                 : 2 * s->settling_lag);
+    if (isfinite(s->first_peak_x))
+        printf("  first overshoot x = %.4f at %.3f mesh periods (the first maximum of x)\n", s->first_peak_x,
+               s->first_peak_periods);
+    else
+        printf("  first overshoot none: x never turns down\n");
     printf("  integration     %d mesh periods, %ld steps (%ld rejected), %ld contact events, %.1f ms\n",
            r->rec.poincare - 1, r->rec.stats.steps, r->rec.stats.error_fails,
            r->rec.stats.contact_events, r->rec.run_ms);
@@ -216,25 +234,32 @@ static void print_summary(const td_model *m, const td_run_result *r, const char 
 static void print_comparison(const td_model *m, const td_run_result *r, int count, const char *label)
 {
     printf("tribodyn run --model all (%s)\n", label);
-    printf("  %-13s %6s %9s %9s %9s %9s %9s %-13s %8s\n", "model", "period", "settled", "mean x",
-           "rms x", "p-p x", "min x", "regime", "run ms");
+    printf("  %-13s %6s %8s %8s %7s %9s %9s %9s %9s %-13s %8s\n", "model", "period", "settled", "1st peak",
+           "at", "mean x", "rms x", "p-p x", "min x", "regime", "run ms");
     for (int i = 0; i < count; i++) {
         const td_steady *s = &r[i].steady;
-        char period[16], settled[16];
+        char period[16], settled[16], peak[16], at[16];
         if (s->period > 0)
             snprintf(period, sizeof period, "%d", s->period);
         else
             snprintf(period, sizeof period, "none");
-        if (s->settling_periods >= 0)
-            snprintf(settled, sizeof settled, "%d", s->settling_periods);
+        if (isfinite(s->settling_periods))
+            snprintf(settled, sizeof settled, "%.2f", s->settling_periods);
         else
             snprintf(settled, sizeof settled, "no");
-        printf("  %-13s %6s %9s %9.5f %9.5f %9.5f %9.5f %-13s %8.1f\n", td_model_name(&m[i].params), period,
-               settled, s->mean_x, s->rms_x, s->pp_x, s->min_x, td_regime_name(s->regime), r[i].rec.run_ms);
+        if (isfinite(s->first_peak_x)) {
+            snprintf(peak, sizeof peak, "%.4f", s->first_peak_x);
+            snprintf(at, sizeof at, "%.3f", s->first_peak_periods);
+        } else {
+            snprintf(peak, sizeof peak, "none");
+            snprintf(at, sizeof at, "-");
+        }
+        printf("  %-13s %6s %8s %8s %7s %9.5f %9.5f %9.5f %9.5f %-13s %8.1f\n", td_model_name(&m[i].params), period,
+               settled, peak, at, s->mean_x, s->rms_x, s->pp_x, s->min_x, td_regime_name(s->regime), r[i].rec.run_ms);
     }
-    printf("  (settled: mesh periods until the response stays within 2 %% of its steady band;\n"
-           "   last %d of %d periods analysed)\n",
-           r[0].steady.steady_periods, r[0].rec.poincare - 1);
+    printf("  (settled: mesh periods from rest after which |x(t) - x(t - pT)| < %g b to the end, p the period;\n"
+           "   1st peak: the first maximum of x and its time in mesh periods; last %d of %d periods analysed)\n",
+           TD_SETTLING_TOL, r[0].steady.steady_periods, r[0].rec.poincare - 1);
 }
 
 int cmd_run(int argc, char **argv)

@@ -154,8 +154,8 @@ static void draw_status(const tui *t, int y, int cols)
             snprintf(period, sizeof period, "period-%d", s->period);
         else
             snprintf(period, sizeof period, "no period");
-        if (s->settling_periods >= 0)
-            snprintf(settled, sizeof settled, "settled %d", s->settling_periods);
+        if (isfinite(s->settling_periods))
+            snprintf(settled, sizeof settled, "settled %.2f", s->settling_periods);
         else
             snprintf(settled, sizeof settled, "not settled");
         snprintf(buf, sizeof buf, " ready | %s S:%s N:%s T:%s | %s | p-p %.4f | %s | mean %.4f | %s | %.0f ms",

@@ -5,7 +5,6 @@
 /* Relative tolerance of period detection: far above the integration error
  * at rtol 1e-8, far below any real difference between orbit points. */
 #define PERIOD_TOL 1e-4
-#define SETTLE_TOL 0.02
 
 const char *td_regime_name(td_regime r)
 {
@@ -52,6 +51,176 @@ int td_settling_index(const double *px, const double *pv, int n, int period, dou
         settled = j;
     }
     return settled;
+}
+
+/* ---- settling and the first overshoot ---- */
+
+static int settling_hold(int lag)
+{
+    return TD_SETTLING_HOLD_PERIODS > 2 * lag ? TD_SETTLING_HOLD_PERIODS : 2 * lag;
+}
+
+/* A cubic on s in [0, 1] given by its ends and its slopes d/ds there. */
+typedef struct {
+    double e0, e1, d0, d1;
+} hermite3;
+
+static double hermite3_at(const hermite3 *c, double s)
+{
+    double s2 = s * s, s3 = s2 * s;
+    return (2.0 * s3 - 3.0 * s2 + 1.0) * c->e0 + (s3 - 2.0 * s2 + s) * c->d0 + (3.0 * s2 - 2.0 * s3) * c->e1 +
+           (s3 - s2) * c->d1;
+}
+
+/* The stationary points of the cubic inside (0, 1), ascending; their count. */
+static int hermite3_extrema(const hermite3 *c, double r[2])
+{
+    double a = 6.0 * c->e0 + 3.0 * c->d0 - 6.0 * c->e1 + 3.0 * c->d1;
+    double b = -6.0 * c->e0 - 4.0 * c->d0 + 6.0 * c->e1 - 2.0 * c->d1;
+    double k = c->d0;
+    double cand[2];
+    int m = 0;
+    double scale = fabs(a) + fabs(b) + fabs(k);
+    if (scale == 0.0)
+        return 0;
+    if (fabs(a) < 1e-12 * scale) {
+        if (b != 0.0)
+            cand[m++] = -k / b;
+    } else {
+        double disc = b * b - 4.0 * a * k;
+        if (disc >= 0.0) {
+            double q = -0.5 * (b + copysign(sqrt(disc), b));
+            cand[m++] = q / a;
+            if (q != 0.0)
+                cand[m++] = k / q;
+        }
+    }
+    int n = 0;
+    for (int i = 0; i < m; i++)
+        if (cand[i] > 0.0 && cand[i] < 1.0)
+            r[n++] = cand[i];
+    if (n == 2 && r[0] > r[1]) {
+        double t = r[0];
+        r[0] = r[1];
+        r[1] = t;
+    }
+    return n;
+}
+
+/* The last s in [0, 1] where |e(s)| >= tol, or -1 if there is none.
+ * Between consecutive stationary points the cubic is monotone, so the
+ * last crossing is found by bisection on the last piece that reaches tol. */
+static double last_exceedance(const hermite3 *c, double tol)
+{
+    double knot[4];
+    int nk = 0;
+    knot[nk++] = 0.0;
+    double r[2];
+    int ne = hermite3_extrema(c, r);
+    for (int i = 0; i < ne; i++)
+        knot[nk++] = r[i];
+    knot[nk++] = 1.0;
+    for (int k = nk - 1; k >= 0; k--) {
+        double ek = hermite3_at(c, knot[k]);
+        if (fabs(ek) < tol)
+            continue;
+        if (k == nk - 1)
+            return 1.0;
+        /* |e| >= tol at knot[k], < tol at every later knot: one crossing of
+         * e = +-tol (the sign of e at knot[k]) on the monotone piece */
+        double target = copysign(tol, ek), lo = knot[k], hi = knot[k + 1];
+        for (int it = 0; it < 60; it++) {
+            double mid = 0.5 * (lo + hi);
+            if ((hermite3_at(c, mid) - target) * (ek - target) > 0.0)
+                lo = mid;
+            else
+                hi = mid;
+        }
+        return 0.5 * (lo + hi);
+    }
+    return -1.0;
+}
+
+double td_settling_time(const td_record *rec, int lag, double tol)
+{
+    int periods = rec->poincare - 1;
+    if (lag < 1 || rec->samples < 2 || periods < 2 * lag || !(tol > 0.0))
+        return NAN;
+    const int spp = (rec->samples - 1) / periods;
+    const int L = lag * spp, last = rec->samples - 1;
+    const double h = rec->t[1] - rec->t[0];
+    const double *x = rec->x, *v = rec->v;
+    if (fabs(x[last] - x[last - L]) >= tol)
+        return NAN;
+    double ts = lag;
+    for (int i = last - 1; i >= L; i--) {
+        hermite3 c = {x[i] - x[i - L], x[i + 1] - x[i + 1 - L], h * (v[i] - v[i - L]), h * (v[i + 1] - v[i + 1 - L])};
+        double s = last_exceedance(&c, tol);
+        if (s >= 0.0) {
+            ts = (i + s) / spp;
+            break;
+        }
+    }
+    return periods - ts >= settling_hold(lag) ? ts : NAN;
+}
+
+int td_settling_poincare(const double *px, int n, int lag, double tol)
+{
+    if (lag < 1 || n < lag + 1 || !(tol > 0.0))
+        return -1;
+    int k = n;
+    for (int j = n - 1; j >= lag; j--) {
+        if (fabs(px[j] - px[j - lag]) >= tol)
+            break;
+        k = j;
+    }
+    if (k == n || (n - 1) - k < settling_hold(lag))
+        return -1;
+    return k;
+}
+
+/* x and dx/ds on [0, 1] of the quintic matching x, h v and h^2 a at both ends */
+static void hermite5(const double x[2], const double hv[2], const double h2a[2], double s, double *xs, double *ds)
+{
+    double s2 = s * s, s3 = s2 * s, s4 = s3 * s, s5 = s4 * s;
+    *xs = (1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5) * x[0] + (s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5) * hv[0] +
+          0.5 * (s2 - 3.0 * s3 + 3.0 * s4 - s5) * h2a[0] + (10.0 * s3 - 15.0 * s4 + 6.0 * s5) * x[1] +
+          (-4.0 * s3 + 7.0 * s4 - 3.0 * s5) * hv[1] + 0.5 * (s3 - 2.0 * s4 + s5) * h2a[1];
+    *ds = (-30.0 * s2 + 60.0 * s3 - 30.0 * s4) * (x[0] - x[1]) + (1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4) * hv[0] +
+          0.5 * (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s4) * h2a[0] + (-12.0 * s2 + 28.0 * s3 - 15.0 * s4) * hv[1] +
+          0.5 * (3.0 * s2 - 8.0 * s3 + 5.0 * s4) * h2a[1];
+}
+
+bool td_first_peak(const td_record *rec, double *xp, double *periods_out)
+{
+    *xp = *periods_out = NAN;
+    int periods = rec->poincare - 1;
+    if (rec->samples < 2 || periods < 1)
+        return false;
+    const int spp = (rec->samples - 1) / periods;
+    const double h = rec->t[1] - rec->t[0];
+    for (int i = 0; i + 1 < rec->samples; i++) {
+        if (!(rec->v[i] > 0.0 && rec->v[i + 1] <= 0.0))
+            continue;
+        const double x[2] = {rec->x[i], rec->x[i + 1]};
+        const double hv[2] = {h * rec->v[i], h * rec->v[i + 1]};
+        const double h2a[2] = {h * h * rec->a[i], h * h * rec->a[i + 1]};
+        double lo = 0.0, hi = 1.0, xs, ds;
+        for (int it = 0; it < 60; it++) {
+            double mid = 0.5 * (lo + hi);
+            hermite5(x, hv, h2a, mid, &xs, &ds);
+            if (ds > 0.0)
+                lo = mid;
+            else
+                hi = mid;
+        }
+        double s = 0.5 * (lo + hi);
+        hermite5(x, hv, h2a, s, &xs, &ds);
+        *xp = xs;
+        *periods_out = (i + s) / spp;
+        return true;
+    }
+    return false;
 }
 
 static double range_scale(double lo, double hi, double mean)
@@ -135,11 +304,12 @@ td_status td_analyse(const td_record *rec, int steady_periods, td_steady *out, t
     const double *px = rec->px + rec->poincare - steady_periods - 1;
     const double *pv = rec->pv + rec->poincare - steady_periods - 1;
     out->period = td_detect_period(px, pv, steady_periods + 1, sx, sv, PERIOD_TOL, TD_MAX_PERIOD);
-    out->settling_periods = -1;
-    if (out->period > 0) {
-        int idx = td_settling_index(rec->px, rec->pv, rec->poincare, out->period, sx, sv, SETTLE_TOL);
-        out->settling_periods = idx;
-    }
+    /* without a period the test is whether the motion repeats itself
+     * every mesh period: a chaotic or quasi-periodic one never settles */
+    out->settling_lag = out->period > 0 ? out->period : 1;
+    out->settling_periods = rec->samples > 0 ? td_settling_time(rec, out->settling_lag, TD_SETTLING_TOL) : NAN;
+    out->settling_poincare = td_settling_poincare(rec->px, rec->poincare, out->settling_lag, TD_SETTLING_TOL);
+    td_first_peak(rec, &out->first_peak_x, &out->first_peak_periods);
 
     long pos = 0, neg = 0;
     for (int k = periods - steady_periods; k < periods; k++) {

@@ -1,15 +1,19 @@
-/* Period detection and settling on constructed Poincare sequences. */
+/* Period detection and settling on constructed Poincare sequences; the
+ * settling time and the first overshoot of a run against the closed form
+ * of the linear oscillator. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include <cmocka.h>
 
 #include "td_analysis.h"
+#include "td_pipeline.h"
 
 #define N 64
 
@@ -123,6 +127,236 @@ static void settling_index(void **state)
     assert_int_equal(td_settling_index(x, v, N, 2, 1.0, 1.0, 0.02), N - 2);
 }
 
+static void poincare_settling_of_constructed_sequences(void **state)
+{
+    (void)state;
+    double x[N];
+    /* |x_k - x_{k-1}| = 0.5^k: below 1e-3 from k = 10 (0.5^10 = 9.8e-4, 0.5^9 = 2.0e-3) */
+    for (int i = 0; i < N; i++)
+        x[i] = 1.0 + pow(0.5, i);
+    assert_int_equal(td_settling_poincare(x, N, 1, 1e-3), 10);
+    /* the tolerance must hold over the last TD_SETTLING_HOLD_PERIODS periods at least */
+    assert_int_equal(td_settling_poincare(x, 10 + TD_SETTLING_HOLD_PERIODS + 1, 1, 1e-3), 10);
+    assert_int_equal(td_settling_poincare(x, 10 + TD_SETTLING_HOLD_PERIODS, 1, 1e-3), -1);
+    /* a period-2 orbit approached geometrically, lag 2: |x_k - x_{k-2}| = 3 0.5^k,
+     * below 1e-3 from k = 12 (3 0.5^11 = 1.5e-3, 3 0.5^12 = 7.3e-4) */
+    for (int i = 0; i < N; i++)
+        x[i] = (i % 2 ? 1.2 : 1.0) + pow(0.5, i);
+    assert_int_equal(td_settling_poincare(x, N, 2, 1e-3), 12);
+    /* with lag 1 it never settles: the orbit alternates */
+    assert_int_equal(td_settling_poincare(x, N, 1, 1e-3), -1);
+    /* a late excursion at 40: the differences at 40 and 42 exceed, settled from 43 */
+    x[40] += 0.01;
+    assert_int_equal(td_settling_poincare(x, N, 2, 1e-3), 43);
+    /* chaos (the logistic map at r = 4) does not settle */
+    double u = 0.3;
+    for (int i = 0; i < N; i++) {
+        u = 4.0 * u * (1.0 - u);
+        x[i] = u;
+    }
+    assert_int_equal(td_settling_poincare(x, N, 1, 1e-3), -1);
+    /* the first point that can be tested is the lag itself */
+    for (int i = 0; i < N; i++)
+        x[i] = 2.0;
+    assert_int_equal(td_settling_poincare(x, N, 3, 1e-3), 3);
+}
+
+/* ---- the linear oscillator in permanent contact, closed form ----
+ *
+ * x'' + 2 zeta x' + (x - 1) = F_m + F_a cos(W t) while x > 1. With
+ * y = x - 1: y = y_p + y_h, y_p = F_m + A cos(W t - phi),
+ * A = F_a / sqrt((1 - W^2)^2 + (2 zeta W)^2), tan phi = 2 zeta W / (1 - W^2),
+ * y_h = exp(-zeta t) (C1 cos(w_d t) + C2 sin(w_d t)), w_d = sqrt(1 - zeta^2),
+ * C1 = y0 - y_p(0), C2 = (v0 - y_p'(0) + zeta C1) / w_d. y_p has the
+ * period T = 2 pi / W, so x(t) - x(t - T) = y_h(t) - y_h(t - T). */
+typedef struct {
+    double zeta, fm, fa, w, A, phi, wd, c1, c2;
+} linear_osc;
+
+static linear_osc linear_osc_make(double zeta, double fm, double fa, double w, double x0, double v0)
+{
+    linear_osc o = {zeta, fm, fa, w, 0, 0, 0, 0, 0};
+    o.A = fa / hypot(1.0 - w * w, 2.0 * zeta * w);
+    o.phi = atan2(2.0 * zeta * w, 1.0 - w * w);
+    o.wd = sqrt(1.0 - zeta * zeta);
+    double yp0 = fm + o.A * cos(-o.phi), vp0 = -o.A * w * sin(-o.phi);
+    o.c1 = (x0 - 1.0) - yp0;
+    o.c2 = (v0 - vp0 + zeta * o.c1) / o.wd;
+    return o;
+}
+
+static double osc_yh(const linear_osc *o, double t)
+{
+    return exp(-o->zeta * t) * (o->c1 * cos(o->wd * t) + o->c2 * sin(o->wd * t));
+}
+
+static double osc_x(const linear_osc *o, double t)
+{
+    return 1.0 + o->fm + o->A * cos(o->w * t - o->phi) + osc_yh(o, t);
+}
+
+static double osc_v(const linear_osc *o, double t)
+{
+    double e = exp(-o->zeta * t), c = cos(o->wd * t), s = sin(o->wd * t);
+    return -o->A * o->w * sin(o->w * t - o->phi) - o->zeta * e * (o->c1 * c + o->c2 * s) +
+           e * o->wd * (-o->c1 * s + o->c2 * c);
+}
+
+/* The settling time of the closed form, the definition applied on a fine
+ * grid (linear interpolation of the crossing), in mesh periods. */
+static double osc_settling(const linear_osc *o, int periods, double tol)
+{
+    const double T = 2.0 * M_PI / o->w;
+    const int fine = 8192;
+    const long n = (long)periods * fine;
+    for (long i = n - 1; i >= fine; i--) {
+        double t = T * i / fine, e = osc_yh(o, t) - osc_yh(o, t - T);
+        if (fabs(e) < tol)
+            continue;
+        double t1 = T * (i + 1) / fine, e1 = osc_yh(o, t1) - osc_yh(o, t1 - T);
+        double target = copysign(tol, e);
+        return (i + (e - target) / (e - e1)) / fine;
+    }
+    return 1.0;
+}
+
+/* The first maximum of the closed form after t = 0: the first sign change
+ * of v from + to - on a fine grid, refined by bisection. */
+static void osc_first_peak(const linear_osc *o, double *x, double *periods)
+{
+    const double T = 2.0 * M_PI / o->w, h = T / 8192;
+    for (double t = h;; t += h) {
+        if (!(osc_v(o, t) > 0.0 && osc_v(o, t + h) <= 0.0))
+            continue;
+        double lo = t, hi = t + h;
+        for (int it = 0; it < 80; it++) {
+            double mid = 0.5 * (lo + hi);
+            if (osc_v(o, mid) > 0.0)
+                lo = mid;
+            else
+                hi = mid;
+        }
+        *x = osc_x(o, 0.5 * (lo + hi));
+        *periods = 0.5 * (lo + hi) / T;
+        return;
+    }
+}
+
+static td_record osc_run(const td_model *m, double x0, double v0, int periods, int spp)
+{
+    td_run_opts ro;
+    td_run_opts_default(&ro, &m->params);
+    ro.x0 = x0;
+    ro.v0 = v0;
+    ro.periods = periods;
+    ro.samples_per_period = spp;
+    td_record rec;
+    td_error err;
+    if (td_dynamics_run(&m->cycle, &m->scaling, &ro, &rec, NULL, &err) != TD_OK)
+        fail_msg("%s", err.msg);
+    return rec;
+}
+
+static void settling_and_overshoot_of_the_linear_oscillator(void **state)
+{
+    (void)state;
+    const double zeta = 0.05, fm = 2.0, fa = 0.3, w = 0.5, x0 = 4.0, v0 = 0.0;
+    td_params p;
+    td_params_default(&p);
+    p.osc_enabled = true;
+    p.osc_zeta = zeta;
+    p.osc_f_m = fm;
+    p.osc_f_a = fa;
+    p.osc_f_e = 0.0;
+    p.osc_omega = w;
+    td_model m;
+    td_error err;
+    if (td_model_build(&m, &p, NULL, NULL, &err) != TD_OK)
+        fail_msg("%s", err.msg);
+    const linear_osc o = linear_osc_make(zeta, fm, fa, w, x0, v0);
+    const int periods = 40;
+    const double ts = osc_settling(&o, periods, TD_SETTLING_TOL);
+    double peak_x, peak_t;
+    osc_first_peak(&o, &peak_x, &peak_t);
+    printf("# closed form: settled at %.6f mesh periods, first peak x = %.6f at %.6f periods\n", ts, peak_x, peak_t);
+    /* the case is what it should be: a transient of several periods, and the
+     * start (x decreasing: a = F_m + F_a - (x0 - 1) < 0) is not the first peak */
+    assert_true(ts > 5.0 && ts < 20.0);
+    assert_true(peak_t > 0.1);
+    const int spps[] = {16, 64};
+    for (int q = 0; q < 2; q++) {
+        td_record rec = osc_run(&m, x0, v0, periods, spps[q]);
+        /* permanent contact: the equation is the linear one throughout */
+        assert_int_equal(rec.stats.contact_events, 0);
+        double worst = 0.0;
+        for (int i = 0; i < rec.samples; i++)
+            worst = fmax(worst, fabs(rec.x[i] - osc_x(&o, rec.t[i])));
+        assert_true(worst < 1e-6);
+        double got = td_settling_time(&rec, 1, TD_SETTLING_TOL), gx, gt;
+        assert_true(td_first_peak(&rec, &gx, &gt));
+        printf("# %d samples per period: settled at %.6f (closed form %+.2e), first peak %.6f (%+.2e) at %.6f "
+               "(%+.2e)\n",
+               spps[q], got, got - ts, gx, gx - peak_x, gt, gt - peak_t);
+        assert_true(fabs(got - ts) < 1e-4);
+        assert_true(fabs(gx - peak_x) < 1e-6);
+        assert_true(fabs(gt - peak_t) < 1e-4);
+        /* td_analyse reports the same, with the detected period as the lag */
+        td_steady s;
+        assert_int_equal(td_analyse(&rec, 10, &s, &err), TD_OK);
+        assert_int_equal(s.period, 1);
+        assert_int_equal(s.settling_lag, 1);
+        assert_true(s.settling_periods == got);
+        assert_true(s.first_peak_x == gx && s.first_peak_periods == gt);
+        /* the Poincare variant sees the mesh-period instants only: the first
+         * whole period k with every later |x_j - x_{j-1}| < tol */
+        int k = (int)ceil(ts) + 1;
+        while (k - 1 >= 1 && fabs(osc_x(&o, (k - 1) * 2.0 * M_PI / w) - osc_x(&o, (k - 2) * 2.0 * M_PI / w)) <
+                                 TD_SETTLING_TOL)
+            k--;
+        assert_int_equal(s.settling_poincare, k);
+        assert_true(s.settling_poincare <= ceil(ts));
+        td_record_free(&rec);
+    }
+    /* a run that ends too soon after the tolerance is reached has not settled */
+    int short_run = (int)ceil(ts) + TD_SETTLING_HOLD_PERIODS - 1;
+    td_record rec = osc_run(&m, x0, v0, short_run, 64);
+    assert_true(isnan(td_settling_time(&rec, 1, TD_SETTLING_TOL)));
+    td_record_free(&rec);
+    rec = osc_run(&m, x0, v0, short_run + 2, 64);
+    assert_true(fabs(td_settling_time(&rec, 1, TD_SETTLING_TOL) - ts) < 1e-4);
+    td_record_free(&rec);
+    td_model_free(&m);
+}
+
+static void chaos_never_settles(void **state)
+{
+    (void)state;
+    /* the Kahraman-Singh oscillator at Omega = 0.36 (chaotic, impacting) */
+    td_params p;
+    td_params_default(&p);
+    p.osc_enabled = true;
+    p.osc_zeta = 0.05;
+    p.osc_f_m = 0.1;
+    p.osc_f_a = 0.1;
+    p.osc_f_e = 0.0;
+    p.osc_omega = 0.36;
+    td_model m;
+    td_error err;
+    if (td_model_build(&m, &p, NULL, NULL, &err) != TD_OK)
+        fail_msg("%s", err.msg);
+    td_record rec = osc_run(&m, 0.0, 0.0, 200, 32);
+    td_steady s;
+    assert_int_equal(td_analyse(&rec, 100, &s, &err), TD_OK);
+    assert_int_equal(s.period, 0);
+    assert_int_equal(s.settling_lag, 1);
+    assert_true(isnan(s.settling_periods));
+    assert_int_equal(s.settling_poincare, -1);
+    /* from rest the first maximum still exists */
+    assert_true(isfinite(s.first_peak_x) && s.first_peak_periods > 0.0);
+    td_record_free(&rec);
+    td_model_free(&m);
+}
+
 static void regime_from_a_record(void **state)
 {
     (void)state;
@@ -173,6 +407,9 @@ int main(void)
         cmocka_unit_test(chaos_has_no_period),
         cmocka_unit_test(period_doubling_and_chaos_of_maps),
         cmocka_unit_test(settling_index),
+        cmocka_unit_test(poincare_settling_of_constructed_sequences),
+        cmocka_unit_test(settling_and_overshoot_of_the_linear_oscillator),
+        cmocka_unit_test(chaos_never_settles),
         cmocka_unit_test(regime_from_a_record),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -802,9 +802,11 @@ static void judge_physics(const physics_case *c, bool json, const proc *p, char 
             if (!flagged)
                 snprintf(why, size, "the warning %s is not set", c->flag);
             /* null is a number that is not finite: allowed only beside the flag (which counts
-             * them) and where the contract says null (no film table, not settled) */
+             * them) and where the contract says null (no film table, not settled, no first peak) */
             for (char *save = NULL, *t = strtok_r(nulls, " ", &save); t && !why[0]; t = strtok_r(NULL, " ", &save))
-                if (strcmp(t, "film_table") != 0 && strcmp(t, "settling_periods") != 0 && !flagged)
+                if (strcmp(t, "film_table") != 0 && strcmp(t, "settling_periods") != 0 &&
+                    strcmp(t, "settling_poincare_periods") != 0 && strcmp(t, "first_peak_x") != 0 &&
+                    strcmp(t, "first_peak_periods") != 0 && !flagged)
                     snprintf(why, size, "null at %s without a warning", t);
             mj_free(j);
         }

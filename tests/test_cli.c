@@ -71,7 +71,9 @@ static void run_json_has_the_contract_keys(void **state)
     const char *keys[] = {"model", "film_stiffness", "normal_damping", "tangential_damping",
                           "omega_n_rad_s", "omega_e", "f_m", "f_e", "periods", "steady_mean_x",
                           "steady_rms_x", "steady_pp_x", "period", "settling_periods", "poincare",
-                          "steps", "run_ms", "contact_ratio", "k_g_mean_n_per_m"};
+                          "steps", "run_ms", "contact_ratio", "k_g_mean_n_per_m", "settling_tolerance",
+                          "settling_lag_periods", "settling_poincare_periods", "first_peak_x",
+                          "first_peak_periods"};
     for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
         if (!mj_get(j, keys[i]))
             fail_msg("JSON lacks key '%s'", keys[i]);
@@ -91,7 +93,34 @@ static void run_json_has_the_contract_keys(void **state)
     assert_int_equal(pc->items[0].count, 2);
     double ratio = mj_num(j, "k_ratio_to_iso6336");
     assert_true(ratio > 1.0 / 3.0 && ratio < 3.0);
+    /* settling: a fractional number of mesh periods past the first lag, the
+     * Poincare variant at most its ceiling; the first overshoot from rest
+     * lies above the steady band, within the first mesh period */
+    assert_true(mj_num(j, "settling_tolerance") == 1e-3);
+    assert_true(mj_num(j, "settling_lag_periods") == 1.0);
+    double ts = mj_num(j, "settling_periods");
+    assert_true(ts >= 1.0 && ts < 150.0 && ts != floor(ts));
+    double tk = mj_num(j, "settling_poincare_periods");
+    assert_true(tk == floor(tk) && tk >= 1.0 && tk <= ceil(ts));
+    assert_true(mj_num(j, "first_peak_x") > mj_num(j, "steady_max_x"));
+    assert_true(mj_num(j, "first_peak_periods") > 0.0 && mj_num(j, "first_peak_periods") < 1.0);
     mj_free(j);
+    td_spawn_free(&r);
+    /* a run too short to show the tolerance held for 10 periods has not settled: null */
+    const char *s12[] = {"tribodyn", "run", "--periods", "12", "--json", NULL};
+    r = run(s12);
+    assert_int_equal(r.status, 0);
+    j = parse_or_fail(r.out);
+    const mj_value *sp = mj_get(j, "settling_periods");
+    assert_non_null(sp);
+    assert_int_equal(sp->type, MJ_NULL);
+    mj_free(j);
+    td_spawn_free(&r);
+    const char *txt[] = {"tribodyn", "run", "--periods", "12", NULL};
+    r = run(txt);
+    assert_int_equal(r.status, 0);
+    ASSERT_HAS(r.out, "not settled: |x(t) - x(t - T)| < 0.001 b does not hold over the last 10 periods");
+    ASSERT_HAS(r.out, "first overshoot x = 1.67");
     td_spawn_free(&r);
 }
 

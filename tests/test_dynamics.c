@@ -146,7 +146,7 @@ static void table1_conventional_is_period_one(void **state)
     assert_true(s->min_x > 1.0);
     assert_int_equal(s->regime, TD_REGIME_NO_IMPACT);
     assert_true(r.rec.stats.contact_events >= 1); /* the first impact */
-    assert_true(s->settling_periods >= 0 && s->settling_periods < 150);
+    assert_true(s->settling_periods >= 1.0 && s->settling_periods < 150.0);
     /* quasi-static mean: k (x - 1) = F_m on average, x - 1 = F_m <1/k> */
     double inv_k = 0.0;
     const int n = 20000;
