@@ -39,6 +39,10 @@ static void usage(void)
          "  --samples N              samples per mesh period (default: preset [solver] samples_per_period)\n"
          "  --lyapunov               the largest Lyapunov exponent of each value (per unit omega_n t)\n"
          "  --model NAME             conventional | stiffness | normal | tangential | enhanced\n"
+         "  --compare conventional   also sweep the conventional model (no oil film) at the same values\n"
+         "                           with the same options, and give the film's effect per value:\n"
+         "                           delta p-p in %, delta mean, delta settling, regime changed\n"
+         "                           (needs a film model: --model stiffness|normal|tangential|enhanced)\n"
          "  --threads N              threads (default: all cores)\n"
          "  --x0 X --v0 V            start state of the first value (default 0, 0: rest)\n"
          "  --csv FILE               one row per direction and value (written atomically)\n"
@@ -88,9 +92,22 @@ static void json_ints(td_json *j, const char *key, const int *v, int n)
     json_end_array(j);
 }
 
-static void json_branch(td_json *j, const td_sweep_result *r, const td_sweep_branch *b)
+static void json_settling(td_json *j, const char *key, const int *k, int n)
 {
-    json_begin_object(j);
+    json_key(j, key);
+    json_begin_array(j);
+    for (int i = 0; i < n; i++)
+        if (k[i] >= 0)
+            json_int(j, k[i]);
+        else
+            json_null(j);
+    json_end_array(j);
+}
+
+/* The arrays of one branch, without the braces (a compared direction adds
+ * the conventional branch and the differences). */
+static void json_branch_fields(td_json *j, const td_sweep_result *r, const td_sweep_branch *b)
+{
     json_ints(j, "period", b->period, r->n);
     json_kv_numbers(j, "mean_x", b->mean_x, r->n);
     json_kv_numbers(j, "rms_x", b->rms_x, r->n);
@@ -124,6 +141,28 @@ static void json_branch(td_json *j, const td_sweep_result *r, const td_sweep_bra
     for (int i = 0; i < r->n; i++)
         json_int(j, b->steps[i]);
     json_end_array(j);
+    json_settling(j, "settling_periods", b->settling, r->n);
+}
+
+static void json_branch(td_json *j, const td_sweep_result *r, const td_sweep_branch *b, const td_sweep_branch *c,
+                        const td_sweep_delta *d)
+{
+    json_begin_object(j);
+    json_branch_fields(j, r, b);
+    if (r->has_compare) {
+        json_key(j, r->compare_model);
+        json_begin_object(j);
+        json_branch_fields(j, r, c);
+        json_end_object(j);
+        json_kv_numbers(j, "delta_pp_x_percent", d->pp_x_percent, r->n);
+        json_kv_numbers(j, "delta_mean_x", d->mean_x, r->n);
+        json_kv_numbers(j, "delta_settling_periods", d->settling_periods, r->n);
+        json_key(j, "regime_changed");
+        json_begin_array(j);
+        for (int i = 0; i < r->n; i++)
+            json_bool(j, d->regime_changed[i]);
+        json_end_array(j);
+    }
     json_end_object(j);
 }
 
@@ -136,6 +175,12 @@ static void print_json(const td_sweep_result *r, const char *label)
     json_kv_string(&j, "label", r->param.label);
     json_kv_string(&j, "preset", label);
     json_kv_string(&j, "model", r->model);
+    json_key(&j, "compare");
+    if (r->has_compare)
+        json_string(&j, r->compare_model);
+    else
+        json_null(&j);
+    json_kv_number(&j, "settling_tolerance", TD_SETTLING_TOL);
     json_kv_string(&j, "direction", td_sweep_direction_name(r->opts.direction));
     json_kv_bool(&j, "continuation", r->opts.continuation);
     json_kv_int(&j, "transient_periods", r->opts.transient_periods);
@@ -148,11 +193,11 @@ static void print_json(const td_sweep_result *r, const char *label)
     json_kv_numbers(&j, "f_e", r->f_e, r->n);
     if (r->has_up) {
         json_key(&j, "up");
-        json_branch(&j, r, &r->up);
+        json_branch(&j, r, &r->up, &r->compare_up, &r->delta_up);
     }
     if (r->has_down) {
         json_key(&j, "down");
-        json_branch(&j, r, &r->down);
+        json_branch(&j, r, &r->down, &r->compare_down, &r->delta_down);
     }
     double lo, hi;
     json_key(&j, "hysteresis");
@@ -216,11 +261,85 @@ static void print_table(const td_sweep_result *r, const char *label)
         printf("  no hysteresis: up and down agree within 5 %%\n");
 }
 
+static void period_text(int period, char *buf, size_t size)
+{
+    if (period > 0)
+        snprintf(buf, size, "%d", period);
+    else
+        snprintf(buf, size, "none");
+}
+
+static void settling_text(int k, char *buf, size_t size)
+{
+    if (k >= 0)
+        snprintf(buf, size, "%d", k);
+    else
+        snprintf(buf, size, "no");
+}
+
+/* A compared sweep: per direction, the model, the conventional model and the film's effect side by side. */
+static void print_compare_table(const td_sweep_result *r, const char *label)
+{
+    printf("tribodyn sweep: %s from %.8g to %.8g, %d values, %s (%s model against %s, %s)\n", r->param.label,
+           r->values[0], r->values[r->n - 1], r->n, td_sweep_direction_name(r->opts.direction), r->model,
+           r->compare_model, label);
+    printf("  %d transient + %d sampled mesh periods per value and model, continuation %s, %d threads, %.2f s\n",
+           r->opts.transient_periods, r->opts.sampled_periods, r->opts.continuation ? "on" : "off", r->opts.threads,
+           r->sweep_ms / 1e3);
+    for (int d = 0; d < 2; d++) {
+        if (d == 0 ? !r->has_up : !r->has_down)
+            continue;
+        const td_sweep_branch *b = d == 0 ? &r->up : &r->down, *c = d == 0 ? &r->compare_up : &r->compare_down;
+        const td_sweep_delta *dl = d == 0 ? &r->delta_up : &r->delta_down;
+        printf("  %-22s %-37s %-37s %s\n", d == 0 ? "up sweep" : "down sweep", r->model,
+               r->compare_model, "film effect");
+        printf("  %12s %9s %6s %-12s %9s %7s %6s %-12s %9s %7s %9s %10s %7s %s\n", "value", "omega_e", "period",
+               "regime", "p-p x", "settled", "period", "regime", "p-p x", "settled", "d p-p %", "d mean x",
+               "d settl", "changed");
+        for (int i = 0; i < r->n; i++) {
+            char pm[16], pc[16], sm[16], sc[16], ds[16];
+            period_text(b->period[i], pm, sizeof pm);
+            period_text(c->period[i], pc, sizeof pc);
+            settling_text(b->settling[i], sm, sizeof sm);
+            settling_text(c->settling[i], sc, sizeof sc);
+            if (isfinite(dl->settling_periods[i]))
+                snprintf(ds, sizeof ds, "%+.0f", dl->settling_periods[i]);
+            else
+                snprintf(ds, sizeof ds, "-");
+            printf("  %12.6g %9.5f %6s %-12s %9.5f %7s %6s %-12s %9.5f %7s %+9.3f %+10.5f %7s %s\n", r->values[i],
+                   r->omega_e[i], pm, td_regime_name(b->regime[i]), b->pp_x[i], sm, pc, td_regime_name(c->regime[i]),
+                   c->pp_x[i], sc, dl->pp_x_percent[i], dl->mean_x[i], ds, dl->regime_changed[i] ? "yes" : "");
+        }
+    }
+    printf("  (d p-p %%: 100 (p-p / p-p %s - 1); d mean x: the difference of the means; settled: mesh periods from\n"
+           "   the value's start state (with continuation the previous value's end state) until |x_k - x_{k-p}| <\n"
+           "   %g at every later Poincare point, p the period, no = not settled; changed: the period or the impact\n"
+           "   regime differ)\n",
+           r->compare_model, TD_SETTLING_TOL);
+    for (int d = 0; d < 2; d++) {
+        if (d == 0 ? !r->has_up : !r->has_down)
+            continue;
+        const td_sweep_delta *dl = d == 0 ? &r->delta_up : &r->delta_down;
+        int changed = 0;
+        for (int i = 0; i < r->n; i++)
+            changed += dl->regime_changed[i];
+        if (!changed) {
+            printf("  %s: no regime change\n", d == 0 ? "up" : "down");
+            continue;
+        }
+        printf("  %s: the regime changes at %d value%s:", d == 0 ? "up" : "down", changed, changed == 1 ? "" : "s");
+        for (int i = 0, shown = 0; i < r->n; i++)
+            if (dl->regime_changed[i] && shown++ < 12)
+                printf(" %.6g", r->values[i]);
+        printf("%s\n", changed > 12 ? " ..." : "");
+    }
+}
+
 int cmd_sweep(int argc, char **argv)
 {
     td_cli cli = {.command = "sweep"};
     const char *param = NULL, *from_s = NULL, *to_s = NULL, *steps_s = NULL, *csv = NULL, *pcsv = NULL,
-               *model = NULL;
+               *model = NULL, *compare = NULL;
     td_sweep_opts o;
     td_sweep_opts_default(&o);
     const char *direction = NULL, *continuation = NULL, *transient = NULL, *sampled = NULL, *samples = NULL,
@@ -240,6 +359,7 @@ int cmd_sweep(int argc, char **argv)
                                {"csv", &csv, NULL},
                                {"poincare-csv", &pcsv, NULL},
                                {"model", &model, NULL},
+                               {"compare", &compare, NULL},
                                {"lyapunov", NULL, &o.lyapunov},
                                {0}};
     if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
@@ -251,6 +371,10 @@ int cmd_sweep(int argc, char **argv)
     td_error perr;
     if (direction && td_sweep_direction_parse(direction, &o.direction, &perr) != TD_OK) {
         cli_error(&cli, "--%s", perr.msg);
+        return TD_EXIT_USAGE;
+    }
+    if (compare && td_sweep_compare_parse(compare, &o.compare, &perr) != TD_OK) {
+        cli_error(&cli, "--compare %s", perr.msg);
         return TD_EXIT_USAGE;
     }
     if ((continuation && !parse_switch(&cli, "--continuation", continuation, &o.continuation)) ||
@@ -287,6 +411,17 @@ int cmd_sweep(int argc, char **argv)
         cli_error(&cli, "--model %s: %s", model, err.msg);
         return TD_EXIT_USAGE;
     }
+    if (compare && p.osc_enabled) {
+        cli_error(&cli, "--compare %s: with [oscillator] enabled there are no oil-film terms to compare", compare);
+        return TD_EXIT_USAGE;
+    }
+    if (compare && !p.film_stiffness && !p.normal_damping && !p.tangential_damping) {
+        cli_error(&cli,
+                  "--compare %s: the model swept is the conventional one already%s; choose a film model with "
+                  "--model stiffness, normal, tangential or enhanced",
+                  compare, model ? "" : " (the preset's [model] switches are off)");
+        return TD_EXIT_USAGE;
+    }
     cli_install_interrupt();
     cli_progress_state ps = {0};
     td_progress progress = {cli_progress, &ps};
@@ -315,6 +450,8 @@ int cmd_sweep(int argc, char **argv)
     if (rc == TD_EXIT_OK) {
         if (cli.json)
             print_json(&r, label);
+        else if (r.has_compare)
+            print_compare_table(&r, label);
         else
             print_table(&r, label);
     }

@@ -21,6 +21,7 @@ add_library(tdcore STATIC
   td_pipeline.c
   td_study.c
   td_sweep.c
+  td_sweep_compare.c
   td_basin.c
   td_spectrum.c
   td_lyapunov.c

@@ -233,6 +233,26 @@ td_status td_sweep_params_at(const td_params *p, const td_sweep_param *sp, doubl
 
 /* ---- one value ---- */
 
+/* The Poincare settling of a value: over the transient's points and the
+ * sampled window's (which starts where the transient ends), the lag the
+ * sampled window's period. */
+static td_status value_settling(const td_record *trans, const td_record *rec, int period, int *out, td_error *err)
+{
+    const int lag = period > 0 ? period : 1;
+    if (!trans) {
+        *out = td_settling_poincare(rec->px, rec->poincare, lag, TD_SETTLING_TOL);
+        return TD_OK;
+    }
+    const int nt = trans->poincare, n = nt + rec->poincare - 1;
+    double *seq = malloc((size_t)n * sizeof *seq);
+    if (!seq)
+        return td_fail(err, TD_ERR_NOMEM, "out of memory for %d Poincare points", n);
+    memcpy(seq, trans->px, (size_t)nt * sizeof *seq);
+    memcpy(seq + nt, rec->px + 1, (size_t)(rec->poincare - 1) * sizeof *seq);
+    *out = td_settling_poincare(seq, n, lag, TD_SETTLING_TOL);
+    free(seq);
+    return TD_OK;
+}
 
 static td_status run_point(const td_model *m, const td_sweep_opts *o, double *x, double *v, td_sweep_branch *b,
                            int i, int points, shared_progress *sh, td_error *err)
@@ -248,7 +268,8 @@ static td_status run_point(const td_model *m, const td_sweep_opts *o, double *x,
     b->x_start[i] = *x;
     b->v_start[i] = *v;
     const double T = 2.0 * M_PI / m->scaling.omega_e;
-    td_record rec;
+    td_record trans, rec;
+    bool has_trans = false;
     td_status st;
     long steps = 0;
     run_progress rp = {sh, 0};
@@ -257,12 +278,13 @@ static td_status run_point(const td_model *m, const td_sweep_opts *o, double *x,
         ro.periods = o->transient_periods;
         ro.samples_per_period = 0;
         rp.units = ro.periods;
-        if ((st = td_dynamics_run(&m->cycle, &m->scaling, &ro, &rec, &pr, err)) != TD_OK)
+        if ((st = td_dynamics_run(&m->cycle, &m->scaling, &ro, &trans, &pr, err)) != TD_OK)
             return st;
-        ro.x0 = rec.x_end;
-        ro.v0 = rec.v_end;
-        steps += rec.stats.steps;
-        td_record_free(&rec);
+        /* kept until the settling is known: its Poincare points are the transient's part */
+        has_trans = true;
+        ro.x0 = trans.x_end;
+        ro.v0 = trans.v_end;
+        steps += trans.stats.steps;
         sweep_add_done(sh, rp.units);
     }
     const double xt = ro.x0, vt = ro.v0;
@@ -270,17 +292,25 @@ static td_status run_point(const td_model *m, const td_sweep_opts *o, double *x,
     ro.periods = o->sampled_periods;
     ro.samples_per_period = o->samples_per_period;
     rp.units = ro.periods;
-    if ((st = td_dynamics_run(&m->cycle, &m->scaling, &ro, &rec, &pr, err)) != TD_OK)
+    if ((st = td_dynamics_run(&m->cycle, &m->scaling, &ro, &rec, &pr, err)) != TD_OK) {
+        if (has_trans)
+            td_record_free(&trans);
         return st;
+    }
     sweep_add_done(sh, rp.units);
     steps += rec.stats.steps;
     td_steady s;
     td_mesh_force mf;
     if ((st = td_analyse(&rec, o->sampled_periods, &s, err)) != TD_OK ||
-        (st = td_mesh_force_compute(&m->cycle, &m->scaling, &rec, o->sampled_periods, false, &mf, err)) != TD_OK) {
+        (st = td_mesh_force_compute(&m->cycle, &m->scaling, &rec, o->sampled_periods, false, &mf, err)) != TD_OK ||
+        (st = value_settling(has_trans ? &trans : NULL, &rec, s.period, &b->settling[i], err)) != TD_OK) {
+        if (has_trans)
+            td_record_free(&trans);
         td_record_free(&rec);
         return st;
     }
+    if (has_trans)
+        td_record_free(&trans);
     b->period[i] = s.period;
     b->regime[i] = s.regime;
     b->mean_x[i] = s.mean_x;
@@ -331,6 +361,8 @@ static void branch_free(td_sweep_branch *b)
     free(b->mean_x);
     free(b->poincare_x);
     free(b->steps);
+    free(b->settling);
+    b->settling = NULL;
     b->period = NULL;
     b->regime = NULL;
     b->steps = NULL;
@@ -345,9 +377,10 @@ static bool branch_alloc(td_sweep_branch *b, int n, int points)
     b->period = calloc((size_t)n, sizeof *b->period);
     b->regime = calloc((size_t)n, sizeof *b->regime);
     b->steps = calloc((size_t)n, sizeof *b->steps);
+    b->settling = calloc((size_t)n, sizeof *b->settling);
     b->mean_x = calloc((size_t)n * 12, sizeof *b->mean_x);
     b->poincare_x = calloc((size_t)n * points * 2, sizeof *b->poincare_x);
-    if (!b->period || !b->regime || !b->steps || !b->mean_x || !b->poincare_x) {
+    if (!b->period || !b->regime || !b->steps || !b->settling || !b->mean_x || !b->poincare_x) {
         branch_free(b);
         return false;
     }
@@ -372,6 +405,7 @@ static void branch_copy(td_sweep_branch *dst, const td_sweep_branch *src, int n,
     memcpy(dst->period, src->period, (size_t)n * sizeof *dst->period);
     memcpy(dst->regime, src->regime, (size_t)n * sizeof *dst->regime);
     memcpy(dst->steps, src->steps, (size_t)n * sizeof *dst->steps);
+    memcpy(dst->settling, src->settling, (size_t)n * sizeof *dst->settling);
     memcpy(dst->mean_x, src->mean_x, (size_t)n * 12 * sizeof *dst->mean_x);
     memcpy(dst->poincare_x, src->poincare_x, (size_t)n * points * 2 * sizeof *dst->poincare_x);
 }
@@ -380,6 +414,11 @@ void td_sweep_free(td_sweep_result *r)
 {
     branch_free(&r->up);
     branch_free(&r->down);
+    branch_free(&r->compare_up);
+    branch_free(&r->compare_down);
+    td_sweep_delta_free(&r->delta_up);
+    td_sweep_delta_free(&r->delta_down);
+    r->has_compare = false;
     free(r->values);
     r->values = r->omega_e = r->f_m = r->f_e = r->f_a = NULL;
     r->n = 0;
@@ -399,6 +438,8 @@ static td_status check_opts(const td_sweep_opts *o, td_error *err)
         return td_fail(err, TD_ERR_INVALID, "%d threads: expected 0 (all cores) to 1024", o->threads);
     if (!isfinite(o->x0) || !isfinite(o->v0))
         return td_fail(err, TD_ERR_INVALID, "start state (%g, %g) is not finite", o->x0, o->v0);
+    if (o->compare != TD_SWEEP_COMPARE_NONE && o->compare != TD_SWEEP_COMPARE_CONVENTIONAL)
+        return td_fail(err, TD_ERR_INVALID, "sweep comparison %d: expected none or conventional", (int)o->compare);
     return TD_OK;
 }
 
@@ -464,30 +505,40 @@ td_status td_sweep_run(const td_params *p, const char *param, double from, doubl
             return st;
         }
     }
-    td_model *models = calloc((size_t)n, sizeof *models);
+    /* sets of models: the model's, and with a comparison the conventional
+     * model's at the same values (the same parameters, film switches off) */
+    const int nsets = o->compare == TD_SWEEP_COMPARE_CONVENTIONAL ? 2 : 1;
+    td_model *models = calloc((size_t)n * nsets, sizeof *models);
     if (!models) {
         free(ps);
         td_sweep_free(r);
-        return td_fail(err, TD_ERR_NOMEM, "out of memory for %d models", n);
+        return td_fail(err, TD_ERR_NOMEM, "out of memory for %d models", n * nsets);
     }
     /* the models, serially: a film table uses the cores itself, and the
-     * cache is not shared between threads */
+     * cache is not shared between threads; one table per value, the
+     * conventional models need none */
     int built = 0;
-    for (int i = 0; i < n; i++) {
-        if ((st = td_model_build(&models[i], &ps[i], cache, progress, err)) != TD_OK) {
+    for (int k = 0; k < n * nsets; k++) {
+        const int i = k % n, set = k / n;
+        td_params q = ps[i];
+        if (set == 1)
+            q.film_stiffness = q.normal_damping = q.tangential_damping = false;
+        if ((st = td_model_build(&models[k], &q, cache, progress, err)) != TD_OK) {
             td_error_prefix(err, "--param %s = %.10g", param, r->values[i]);
             break;
         }
         built++;
         long periods = o->transient_periods + o->sampled_periods;
-        if ((st = td_dynamics_check_work(models[i].scaling.omega_e, periods, err)) != TD_OK) {
+        if ((st = td_dynamics_check_work(models[k].scaling.omega_e, periods, err)) != TD_OK) {
             td_error_prefix(err, "--param %s = %.10g", param, r->values[i]);
             break;
         }
-        r->omega_e[i] = models[i].scaling.omega_e;
-        r->f_m[i] = models[i].scaling.f_m;
-        r->f_e[i] = models[i].scaling.f_e;
-        r->f_a[i] = models[i].scaling.f_a;
+        if (set == 0) {
+            r->omega_e[i] = models[k].scaling.omega_e;
+            r->f_m[i] = models[k].scaling.f_m;
+            r->f_e[i] = models[k].scaling.f_e;
+            r->f_a[i] = models[k].scaling.f_a;
+        }
     }
     free(ps);
     if (st != TD_OK) {
@@ -496,24 +547,30 @@ td_status td_sweep_run(const td_params *p, const char *param, double from, doubl
         return st;
     }
     snprintf(r->model, sizeof r->model, "%s", td_model_name(&models[0].params));
+    r->has_compare = nsets == 2;
+    if (r->has_compare)
+        snprintf(r->compare_model, sizeof r->compare_model, "%s", td_model_name(&models[n].params));
     const bool both = o->direction == TD_SWEEP_BOTH;
     r->has_up = o->direction != TD_SWEEP_DOWN;
     r->has_down = o->direction != TD_SWEEP_UP;
     if ((r->has_up && !branch_alloc(&r->up, n, r->points)) ||
-        (r->has_down && !branch_alloc(&r->down, n, r->points))) {
+        (r->has_down && !branch_alloc(&r->down, n, r->points)) ||
+        (r->has_compare && r->has_up && !branch_alloc(&r->compare_up, n, r->points)) ||
+        (r->has_compare && r->has_down && !branch_alloc(&r->compare_down, n, r->points))) {
         free_models(models, built);
         td_sweep_free(r);
         return td_fail(err, TD_ERR_NOMEM, "out of memory for the sweep results");
     }
 
-    /* the tasks: a direction each with continuation, a value each without */
+    /* the tasks, for each set: a direction each with continuation, a value
+     * each without; a task is the same arithmetic whichever thread runs it */
     const bool chains = o->continuation;
     const int ndirs = chains && both ? 2 : 1;
-    const int ntasks = chains ? ndirs : n;
-    td_sweep_branch *first_branch = r->has_up ? &r->up : &r->down;
+    const int per_set = chains ? ndirs : n;
+    const int ntasks = per_set * nsets;
     long per_value = o->transient_periods + o->sampled_periods +
                      (o->lyapunov ? o->sampled_periods + o->sampled_periods / 10 : 0);
-    shared_progress sh = {progress, (long)n * ndirs * per_value, 0, 0, "sweep"};
+    shared_progress sh = {progress, (long)n * ndirs * per_value * nsets, 0, 0, "sweep"};
     /* NOLINTNEXTLINE(clang-analyzer-deadcode.DeadStores): read by the omp pragma, which the analyzer skips */
     int nthreads = r->opts.threads < ntasks ? r->opts.threads : ntasks;
     td_status first = TD_OK;
@@ -525,22 +582,28 @@ td_status td_sweep_run(const td_params *p, const char *param, double from, doubl
         td_error e;
         td_error_clear(&e);
         td_status s = TD_OK;
+        const int set = task / per_set, t = task % per_set;
+        const td_model *ms = models + (size_t)set * n;
+        td_sweep_branch *up = set == 0 ? &r->up : &r->compare_up;
+        td_sweep_branch *down = set == 0 ? &r->down : &r->compare_down;
+        const char *which = set == 0 ? "" : " (conventional)";
         if (chains) {
-            /* task 0 is the first direction asked for, task 1 the down sweep of both */
-            bool down = task == 1 || o->direction == TD_SWEEP_DOWN;
-            td_sweep_branch *b = down ? &r->down : &r->up;
+            /* t 0 is the first direction asked for, t 1 the down sweep of both */
+            bool is_down = t == 1 || o->direction == TD_SWEEP_DOWN;
+            td_sweep_branch *b = is_down ? down : up;
             double x = o->x0, v = o->v0;
             for (int q = 0; q < n && s == TD_OK; q++) {
-                int i = down ? n - 1 - q : q;
-                s = run_point(&models[i], ro, &x, &v, b, i, r->points, &sh, &e);
+                int i = is_down ? n - 1 - q : q;
+                s = run_point(&ms[i], ro, &x, &v, b, i, r->points, &sh, &e);
                 if (s != TD_OK)
-                    td_error_prefix(&e, "%s sweep, %s = %.10g", down ? "down" : "up", param, r->values[i]);
+                    td_error_prefix(&e, "%s sweep%s, %s = %.10g", is_down ? "down" : "up", which, param,
+                                    r->values[i]);
             }
         } else {
             double x = o->x0, v = o->v0;
-            s = run_point(&models[task], ro, &x, &v, first_branch, task, r->points, &sh, &e);
+            s = run_point(&ms[t], ro, &x, &v, r->has_up ? up : down, t, r->points, &sh, &e);
             if (s != TD_OK)
-                td_error_prefix(&e, "%s = %.10g", param, r->values[task]);
+                td_error_prefix(&e, "%s = %.10g%s", param, r->values[t], which);
         }
         if (s != TD_OK) {
 #pragma omp critical(td_sweep_error)
@@ -562,8 +625,16 @@ td_status td_sweep_run(const td_params *p, const char *param, double from, doubl
         td_sweep_free(r);
         return first;
     }
-    if (!chains && both)
+    if (!chains && both) {
         branch_copy(&r->down, &r->up, n, r->points);
+        if (r->has_compare)
+            branch_copy(&r->compare_down, &r->compare_up, n, r->points);
+    }
+    if (r->has_compare && ((r->has_up && !td_sweep_delta_make(&r->up, &r->compare_up, n, &r->delta_up)) ||
+                           (r->has_down && !td_sweep_delta_make(&r->down, &r->compare_down, n, &r->delta_down)))) {
+        td_sweep_free(r);
+        return td_fail(err, TD_ERR_NOMEM, "out of memory for the sweep comparison");
+    }
     td_progress_report(progress, 1.0, "sweep");
     r->sweep_ms = td_now_ms() - t_start;
     return TD_OK;
@@ -596,12 +667,22 @@ static void csv_header(FILE *f, const td_sweep_result *r, const char *what, cons
             td_sweep_direction_name(r->opts.direction), r->opts.continuation ? "on" : "off");
     fprintf(f, "# transient_periods=%d\n# sampled_periods=%d\n# samples_per_period=%d\n", r->opts.transient_periods,
             r->opts.sampled_periods, r->opts.samples_per_period);
+    if (r->has_compare)
+        fprintf(f, "# compare=%s\n", r->compare_model);
 }
 
 static void put(FILE *f, double v)
 {
     if (isfinite(v))
         fprintf(f, ",%.10g", v);
+    else
+        fputs(",", f);
+}
+
+static void put_settling(FILE *f, int k)
+{
+    if (k >= 0)
+        fprintf(f, ",%d", k);
     else
         fputs(",", f);
 }
@@ -615,11 +696,31 @@ td_status td_sweep_write_csv(const char *path, const td_sweep_result *r, const c
     FILE *f = af.f;
     csv_header(f, r, "summary", title);
     fprintf(f, "# columns: x = DTE / b; amplitude_1 = first harmonic of x at the mesh frequency; lyapunov per unit "
-               "dimensionless time (empty unless asked)\n");
+               "dimensionless time (empty unless asked); settling_periods: mesh periods from the value's start "
+               "state until |x_k - x_{k-p}| < %g at every later Poincare point (empty: not settled)\n",
+            TD_SETTLING_TOL);
+    const char *m = r->model;
+    if (r->has_compare)
+        fprintf(f, "# columns of the comparison: <quantity>_%s of the %s model swept at the same values; "
+                   "delta_pp_x_percent_%s = 100 (pp_x / pp_x_%s - 1), delta_mean_x_%s and "
+                   "delta_settling_periods_%s the %s model minus the %s, regime_changed_%s 1 where the period or "
+                   "the regime differ\n",
+                r->compare_model, r->compare_model, m, r->compare_model, m, m, m, r->compare_model, m);
     fprintf(f, "direction,index,value,omega_e,f_m,f_e,period,regime,mean_x,rms_x,pp_x,min_x,max_x,amplitude_1,"
-               "dynamic_factor,separation_fraction,back_contact_fraction,lyapunov,x_start,v_start,steps\n");
+               "dynamic_factor,separation_fraction,back_contact_fraction,lyapunov,x_start,v_start,steps,"
+               "settling_periods");
+    if (r->has_compare) {
+        static const char *const cq[] = {"period", "regime", "mean_x", "rms_x", "pp_x", "min_x", "max_x",
+                                         "amplitude_1", "settling_periods"};
+        for (size_t k = 0; k < sizeof cq / sizeof cq[0]; k++)
+            fprintf(f, ",%s_%s", cq[k], r->compare_model);
+        fprintf(f, ",delta_pp_x_percent_%s,delta_mean_x_%s,delta_settling_periods_%s,regime_changed_%s", m, m, m, m);
+    }
+    fputc('\n', f);
     for (int d = 0; d < 2; d++) {
         const td_sweep_branch *b = d == 0 ? &r->up : &r->down;
+        const td_sweep_branch *c = d == 0 ? &r->compare_up : &r->compare_down;
+        const td_sweep_delta *dl = d == 0 ? &r->delta_up : &r->delta_down;
         if (d == 0 ? !r->has_up : !r->has_down)
             continue;
         for (int q = 0; q < r->n; q++) {
@@ -641,7 +742,23 @@ td_status td_sweep_write_csv(const char *path, const td_sweep_result *r, const c
             put(f, b->lyapunov[i]);
             put(f, b->x_start[i]);
             put(f, b->v_start[i]);
-            fprintf(f, ",%ld\n", b->steps[i]);
+            fprintf(f, ",%ld", b->steps[i]);
+            put_settling(f, b->settling[i]);
+            if (r->has_compare) {
+                fprintf(f, ",%d,%s", c->period[i], td_regime_name(c->regime[i]));
+                put(f, c->mean_x[i]);
+                put(f, c->rms_x[i]);
+                put(f, c->pp_x[i]);
+                put(f, c->min_x[i]);
+                put(f, c->max_x[i]);
+                put(f, c->amplitude[i]);
+                put_settling(f, c->settling[i]);
+                put(f, dl->pp_x_percent[i]);
+                put(f, dl->mean_x[i]);
+                put(f, dl->settling_periods[i]);
+                fprintf(f, ",%d", dl->regime_changed[i] ? 1 : 0);
+            }
+            fputc('\n', f);
         }
     }
     return td_atomic_commit(&af, err);

@@ -46,6 +46,12 @@ typedef struct {
     char label[96];              /* for axes: "operating.speed_pinion_rpm [rpm]", "omega_e" */
 } td_sweep_param;
 
+/* What a sweep compares its model with (docs/model.md section 10.3). */
+typedef enum {
+    TD_SWEEP_COMPARE_NONE = 0,
+    TD_SWEEP_COMPARE_CONVENTIONAL /* the same sweep of the model without its oil-film terms */
+} td_sweep_compare;
+
 typedef struct {
     td_sweep_direction direction;
     bool continuation;
@@ -55,10 +61,11 @@ typedef struct {
     bool lyapunov;               /* the largest exponent over sampled_periods from the transient's end */
     int threads;                 /* 0: all cores */
     double x0, v0;               /* start of the first value (of every value without continuation) */
+    td_sweep_compare compare;    /* also sweep the conventional model, and the differences */
 } td_sweep_opts;
 
 /* Both directions, continuation, 300 + 100 periods, the preset's samples,
- * no Lyapunov, all cores, from rest. */
+ * no Lyapunov, all cores, from rest, no comparison. */
 void td_sweep_opts_default(td_sweep_opts *o);
 
 typedef struct {
@@ -72,7 +79,19 @@ typedef struct {
     double *poincare_x, *poincare_v; /* [n * points] */
     double *x_start, *v_start;   /* the state each value started from */
     long *steps;                 /* integrator steps of the value (transient + sampled) */
+    int *settling;               /* td_settling_poincare of the value's Poincare points (transient and
+                                  * sampled), lag its period (1 if none): mesh periods from the value's
+                                  * start state; -1 = not settled */
 } td_sweep_branch;
+
+/* The film's effect at each value of a compared sweep: the model minus the
+ * conventional model, both in the same direction. */
+typedef struct {
+    double *pp_x_percent;        /* 100 (pp_x / pp_x_conventional - 1); NaN if pp_x_conventional is 0 */
+    double *mean_x;              /* mean_x - mean_x_conventional */
+    double *settling_periods;    /* settling - settling_conventional; NaN if either did not settle */
+    bool *regime_changed;        /* the period or the impact regime differ */
+} td_sweep_delta;
 
 typedef struct {
     td_sweep_param param;
@@ -84,6 +103,14 @@ typedef struct {
     bool has_up, has_down;
     td_sweep_branch up, down;
     char model[32];              /* td_model_name of the swept models */
+    /* with opts.compare: the conventional model swept at the same values
+     * with the same options, each direction from the same first start
+     * state (x0, v0) and then continued along its own branch; and the
+     * differences, direction by direction */
+    bool has_compare;
+    char compare_model[32];      /* td_model_name of the compared models ("conventional") */
+    td_sweep_branch compare_up, compare_down;
+    td_sweep_delta delta_up, delta_down;
     double sweep_ms;
 } td_sweep_result;
 
@@ -100,14 +127,26 @@ td_status td_sweep_params_at(const td_params *p, const td_sweep_param *sp, doubl
                              td_error *err);
 
 /* The whole sweep: every value is checked before anything is computed.
- * Film tables (a film switch on) come from cache (may be NULL). On failure
- * or cancellation r holds nothing. */
+ * Film tables (a film switch on) come from cache (may be NULL), one per
+ * value (the compared conventional model needs none). With opts.compare the
+ * conventional model runs beside the model as separate tasks: its arrays
+ * are those of a sweep of the conventional model alone, bit for bit, and
+ * neither depends on the threads. On failure or cancellation r holds
+ * nothing. */
 td_status td_sweep_run(const td_params *p, const char *param, double from, double to, int steps,
                        const td_sweep_opts *o, td_film_cache *cache, td_sweep_result *r,
                        const td_progress *progress, td_error *err);
 void td_sweep_free(td_sweep_result *r);
 
+/* The differences of model branch m against conventional branch c over n
+ * values (d's arrays allocated here; td_sweep_delta_free). false: out of
+ * memory. */
+bool td_sweep_delta_make(const td_sweep_branch *m, const td_sweep_branch *c, int n, td_sweep_delta *d);
+void td_sweep_delta_free(td_sweep_delta *d);
+
 const char *td_sweep_direction_name(td_sweep_direction d);
+/* "conventional" -> TD_SWEEP_COMPARE_CONVENTIONAL; TD_ERR_INVALID otherwise, naming what is valid. */
+td_status td_sweep_compare_parse(const char *text, td_sweep_compare *c, td_error *err);
 /* "up", "down", "both"; TD_ERR_INVALID otherwise. */
 td_status td_sweep_direction_parse(const char *text, td_sweep_direction *d, td_error *err);
 
@@ -120,7 +159,12 @@ bool td_sweep_hysteresis(const td_sweep_result *r, double rel_tol, double *lo, d
 /* CSV, written atomically: one row per direction and value (direction,
  * index, value, omega_e, f_m, f_e, period, regime, mean_x, rms_x, pp_x,
  * min_x, max_x, amplitude_1, dynamic_factor, separation_fraction,
- * back_contact_fraction, lyapunov, x_start, v_start, steps); and the
+ * back_contact_fraction, lyapunov, x_start, v_start, steps,
+ * settling_periods; compared: the conventional model's period, regime,
+ * mean_x, rms_x, pp_x, min_x, max_x, amplitude_1, settling_periods as
+ * <quantity>_conventional and delta_pp_x_percent_<model>,
+ * delta_mean_x_<model>, delta_settling_periods_<model>,
+ * regime_changed_<model> (1 or 0)); and the
  * Poincare points, one row each (direction, index, value, point, x, v). */
 td_status td_sweep_write_csv(const char *path, const td_sweep_result *r, const char *title, td_error *err);
 td_status td_sweep_write_poincare_csv(const char *path, const td_sweep_result *r, const char *title,

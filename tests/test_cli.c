@@ -498,6 +498,121 @@ static void film_and_the_enhanced_models(void **state)
 }
 
 /* each teaching preset shows what its comment says it shows */
+/* sweep --compare conventional: the conventional arrays and the deltas in
+ * JSON and CSV, the table; what is refused */
+static void sweep_compare(void **state)
+{
+    (void)state;
+    char cache_env[400], cache_dir[300], csv[400];
+    snprintf(cache_dir, sizeof cache_dir, "%s/cache-compare", tmpdir);
+    snprintf(cache_env, sizeof cache_env, "TRIBODYN_CACHE_DIR=%s", cache_dir);
+    snprintf(csv, sizeof csv, "%s/compare.csv", tmpdir);
+    const char *a[] = {"tribodyn", "sweep", "--param", "omega_e", "--from", "0.9", "--to", "1.1", "--steps", "2",
+                       "--model", "enhanced", "--compare", "conventional", "--transient", "30", "--sampled", "6",
+                       "--samples", "16", "--set", "solver.ehl_nodes=241", "--json", "--csv", csv, NULL};
+    td_spawn_result r = run_cached(a, cache_env);
+    if (r.status != 0)
+        fail_msg("exit %d: %s", r.status, r.err);
+    mj_value *j = parse_or_fail(r.out);
+    assert_string_equal(mj_str(j, "model"), "enhanced");
+    assert_string_equal(mj_str(j, "compare"), "conventional");
+    const char *arrays[] = {"period", "mean_x", "rms_x", "pp_x", "min_x", "max_x", "regime", "settling_periods", NULL};
+    for (int d = 0; d < 2; d++) {
+        const mj_value *b = mj_get(j, d ? "down" : "up");
+        assert_non_null(b);
+        const mj_value *c = mj_get(b, "conventional");
+        if (!c || c->type != MJ_OBJECT)
+            fail_msg("%s.conventional is not an object", d ? "down" : "up");
+        for (int k = 0; arrays[k]; k++) {
+            const mj_value *v = mj_get(c, arrays[k]);
+            if (!v || v->type != MJ_ARRAY || v->count != 2)
+                fail_msg("%s.conventional.%s is not an array of 2", d ? "down" : "up", arrays[k]);
+        }
+        const char *deltas[] = {"delta_pp_x_percent", "delta_mean_x", "delta_settling_periods", "regime_changed"};
+        for (int k = 0; k < 4; k++) {
+            const mj_value *v = mj_get(b, deltas[k]);
+            if (!v || v->type != MJ_ARRAY || v->count != 2)
+                fail_msg("%s.%s is not an array of 2", d ? "down" : "up", deltas[k]);
+        }
+        /* the delta is what the two arrays say */
+        for (int i = 0; i < 2; i++) {
+            double pm = mj_get(b, "pp_x")->items[i].number, pc = mj_get(c, "pp_x")->items[i].number;
+            double dp = mj_get(b, "delta_pp_x_percent")->items[i].number;
+            assert_true(fabs(dp - 100.0 * (pm - pc) / pc) < 1e-6 * (1.0 + fabs(dp)));
+            double dm = mj_get(b, "delta_mean_x")->items[i].number;
+            assert_true(fabs(dm - (mj_get(b, "mean_x")->items[i].number - mj_get(c, "mean_x")->items[i].number)) <
+                        1e-9);
+            assert_int_equal(mj_get(b, "regime_changed")->items[i].type, MJ_BOOL);
+        }
+    }
+    mj_free(j);
+    td_spawn_free(&r);
+    /* the CSV: the columns named quantity_model */
+    FILE *f = fopen(csv, "r");
+    assert_non_null(f);
+    char line[4096];
+    int rows = 0;
+    bool header = false;
+    while (fgets(line, sizeof line, f)) {
+        if (line[0] == '#')
+            continue;
+        if (!header) {
+            const char *cols[] = {",settling_periods,", ",pp_x_conventional,", ",mean_x_conventional,",
+                                  ",regime_conventional,", ",period_conventional,", ",delta_pp_x_percent_enhanced,",
+                                  ",delta_mean_x_enhanced,", ",delta_settling_periods_enhanced,",
+                                  ",regime_changed_enhanced\n"};
+            for (size_t k = 0; k < sizeof cols / sizeof cols[0]; k++)
+                ASSERT_HAS(line, cols[k]);
+            header = true;
+            continue;
+        }
+        rows++;
+    }
+    fclose(f);
+    assert_int_equal(rows, 4);
+    /* the table: both models and the film's effect */
+    const char *t[] = {"tribodyn", "sweep", "--param", "omega_e", "--from", "0.9", "--to", "1.1", "--steps", "2",
+                       "--model", "enhanced", "--compare", "conventional", "--transient", "30", "--sampled", "6",
+                       "--samples", "16", "--set", "solver.ehl_nodes=241", "--direction", "up", NULL};
+    r = run_cached(t, cache_env);
+    assert_int_equal(r.status, 0);
+    ASSERT_HAS(r.out, "enhanced model against conventional");
+    ASSERT_HAS(r.out, "d p-p %");
+    ASSERT_HAS(r.out, "up: ");
+    td_spawn_free(&r);
+    /* refusals: exit 2, before any work, naming what is valid */
+    static const struct {
+        const char *args[8];
+        const char *needle;
+    } bad[] = {
+        {{"--compare", "enhanced", "--model", "enhanced"}, "conventional only"},
+        {{"--compare", "conventional", "--model", "conventional"}, "--model stiffness, normal, tangential or enhanced"},
+        {{"--compare", "conventional"}, "the preset's [model] switches are off"},
+        {{"--compare", "conventional", "--preset", "kahraman-singh"}, "[oscillator] enabled"},
+    };
+    for (size_t c = 0; c < sizeof bad / sizeof bad[0]; c++) {
+        const char *argv[24] = {"tribodyn", "sweep", "--param", "omega_e", "--from", "0.9", "--to", "1.1",
+                                "--steps", "2", "--csv", csv};
+        int n = 12;
+        for (int k = 0; bad[c].args[k]; k++)
+            argv[n++] = bad[c].args[k];
+        argv[n] = NULL;
+        unlink(csv);
+        r = run_cached(argv, cache_env);
+        if (r.status != 2)
+            fail_msg("case %zu: exit %d, expected 2 (%s)", c, r.status, r.err);
+        ASSERT_HAS(r.err, bad[c].needle);
+        assert_true(r.out[0] == '\0');
+        struct stat st;
+        assert_true(stat(csv, &st) != 0);
+        td_spawn_free(&r);
+    }
+    const char *h[] = {"tribodyn", "sweep", "--help", NULL};
+    r = run(h);
+    ASSERT_HAS(r.out, "--compare conventional");
+    td_spawn_free(&r);
+}
+
 static mj_value *run_preset_json(const char *preset, const char *command)
 {
     const char *a[] = {"tribodyn", command, "--preset", preset, "--json", NULL};
@@ -555,6 +670,7 @@ int main(void)
         cmocka_unit_test(version_and_help),
         cmocka_unit_test(run_json_has_the_contract_keys),
         cmocka_unit_test(run_csv),
+        cmocka_unit_test(sweep_compare),
         cmocka_unit_test(bad_input_exit_statuses),
         cmocka_unit_test(preset_by_name_and_file),
         cmocka_unit_test(ehl_command),

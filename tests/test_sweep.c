@@ -582,6 +582,203 @@ static void continuation_threads_and_directions(void **state)
     td_sweep_free(&a);
 }
 
+/* ---- the comparison with the conventional model ---- */
+
+static void assert_branches_equal(const td_sweep_branch *a, const td_sweep_branch *b, int n, int points)
+{
+    assert_memory_equal(a->period, b->period, sizeof(int) * n);
+    assert_memory_equal(a->regime, b->regime, sizeof(td_regime) * n);
+    assert_memory_equal(a->settling, b->settling, sizeof(int) * n);
+    assert_memory_equal(a->steps, b->steps, sizeof(long) * n);
+    const double *fa[] = {a->mean_x, a->rms_x, a->pp_x, a->min_x, a->max_x, a->amplitude, a->dynamic_factor,
+                          a->x_start, a->v_start};
+    const double *fb[] = {b->mean_x, b->rms_x, b->pp_x, b->min_x, b->max_x, b->amplitude, b->dynamic_factor,
+                          b->x_start, b->v_start};
+    for (size_t k = 0; k < sizeof fa / sizeof fa[0]; k++)
+        assert_memory_equal(fa[k], fb[k], sizeof(double) * n);
+    assert_memory_equal(a->poincare_x, b->poincare_x, sizeof(double) * n * points);
+    assert_memory_equal(a->poincare_v, b->poincare_v, sizeof(double) * n * points);
+}
+
+/* The differences, computed here from the two branches' arrays. */
+static void assert_deltas_of(const td_sweep_branch *m, const td_sweep_branch *c, const td_sweep_delta *d, int n)
+{
+    for (int i = 0; i < n; i++) {
+        double pp = 100.0 * (m->pp_x[i] - c->pp_x[i]) / c->pp_x[i];
+        assert_true(fabs(d->pp_x_percent[i] - pp) < 1e-9 * (1.0 + fabs(pp)));
+        assert_true(d->mean_x[i] == m->mean_x[i] - c->mean_x[i]);
+        if (m->settling[i] >= 0 && c->settling[i] >= 0)
+            assert_true(d->settling_periods[i] == m->settling[i] - c->settling[i]);
+        else
+            assert_true(isnan(d->settling_periods[i]));
+        bool changed = m->period[i] != c->period[i] || m->regime[i] != c->regime[i];
+        assert_true(d->regime_changed[i] == changed);
+    }
+}
+
+static void compare_without_film_terms_is_zero(void **state)
+{
+    (void)state;
+    /* Table 1 with every film switch off is the conventional model: the
+     * comparison is with itself, bit for bit, so every difference is 0 */
+    td_params p;
+    td_params_default(&p);
+    td_sweep_opts o;
+    td_sweep_opts_default(&o);
+    o.transient_periods = 40;
+    o.sampled_periods = 12;
+    o.samples_per_period = 16;
+    o.compare = TD_SWEEP_COMPARE_CONVENTIONAL;
+    td_sweep_result r;
+    td_error err;
+    for (int cont = 0; cont < 2; cont++) {
+        o.continuation = cont == 1;
+        assert_int_equal(td_sweep_run(&p, "omega_e", 0.9, 1.1, 3, &o, NULL, &r, NULL, &err), TD_OK);
+        assert_true(r.has_compare);
+        assert_string_equal(r.model, "conventional");
+        assert_string_equal(r.compare_model, "conventional");
+        for (int d = 0; d < 2; d++) {
+            const td_sweep_branch *m = d ? &r.down : &r.up, *c = d ? &r.compare_down : &r.compare_up;
+            const td_sweep_delta *dl = d ? &r.delta_down : &r.delta_up;
+            assert_branches_equal(m, c, r.n, r.points);
+            for (int i = 0; i < r.n; i++) {
+                assert_true(dl->pp_x_percent[i] == 0.0);
+                assert_true(dl->mean_x[i] == 0.0);
+                assert_false(dl->regime_changed[i]);
+                /* a settled value: the difference is 0, not undefined */
+                if (m->settling[i] >= 0)
+                    assert_true(dl->settling_periods[i] == 0.0);
+            }
+        }
+        td_sweep_free(&r);
+    }
+    /* the oscillator has no film terms either (its switches are ignored) */
+    p = oscillator(0.05, 0.1, 0.1, 1.0);
+    p.film_stiffness = p.normal_damping = p.tangential_damping = true;
+    o.continuation = true;
+    assert_int_equal(td_sweep_run(&p, "oscillator.omega", 0.4, 0.6, 4, &o, NULL, &r, NULL, &err), TD_OK);
+    assert_branches_equal(&r.up, &r.compare_up, r.n, r.points);
+    assert_branches_equal(&r.down, &r.compare_down, r.n, r.points);
+    for (int i = 0; i < r.n; i++)
+        assert_true(r.delta_up.pp_x_percent[i] == 0.0 && !r.delta_down.regime_changed[i]);
+    td_sweep_free(&r);
+    /* no comparison: nothing of it */
+    o.compare = TD_SWEEP_COMPARE_NONE;
+    assert_int_equal(td_sweep_run(&p, "oscillator.omega", 0.4, 0.6, 2, &o, NULL, &r, NULL, &err), TD_OK);
+    assert_false(r.has_compare);
+    assert_null(r.compare_up.period);
+    assert_null(r.delta_up.pp_x_percent);
+    td_sweep_free(&r);
+    td_sweep_compare c;
+    assert_int_equal(td_sweep_compare_parse("conventional", &c, &err), TD_OK);
+    assert_int_equal(c, TD_SWEEP_COMPARE_CONVENTIONAL);
+    assert_int_equal(td_sweep_compare_parse("enhanced", &c, &err), TD_ERR_INVALID);
+    ASSERT_HAS(err.msg, "conventional only");
+}
+
+static void compare_is_the_conventional_sweep(void **state)
+{
+    (void)state;
+    /* the enhanced model (a light film table: 241 EHL nodes) at 3 speeds
+     * around the resonance, compared; then the conventional model alone */
+    td_params p;
+    td_params_default(&p);
+    p.ehl_nodes = 241;
+    td_model_select(&p, "enhanced", NULL);
+    td_sweep_opts o;
+    td_sweep_opts_default(&o);
+    o.transient_periods = 60;
+    o.sampled_periods = 12;
+    o.samples_per_period = 16;
+    o.compare = TD_SWEEP_COMPARE_CONVENTIONAL;
+    o.threads = 1;
+    td_film_cache *cache = td_film_cache_create("", 4);
+    assert_non_null(cache);
+    td_sweep_result a, b, conv;
+    td_error err;
+    if (td_sweep_run(&p, "omega_e", 0.9, 1.1, 3, &o, cache, &a, NULL, &err) != TD_OK)
+        fail_msg("%s", err.msg);
+    o.threads = 2;
+    if (td_sweep_run(&p, "omega_e", 0.9, 1.1, 3, &o, cache, &b, NULL, &err) != TD_OK)
+        fail_msg("%s", err.msg);
+    td_params q = p;
+    td_model_select(&q, "conventional", NULL);
+    o.compare = TD_SWEEP_COMPARE_NONE;
+    if (td_sweep_run(&q, "omega_e", 0.9, 1.1, 3, &o, NULL, &conv, NULL, &err) != TD_OK)
+        fail_msg("%s", err.msg);
+    assert_string_equal(a.model, "enhanced");
+    assert_string_equal(a.compare_model, "conventional");
+    /* the compared arrays are the conventional sweep's, bit for bit */
+    assert_branches_equal(&a.compare_up, &conv.up, a.n, a.points);
+    assert_branches_equal(&a.compare_down, &conv.down, a.n, a.points);
+    /* and neither part depends on the threads */
+    assert_branches_equal(&a.up, &b.up, a.n, a.points);
+    assert_branches_equal(&a.down, &b.down, a.n, a.points);
+    assert_branches_equal(&a.compare_up, &b.compare_up, a.n, a.points);
+    /* the first value of each direction starts from the same state for both models */
+    assert_true(a.up.x_start[0] == a.compare_up.x_start[0] && a.up.v_start[0] == a.compare_up.v_start[0]);
+    assert_true(a.down.x_start[2] == a.compare_down.x_start[2]);
+    /* the film does change the response: the model is not the conventional one */
+    bool differs = false;
+    for (int i = 0; i < a.n; i++)
+        differs = differs || a.up.pp_x[i] != conv.up.pp_x[i];
+    assert_true(differs);
+    assert_deltas_of(&a.up, &conv.up, &a.delta_up, a.n);
+    assert_deltas_of(&a.down, &conv.down, &a.delta_down, a.n);
+    for (int i = 0; i < a.n; i++)
+        printf("# omega_e %.2f: p-p %.5f vs %.5f (%+.3f %%), settled %d vs %d, regime %s vs %s\n", a.values[i],
+               a.up.pp_x[i], conv.up.pp_x[i], a.delta_up.pp_x_percent[i], a.up.settling[i], conv.up.settling[i],
+               td_regime_name(a.up.regime[i]), td_regime_name(conv.up.regime[i]));
+    td_sweep_free(&a);
+    td_sweep_free(&b);
+    td_sweep_free(&conv);
+    td_film_cache_free(cache);
+}
+
+static void sweep_settling_is_the_poincare_definition(void **state)
+{
+    (void)state;
+    /* the oscillator in permanent contact, each value from (x0, v0) =
+     * (4, 0) without continuation: the settling of each value is the
+     * Poincare definition applied to a run of transient + sampled periods
+     * made here */
+    td_params p = oscillator(0.05, 2.0, 0.3, 0.5);
+    td_sweep_opts o;
+    td_sweep_opts_default(&o);
+    o.transient_periods = 30;
+    o.sampled_periods = 10;
+    o.samples_per_period = 16;
+    o.continuation = false;
+    o.direction = TD_SWEEP_UP;
+    o.x0 = 4.0;
+    td_sweep_result r;
+    td_error err;
+    assert_int_equal(td_sweep_run(&p, "oscillator.omega", 0.4, 0.6, 3, &o, NULL, &r, NULL, &err), TD_OK);
+    for (int i = 0; i < r.n; i++) {
+        td_params q = oscillator(0.05, 2.0, 0.3, r.values[i]);
+        td_model m = build(&q);
+        td_run_opts ro;
+        td_run_opts_default(&ro, &q);
+        ro.x0 = 4.0;
+        ro.v0 = 0.0;
+        ro.periods = 40;
+        ro.samples_per_period = 0;
+        td_record rec;
+        assert_int_equal(td_dynamics_run(&m.cycle, &m.scaling, &ro, &rec, NULL, &err), TD_OK);
+        /* last index where |x_k - x_{k-1}| >= tol, plus one */
+        int k = 1;
+        for (int j = 1; j < rec.poincare; j++)
+            if (fabs(rec.px[j] - rec.px[j - 1]) >= TD_SETTLING_TOL)
+                k = j + 1;
+        printf("# omega %.2f: settled at %d (sweep %d)\n", r.values[i], k, r.up.settling[i]);
+        assert_true(k > 3 && k < 30);
+        assert_int_equal(r.up.settling[i], k);
+        td_record_free(&rec);
+        td_model_free(&m);
+    }
+    td_sweep_free(&r);
+}
+
 static void derived_parameters_map_exactly(void **state)
 {
     (void)state;
@@ -910,6 +1107,9 @@ int main(void)
         cmocka_unit_test(mesh_force_balance_and_contact_fractions),
         cmocka_unit_test(basin_finds_the_coexisting_attractors),
         cmocka_unit_test(continuation_threads_and_directions),
+        cmocka_unit_test(compare_without_film_terms_is_zero),
+        cmocka_unit_test(compare_is_the_conventional_sweep),
+        cmocka_unit_test(sweep_settling_is_the_poincare_definition),
         cmocka_unit_test(derived_parameters_map_exactly),
         cmocka_unit_test(bad_sweeps_are_refused_before_computing),
         cmocka_unit_test(cancellation_leaves_nothing),
