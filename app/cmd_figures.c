@@ -29,7 +29,8 @@ static void usage(void)
          "  --dpi N                  PNG resolution, 72 to 600 (default: [output] dpi, 150)\n"
          "  --only NAME,...          just these figures (see --list)\n"
          "  --group paper|beyond|all the paper's figures, those beyond it (sweep, spectrum,\n"
-         "                           basin), or both (default)\n"
+         "                           basin, the enhanced model's frequency response against the\n"
+         "                           conventional one: a film table per value, cached), or both (default)\n"
          "  --list                   list the figures and exit\n"
          "  --json                   print one JSON object listing the files\n"
          "  --no-cache               neither read nor write the film table on disk\n"
@@ -149,9 +150,14 @@ int cmd_figures(int argc, char **argv)
                   strcmp(group, "all") != 0 ? " --group " : "", strcmp(group, "all") != 0 ? group : "");
         rc = TD_EXIT_USAGE;
     }
-    bool with_analysis = false;
-    for (int i = 0; i < nfig; i++)
-        with_analysis = with_analysis || (want[i] && td_figures_entry(i)->analysis);
+    /* each part of the study only when a figure wanted needs it: the
+     * compare part costs a film table per value */
+    td_study_parts parts = {false, false, 0};
+    for (int i = 0; i < nfig; i++) {
+        const td_figure_entry *e = td_figures_entry(i);
+        parts.compare = parts.compare || (want[i] && e->compare);
+        parts.analysis = parts.analysis || (want[i] && e->analysis && !e->compare);
+    }
     td_params p;
     char label[1024];
     if (rc == TD_EXIT_OK)
@@ -178,7 +184,7 @@ int cmd_figures(int argc, char **argv)
     td_film_cache *cache = cli_film_cache(&cli, 1);
     td_study study;
     double t0 = td_now_ms();
-    td_status st = cache ? td_study_run(&study, &p, cache, with_analysis, &progress, &err)
+    td_status st = cache ? td_study_run_parts(&study, &p, cache, &parts, &progress, &err)
                          : td_fail(&err, TD_ERR_NOMEM, "out of memory");
     cli_progress_done(&ps);
     td_film_cache_free(cache);

@@ -18,6 +18,10 @@ const char *td_study_model_name(int i)
 
 void td_study_free(td_study *s)
 {
+    if (s->has_compare) {
+        td_sweep_free(&s->compare);
+        s->has_compare = false;
+    }
     if (s->has_analysis) {
         td_sweep_free(&s->sweep);
         td_spectrum_free(&s->spectrum);
@@ -134,8 +138,35 @@ static td_status analysis(td_study *s, const td_params *p, td_error *err)
     return TD_OK;
 }
 
+/* The enhanced model against the conventional over the sweep's range;
+ * its film tables from cache, one per value. */
+static td_status compare_part(td_study *s, const td_params *p, td_film_cache *cache, int steps,
+                              const td_progress *progress, td_error *err)
+{
+    td_params q = *p;
+    td_model_select(&q, "enhanced", NULL);
+    td_sweep_opts so;
+    td_sweep_opts_default(&so);
+    so.transient_periods = 150;
+    so.sampled_periods = 50;
+    so.threads = p->threads;
+    so.compare = TD_SWEEP_COMPARE_CONVENTIONAL;
+    td_status st = td_sweep_run(&q, "omega_e", TD_STUDY_SWEEP_FROM, TD_STUDY_SWEEP_TO,
+                                steps > 0 ? steps : TD_STUDY_COMPARE_STEPS, &so, cache, &s->compare, progress, err);
+    if (st == TD_OK)
+        s->has_compare = true;
+    return st;
+}
+
 td_status td_study_run(td_study *s, const td_params *p, td_film_cache *cache, bool with_analysis,
                        const td_progress *progress, td_error *err)
+{
+    td_study_parts parts = {with_analysis, with_analysis, 0};
+    return td_study_run_parts(s, p, cache, &parts, progress, err);
+}
+
+td_status td_study_run_parts(td_study *s, const td_params *p, td_film_cache *cache, const td_study_parts *parts,
+                             const td_progress *progress, td_error *err)
 {
     double t0 = td_now_ms();
     memset(s, 0, sizeof *s);
@@ -199,16 +230,24 @@ td_status td_study_run(td_study *s, const td_params *p, td_film_cache *cache, bo
         s->built = s->ran = s->stiffness_built = 0;
     }
     free(w);
-    td_film_cache_free(own);
-    if (st != TD_OK)
+    if (st != TD_OK) {
+        td_film_cache_free(own);
         return st;
-    if (with_analysis) {
+    }
+    if (parts->analysis) {
         td_progress_report(progress, 0.9, "sweep and basin");
         if ((st = analysis(s, p, err)) != TD_OK) {
+            td_film_cache_free(own);
             td_study_free(s);
             return st;
         }
     }
+    if (parts->compare && (st = compare_part(s, p, cache, parts->compare_steps, progress, err)) != TD_OK) {
+        td_film_cache_free(own);
+        td_study_free(s);
+        return st;
+    }
+    td_film_cache_free(own);
     td_progress_report(progress, 1.0, "the study");
     s->study_ms = td_now_ms() - t0;
     return TD_OK;

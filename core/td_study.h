@@ -26,6 +26,11 @@ typedef struct {
     td_spectrum spectrum;
     td_basin basin;
     double basin_omega_e;                 /* where the basin map was taken */
+    /* beyond the paper (with the compare part): the enhanced model swept
+     * over the same omega_e range against the conventional model
+     * (td_sweep compare), for the film's effect on the frequency response */
+    bool has_compare;
+    td_sweep_result compare;
     double study_ms;
 } td_study;
 
@@ -34,6 +39,18 @@ typedef struct {
 #define TD_STUDY_SWEEP_FROM 0.2
 #define TD_STUDY_SWEEP_TO 1.6
 #define TD_STUDY_SWEEP_STEPS 100
+
+/* The compare part: TD_STUDY_COMPARE_STEPS values over the same range, up
+ * and down, 150 + 50 periods, each value one film table (cached): fewer
+ * values than the conventional sweep because every one costs a film table. */
+#define TD_STUDY_COMPARE_STEPS 29
+
+/* What of the study beyond the five models to compute. */
+typedef struct {
+    bool analysis;       /* the conventional sweep, the spectrum, the basin */
+    bool compare;        /* the enhanced model's sweep against the conventional */
+    int compare_steps;   /* values of it; 0: TD_STUDY_COMPARE_STEPS */
+} td_study_parts;
 
 /* The model names, in the order of td_study.model. */
 const char *td_study_model_name(int i);
@@ -44,6 +61,10 @@ const char *td_study_model_name(int i);
  * s holds nothing. */
 td_status td_study_run(td_study *s, const td_params *p, td_film_cache *cache, bool with_analysis,
                        const td_progress *progress, td_error *err);
+/* The same with the parts chosen one by one (td_study_run: with_analysis
+ * computes both parts). */
+td_status td_study_run_parts(td_study *s, const td_params *p, td_film_cache *cache, const td_study_parts *parts,
+                             const td_progress *progress, td_error *err);
 void td_study_free(td_study *s);
 
 #endif

@@ -543,6 +543,113 @@ static td_status fig_frequency_response(builder *b)
     return TD_OK;
 }
 
+/* The film's effect on the frequency response: peak-to-peak of x of the
+ * enhanced and the conventional model (log scale: it spans two decades)
+ * above, their difference in % below, one column per sweep direction, all
+ * on common scales; the values where the period or the impact regime
+ * differ are marked on the difference. */
+static td_status fig_compare(builder *b)
+{
+    const td_sweep_result *r = &b->s->compare;
+    if (!r->has_compare || r->n < 2)
+        return TD_ERR_INVALID;
+    b->fig.rows = 2;
+    b->fig.cols = 2;
+    b->fig.share_x = true;
+    b->fig.width_pt = 493; /* 174 mm, a double column */
+    b->fig.height_pt = 430;
+    static const char *const titles[2][2] = {{"(a) speed up", "(b) speed down"},
+                                             {"(c) speed up: film effect", "(d) speed down: film effect"}};
+    static const char *const pp_cols[2][2] = {{"pp_x_enhanced_up", "pp_x_conventional_up"},
+                                              {"pp_x_enhanced_down", "pp_x_conventional_down"}};
+    static const char *const d_cols[2] = {"delta_pp_x_percent_enhanced_up", "delta_pp_x_percent_enhanced_down"};
+    static const char *const m_cols[2] = {"delta_pp_x_percent_enhanced_up_where_regime_changed",
+                                          "delta_pp_x_percent_enhanced_down_where_regime_changed"};
+    const td_sweep_branch *br[2] = {r->has_up ? &r->up : NULL, r->has_down ? &r->down : NULL};
+    const td_sweep_branch *cv[2] = {r->has_up ? &r->compare_up : NULL, r->has_down ? &r->compare_down : NULL};
+    const td_sweep_delta *dl[2] = {r->has_up ? &r->delta_up : NULL, r->has_down ? &r->delta_down : NULL};
+    const double x_lo = r->omega_e[0], x_hi = r->omega_e[r->n - 1];
+    /* the figure's long axis label would crowd two columns */
+    static const char *const xlabel = "\\omega_{e} = f_{mesh} / f_{n}";
+    /* the panels row by row: the p-p row, then the difference row */
+    td_panel *top[2], *bottom[2];
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (int d = 0; d < 2; d++) {
+        top[d] = add_panel(b, titles[0][d], xlabel, d == 0 ? "peak-to-peak of x = DTE / b" : NULL);
+        top[d]->x.lo = x_lo;
+        top[d]->x.hi = x_hi;
+        top[d]->y.log = true;
+        top[d]->legend = d == 0;
+        top[d]->grid = true;
+        if (!br[d])
+            continue;
+        td_series *e = add_series(top[d], model_label[ENHANCED], pp_cols[d][0], r->omega_e, br[d]->pp_x, r->n,
+                                  TD_SERIES_LINE);
+        e->width = 1.3;
+        e->color = 1;
+        td_series *c = add_series(top[d], model_label[CONVENTIONAL], pp_cols[d][1], r->omega_e, cv[d]->pp_x, r->n,
+                                  TD_SERIES_LINE);
+        c->width = 1.3;
+        c->color = 0;
+        c->dashed = true;
+        for (int i = 0; i < r->n; i++) {
+            lo = fmin(lo, fmin(br[d]->pp_x[i], cv[d]->pp_x[i]));
+            hi = fmax(hi, fmax(br[d]->pp_x[i], cv[d]->pp_x[i]));
+        }
+    }
+    /* whole decades, the same in both columns, so that up and down compare at a glance */
+    if (lo > 0.0 && hi > lo)
+        for (int d = 0; d < 2; d++) {
+            top[d]->y.lo = pow(10.0, floor(log10(lo)));
+            top[d]->y.hi = pow(10.0, ceil(log10(hi)));
+        }
+    double dlo = 0.0, dhi = 0.0;
+    for (int d = 0; d < 2; d++) {
+        bottom[d] = add_panel(b, titles[1][d], xlabel,
+                              d == 0 ? "p-p / p-p_{conventional} \\minus 1 (%)" : NULL);
+        bottom[d]->x.lo = x_lo;
+        bottom[d]->x.hi = x_hi;
+        bottom[d]->grid = true;
+        /* one legend for the row, in the first panel */
+        bottom[d]->legend = d == 0;
+        int changed = 0;
+        if (dl[d]) {
+            td_series *s = add_series(bottom[d], "enhanced vs conventional", d_cols[d], r->omega_e,
+                                      dl[d]->pp_x_percent, r->n, TD_SERIES_LINE);
+            s->width = 1.3;
+            s->color = 6;
+            for (int i = 0; i < r->n; i++) {
+                changed += dl[d]->regime_changed[i];
+                if (isfinite(dl[d]->pp_x_percent[i])) {
+                    dlo = fmin(dlo, dl[d]->pp_x_percent[i]);
+                    dhi = fmax(dhi, dl[d]->pp_x_percent[i]);
+                }
+            }
+        }
+        /* the marker series is there even when empty: the legend names it */
+        double *x = scratch_alloc(&b->sc, changed > 0 ? changed : 1), *y = scratch_alloc(&b->sc, changed > 0 ? changed : 1);
+        if (!x || !y)
+            return TD_ERR_NOMEM;
+        for (int i = 0, k = 0; dl[d] && i < r->n; i++)
+            if (dl[d]->regime_changed[i]) {
+                x[k] = r->omega_e[i];
+                y[k++] = dl[d]->pp_x_percent[i];
+            }
+        td_series *m = add_series(bottom[d], "period or regime changed", m_cols[d], x, y, changed,
+                                  TD_SERIES_SCATTER);
+        m->width = 5.5;
+        m->color = 3;
+    }
+    /* a common scale with room above the data for the legend */
+    double dtop = dhi + 0.3 * (dhi - dlo);
+    td_ticks_nice_range(&dlo, &dtop, 5, false);
+    for (int d = 0; d < 2; d++) {
+        bottom[d]->y.lo = dlo;
+        bottom[d]->y.hi = dtop;
+    }
+    return TD_OK;
+}
+
 static td_status fig_spectrum(builder *b)
 {
     const td_spectrum *sp = &b->s->spectrum;
@@ -622,59 +729,64 @@ typedef struct {
 } figure_def;
 
 static const figure_def defs[] = {
-    {{"conventional-displacement", "conventional model: dynamic transmission error from rest (Fig. 6a)", false},
+    {{"conventional-displacement", "conventional model: dynamic transmission error from rest (Fig. 6a)", false, false},
      fig_conventional_x},
-    {{"conventional-velocity", "conventional model: velocity (Fig. 6b)", false}, fig_conventional_v},
-    {{"conventional-acceleration", "conventional model: acceleration (Fig. 6c)", false}, fig_conventional_a},
-    {{"conventional-phase-plane", "conventional model: phase plane, transient and steady orbit (Fig. 6d)", false},
+    {{"conventional-velocity", "conventional model: velocity (Fig. 6b)", false, false}, fig_conventional_v},
+    {{"conventional-acceleration", "conventional model: acceleration (Fig. 6c)", false, false}, fig_conventional_a},
+    {{"conventional-phase-plane", "conventional model: phase plane, transient and steady orbit (Fig. 6d)", false, false},
      fig_conventional_phase},
-    {{"conventional-poincare", "conventional model: Poincare map (Fig. 6e)", false}, fig_conventional_poincare},
-    {{"pressure-film-profiles", "pressure and film thickness at approach, pitch and recession (Fig. 7)", false},
+    {{"conventional-poincare", "conventional model: Poincare map (Fig. 6e)", false, false}, fig_conventional_poincare},
+    {{"pressure-film-profiles", "pressure and film thickness at approach, pitch and recession (Fig. 7)", false, false},
      fig_profiles},
-    {{"oil-film-stiffness-along-loa", "oil film normal stiffness along the line of action (Fig. 8a)", false},
+    {{"oil-film-stiffness-along-loa", "oil film normal stiffness along the line of action (Fig. 8a)", false, false},
      fig_film_stiffness},
-    {{"oil-film-normal-damping-along-loa", "oil film normal damping along the line of action (Fig. 8b)", false},
+    {{"oil-film-normal-damping-along-loa", "oil film normal damping along the line of action (Fig. 8b)", false, false},
      fig_film_normal_damping},
-    {{"stiffness-along-loa", "mesh, oil film and combined stiffness along the line of action (Fig. 9a)", false},
+    {{"stiffness-along-loa", "mesh, oil film and combined stiffness along the line of action (Fig. 9a)", false, false},
      fig_stiffness_loa},
-    {{"normal-damping-along-loa", "mesh, oil film and combined normal damping (Fig. 9b)", false}, fig_damping_loa},
-    {{"tangential-damping-along-loa", "oil film tangential damping along the line of action (Fig. 9c)", false},
+    {{"normal-damping-along-loa", "mesh, oil film and combined normal damping (Fig. 9b)", false, false}, fig_damping_loa},
+    {{"tangential-damping-along-loa", "oil film tangential damping along the line of action (Fig. 9c)", false, false},
      fig_tangential_loa},
-    {{"stiffness-vs-conventional-histories", "film stiffness vs conventional: x, v and a histories (Fig. 10a-c)", false},
+    {{"stiffness-vs-conventional-histories", "film stiffness vs conventional: x, v and a histories (Fig. 10a-c)", false, false},
      fig_stiffness_histories},
-    {{"stiffness-vs-conventional-phase-plane", "film stiffness vs conventional: steady orbits (Fig. 10)", false},
+    {{"stiffness-vs-conventional-phase-plane", "film stiffness vs conventional: steady orbits (Fig. 10)", false, false},
      fig_stiffness_phase},
-    {{"stiffness-vs-conventional-poincare", "film stiffness vs conventional: Poincare maps (Fig. 10)", false},
+    {{"stiffness-vs-conventional-poincare", "film stiffness vs conventional: Poincare maps (Fig. 10)", false, false},
      fig_stiffness_poincare},
-    {{"normal-damping-vs-conventional-histories", "normal damping vs conventional: x, v and a histories (Fig. 11a-c)", false},
+    {{"normal-damping-vs-conventional-histories", "normal damping vs conventional: x, v and a histories (Fig. 11a-c)", false, false},
      fig_normal_histories},
-    {{"normal-damping-vs-conventional-phase-plane", "normal damping vs conventional: steady orbits (Fig. 11)", false},
+    {{"normal-damping-vs-conventional-phase-plane", "normal damping vs conventional: steady orbits (Fig. 11)", false, false},
      fig_normal_phase},
-    {{"normal-damping-vs-conventional-poincare", "normal damping vs conventional: Poincare maps (Fig. 11)", false},
+    {{"normal-damping-vs-conventional-poincare", "normal damping vs conventional: Poincare maps (Fig. 11)", false, false},
      fig_normal_poincare},
-    {{"tangential-damping-vs-conventional-histories", "tangential damping vs conventional: x, v and a histories (Fig. 12a-c)", false},
+    {{"tangential-damping-vs-conventional-histories", "tangential damping vs conventional: x, v and a histories (Fig. 12a-c)", false, false},
      fig_tangential_histories},
     {{"tangential-damping-vs-conventional-phase-plane",
-      "tangential damping vs conventional: steady orbits (Fig. 12)", false},
+      "tangential damping vs conventional: steady orbits (Fig. 12)", false, false},
      fig_tangential_phase},
-    {{"tangential-damping-vs-conventional-poincare", "tangential damping vs conventional: Poincare maps (Fig. 12)", false},
+    {{"tangential-damping-vs-conventional-poincare", "tangential damping vs conventional: Poincare maps (Fig. 12)", false, false},
      fig_tangential_poincare},
-    {{"enhanced-vs-conventional-histories", "enhanced (all three terms) vs conventional: x, v and a histories (Fig. 13a-c)", false},
+    {{"enhanced-vs-conventional-histories", "enhanced (all three terms) vs conventional: x, v and a histories (Fig. 13a-c)", false, false},
      fig_enhanced_histories},
-    {{"enhanced-vs-conventional-phase-plane", "enhanced vs conventional: steady orbits (Fig. 13)", false},
+    {{"enhanced-vs-conventional-phase-plane", "enhanced vs conventional: steady orbits (Fig. 13)", false, false},
      fig_enhanced_phase},
-    {{"enhanced-vs-conventional-poincare", "enhanced vs conventional: Poincare maps (Fig. 13)", false},
+    {{"enhanced-vs-conventional-poincare", "enhanced vs conventional: Poincare maps (Fig. 13)", false, false},
      fig_enhanced_poincare},
-    {{"mesh-stiffness-models", "mesh stiffness over one cycle: Ishikawa, ISO 6336, potential energy", false},
+    {{"mesh-stiffness-models", "mesh stiffness over one cycle: Ishikawa, ISO 6336, potential energy", false, false},
      fig_stiffness_models},
-    {{"pressure-surface", "3-D: pressure over the contact and the mesh position", false}, fig_pressure_surface},
-    {{"film-surface", "3-D: film thickness over the contact and the mesh position", false}, fig_film_surface},
-    {{"bifurcation-omega-e", "beyond the paper: Poincare points sweeping the speed up and down", true},
+    {{"pressure-surface", "3-D: pressure over the contact and the mesh position", false, false}, fig_pressure_surface},
+    {{"film-surface", "3-D: film thickness over the contact and the mesh position", false, false}, fig_film_surface},
+    {{"bifurcation-omega-e", "beyond the paper: Poincare points sweeping the speed up and down", true, false},
      fig_bifurcation},
-    {{"frequency-response-omega-e", "beyond the paper: first-harmonic amplitude, up and down sweeps", true},
+    {{"frequency-response-omega-e", "beyond the paper: first-harmonic amplitude, up and down sweeps", true, false},
      fig_frequency_response},
-    {{"spectrum-conventional", "beyond the paper: spectrum of the steady DTE in mesh orders", true}, fig_spectrum},
-    {{"basin-of-attraction", "beyond the paper: basins of attraction where up and down sweeps differ", true},
+    {{"frequency-response-vs-conventional",
+      "beyond the paper: enhanced vs conventional frequency response (p-p of x), up and down, and the difference "
+      "in %",
+      true, true},
+     fig_compare},
+    {{"spectrum-conventional", "beyond the paper: spectrum of the steady DTE in mesh orders", true, false}, fig_spectrum},
+    {{"basin-of-attraction", "beyond the paper: basins of attraction where up and down sweeps differ", true, false},
      fig_basin},
 };
 
@@ -712,7 +824,11 @@ td_status td_figures_write(const td_study *s, int i, const char *dir, td_format 
     if (!has_everything(s))
         return td_fail(err, TD_ERR_INVALID, "the study is incomplete (%d of %d models ran)", s->ran,
                        TD_STUDY_MODELS);
-    if (defs[i].e.analysis && !s->has_analysis)
+    if (defs[i].e.compare && !s->has_compare)
+        return td_fail(err, TD_ERR_INVALID,
+                       "figure %s needs the study's compare part (the enhanced sweep against the conventional)",
+                       defs[i].e.name);
+    if (defs[i].e.analysis && !defs[i].e.compare && !s->has_analysis)
         return td_fail(err, TD_ERR_INVALID, "figure %s needs the study's sweep and basin (with_analysis)",
                        defs[i].e.name);
     if (fmt == TD_FORMAT_AUTO)

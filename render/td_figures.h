@@ -14,6 +14,7 @@ typedef struct {
     const char *name;     /* file name without extension */
     const char *caption;  /* what it shows, and the paper's figure it matches */
     bool analysis;        /* beyond the paper: needs the study's analysis part (sweep, spectrum, basin) */
+    bool compare;         /* needs the study's compare part instead (the enhanced sweep against the conventional) */
 } td_figure_entry;
 
 int td_figures_count(void);

@@ -1,7 +1,8 @@
 /* The figure set: every figure is written, decodes, has the size asked
  * for, is not blank, and has its data beside it; SVG and PDF have valid
  * headers; the 3-D surfaces render (offscreen, no display). The study runs
- * at a light resolution (241 EHL nodes, 60 mesh periods) to stay quick. */
+ * at a light resolution (241 EHL nodes, 60 mesh periods, 6 values in the
+ * compare sweep) to stay quick. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -30,7 +31,9 @@ static int setup(void **state)
     p.periods = 60;
     p.steady_periods = 20;
     td_error err;
-    if (td_study_run(&S, &p, NULL, true, NULL, &err) != TD_OK) {
+    /* the compare part at 6 values: each costs a film table */
+    td_study_parts parts = {true, true, 6};
+    if (td_study_run_parts(&S, &p, NULL, &parts, NULL, &err) != TD_OK) {
         fprintf(stderr, "study: %s\n", err.msg);
         return -1;
     }
@@ -133,7 +136,8 @@ static void every_figure_as_png(void **state)
 static void svg_and_pdf_headers(void **state)
 {
     (void)state;
-    const char *names[] = {"stiffness-along-loa", "pressure-surface", "enhanced-vs-conventional-histories"};
+    const char *names[] = {"stiffness-along-loa", "pressure-surface", "enhanced-vs-conventional-histories",
+                           "frequency-response-vs-conventional"};
     const td_format fmts[] = {TD_FORMAT_SVG, TD_FORMAT_PDF};
     for (size_t k = 0; k < sizeof names / sizeof names[0]; k++)
         for (int f = 0; f < 2; f++) {
@@ -155,6 +159,68 @@ static void svg_and_pdf_headers(void **state)
         }
 }
 
+/* The comparison figure draws the study's compare sweep: its CSV holds the
+ * two models' p-p and the difference per value, as the sweep has them. */
+static void compare_figure_data(void **state)
+{
+    (void)state;
+    const td_sweep_result *r = &S.compare;
+    assert_true(S.has_compare && r->has_compare && r->n == 6);
+    assert_string_equal(r->model, "enhanced");
+    int i = td_figures_find("frequency-response-vs-conventional");
+    assert_true(i >= 0);
+    assert_true(td_figures_entry(i)->analysis && td_figures_entry(i)->compare);
+    char path[4200], csv[4300];
+    td_error err;
+    assert_int_equal(td_figures_write(&S, i, dir, TD_FORMAT_PNG, 100, path, sizeof path, &err), TD_OK);
+    snprintf(csv, sizeof csv, "%.*s.csv", (int)(strlen(path) - 4), path);
+    FILE *f = fopen(csv, "r");
+    assert_non_null(f);
+    char line[8192];
+    int col_e = -1, col_c = -1, col_d = -1, row = 0;
+    while (fgets(line, sizeof line, f)) {
+        if (line[0] == '#')
+            continue;
+        char *save = NULL;
+        int c = 0;
+        if (col_e < 0) {
+            for (char *t = strtok_r(line, ",\n", &save); t; t = strtok_r(NULL, ",\n", &save), c++) {
+                if (strcmp(t, "pp_x_enhanced_up") == 0)
+                    col_e = c;
+                else if (strcmp(t, "pp_x_conventional_up") == 0)
+                    col_c = c;
+                else if (strcmp(t, "delta_pp_x_percent_enhanced_down") == 0)
+                    col_d = c;
+            }
+            assert_true(col_e >= 0 && col_c >= 0 && col_d >= 0);
+            continue;
+        }
+        /* fields may be empty (the marker columns): split by hand */
+        double v[64];
+        int nv = 0;
+        for (char *q = line; nv < 64;) {
+            v[nv++] = *q == ',' || *q == '\n' ? NAN : strtod(q, NULL);
+            q = strchr(q, ',');
+            if (!q)
+                break;
+            q++;
+        }
+        assert_true(row < r->n && nv > col_d);
+        assert_true(fabs(v[col_e] - r->up.pp_x[row]) <= 1e-9 * r->up.pp_x[row]);
+        assert_true(fabs(v[col_c] - r->compare_up.pp_x[row]) <= 1e-9 * r->compare_up.pp_x[row]);
+        double dd = 100.0 * (r->down.pp_x[row] - r->compare_down.pp_x[row]) / r->compare_down.pp_x[row];
+        assert_true(fabs(v[col_d] - dd) < 1e-6 * (1.0 + fabs(dd)));
+        row++;
+    }
+    fclose(f);
+    assert_int_equal(row, r->n);
+    /* a study without the compare part refuses the figure, saying why */
+    td_study bare = S;
+    bare.has_compare = false;
+    assert_int_equal(td_figures_write(&bare, i, dir, TD_FORMAT_PNG, 100, path, sizeof path, &err), TD_ERR_INVALID);
+    assert_non_null(strstr(err.msg, "compare part"));
+}
+
 static void unwritable_directory(void **state)
 {
     (void)state;
@@ -171,6 +237,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(every_figure_as_png),
         cmocka_unit_test(svg_and_pdf_headers),
+        cmocka_unit_test(compare_figure_data),
         cmocka_unit_test(unwritable_directory),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
