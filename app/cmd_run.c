@@ -30,6 +30,8 @@ static void usage(void)
          "  --help                   this text\n"
          "\n"
          "x is the dynamic transmission error over the half backlash b, t = omega_n * time.\n"
+         "Settling: the first time (mesh periods, from rest) after which |x(t) - x(t - pT)| < 0.001\n"
+         "stays so to the end, p the period; first overshoot: the first maximum of x.\n"
          "A model with an oil-film term needs the film table (a few seconds the first time;\n"
          "then from the cache in ~/.cache/tribodyn, or $TRIBODYN_CACHE_DIR).");
 }
