@@ -89,9 +89,9 @@ static double barycentric(const double *x, const double *v, int k, int step, dou
 static double ko_interpolate(const td_pwgrid *g, int z, const int *idx, int k, double *k_o)
 {
     const int a = g->first[z], b = g->first[z + 1] - 1;
-    if (k == b - a + 1)
+    if (k == b - a + 1 || k < 2)
         return 0.0;
-    double x[KO_MAX_PER_ZONE], lv[KO_MAX_PER_ZONE];
+    double x[KO_MAX_PER_ZONE] = {0}, lv[KO_MAX_PER_ZONE] = {0};
     bool positive = true;
     for (int j = 0; j < k; j++) {
         x[j] = g->x[idx[j]];
@@ -394,7 +394,7 @@ static td_status stiffness_at(build *b, int i, const td_ehl_case *c, bool *ok, t
     if (!solved(st, &r))
         return st;
     *ok = st == TD_OK;
-    film_response f;
+    film_response f = {0};
     const double increment = b->p->film_increment;
     if (increment > 0.0) {
         bool inc_ok = true;
@@ -422,7 +422,7 @@ static td_status derive_at(build *b, int i, td_error *e)
     if (st != TD_OK)
         return st;
     td_ehl_state_restore(b->D, b->state[i]);
-    film_response f;
+    film_response f = {0};
     bool ok = true;
     if (increment > 0.0) {
         /* the base profiles: the march's step again, from its own solution */
@@ -518,7 +518,7 @@ td_status td_film_table_build(td_film_table *t, const td_gear *g, const td_path 
     pthread_mutex_init(&b.lock, NULL);
     pthread_cond_init(&b.more, NULL);
     b.ok_t = calloc((size_t)n * 4, 1);
-    b.state = calloc((size_t)n, sizeof *b.state);
+    b.state = calloc((size_t)n, sizeof(td_ehl_state *));
     int ko_idx[TD_PW_MAX_ZONES][KO_MAX_PER_ZONE], ko_k[TD_PW_MAX_ZONES];
     /* solvers are made here, on one thread: FFTW plans them */
     if (!b.ok_t || !b.state)

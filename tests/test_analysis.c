@@ -225,7 +225,8 @@ static double osc_settling(const linear_osc *o, int periods, double tol)
 static void osc_first_peak(const linear_osc *o, double *x, double *periods)
 {
     const double T = 2.0 * M_PI / o->w, h = T / 8192;
-    for (double t = h;; t += h) {
+    for (long k = 1;; k++) {
+        const double t = k * h;
         if (!(osc_v(o, t) > 0.0 && osc_v(o, t + h) <= 0.0))
             continue;
         double lo = t, hi = t + h;

@@ -196,7 +196,7 @@ static void compare_figure_data(void **state)
             continue;
         }
         /* fields may be empty (the marker columns): split by hand */
-        double v[64];
+        double v[64] = {0};
         int nv = 0;
         for (char *q = line; nv < 64;) {
             v[nv++] = *q == ',' || *q == '\n' ? NAN : strtod(q, NULL);
@@ -205,7 +205,8 @@ static void compare_figure_data(void **state)
                 break;
             q++;
         }
-        assert_true(row < r->n && nv > col_d);
+        if (!(row < r->n && nv > col_d && nv > col_e && nv > col_c))
+            fail_msg("row %d: %d fields", row, nv);
         assert_true(fabs(v[col_e] - r->up.pp_x[row]) <= 1e-9 * r->up.pp_x[row]);
         assert_true(fabs(v[col_c] - r->compare_up.pp_x[row]) <= 1e-9 * r->compare_up.pp_x[row]);
         double dd = 100.0 * (r->down.pp_x[row] - r->compare_down.pp_x[row]) / r->compare_down.pp_x[row];
