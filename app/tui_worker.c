@@ -140,17 +140,16 @@ static td_status figures_job(tui_worker *w)
 }
 
 /* The sweep takes the figure set's range and periods (TD_STUDY_SWEEP_*,
- * 150 + 50 periods: under a second for the conventional model). A film
- * model needs a film table per speed, about 0.4 s each from a cold cache
- * (3 MB on disk): it takes every third of those speeds, 34, so that a cold
- * sweep takes about 15 s rather than 40 and the models still compare at
- * the same speeds. */
-_Static_assert((TD_STUDY_SWEEP_STEPS - 1) % 3 == 0, "the film sweep takes every third value of the set's");
-
+ * 150 + 50 periods: under a second for the conventional model, 100
+ * values). A film model needs a film table per speed, about 0.35 s each
+ * from a cold cache (3 MB on disk): it takes the speeds of the set's
+ * comparison sweep (TD_STUDY_COMPARE_STEPS, 29: omega_e every 0.05), so a
+ * cold sweep takes about 10 s, not the 35 of 100 tables, and its tables
+ * are the ones that P and tribodyn figures build (and the other way round). */
 int tui_sweep_steps(const td_params *p)
 {
     bool film = !p->osc_enabled && (p->film_stiffness || p->normal_damping || p->tangential_damping);
-    return film ? (TD_STUDY_SWEEP_STEPS - 1) / 3 + 1 : TD_STUDY_SWEEP_STEPS;
+    return film ? TD_STUDY_COMPARE_STEPS : TD_STUDY_SWEEP_STEPS;
 }
 
 /* The model the switches select, swept over omega_e; the film tables come

@@ -98,7 +98,7 @@ expect "mesh order" "S: the spectrum view"
 expect "enhanced: spectrum of the steady DTE" "S: the spectrum of the model on screen, labelled"
 keys B
 expect "first-harmonic amplitude" "B: the sweep view (computed on demand)"
-expect "enhanced model: omega_e sweep, 34 values" "B sweeps the model on screen, labelled"
+expect "enhanced model: omega_e sweep, 29 values" "B sweeps the model on screen, labelled"
 wait_for "ready"
 keys 0
 expect "pressure over the contact" "0: the 3-D view through chafa"
@@ -160,17 +160,17 @@ keys q
 expect "EXITED-0" "no unsaved edits after the save: q quits at once"
 
 # ---- the sweep and the spectrum are of the model on screen ----
-# (the tour's cache holds the film tables of the 34 speeds: these sweeps are quick)
+# (the tour's cache holds the film tables of the 29 speeds: these sweeps are quick)
 start xterm-256color C.UTF-8
 expect "period-1" "the paper's case (sweeps and spectra)"
 keys s
 expect "stiffness S:on N:off T:off" "s switches the film stiffness on"
 wait_for "running:" absent
 keys B
-expect "stiffness model: omega_e sweep, 34 values" "B after s sweeps the stiffness model, labelled"
+expect "stiffness model: omega_e sweep, 29 values" "B after s sweeps the stiffness model, labelled"
 wait_for "running:" absent || fail "the stiffness sweep ends"
 keys t
-expect "custom S+T model: omega_e sweep, 34 values" "a switch changed in the sweep view sweeps the new model"
+expect "custom S+T model: omega_e sweep, 29 values" "a switch changed in the sweep view sweeps the new model"
 wait_for "running:" absent || fail "the custom sweep ends"
 keys t S
 expect "stiffness: spectrum of the steady DTE" "S shows the spectrum of the model on screen"
@@ -191,7 +191,7 @@ keys q n
 expect "EXITED-0" "quits after the sweeps"
 
 # Esc during a film sweep: cold tables at ten times the positions (about
-# 0.6 s each at 241 nodes, 34 of them: the sweep is still running when Esc
+# 0.6 s each at 241 nodes, 29 of them: the sweep is still running when Esc
 # comes), in a cache of their own; the previous (conventional) sweep stays,
 # marked as such
 TUI_ARGS="--set solver.path_positions=2001"
