@@ -31,7 +31,7 @@ find_package(OpenMP REQUIRED COMPONENTS C)
 # fftw_make_planner_thread_safe (td_spectrum plans on any thread)
 find_library(FFTW_THREADS fftw3_threads REQUIRED)
 target_link_libraries(tdcore PUBLIC OpenMP::OpenMP_C ${FFTW_THREADS})
-target_link_libraries(tdcore PUBLIC PkgConfig::INIH PkgConfig::FFTW PkgConfig::LAPACKE Threads::Threads ${CMAKE_DL_LIBS}
+target_link_libraries(tdcore PUBLIC PkgConfig::INIH PkgConfig::FFTW PkgConfig::LAPACKE PkgConfig::BLAS Threads::Threads ${CMAKE_DL_LIBS}
                       ${SUNDIALS_ARKODE} ${SUNDIALS_NVECSERIAL} ${MATH_LIBRARY})
 # The EHL solver's inner loops (the banded triangular solves, the Jacobian
 # products, the Gram-Schmidt of GMRES) are short loops over contiguous

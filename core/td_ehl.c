@@ -10,6 +10,8 @@
 #include <time.h>
 
 #include "td_ehl_internal.h"
+/* after fftw3.h: the BLAS's header brings complex.h, which would change fftw_complex */
+#include <cblas.h>
 #include "td_film_formulas.h"
 #include "td_rheology.h"
 
@@ -29,6 +31,7 @@ struct td_ehl_state {
     td_ehl_case cs; /* the case solved: restoring rebuilds its scaling */
     bool have_solution;
     double *prev_x, *prev_rhoh; /* the previous time level (td_ehl_commit) */
+    double prev_curv;
     bool have_prev;
 };
 
@@ -40,6 +43,146 @@ void td_ehl_opts_default(td_ehl_opts *o)
     o->max_cycles = 40;
     o->tol = 1e-8;
     o->load_tol = 1e-8;
+    o->far_cells = 0;
+    o->x_far = 0.0;
+}
+
+int td_ehl_opts_nodes(const td_ehl_opts *o)
+{
+    return o->nodes + (o->far_cells > 0 ? o->far_cells : 0);
+}
+
+/* ---- the grid ----
+ * Uniform (the paper's): nodes x_in + i h. With a stretched inlet: the
+ * same uniform nodes over [x_in, x_out] (the lattice, where the pressure
+ * varies on the scale of the Hertz zone) and before them far_cells cells
+ * growing by a constant ratio r, the first r h long, to x_far: the long,
+ * slowly varying inlet that floods a light load then costs a few dozen
+ * nodes instead of thousands, and the ratio of neighbouring spacings is r
+ * everywhere (no jump that would cost the finite volumes an order). */
+
+/* r + r^2 + ... + r^m */
+static double geometric_sum(double r, int m)
+{
+    double sum = 0.0, t = 1.0;
+    for (int q = 0; q < m; q++) {
+        t *= r;
+        sum += t;
+    }
+    return sum;
+}
+
+/* The ratio r > 1 with h (r + r^2 + ... + r^m) = length (> m h). */
+static double growth_ratio(double h, int m, double length)
+{
+    const double target = length / h;
+    double lo = 1.0, hi = 2.0;
+    while (geometric_sum(hi, m) < target)
+        hi *= 2.0;
+    for (int k = 0; k < 200 && hi - lo > 1e-15 * hi; k++) {
+        double mid = 0.5 * (lo + hi);
+        if (geometric_sum(mid, m) < target)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+/* The nodes. A coarse grid (the nested starts) takes every other node of
+ * the finer lattice and all of its stretched inlet: halving those few
+ * cells too would leave the coarsest grids two or four cells for tens of
+ * half-widths, on which Newton finds no useful start. */
+static void build_grid(td_ehl *s, const double *finer)
+{
+    const int n = s->n, u0 = s->u0;
+    for (int k = 0; u0 + k < n; k++)
+        s->X[u0 + k] = s->o.x_in + k * s->h;
+    if (u0 == 0)
+        return;
+    if (finer) {
+        memcpy(s->X, finer, (size_t)u0 * sizeof *s->X);
+        return;
+    }
+    const double r = growth_ratio(s->h, u0, s->o.x_in - s->o.x_far);
+    double w = s->h;
+    for (int q = 1; q <= u0; q++) {
+        w *= r;
+        s->X[u0 - q] = s->X[u0 - q + 1] - w;
+    }
+    s->X[0] = s->o.x_far; /* not a rounding away */
+}
+
+/* The flooded grid's lattice starts at -3 half-widths (at Table 1's E,
+ * 17 % of the peak pressure and 16 % of the load lie upstream of it) and
+ * its stretched cells grow by at most 10 %: h_c, h_min and p_max within
+ * 0.02 % of a uniform grid over the same domain at A, P and E (test_ehl).
+ * Starting at -4 with 15 % growth is as close for 16 % more nodes; at
+ * -2.5 or with 15 % growth the error doubles. */
+#define FLOODED_START -3.0
+#define FLOODED_GROWTH 1.10
+
+void td_ehl_opts_flooded(td_ehl_opts *o, double moes_m)
+{
+    const double h = (o->x_out - o->x_in) / (o->nodes - 1);
+    const double m = moes_m > 0.0 && isfinite(moes_m) ? fmin(moes_m, 1.0) : 1.0;
+    const double x_in = FLOODED_START, x_out = fmax(2.0, 1.2 + 0.7 / m);
+    int cells = (int)ceil((x_out - x_in) / h - 1e-9);
+    cells = (cells + 15) / 16 * 16;
+    o->x_in = x_in;
+    o->x_out = x_in + cells * h;
+    o->nodes = cells + 1;
+    o->x_far = -40.0 / m;
+    int far = 16;
+    while (far < 4096 && growth_ratio(h, far, o->x_in - o->x_far) > FLOODED_GROWTH)
+        far += 2;
+    o->far_cells = far;
+}
+
+/* X_i+1 - X_i: the lattice's h exactly, so that the uniform part's
+ * coefficients are the uniform grid's to the last bit */
+static double spacing(const td_ehl *s, int i)
+{
+    return i >= s->u0 ? s->h : s->X[i + 1] - s->X[i];
+}
+
+/* The finite-volume coefficients of td_ehl_internal.h. On a uniform
+ * spacing every one is the uniform grid's number exactly (h/h = 1,
+ * h (h + h)/2 = h^2, (1 + 1/2)/h = 1.5/h ...): the paper's grid gives the
+ * same solutions bit for bit as before the stretched inlet existed.
+ * The wedge term: the flux rho* H through the face between i and i+1 by
+ * linear upwind extrapolation, w_i + (w_i - w_i-1) (he/2)/hw, and the
+ * difference of the two face fluxes over V_i (the second-order upwind
+ * 1.5, -2, 0.5 of a uniform spacing); first order at the first interior
+ * node, as before. */
+static void grid_coefficients(td_ehl *s)
+{
+    const int n = s->n;
+    const double h = s->h;
+    for (int i = 0; i < n; i++) {
+        const double hw = i > 0 ? spacing(s, i - 1) : 0.0, he = i < n - 1 ? spacing(s, i) : 0.0;
+        s->gd[i] = hw + he;
+        if (i == 0 || i == n - 1) {
+            s->rw[i] = s->re[i] = s->pq[i] = s->lw[i] = s->wc0[i] = s->wc1[i] = s->wc2[i] = 0.0;
+            continue;
+        }
+        const double V = 0.5 * (hw + he);
+        s->rw[i] = h / hw;
+        s->re[i] = h / he;
+        s->pq[i] = h * V;
+        s->lw[i] = V / h;
+        if (i >= 2) {
+            const double a = he / (2.0 * hw), b = hw / (2.0 * spacing(s, i - 2));
+            s->wc0[i] = (1.0 + a) / V;
+            s->wc1[i] = -(a + 1.0 + b) / V;
+            s->wc2[i] = b / V;
+        } else {
+            s->wc0[i] = 1.0 / V;
+            s->wc1[i] = -1.0 / V;
+            s->wc2[i] = 0.0;
+            s->v1 = V;
+        }
+    }
 }
 
 
@@ -53,11 +196,70 @@ static double kernel(int k, double h)
     return h * (a * (log(fabs(a)) - 1.0) - b * (log(fabs(b)) - 1.0) + log(h));
 }
 
-/* out_i = -(1/pi) sum_j K_|i-j| v_j (the deformation part of H), by FFT */
+/* F(u) = u (ln|u| - 1), the antiderivative of ln|u| with F(0) = 0 */
+static double antiderivative(double u)
+{
+    return u == 0.0 ? 0.0 : u * (log(fabs(u)) - 1.0);
+}
+
+/* int_a^b ln|x - t| dt = F(x - a) - F(x - b), the same kernel for a cell
+ * of any width. Far from the cell (width w, its middle at distance d,
+ * w < |d|/10) the two F nearly cancel; there the series
+ * w [ln|d| - sum_k 2 (w/2d)^k / (k (k + 1))] over even k (to k = 8; the
+ * next term is below 1e-15 w) keeps the digits. */
+static double cell_integral(double x, double a, double b)
+{
+    const double w = b - a, d = x - 0.5 * (a + b);
+    if (w < 0.1 * fabs(d)) {
+        const double q = (w / d) * (w / d);
+        return w * (log(fabs(d)) - q * (1.0 / 24.0 + q * (1.0 / 320.0 + q * (1.0 / 2688.0 + q / 18432.0))));
+    }
+    return antiderivative(x - a) - antiderivative(x - b);
+}
+
+/* The cell of node j (1 <= j <= n-2): from the midpoint with j-1 to that with j+1. */
+static void cell_of(const td_ehl *s, int j, double *a, double *b)
+{
+    *a = s->X[j] - 0.5 * spacing(s, j - 1);
+    *b = s->X[j] + 0.5 * spacing(s, j);
+}
+
+/* The couplings of a stretched inlet that the lattice's FFT does not
+ * cover (dcol by columns, drow by rows: both products then run over long
+ * contiguous vectors, which the BLAS does several times faster than over
+ * columns of a few dozen): every node with the cells of nodes 1..u0 (node u0's cell reaches
+ * half a stretched spacing into the inlet), the stretched nodes with the
+ * lattice cells. Node 0 and n-1 hold P = 0 (the boundary condition). */
+static void direct_couplings(td_ehl *s)
+{
+    const int n = s->n, u0 = s->u0;
+    for (int j = 1; j <= u0; j++) {
+        double a, b;
+        cell_of(s, j, &a, &b);
+        double *col = s->dcol + (size_t)(j - 1) * (size_t)n;
+        for (int i = 0; i < n; i++)
+            col[i] = cell_integral(s->X[i], a, b);
+    }
+    const size_t lattice = (size_t)(n - 2 - u0);
+    for (int j = u0 + 1; j <= n - 2; j++) {
+        double a, b;
+        cell_of(s, j, &a, &b);
+        for (int i = 0; i < u0; i++)
+            s->drow[(size_t)i * lattice + (size_t)(j - u0 - 1)] = cell_integral(s->X[i], a, b);
+    }
+}
+
+/* out_i = -(1/pi) sum_j K_ij v_j (the deformation part of H): by FFT over
+ * the lattice (K_ij = K_|i-j|), and with a stretched inlet the direct sums
+ * of the couplings with its cells (dense products: u0 columns of n and
+ * n - u0 columns of u0, a few dozen cells against the whole grid) */
 void ehl_deform(td_ehl *s, const double *v, double *out)
 {
-    memcpy(s->fin, v, (size_t)s->n * sizeof *s->fin);
-    memset(s->fin + s->n, 0, (size_t)(s->m - s->n) * sizeof *s->fin);
+    const int n = s->n, u0 = s->u0, nl = n - u0;
+    memcpy(s->fin, v + u0, (size_t)nl * sizeof *s->fin);
+    if (u0 > 0)
+        s->fin[0] = 0.0; /* node u0's cell is not a lattice cell: in dcol */
+    memset(s->fin + nl, 0, (size_t)(s->m - nl) * sizeof *s->fin);
     fftw_execute_dft_r2c(s->fwd, s->fin, s->fout);
     for (int k = 0; k <= s->m / 2; k++) {
         double re = s->fout[k][0] * s->khat[k][0] - s->fout[k][1] * s->khat[k][1];
@@ -67,8 +269,15 @@ void ehl_deform(td_ehl *s, const double *v, double *out)
     }
     fftw_execute_dft_c2r(s->bwd, s->fout, s->fin);
     const double scale = -s->kdef / (M_PI * s->m);
-    for (int i = 0; i < s->n; i++)
-        out[i] = s->fin[i] * scale;
+    for (int i = 0; i < nl; i++)
+        out[u0 + i] = s->fin[i] * scale;
+    if (u0 == 0)
+        return;
+    for (int i = 0; i < u0; i++)
+        out[i] = 0.0;
+    const double direct = -s->kdef / M_PI;
+    cblas_dgemv(CblasColMajor, CblasNoTrans, n, u0, direct, s->dcol, n, v + 1, 1, 1.0, out, 1);
+    cblas_dgemv(CblasColMajor, CblasTrans, n - 2 - u0, u0, direct, s->drow, n - 2 - u0, v + u0 + 1, 1, 1.0, out, 1);
 }
 
 /* H = H0 + X^2/2 - (1/pi) sum_j K_|i-j| P_j */
@@ -132,9 +341,12 @@ void td_ehl_runtime_init(void)
     pthread_once(&once, single_threaded_blas_once);
 }
 
-td_ehl *td_ehl_create(const td_ehl_opts *o, td_error *err)
+/* A solver on the grid of o; a coarse grid of a stretched one takes its
+ * inlet nodes from the finer grid (every other one). */
+static td_ehl *create(const td_ehl_opts *o, const double *finer, td_error *err)
 {
     td_ehl_runtime_init();
+    const int far = o->far_cells;
     if (o->nodes < 33 || o->nodes > 16385) {
         td_fail(err, TD_ERR_INVALID, "EHL: %d nodes; use 33 to 16385 (241, 481, 961, 1921 ...)", o->nodes);
         return NULL;
@@ -151,22 +363,41 @@ td_ehl *td_ehl_create(const td_ehl_opts *o, td_error *err)
                 o->max_cycles, o->tol, o->load_tol);
         return NULL;
     }
+    const double h = (o->x_out - o->x_in) / (o->nodes - 1);
+    /* the stretched cells must grow (ratio > 1) away from the lattice (a
+     * coarse grid has its finer grid's) */
+    if (far < 0 || far > 4096 ||
+        (far > 0 && !finer && (!isfinite(o->x_far) || !(o->x_far < o->x_in - far * h * (1.0 + 1e-9))))) {
+        td_fail(err, TD_ERR_INVALID,
+                "EHL: a stretched inlet of %d cells to %g half-widths; it needs 0 to 4096 cells reaching beyond "
+                "x_in - cells x spacing = %g",
+                far, o->x_far, o->x_in - far * h);
+        return NULL;
+    }
     td_ehl *s = calloc(1, sizeof *s);
     if (!s) {
         td_fail(err, TD_ERR_NOMEM, "out of memory for the EHL solver");
         return NULL;
     }
     s->o = *o;
-    const int n = o->nodes;
+    const int n = td_ehl_opts_nodes(o);
     s->n = n;
     s->nu = n - 1;
-    s->h = (o->x_out - o->x_in) / (n - 1);
+    s->u0 = far;
+    s->h = h;
     s->couplings = MAX_BAND;
     s->kl = MAX_BAND + 3;
     s->ku = MAX_BAND + 2;
     s->ldab = 2 * s->kl + s->ku + 1; /* the storage, for the widest band */
     const size_t N = (size_t)s->nu;
-    s->X = calloc((size_t)n * (29 + JC_COUNT), sizeof *s->X);
+    double **arrays[] = {&s->K, &s->P, &s->H, &s->rho, &s->drho, &s->etab, &s->dleta, &s->eps,
+                         &s->epsfac, &s->wfac, &s->rhoh_old, &s->L, &s->diag, &s->trial, &s->dH,
+                         &s->tmp, &s->hcol, &s->z2, &s->de, &s->dw, &s->drh,
+                         &s->fe_g, &s->fe_p, &s->fe_h, &s->fw_g, &s->fw_p, &s->fw_h,
+                         &s->rw, &s->re, &s->pq, &s->wc0, &s->wc1, &s->wc2, &s->lw, &s->gd,
+                         &s->ef, &s->efl, &s->efr};
+    const size_t narrays = sizeof arrays / sizeof arrays[0];
+    s->X = calloc((size_t)n * (1 + narrays + JC_COUNT), sizeof *s->X);
     s->active = calloc((size_t)n * 2, 1);
     s->F = calloc(N * 2, sizeof *s->F);
     s->dx = calloc(N * 2, sizeof *s->dx);
@@ -177,28 +408,28 @@ td_ehl *td_ehl_create(const td_ehl_opts *o, td_error *err)
     s->ipiv = calloc(N, sizeof *s->ipiv);
     s->prev_x = calloc((size_t)n * 5, sizeof *s->prev_x);
     s->out = calloc((size_t)n * 6, sizeof *s->out);
+    /* the lattice's FFT: zero padding to twice its length for a linear convolution */
+    const int nl = n - far;
     s->m = 1;
-    while (s->m < 2 * n)
+    while (s->m < 2 * nl)
         s->m *= 2;
     s->fin = fftw_alloc_real((size_t)s->m);
     s->fout = fftw_alloc_complex((size_t)s->m / 2 + 1);
     s->khat = fftw_alloc_complex((size_t)s->m / 2 + 1);
+    if (far > 0)
+        s->dcol = malloc(((size_t)n * (size_t)far + (size_t)far * (size_t)(n - 2 - far)) * sizeof *s->dcol);
     if (!s->X || !s->active || !s->F || !s->dx || !s->V || !s->Z || !s->hess || !s->band || !s->ipiv ||
-        !s->prev_x || !s->out || !s->fin || !s->fout || !s->khat) {
+        !s->prev_x || !s->out || !s->fin || !s->fout || !s->khat || (far > 0 && !s->dcol)) {
         td_fail(err, TD_ERR_NOMEM, "out of memory for an EHL solver of %d nodes", n);
         td_ehl_free(s);
         return NULL;
     }
     s->active_built = s->active + n;
     s->tangent = s->dx + N;
-    double **arrays[] = {&s->K, &s->P, &s->H, &s->rho, &s->drho, &s->etab, &s->dleta, &s->eps,
-                         &s->epsfac, &s->wfac, &s->rhoh_old, &s->L, &s->diag, &s->trial, &s->dH,
-                         &s->tmp, &s->hcol, &s->z2, &s->de, &s->dw, &s->drh,
-                         &s->fe_g, &s->fe_p, &s->fe_h, &s->fw_g, &s->fw_p, &s->fw_h};
-    for (size_t a = 0; a < sizeof arrays / sizeof arrays[0]; a++)
+    for (size_t a = 0; a < narrays; a++)
         *arrays[a] = s->X + (a + 1) * (size_t)n;
     for (int k = 0; k < JC_COUNT; k++)
-        s->jc[k] = s->X + (29 + (size_t)k) * (size_t)n;
+        s->jc[k] = s->X + (1 + narrays + (size_t)k) * (size_t)n;
     s->rot_c = s->hess + (KRYLOV + 1) * (KRYLOV + 1);
     s->rot_s = s->rot_c + (KRYLOV + 1);
     s->g = s->rot_s + (KRYLOV + 1);
@@ -206,10 +437,16 @@ td_ehl *td_ehl_create(const td_ehl_opts *o, td_error *err)
     s->hist_P[0] = s->prev_x + 2 * n;
     s->hist_P[1] = s->prev_x + 3 * n;
     s->entry_P = s->prev_x + 4 * n;
+    build_grid(s, finer);
+    grid_coefficients(s);
     for (int i = 0; i < n; i++) {
-        s->X[i] = o->x_in + i * s->h;
         s->K[i] = kernel(i, s->h);
         s->epsfac[i] = s->wfac[i] = 1.0;
+        s->efl[i] = s->efr[i] = 0.5; /* the faces of the lattice keep these */
+    }
+    if (far > 0) {
+        s->drow = s->dcol + (size_t)n * (size_t)far;
+        direct_couplings(s);
     }
     pthread_mutex_lock(&fftw_planner_lock);
     s->fwd = fftw_plan_dft_r2c_1d(s->m, s->fin, s->fout, FFTW_ESTIMATE);
@@ -217,7 +454,7 @@ td_ehl *td_ehl_create(const td_ehl_opts *o, td_error *err)
     pthread_mutex_unlock(&fftw_planner_lock);
     /* the kernel, extended symmetrically for a linear (not circular) convolution */
     memset(s->fin, 0, (size_t)s->m * sizeof *s->fin);
-    for (int k = 0; k < n; k++) {
+    for (int k = 0; k < nl; k++) {
         s->fin[k] = s->K[k];
         if (k > 0)
             s->fin[s->m - k] = s->K[k];
@@ -226,17 +463,23 @@ td_ehl *td_ehl_create(const td_ehl_opts *o, td_error *err)
     memcpy(s->khat, s->fout, ((size_t)s->m / 2 + 1) * sizeof *s->khat);
     /* a cold start is solved on a coarser grid first (nested iteration):
      * Newton from the Hertz pressure is slow on fine grids, fast from the
-     * interpolated coarse solution */
-    if (n >= 121 && (n - 1) % 2 == 0) {
+     * interpolated coarse solution (every other node of the lattice, the
+     * same stretched inlet) */
+    if (o->nodes >= 121 && (o->nodes - 1) % 2 == 0) {
         td_ehl_opts co = *o;
-        co.nodes = (n - 1) / 2 + 1;
-        s->coarse = td_ehl_create(&co, err);
+        co.nodes = (o->nodes - 1) / 2 + 1;
+        s->coarse = create(&co, s->X, err);
         if (!s->coarse) {
             td_ehl_free(s);
             return NULL;
         }
     }
     return s;
+}
+
+td_ehl *td_ehl_create(const td_ehl_opts *o, td_error *err)
+{
+    return create(o, NULL, err);
 }
 
 void td_ehl_free(td_ehl *s)
@@ -265,6 +508,7 @@ void td_ehl_free(td_ehl *s)
     free(s->prev_x);
     free(s->out);
     free(s->sens);
+    free(s->dcol);
     free(s);
 }
 
@@ -302,18 +546,46 @@ static void scale(td_ehl *s, const td_ehl_case *c)
     s->dens_b = 1.7e-9 * s->ph;
 }
 
+/* v at q, linear between the nodes x (increasing; uniformly spaced by dx
+ * from node u0 on, found by a division there, by bisection before),
+ * constant beyond the ends. Before node u0 (the stretched inlet, cells of
+ * up to a tenth of the distance to the contact) the part curv x^2 of v is
+ * taken exactly and the rest interpolated: the film there is mostly the
+ * parabola of the gap, which a linear interpolation over such cells would
+ * miss by a few 1e-4 of itself. */
+static double interpolate_nodes(const double *x, const double *v, int n, int u0, double dx, double q,
+                                double curv)
+{
+    if (u0 > 0 && q < x[u0]) {
+        if (q <= x[0])
+            return v[0] + curv * (q * q - x[0] * x[0]);
+        int lo = 0, hi = u0; /* x[lo] <= q < x[hi] */
+        while (hi - lo > 1) {
+            int mid = (lo + hi) / 2;
+            if (x[mid] <= q)
+                lo = mid;
+            else
+                hi = mid;
+        }
+        double t = (q - x[lo]) / (x[hi] - x[lo]);
+        return (1.0 - t) * (v[lo] - curv * x[lo] * x[lo]) + t * (v[hi] - curv * x[hi] * x[hi]) + curv * q * q;
+    }
+    const int nl = n - u0;
+    double u = (q - x[u0]) / dx;
+    if (u <= 0.0)
+        return v[u0];
+    if (u >= nl - 1)
+        return v[n - 1];
+    int i = (int)u;
+    if (i >= nl - 1)
+        i = nl - 2;
+    double t = u - i;
+    return (1.0 - t) * v[u0 + i] + t * v[u0 + i + 1];
+}
+
 static double interpolate(const td_ehl *s, const double *v, double X)
 {
-    double u = (X - s->X[0]) / s->h;
-    if (u <= 0.0)
-        return v[0];
-    if (u >= s->n - 1)
-        return v[s->n - 1];
-    int i = (int)u;
-    if (i >= s->n - 1)
-        i = s->n - 2;
-    double t = u - i;
-    return (1.0 - t) * v[i] + t * v[i + 1];
+    return interpolate_nodes(s->X, v, s->n, s->u0, s->h, X, 0.0);
 }
 
 static void start_hertz(td_ehl *s)
@@ -330,17 +602,43 @@ static void start_hertz(td_ehl *s)
     s->H0 = target - interpolate(s, s->H, 0.0);
 }
 
-/* The coarse grid's solution, interpolated (cubic) to this one. */
+/* The cubic through the coarse nodes J-1..J+2 at x (Lagrange). */
+static double cubic_at(const td_ehl *q, int J, double x)
+{
+    double v = 0.0;
+    for (int k = J - 1; k <= J + 2; k++) {
+        double w = 1.0;
+        for (int l = J - 1; l <= J + 2; l++)
+            if (l != k)
+                w *= (x - q->X[l]) / (q->X[k] - q->X[l]);
+        v += w * q->P[k];
+    }
+    return v;
+}
+
+/* The node of the finer grid s that is node J of its coarse grid. */
+static int finer_node(const td_ehl *s, int J)
+{
+    return J < s->u0 ? J : s->u0 + 2 * (J - s->u0);
+}
+
+/* The coarse grid's solution, interpolated (cubic) to this one: the
+ * midpoint weights on the lattice, Lagrange's next to the stretched inlet
+ * (whose nodes both grids share). */
 static void prolongate(td_ehl *s)
 {
     const td_ehl *q = s->coarse;
     for (int J = 0; J < q->n; J++)
-        s->P[2 * J] = q->P[J];
-    for (int J = 0; J + 1 < q->n; J++) {
-        double v = (J >= 1 && J + 2 < q->n)
-                       ? (-q->P[J - 1] + 9.0 * q->P[J] + 9.0 * q->P[J + 1] - q->P[J + 2]) / 16.0
-                       : 0.5 * (q->P[J] + q->P[J + 1]);
-        s->P[2 * J + 1] = v > 0.0 ? v : 0.0;
+        s->P[finer_node(s, J)] = q->P[J];
+    for (int J = q->u0; J + 1 < q->n; J++) {
+        const int f = finer_node(s, J) + 1;
+        double v;
+        if (J >= 1 && J + 2 < q->n)
+            v = J - 1 >= q->u0 ? (-q->P[J - 1] + 9.0 * q->P[J] + 9.0 * q->P[J + 1] - q->P[J + 2]) / 16.0
+                               : cubic_at(q, J, s->X[f]);
+        else
+            v = 0.5 * (q->P[J] + q->P[J + 1]);
+        s->P[f] = v > 0.0 ? v : 0.0;
     }
     s->H0 = q->H0;
 }
@@ -351,9 +649,10 @@ static void restrict_previous(td_ehl *s)
 {
     td_ehl *q = s->coarse;
     for (int J = 0; J < q->n; J++) {
-        q->prev_x[J] = s->prev_x[2 * J];
-        q->prev_rhoh[J] = s->prev_rhoh[2 * J];
+        q->prev_x[J] = s->prev_x[finer_node(s, J)];
+        q->prev_rhoh[J] = s->prev_rhoh[finer_node(s, J)];
     }
+    q->prev_curv = s->prev_curv;
     q->have_prev = true;
 }
 
@@ -388,7 +687,7 @@ static bool start_from_coarse_warm(td_ehl *s, const td_ehl_case *c, double dt_s,
 {
     td_ehl *q = s->coarse;
     for (int J = 0; J < q->n; J++)
-        q->P[J] = s->P[2 * J];
+        q->P[J] = s->P[finer_node(s, J)];
     q->sol = (ehl_solution_scale){.ell = s->ell, .c = s->c, .ph = s->ph, .hc = hc, .w = c->load_n_per_m};
     q->have_solution = true;
     q->history = 0;
@@ -449,20 +748,12 @@ static double start_warm(td_ehl *s, int order, const double *w)
 static void previous_level(td_ehl *s)
 {
     double unit = s->cs.rho0_kg_m3 * s->ell * s->ell / s->cs.radius_m; /* rho0 l^2 / R */
-    double dx = s->prev_x[1] - s->prev_x[0];
+    /* the previous film lives on the same nodes in its own units: uniform
+     * from u0 on, with the spacing it had */
+    const int u0 = s->u0;
+    double dx = s->prev_x[u0 + 1] - s->prev_x[u0];
     for (int i = 0; i < s->n; i++) {
-        double u = (s->X[i] * s->ell - s->prev_x[0]) / dx, v;
-        if (u <= 0.0)
-            v = s->prev_rhoh[0];
-        else if (u >= s->n - 1)
-            v = s->prev_rhoh[s->n - 1];
-        else {
-            int j = (int)u;
-            if (j >= s->n - 1)
-                j = s->n - 2;
-            double t = u - j;
-            v = (1.0 - t) * s->prev_rhoh[j] + t * s->prev_rhoh[j + 1];
-        }
+        double v = interpolate_nodes(s->prev_x, s->prev_rhoh, s->n, u0, dx, s->X[i] * s->ell, s->prev_curv);
         s->rhoh_old[i] = v / unit;
     }
 }
@@ -478,7 +769,7 @@ static void node_shear(const td_ehl *s, const double *P, const double *H, int i,
     double p = P[i] > 0.0 ? P[i] : 0.0, eb, dl;
     ehl_viscosity(s, p, &eb, &dl);
     td_film_point f = {s->cs.eta0_pa_s * eb, ehl_positive_film(H[i]) * hscale,
-                       s->ph / s->ell * (P[b] - P[a]) / ((b - a) * s->h), s->cs.u_p_m_s, s->cs.u_g_m_s,
+                       s->ph / s->ell * (P[b] - P[a]) / s->gd[i], s->cs.u_p_m_s, s->cs.u_g_m_s,
                        s->cs.tau0_pa};
     *tau_p = td_ree_eyring_surface_stress(&f);
     *tau_g = *tau_p + f.h * f.p_x;
@@ -497,9 +788,10 @@ static void fill_result(td_ehl *s, td_ehl_result *r, double t0)
         h[i] = s->H[i] * hscale;
         node_shear(s, s->P, s->H, i, &tp[i], &tg[i], &um[i]);
         if (s->P[i] > 0.0)
-            traction += tp[i] * s->h * s->ell;
+            traction += tp[i] * (s->h * s->lw[i]) * s->ell;
     }
     r->nodes = n;
+    r->uniform_from = s->u0;
     r->X = s->X;
     r->P = s->P;
     r->H = s->H;
@@ -720,6 +1012,7 @@ void td_ehl_commit(td_ehl *s)
         s->prev_x[i] = s->X[i] * s->ell;
         s->prev_rhoh[i] = s->rho[i] * ehl_positive_film(s->H[i]) * unit;
     }
+    s->prev_curv = s->cs.rho0_kg_m3 / (2.0 * s->cs.radius_m); /* rho0 x^2 / 2R, the gap's parabola */
     s->have_prev = true;
 }
 
@@ -741,6 +1034,7 @@ td_ehl_state *td_ehl_state_save(const td_ehl *s)
     memcpy(st->prev_x, s->prev_x, n * sizeof *st->prev_x);
     memcpy(st->prev_rhoh, s->prev_rhoh, n * sizeof *st->prev_rhoh);
     st->have_prev = s->have_prev;
+    st->prev_curv = s->prev_curv;
     st->H0 = s->H0;
     st->sol = s->sol;
     st->beta = s->beta;
@@ -756,6 +1050,7 @@ void td_ehl_state_restore(td_ehl *s, const td_ehl_state *st)
     memcpy(s->prev_x, st->prev_x, n * sizeof *s->prev_x);
     memcpy(s->prev_rhoh, st->prev_rhoh, n * sizeof *s->prev_rhoh);
     s->have_prev = st->have_prev;
+    s->prev_curv = st->prev_curv;
     s->H0 = st->H0;
     s->sol = st->sol;
     s->have_solution = st->have_solution;
@@ -840,6 +1135,7 @@ td_status td_ehl_load_sensitivity(td_ehl *s, double dt_s, td_ehl_sensitivity *ou
         xm[i] = s->X[i] * s->ell;
     }
     out->nodes = n;
+    out->uniform_from = s->u0;
     out->x_m = xm;
     out->dh_dw = dh;
     out->dtau_mid_dw = dtau;

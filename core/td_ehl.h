@@ -11,10 +11,11 @@
  *   H = H0 + X^2/2 - (c/l)(1/pi) int ln|X - X'| P(X') dX',   int P dX = (c/l) pi/2,
  *
  * with beta = l/(u_e dt) for a transient step (0 when steady), ambient
- * pressure at both ends and P >= 0 (Reynolds cavitation). Multigrid (FAS)
- * with Gauss-Seidel / distributive Jacobi relaxation, deformation by FFT
- * convolution with the exact kernel of piecewise-constant pressure; the
- * cost grows about linearly with the node count.
+ * pressure at both ends and P >= 0 (Reynolds cavitation). Finite volumes
+ * (second-order upwind wedge term), semismooth Newton-Krylov, deformation of
+ * piecewise-constant pressure by the exact kernel: FFT convolution over the
+ * uniform part of the grid, direct sums for the cells of a stretched inlet
+ * (docs/model.md, section 5).
  *
  * A td_ehl is a solver object (grids, FFT plans, the current and previous
  * solution), like a SUNDIALS memory block: create once, solve many times. */
@@ -48,16 +49,24 @@ typedef struct {
 } td_ehl_case;
 
 typedef struct {
-    int nodes;                 /* finest grid; (nodes - 1) must be divisible by 4 */
-    double x_in, x_out;        /* domain in Hertz half-widths: -4.5, 1.5 */
+    int nodes;                 /* uniform nodes over [x_in, x_out]; (nodes - 1) divisible by 4 nests the grids */
+    double x_in, x_out;        /* the uniform part, in Hertz half-widths: the paper's domain -4.5, 1.5 */
     int max_cycles;
     double tol;                /* relative residual of the Reynolds equation */
     double load_tol;           /* relative error of the load balance */
+    /* A stretched inlet (a flooded contact): far_cells more cells before
+     * x_in, growing geometrically (the first about as long as the uniform
+     * spacing) to reach x_far < x_in. 0: none, the grid is the uniform one.
+     * An even far_cells keeps the coarse grids nested. */
+    int far_cells;
+    double x_far;
 } td_ehl_opts;
 
 typedef struct {
     /* arrays over the finest grid, owned by the solver, valid until its next solve */
     int nodes;
+    int uniform_from;                  /* nodes from this one on are uniformly spaced (0 without a
+                                        * stretched inlet); the Hertz zone lies among them */
     const double *X, *P, *H;           /* dimensionless */
     const double *x_m, *p_pa, *h_m;    /* dimensional */
     const double *tau_p_pa, *tau_g_pa; /* shear stress on the pinion and gear surfaces */
@@ -85,6 +94,21 @@ typedef struct {
 typedef enum { TD_EHL_START_HERTZ, TD_EHL_START_WARM } td_ehl_start;
 
 void td_ehl_opts_default(td_ehl_opts *o);
+
+/* The nodes of the grid the options describe: the uniform ones and those of
+ * the stretched inlet. */
+int td_ehl_opts_nodes(const td_ehl_opts *o);
+
+/* A flooded domain for contacts whose lightest has Moes M = moes_m, at the
+ * spacing of the uniform grid o describes (the paper's 6/960 for 961 nodes
+ * over [-4.5, 1.5]): uniform over [-3, x_out] with x_out = max(2,
+ * 1.2 + 0.7/M) (the rupture point of a light load lies beyond the paper's
+ * 1.5: 1.61 at Table 1's E, 3.3 at M = 0.22), its cells rounded up to a
+ * multiple of 16 (nested coarse grids), and a stretched inlet to
+ * x_far = -40 max(1, 1/M) in the fewest even cells that grow by at most
+ * 10 % (68 for Table 1: 869 nodes). h_c is then within 0.1 % of an inlet
+ * at infinity for M down to about 0.2 (docs/model.md, section 5). */
+void td_ehl_opts_flooded(td_ehl_opts *o, double moes_m);
 
 /* Makes the BLAS single-threaded and stops its idle worker threads (the
  * banded solves are too small to share, and OpenBLAS's pool spins on the
@@ -133,6 +157,7 @@ void td_ehl_state_free(td_ehl_state *st);
  * Arrays over the nodes, valid until the next call. */
 typedef struct {
     int nodes;
+    int uniform_from;          /* as in td_ehl_result */
     const double *x_m;         /* the nodes, m */
     const double *dh_dw;       /* film thickness, m per N/m */
     const double *dtau_mid_dw; /* mid-film shear stress (mean of the surface stresses), Pa per N/m */

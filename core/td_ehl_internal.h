@@ -27,16 +27,33 @@ struct td_ehl {
     td_ehl_opts o;
     int n;            /* nodes; unknowns: interior pressures 1..n-2 and H0 */
     int nu;           /* n - 2 + 1 */
-    double h;
-    double *X, *K;    /* grid, deformation kernel K_|i-j| */
-    /* deformation by FFT convolution */
+    double h;         /* the spacing of the uniform part */
+    int u0;           /* the uniform part (the lattice) is nodes u0..n-1; before it the stretched inlet */
+    double *X, *K;    /* grid, deformation kernel K_|i-j| over the lattice */
+    /* The finite-volume coefficients of each node i (cell from the midpoint
+     * with i-1 to that with i+1, volume V_i; spacings hw = X_i - X_i-1,
+     * he = X_i+1 - X_i), written so that a uniform spacing gives the
+     * uniform-grid numbers exactly: Poiseuille rw = h/hw, re = h/he,
+     * pq = h V_i (the term is (e_w rw dP_w + e_e re dP_e)/pq); the wedge's
+     * weights wc0..wc2 of w_i, w_i-1, w_i-2; lw = V_i/h (the load, the
+     * traction); gd = X_b - X_a of the gradient stencil. */
+    double *rw, *re, *pq, *wc0, *wc1, *wc2, *lw, *gd;
+    double v1;        /* V_1: the first-order wedge term (w_1 - w_0)/V_1 of the Jacobian product */
+    /* deformation by FFT convolution over the lattice */
     int m;
     double *fin;
     fftw_complex *fout, *khat;
     fftw_plan fwd, bwd;
+    /* and, with a stretched inlet, the exact cell integrals the FFT does not
+     * cover: dcol (n x u0, by columns) of the cells of nodes 1..u0 at every
+     * node, drow (u0 x (n - 2 - u0), by rows) of the lattice cells
+     * u0+1..n-2 at the stretched nodes */
+    double *dcol, *drow;
 
     /* the solution and per-node state */
     double *P, *H, *rho, *drho, *etab, *dleta, *eps, *epsfac, *wfac, *rhoh_old, *L, *diag;
+    /* eps at the faces f+1/2 and its derivatives by eps_f and eps_f+1 (face_coefficients) */
+    double *ef, *efl, *efr;
     /* derivatives of the Yang-Wen factors f (eps and wedge) at each node:
      * df_i = fg (P_b - P_a) + fp dP_i + fh dH_i, a/b the gradient stencil */
     double *fe_g, *fe_p, *fe_h, *fw_g, *fw_p, *fw_h;
@@ -85,6 +102,7 @@ struct td_ehl {
     double predict_w[3];     /* its weights of the current solution and the history */
     bool have_prev;
     double *prev_x, *prev_rhoh;
+    double prev_curv; /* rho0 / 2R of the previous level: its rho h is rho0 x^2/2R plus a slowly varying rest */
     double *out;
     double *sens;     /* the load derivatives of the last td_ehl_load_sensitivity and their work: 8 n */
     td_ehl *coarse;   /* half the nodes: nested iteration for a cold start */
@@ -92,6 +110,16 @@ struct td_ehl {
 
 /* td_ehl.c */
 void ehl_deform(td_ehl *s, const double *v, double *out);
+/* int over the cell of node j of ln|X_i - X'| dX' (1 <= j <= n-2): the
+ * coefficient of P_j in the deformation integral at node i */
+static inline double ehl_kernel(const td_ehl *s, int i, int j)
+{
+    if (j <= s->u0)
+        return s->dcol[(size_t)(j - 1) * (size_t)s->n + (size_t)i];
+    if (i < s->u0)
+        return s->drow[(size_t)i * (size_t)(s->n - 2 - s->u0) + (size_t)(j - s->u0 - 1)];
+    return s->K[i > j ? i - j : j - i];
+}
 void ehl_film(td_ehl *s, const double *P, double H0, double *H);
 
 /* td_ehl_newton.c */

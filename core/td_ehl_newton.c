@@ -51,6 +51,28 @@ void ehl_density(const td_ehl *s, double P, double *r, double *dr)
     *dr = s->dens_a / (q * q);
 }
 
+/* The Poiseuille coefficient at the faces between nodes f and f+1, with
+ * its derivatives by the two node values. On the lattice the mean of the
+ * two (the paper's grid, unchanged). In the stretched inlet a cell spans
+ * up to a tenth of the distance to the contact, over which eps ~ H^3 ~ x^6
+ * changes by a factor of two or more: there the mean overstates the
+ * conductance of the gap by some 10 % and costs 0.2-0.5 % of h_c. The face
+ * value there is the conductance of the interval for a constant flux,
+ * 1 / (mean of 1/eps), with eps^(1/3) (the film, where the inlet's
+ * viscosity and density barely change) linear between the nodes:
+ * 2 a^2 b^2 / (a + b) with a, b = eps^(1/3) of the nodes. */
+static void face_coefficients(td_ehl *s)
+{
+    for (int f = s->u0; f < s->n - 1; f++)
+        s->ef[f] = 0.5 * (s->eps[f] + s->eps[f + 1]); /* efl = efr = 1/2 there (td_ehl_create) */
+    for (int f = 0; f < s->u0; f++) {
+        const double a = cbrt(s->eps[f]), b = cbrt(s->eps[f + 1]), ab = a + b;
+        s->ef[f] = 2.0 * a * a * b * b / ab;
+        s->efl[f] = 2.0 * b * b * (a + 2.0 * b) / (3.0 * a * ab * ab);
+        s->efr[f] = 2.0 * a * a * (b + 2.0 * a) / (3.0 * b * ab * ab);
+    }
+}
+
 /* eps from the viscosity and density already at each node, H and the
  * Yang-Wen factor */
 static void film_coefficients(td_ehl *s, const double *H)
@@ -59,6 +81,7 @@ static void film_coefficients(td_ehl *s, const double *H)
         double hh = ehl_positive_film(H[i]);
         s->eps[i] = s->rho[i] * hh * hh * hh / (s->etab[i] * s->lambda) * s->epsfac[i];
     }
+    face_coefficients(s);
 }
 
 /* Per-node properties from P and H (eps with the Yang-Wen factor). */
@@ -93,7 +116,7 @@ static td_film_point film_point(td_ehl *s, const double *P, const double *H, int
     const double eb = s->etab[i];
     *dlog_eta = s->dleta[i];
     *rho = s->rho[i];
-    *dgrid = (b - a) * s->h;
+    *dgrid = s->gd[i];
     td_film_point f = {
         .eta = s->cs.eta0_pa_s * eb,
         .h = ehl_positive_film(H[i]) * hscale,
@@ -144,27 +167,24 @@ static void non_newtonian_factors_and_derivatives(td_ehl *s, const double *P, co
 }
 
 /* ---- the discrete equations ----
- * L_i = [e_{i-1/2}(P_{i-1} - P_i) + e_{i+1/2}(P_{i+1} - P_i)]/h^2
- *       - (1.5 w_i - 2 w_{i-1} + 0.5 w_{i-2})/h - beta (rho_i H_i - (rho H)_old,i)
- * with w = rho* H (second-order upwind; first order at i = 1). */
+ * Finite volumes, the cell of node i from the midpoint with i-1 to that
+ * with i+1 (volume V_i, spacings hw, he; on a uniform grid V = hw = he = h):
+ * L_i = [e_{i-1/2}(P_{i-1} - P_i)/hw + e_{i+1/2}(P_{i+1} - P_i)/he]/V_i
+ *       - (wc0 w_i + wc1 w_{i-1} + wc2 w_{i-2}) - beta (rho_i H_i - (rho H)_old,i)
+ * with w = rho* H, the wedge's weights those of td_ehl.c (grid_coefficients:
+ * (1.5, -2, 0.5)/h when uniform; first order at i = 1). */
 
-static void upwind(int i, double h, double c[3])
+static void upwind(const td_ehl *s, int i, double c[3])
 {
-    if (i >= 2) {
-        c[0] = 1.5 / h;
-        c[1] = -2.0 / h;
-        c[2] = 0.5 / h;
-    } else {
-        c[0] = 1.0 / h;
-        c[1] = -1.0 / h;
-        c[2] = 0.0;
-    }
+    c[0] = s->wc0[i];
+    c[1] = s->wc1[i];
+    c[2] = s->wc2[i];
 }
 
 double ehl_wedge(const td_ehl *s, const double *H, int i)
 {
     double c[3];
-    upwind(i, s->h, c);
+    upwind(s, i, c);
     double w = c[0] * s->rho[i] * s->wfac[i] * H[i] + c[1] * s->rho[i - 1] * s->wfac[i - 1] * H[i - 1];
     if (i >= 2)
         w += c[2] * s->rho[i - 2] * s->wfac[i - 2] * H[i - 2];
@@ -173,19 +193,20 @@ double ehl_wedge(const td_ehl *s, const double *H, int i)
 
 static void reynolds(td_ehl *s, const double *P, const double *H, double *L)
 {
-    const double h2 = s->h * s->h;
     for (int i = 1; i < s->n - 1; i++) {
-        double ew = 0.5 * (s->eps[i - 1] + s->eps[i]), ee = 0.5 * (s->eps[i] + s->eps[i + 1]);
-        double poise = (ew * (P[i - 1] - P[i]) + ee * (P[i + 1] - P[i])) / h2;
+        double ew = s->ef[i - 1], ee = s->ef[i];
+        double poise = (ew * s->rw[i] * (P[i - 1] - P[i]) + ee * s->re[i] * (P[i + 1] - P[i])) / s->pq[i];
         L[i] = poise - ehl_wedge(s, H, i) - s->beta * (s->rho[i] * H[i] - s->rhoh_old[i]);
     }
 }
 
 double ehl_load(const td_ehl *s, const double *P)
 {
+    /* the pressure is piecewise constant over the cells (as for the
+     * deformation): sum P_i V_i, with V_i/h exactly 1 on a uniform spacing */
     double sum = 0.0;
     for (int i = 1; i < s->n - 1; i++)
-        sum += P[i];
+        sum += P[i] * s->lw[i];
     return sum * s->h;
 }
 
@@ -194,14 +215,16 @@ double ehl_load(const td_ehl *s, const double *P)
 static double diagonal(const td_ehl *s, int i)
 {
     double c[3];
-    upwind(i, s->h, c);
+    upwind(s, i, c);
     const double kk = s->cs.rigid ? 0.0 : s->kdef / M_PI;
-    double k0 = -s->K[0] * kk, k1 = -s->K[1] * kk, k2 = -s->K[2] * kk;
-    double ew = 0.5 * (s->eps[i - 1] + s->eps[i]), ee = 0.5 * (s->eps[i] + s->eps[i + 1]);
+    /* dH_i/dP_i, dH_i-1/dP_i, dH_i-2/dP_i */
+    double k0 = -ehl_kernel(s, i, i) * kk, k1 = -ehl_kernel(s, i - 1, i) * kk,
+           k2 = i >= 2 ? -ehl_kernel(s, i - 2, i) * kk : 0.0;
+    double ew = s->ef[i - 1], ee = s->ef[i];
     double dw = c[0] * s->rho[i] * s->wfac[i] * k0 + c[1] * s->rho[i - 1] * s->wfac[i - 1] * k1;
     if (i >= 2)
         dw += c[2] * s->rho[i - 2] * s->wfac[i - 2] * k2;
-    return fabs(-(ew + ee) / (s->h * s->h) - dw - s->beta * s->rho[i] * k0);
+    return fabs(-(ew * s->rw[i] + ee * s->re[i]) / s->pq[i] - dw - s->beta * s->rho[i] * k0);
 }
 
 /* The semismooth system Phi = 0 with Phi_i = min(P_i, -L_i/d_i): the
@@ -253,7 +276,6 @@ static double system_residual(td_ehl *s, const double *P, double *H, double *F, 
 static void jacobian_prepare(td_ehl *s)
 {
     const int n = s->n;
-    const double h2 = s->h * s->h;
     double *const *j = s->jc;
     for (int i = 0; i < n; i++) {
         const double hh = ehl_positive_film(s->H[i]), e = s->eps[i], ef = e / s->epsfac[i];
@@ -268,10 +290,10 @@ static void jacobian_prepare(td_ehl *s)
         j[JC_RH][i] = r;
     }
     for (int i = 1; i < n - 1; i++) {
-        j[JC_PW][i] = (s->P[i - 1] - s->P[i]) / h2;
-        j[JC_PE][i] = (s->P[i + 1] - s->P[i]) / h2;
-        j[JC_EW][i] = 0.5 * (s->eps[i - 1] + s->eps[i]) / h2;
-        j[JC_EE][i] = 0.5 * (s->eps[i] + s->eps[i + 1]) / h2;
+        j[JC_PW][i] = s->rw[i] * (s->P[i - 1] - s->P[i]) / s->pq[i];
+        j[JC_PE][i] = s->re[i] * (s->P[i + 1] - s->P[i]) / s->pq[i];
+        j[JC_EW][i] = s->ef[i - 1] * s->rw[i] / s->pq[i];
+        j[JC_EE][i] = s->ef[i] * s->re[i] / s->pq[i];
         j[JC_ID][i] = 1.0 / s->diag[i];
     }
 }
@@ -305,21 +327,31 @@ static void jacobian_times(td_ehl *s, const double *v, double *out)
         dw[i] = j[JC_WP][i] * vp[i] + j[JC_WH][i] * dH[i] + j[JC_WG][i] * g;
         drh[i] = j[JC_RP][i] * vp[i] + j[JC_RH][i] * dH[i];
     }
-    const double c0 = 1.5 / s->h, c1 = -2.0 / s->h, c2 = 0.5 / s->h, beta = s->beta;
+    const double *c0 = s->wc0, *c1 = s->wc1, *c2 = s->wc2, beta = s->beta;
     for (int i = 1; i < n - 1; i++) {
         if (s->active[i]) {
             out[i - 1] = vp[i];
             continue;
         }
-        const double poise = 0.5 * (de[i - 1] + de[i]) * j[JC_PW][i] + j[JC_EW][i] * (vp[i - 1] - vp[i]) +
-                             0.5 * (de[i] + de[i + 1]) * j[JC_PE][i] + j[JC_EE][i] * (vp[i + 1] - vp[i]);
+        /* the face values' perturbations: (de_i-1 + de_i)/2 on the lattice */
+        double dfw, dfe;
+        if (i > s->u0) {
+            dfw = 0.5 * (de[i - 1] + de[i]);
+            dfe = 0.5 * (de[i] + de[i + 1]);
+        } else {
+            dfw = s->efl[i - 1] * de[i - 1] + s->efr[i - 1] * de[i];
+            dfe = s->efl[i] * de[i] + s->efr[i] * de[i + 1];
+        }
+        const double poise = dfw * j[JC_PW][i] + j[JC_EW][i] * (vp[i - 1] - vp[i]) + dfe * j[JC_PE][i] +
+                             j[JC_EE][i] * (vp[i + 1] - vp[i]);
         /* second-order upwind wedge, first order at the first interior node */
-        const double wdg = i >= 2 ? c0 * dw[i] + c1 * dw[i - 1] + c2 * dw[i - 2] : (dw[i] - dw[i - 1]) / s->h;
+        const double wdg =
+            i >= 2 ? c0[i] * dw[i] + c1[i] * dw[i - 1] + c2[i] * dw[i - 2] : (dw[i] - dw[i - 1]) / s->v1;
         out[i - 1] = -(poise - wdg - beta * drh[i]) * j[JC_ID][i];
     }
     double sum = 0.0;
     for (int i = 1; i < n - 1; i++)
-        sum += vp[i];
+        sum += i < s->u0 ? vp[i] * s->lw[i] : vp[i]; /* lw = 1 on the lattice */
     out[s->nu - 1] = sum * s->h / (s->X[n - 1] - s->X[0]);
 }
 
@@ -363,8 +395,12 @@ static void band_node(td_ehl *s, int row, int j, double cp, double ch, double cg
     if (hi - 1 > row + s->ku)
         hi = row + s->ku + 1;
     const double scale = -ch * s->kdef / M_PI;
-    for (int k = lo; k <= hi; k++)
-        AB(row, k - 1) += scale * s->K[abs(j - k)];
+    if (j >= s->u0 && lo > s->u0) /* all on the lattice: the Toeplitz kernel */
+        for (int k = lo; k <= hi; k++)
+            AB(row, k - 1) += scale * s->K[abs(j - k)];
+    else
+        for (int k = lo; k <= hi; k++)
+            AB(row, k - 1) += scale * ehl_kernel(s, j, k);
 }
 
 /* b = A^-1 b with the LU factors of dgbtrf (what dgbtrs does, in two
@@ -407,7 +443,6 @@ static td_status build_preconditioner(td_ehl *s, td_error *err)
     s->ku = s->couplings + 2;
     s->ldab = 2 * s->kl + s->ku + 1;
     memset(s->band, 0, (size_t)s->ldab * (size_t)ni * sizeof *s->band);
-    const double h2 = s->h * s->h;
     for (int i = 1; i < n - 1; i++) {
         int row = i - 1;
         double d = -s->diag[i]; /* Phi_i = -L_i / diag_i */
@@ -416,15 +451,17 @@ static td_status build_preconditioner(td_ehl *s, td_error *err)
             s->hcol[row] = 0.0;
             continue;
         }
-        double ew = 0.5 * (s->eps[i - 1] + s->eps[i]), ee = 0.5 * (s->eps[i] + s->eps[i + 1]);
+        double ew = s->ef[i - 1], ee = s->ef[i];
         /* Poiseuille, direct */
-        band_add(s, row, row - 1, ew / h2 / d);
-        band_add(s, row, row, -(ew + ee) / h2 / d);
-        band_add(s, row, row + 1, ee / h2 / d);
+        const double rw = s->rw[i], re = s->re[i], pq = s->pq[i];
+        band_add(s, row, row - 1, ew * rw / pq / d);
+        band_add(s, row, row, -(ew * rw + ee * re) / pq / d);
+        band_add(s, row, row + 1, ee * re / pq / d);
         /* Poiseuille through eps_j (j = i-1, i, i+1): dL/deps_j = coef */
-        double coef[3] = {0.5 * (s->P[i - 1] - s->P[i]) / h2,
-                          0.5 * (s->P[i - 1] - s->P[i]) / h2 + 0.5 * (s->P[i + 1] - s->P[i]) / h2,
-                          0.5 * (s->P[i + 1] - s->P[i]) / h2};
+        double coef[3] = {s->efl[i - 1] * (s->P[i - 1] - s->P[i]) * rw / pq,
+                          s->efr[i - 1] * (s->P[i - 1] - s->P[i]) * rw / pq +
+                              s->efl[i] * (s->P[i + 1] - s->P[i]) * re / pq,
+                          s->efr[i] * (s->P[i + 1] - s->P[i]) * re / pq};
         double h0col = 0.0;
         for (int q = 0; q < 3; q++) {
             int j = i - 1 + q;
@@ -435,7 +472,7 @@ static td_status build_preconditioner(td_ehl *s, td_error *err)
         }
         /* wedge -c_q w_j (w = rho f_w H) and squeeze -beta rho_i H_i */
         double c[3];
-        upwind(i, s->h, c);
+        upwind(s, i, c);
         for (int q = 0; q < 3; q++) {
             int j = i - q;
             if (c[q] == 0.0)
@@ -489,8 +526,8 @@ static void precondition(td_ehl *s, const double *r, double *x)
     double cw = s->h / (s->X[s->n - 1] - s->X[0]);
     double c1 = 0.0, c2 = 0.0;
     for (int k = 0; k < ni; k++) {
-        c1 += cw * x[k];
-        c2 += cw * s->z2[k];
+        c1 += cw * s->lw[k + 1] * x[k];
+        c2 += cw * s->lw[k + 1] * s->z2[k];
     }
     double y = fabs(c2) > 1e-300 ? (c1 - r[ni]) / c2 : 0.0;
     for (int k = 0; k < ni; k++)
