@@ -204,7 +204,8 @@ int cmd_ehl(int argc, char **argv)
     }
     td_ehl_case c;
     td_ehl_opts o;
-    td_film_ehl_opts(&p, &o);
+    /* a flooded domain is the film table's, set by the lightest contact along the path */
+    td_film_ehl_opts(&p, td_film_lightest_moes(&g, &path, &p), &o);
     td_ehl *solver = NULL;
     td_ehl_result r = {0}; /* r.nodes is read below even when no solve ran */
     td_status st = td_film_ehl_case(&g, &path, &p, s, -1, &c, &err);

@@ -29,7 +29,8 @@ static void usage(void)
          "  --preset FILE, --set SECTION.KEY=VALUE, --help\n"
          "\n"
          "Useful keys: solver.path_positions (positions, default 201 plus the two sides of\n"
-         "D and B), solver.ehl_nodes (961), model.film_increment (0.02), solver.threads.");
+         "D and B), solver.ehl_nodes (961), solver.ehl_domain (paper; flooded for a fully\n"
+         "flooded inlet), model.film_increment (0.02), solver.threads.");
 }
 
 /* Everything per position, from the table and the path. */
@@ -125,6 +126,10 @@ static td_status write_csv(const char *path, const columns *c, const td_model *m
     fprintf(f, "# tribodyn %s film\n# preset=%s\n", TD_VERSION, label);
     fprintf(f, "# positions=%d\n# ehl_nodes=%d\n# film_increment=%.6g\n# ehl_inlet=%.6g\n# ehl_outlet=%.6g\n", c->n,
             p->ehl_nodes, p->film_increment, p->ehl_inlet, p->ehl_outlet);
+    fprintf(f, "# ehl_domain=%s\n", td_ehl_domain_name(p->ehl_domain));
+    if (p->ehl_domain == TD_EHL_DOMAIN_FLOODED) /* the grid the rule made (ehl_inlet, ehl_outlet unused) */
+        fprintf(f, "# ehl_grid=%d nodes, X from %.6g to %.6g\n", m->film.nodes, m->film.X[0],
+                m->film.X[m->film.nodes - 1]);
     fprintf(f, "# derivatives=%s\n# k_o_solved=%d (interpolated between, estimated error %.2g)\n",
             m->film.increment > 0.0 ? "increment" : "tangent", m->film.k_o_solved, m->film.k_o_error);
     fprintf(f, "# newtonian=%s\n# mesh_stiffness=%s\n", p->newtonian ? "on" : "off",
@@ -173,6 +178,9 @@ static void print_json(const columns *c, const td_model *m)
     json_kv_int(&j, "k_o_solved", t->k_o_solved);
     json_kv_number(&j, "k_o_interpolation_error", t->k_o_error);
     json_kv_int(&j, "ehl_nodes", t->nodes);
+    json_kv_string(&j, "ehl_domain", td_ehl_domain_name(m->params.ehl_domain));
+    json_kv_number(&j, "ehl_x_first", t->X[0]);
+    json_kv_number(&j, "ehl_x_last", t->X[t->nodes - 1]);
     json_kv_int(&j, "unconverged", td_film_unconverged(t));
     json_kv_int(&j, "invalid", td_film_invalid(t));
     json_kv_string(&j, "cache", td_film_origin_name(m->film_origin));
@@ -187,6 +195,8 @@ static void print_summary(const columns *c, const td_model *m, const char *label
     const int n = c->n;
     printf("tribodyn film: oil film along the path of contact (%s)\n", label);
     printf("  table      %d positions A..E, %d EHL nodes, ", n, t->nodes);
+    if (m->params.ehl_domain == TD_EHL_DOMAIN_FLOODED)
+        printf("flooded domain [%.4g, %.4g], ", t->X[0], t->X[t->nodes - 1]);
     if (t->increment > 0.0)
         printf("load increments of %.3g %%, ", 100.0 * t->increment);
     else

@@ -195,7 +195,9 @@ static void draw_profiles(tui *t, int y0, int x0, int rows, int cols)
     const td_film_table *f = &t->film;
     if (t->profile_at < 0 || t->profile_at >= f->positions)
         t->profile_at = f->positions / 2;
-    int i = t->profile_at, n = f->nodes;
+    /* a flooded grid's long inlet is left out: the paper's window */
+    const int j0 = td_film_profile_first(f);
+    int i = t->profile_at, n = f->nodes - j0;
     temp tp = {0};
     double *x = temp_alloc(&tp, n), *p = temp_alloc(&tp, n), *h = temp_alloc(&tp, n);
     if (!x || !p || !h) {
@@ -204,10 +206,10 @@ static void draw_profiles(tui *t, int y0, int x0, int rows, int cols)
     }
     double c = f->half_width_m[i], hscale = c * c / f->radius_m[i], hmax = 0.0;
     for (int j = 0; j < n; j++) {
-        x[j] = f->X[j] * c * 1e6;
-        p[j] = f->P[(size_t)i * n + j] * f->p_hertz_pa[i] * 1e-9;
-        h[j] = f->H[(size_t)i * n + j] * hscale * 1e6;
-        if (fabs(f->X[j]) <= 1.0)
+        x[j] = f->X[j0 + j] * c * 1e6;
+        p[j] = f->P[(size_t)i * f->nodes + j0 + j] * f->p_hertz_pa[i] * 1e-9;
+        h[j] = f->H[(size_t)i * f->nodes + j0 + j] * hscale * 1e6;
+        if (fabs(f->X[j0 + j]) <= 1.0)
             hmax = fmax(hmax, h[j]);
     }
     char title[160];

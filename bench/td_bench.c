@@ -48,7 +48,7 @@ static td_status setup_ehl(bench_state *s, int nodes, td_error *err)
         return st;
     s->p.ehl_nodes = nodes;
     td_ehl_opts o;
-    td_film_ehl_opts(&s->p, &o);
+    td_film_ehl_opts(&s->p, td_film_lightest_moes(&s->m.gear, &s->m.path, &s->p), &o);
     if (!(s->ehl = td_ehl_create(&o, err)))
         return err->code;
     const td_gear *g = &s->m.gear;

@@ -11,12 +11,35 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
-void td_film_ehl_opts(const td_params *p, td_ehl_opts *o)
+void td_film_ehl_opts(const td_params *p, double moes_m, td_ehl_opts *o)
 {
     td_ehl_opts_default(o);
     o->nodes = p->ehl_nodes;
     o->x_in = p->ehl_inlet;
     o->x_out = p->ehl_outlet;
+    if (p->ehl_domain == TD_EHL_DOMAIN_FLOODED) {
+        /* at the spacing of ehl_nodes over the paper's domain, whatever
+         * ehl_inlet and ehl_outlet say */
+        o->x_in = -4.5;
+        o->x_out = 1.5;
+        td_ehl_opts_flooded(o, moes_m);
+    }
+}
+
+double td_film_lightest_moes(const td_gear *g, const td_path *path, const td_params *p)
+{
+    double lightest = HUGE_VAL;
+    for (int i = 0; i < path->grid.nodes; i++) {
+        td_ehl_case c;
+        td_error e;
+        if (td_film_ehl_case(g, path, p, path->grid.x[i], td_pwgrid_node_zone(&path->grid, i), &c, &e) != TD_OK)
+            continue;
+        const double er = c.reduced_modulus_pa * c.radius_m, w = c.load_n_per_m / er,
+                     u = c.eta0_pa_s * 0.5 * (c.u_p_m_s + c.u_g_m_s) / er;
+        if (w > 0.0 && u > 0.0)
+            lightest = fmin(lightest, w / sqrt(2.0 * u));
+    }
+    return lightest;
 }
 
 td_status td_film_ehl_case(const td_gear *g, const td_path *path, const td_params *p, double s_m,
@@ -54,7 +77,7 @@ void td_film_key(const td_params *p, char *key, size_t size)
              "film=%d tribodyn=%s z=%d,%d m=%.17g a=%.17g ha=%.17g hf=%.17g rf=%.17g x=%.17g,%.17g b=%.17g "
              "E=%.17g nu=%.17g "
              "bore=%.17g,%.17g stiff=%d T=%.17g n=%.17g eta0=%.17g alpha=%.17g tau0=%.17g newt=%d rho0=%.17g "
-             "pos=%d nodes=%d in=%.17g out=%.17g inc=%.17g",
+             "pos=%d nodes=%d in=%.17g out=%.17g inc=%.17g%s",
              TD_FILM_ALGORITHM, TD_VERSION, p->teeth_pinion, p->teeth_gear, p->module_mm, p->pressure_angle_deg,
              p->addendum_coefficient,
              p->dedendum_coefficient, p->root_radius_coefficient, p->profile_shift_pinion,
@@ -62,7 +85,21 @@ void td_film_key(const td_params *p, char *key, size_t size)
              p->bore_radius_pinion_mm, p->bore_radius_gear_mm, (int)p->mesh_stiffness, p->torque_pinion_nm,
              p->speed_pinion_rpm, p->eta0_pa_s, p->alpha_per_pa, p->tau0_mpa, (int)p->newtonian,
              p->oil_density_kg_m3, p->path_positions, p->ehl_nodes, p->ehl_inlet, p->ehl_outlet,
-             p->film_increment);
+             p->film_increment, p->ehl_domain == TD_EHL_DOMAIN_FLOODED ? " domain=flooded" : "");
+}
+
+int td_film_profile_first(const td_film_table *t)
+{
+    const int n = t->nodes;
+    if (n < 3)
+        return 0;
+    const double first = t->X[1] - t->X[0], last = t->X[n - 1] - t->X[n - 2];
+    if (!(first > last * (1.0 + 1e-6))) /* uniform */
+        return 0;
+    int i = 0;
+    while (i < n - 1 && t->X[i] < -4.5)
+        i++;
+    return i;
 }
 
 size_t td_film_table_block(int positions, int nodes)

@@ -21,8 +21,15 @@
  * another version is rebuilt). */
 #define TD_FILM_ALGORITHM 2
 
-/* EHL options from the parameter set ([solver] ehl_*). */
-void td_film_ehl_opts(const td_params *p, td_ehl_opts *o);
+/* EHL options from the parameter set ([solver] ehl_*): the paper's
+ * domain, or with ehl_domain = flooded the flooded one for the lightest
+ * contact moes_m the solver will see (td_ehl_opts_flooded; unused for the
+ * paper's domain). */
+void td_film_ehl_opts(const td_params *p, double moes_m, td_ehl_opts *o);
+
+/* The smallest Moes M = W (2U)^-1/2 of the pair's contacts along the path
+ * (at the path table's nodes): what sets a flooded domain. */
+double td_film_lightest_moes(const td_gear *g, const td_path *path, const td_params *p);
 
 /* The EHL case of the pair at s on path zone `zone` (-1: the zone that
  * contains s; for a break point the zone starting there): load per unit
@@ -53,6 +60,12 @@ typedef struct {
     size_t block_bytes;  /* the mapping behind s_m */
     char key[1024];      /* the inputs it was computed from (see td_film_key) */
 } td_film_table;
+
+/* The first node of the profiles to draw: 0 on a uniform grid; on a
+ * stretched (flooded) one the first at or after the paper's inlet, -4.5
+ * half-widths, so that a figure shows the contact and not tens of
+ * half-widths of inlet. */
+int td_film_profile_first(const td_film_table *t);
 
 /* The inputs the table depends on, in canonical text: geometry, material,
  * stiffness model (load sharing), torque, speed, lubricant, positions, EHL

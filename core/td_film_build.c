@@ -119,7 +119,8 @@ static double ko_interpolate(const td_pwgrid *g, int z, const int *idx, int k, d
 
 /* ---- Eqs. (23)-(25) from one solution ---- */
 
-/* Mean and integral over the Hertz zone |x| <= c of v on the nodes x. */
+/* Mean and integral over the Hertz zone |x| <= c of v on the nodes x,
+ * uniformly spaced there (a stretched inlet ends well before it). */
 static double hertz_mean(const double *x, int n, double c, const double *v)
 {
     double sum = 0.0;
@@ -132,9 +133,10 @@ static double hertz_mean(const double *x, int n, double c, const double *v)
     return count ? sum / count : 0.0;
 }
 
-static double hertz_integral(const double *x, int n, double c, const double *v)
+/* The Hertz zone lies in the grid's uniform part (from node u on). */
+static double hertz_integral(const double *x, int n, int u, double c, const double *v)
 {
-    const double dx = x[1] - x[0];
+    const double dx = x[u + 1] - x[u];
     double sum = 0.0;
     for (int i = 0; i < n; i++)
         if (fabs(x[i]) <= c)
@@ -189,7 +191,8 @@ static td_status increment_response(td_ehl *solver, const td_ehl_case *c, const 
     td_ehl_state_free(saved);
     if (solved(st, &ri)) {
         *ok = st == TD_OK;
-        double dh = 0.0, dtau = 0.0, du = 0.0, dx = x[1] - x[0];
+        /* the Hertz zone lies in the uniform part of the grid */
+        double dh = 0.0, dtau = 0.0, du = 0.0, dx = x[r->uniform_from + 1] - x[r->uniform_from];
         int count = 0;
         for (int i = 0; i < n; i++)
             if (fabs(x[i]) <= c_half) {
@@ -215,7 +218,7 @@ static td_status tangent_response(td_ehl *solver, double dt, film_response *out,
     if (st != TD_OK)
         return st;
     out->dh = -hertz_mean(q.x_m, q.nodes, q.half_width_m, q.dh_dw);
-    out->dtau = hertz_integral(q.x_m, q.nodes, q.half_width_m, q.dtau_mid_dw);
+    out->dtau = hertz_integral(q.x_m, q.nodes, q.uniform_from, q.half_width_m, q.dtau_mid_dw);
     out->du = hertz_mean(q.x_m, q.nodes, q.half_width_m, q.du_mid_dw);
     return TD_OK;
 }
@@ -503,14 +506,16 @@ td_status td_film_table_build(td_film_table *t, const td_gear *g, const td_path 
 {
     double t0 = td_now_ms();
     const int n = path->grid.nodes;
-    td_status st = td_film_table_alloc(t, n, p->ehl_nodes, err);
+    /* one grid for the whole march (the squeeze term maps the previous
+     * film node by node): a flooded domain is set by the lightest contact */
+    td_ehl_opts o;
+    td_film_ehl_opts(p, p->ehl_domain == TD_EHL_DOMAIN_FLOODED ? td_film_lightest_moes(g, path, p) : 0.0, &o);
+    o.tol = fmax(o.tol, MARCH_TOLERANCE);
+    td_status st = td_film_table_alloc(t, n, td_ehl_opts_nodes(&o), err);
     if (st != TD_OK)
         return st;
     t->increment = p->film_increment;
     td_film_key(p, t->key, sizeof t->key);
-    td_ehl_opts o;
-    td_film_ehl_opts(p, &o);
-    o.tol = fmax(o.tol, MARCH_TOLERANCE);
     build b = {.t = t, .g = g, .path = path, .p = p};
     atomic_init(&b.cancel, 0);
     atomic_init(&b.marched, 0);

@@ -11,10 +11,12 @@
 static const char *const stiffness_choices[] = {"ishikawa", "iso6336", "potential", NULL};
 static const char *const integrator_choices[] = {"auto", "arkode", "dp45", NULL};
 static const char *const format_choices[] = {"png", "svg", "pdf", NULL};
+static const char *const domain_choices[] = {"paper", "flooded", NULL};
 
 /* TD_KEY_ENUM fields are read and written as one enum type */
 _Static_assert(sizeof(td_integrator) == sizeof(td_stiffness_model), "enum fields share one size");
 _Static_assert(sizeof(td_output_format) == sizeof(td_stiffness_model), "enum fields share one size");
+_Static_assert(sizeof(td_ehl_domain) == sizeof(td_stiffness_model), "enum fields share one size");
 
 #define OFF(field) offsetof(td_params, field)
 #define INF HUGE_VAL
@@ -116,6 +118,11 @@ static const td_param_key keys[] = {
      "EHL domain inlet in Hertz half-widths (the paper: -4.5; -12 for a fully flooded light load)"},
     {"solver", "ehl_outlet", TD_KEY_REAL, OFF(ehl_outlet), 1, 20, TD_KEY_MIN_OPEN, NULL, "half-widths",
      "EHL domain outlet in Hertz half-widths (the paper: 1.5)"},
+    {"solver", "ehl_domain", TD_KEY_ENUM, OFF(ehl_domain), 0, 1, 0, domain_choices, "",
+     "EHL domain: paper = ehl_nodes uniform over [ehl_inlet, ehl_outlet] (the paper's [-4.5, 1.5] starves "
+     "Table 1's light loads: h_c 4-11 % thin); flooded = that spacing over [-3, 2] (further out for Moes M < 1) "
+     "plus a stretched inlet of about 70 cells to -40 half-widths (-40/M for M < 1): h_c within 0.1 % of fully "
+     "flooded; ehl_inlet and ehl_outlet are then unused"},
     {"solver", "threads", TD_KEY_INT, OFF(threads), 0, 64, TD_KEY_MIN_OPEN | TD_KEY_AUTO, NULL, "threads",
      "threads for the film table: its steady and transient marches run side by side on 2 or more, one "
      "after the other on 1 (more than 2 changes nothing); auto = 2 on a multi-core machine"},
@@ -214,6 +221,7 @@ void td_params_default(td_params *p)
     p->ehl_nodes = 961;
     p->ehl_inlet = -4.5;
     p->ehl_outlet = 1.5;
+    p->ehl_domain = TD_EHL_DOMAIN_PAPER;
     p->threads = 0;
     p->integrator = TD_INTEGRATOR_AUTO;
     p->output_format = TD_OUTPUT_PNG;
@@ -584,6 +592,13 @@ const char *td_integrator_name(td_integrator i)
     if ((int)i < 0 || (int)i > 2)
         return "unknown";
     return integrator_choices[i];
+}
+
+const char *td_ehl_domain_name(td_ehl_domain d)
+{
+    if ((int)d < 0 || (int)d > 1)
+        return "unknown";
+    return domain_choices[d];
 }
 
 const char *td_stiffness_model_name(td_stiffness_model m)

@@ -29,6 +29,12 @@ typedef enum {
     TD_INTEGRATOR_DP45 = 2    /* tribodyn's own Dormand-Prince 5(4) for this 2-variable system */
 } td_integrator;
 
+/* [solver] ehl_domain: the EHL grid of the film table and of tribodyn ehl */
+typedef enum {
+    TD_EHL_DOMAIN_PAPER = 0,  /* uniform over [ehl_inlet, ehl_outlet], the paper's [-4.5, 1.5] */
+    TD_EHL_DOMAIN_FLOODED = 1 /* uniform over [-4, 2], a stretched inlet to -40 (td_ehl_opts_flooded) */
+} td_ehl_domain;
+
 /* [output] format of the figures (tribodyn figures, the explorer's P key) */
 typedef enum { TD_OUTPUT_PNG = 0, TD_OUTPUT_SVG = 1, TD_OUTPUT_PDF = 2 } td_output_format;
 
@@ -88,6 +94,7 @@ typedef struct {
     int ehl_nodes;                 /* EHL grid nodes (the paper: 961) */
     double ehl_inlet;              /* EHL domain start, in Hertz half-widths (the paper: -4.5) */
     double ehl_outlet;             /* EHL domain end (the paper: 1.5) */
+    td_ehl_domain ehl_domain;      /* the paper's domain or a flooded one */
     int threads;                   /* worker threads for the film table; 0 = one per core (at most 2) */
     td_integrator integrator;      /* which integrator runs the dynamics */
 
@@ -194,6 +201,7 @@ td_status td_params_check_relations(const td_params *p, td_error *err);
 
 const char *td_stiffness_model_name(td_stiffness_model m);
 const char *td_integrator_name(td_integrator i);
+const char *td_ehl_domain_name(td_ehl_domain d);
 /* "png", "svg", "pdf" */
 const char *td_output_format_name(td_output_format f);
 

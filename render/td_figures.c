@@ -295,23 +295,25 @@ static td_status fig_profiles(builder *b)
     b->fig.width_pt = 960;
     b->fig.height_pt = 330;
     b->fig.title = "Pressure and film thickness along the contact";
+    /* a flooded grid's long inlet is left out: the paper's window */
+    const int j0 = td_film_profile_first(t);
     for (int k = 0; k < 3; k++) {
-        int i = at[k], n = t->nodes;
+        int i = at[k], n = t->nodes - j0;
         double *x = scratch_alloc(&b->sc, n), *p = scratch_alloc(&b->sc, n), *h = scratch_alloc(&b->sc, n);
         if (!x || !p || !h)
             return TD_ERR_NOMEM;
         double c = t->half_width_m[i], hscale = c * c / t->radius_m[i];
         for (int j = 0; j < n; j++) {
-            x[j] = t->X[j] * c * 1e6;
-            p[j] = t->P[(size_t)i * n + j] * t->p_hertz_pa[i] * 1e-9;
-            h[j] = t->H[(size_t)i * n + j] * hscale * 1e6;
+            x[j] = t->X[j0 + j] * c * 1e6;
+            p[j] = t->P[(size_t)i * t->nodes + j0 + j] * t->p_hertz_pa[i] * 1e-9;
+            h[j] = t->H[(size_t)i * t->nodes + j0 + j] * hscale * 1e6;
         }
         td_panel *pn = add_panel(b, titles[k], "x (\\mu m)", "p (GPa)");
         pn->y2.label = "h (\\mu m)";
         /* the film in the contact matters; the inlet gap would flatten it */
         double hmax = 0.0;
         for (int j = 0; j < n; j++)
-            if (fabs(t->X[j]) <= 1.0)
+            if (fabs(t->X[j0 + j]) <= 1.0)
                 hmax = fmax(hmax, h[j]);
         pn->y2.lo = 0.0;
         pn->y2.hi = 2.0 * hmax;
