@@ -16,6 +16,7 @@
 #include <cmocka.h>
 
 #include "td_ehl.h"
+#include "td_film.h"
 #include "td_film_formulas.h"
 #include "td_pipeline.h"
 
@@ -466,6 +467,310 @@ static void load_derivative_matches_central_differences(void **state)
     td_ehl_free(s);
 }
 
+/* ---- the stretched (flooded) grid ---- */
+
+/* Table 1's lightest contact along the path (its Moes M sets the flooded
+ * domain: that of the film table) */
+static double table1_lightest_moes(void)
+{
+    td_params p;
+    td_params_default(&p);
+    td_gear g;
+    td_path path;
+    td_error err;
+    if (td_gear_init(&g, &p, &err) != TD_OK || td_path_build(&path, &g, &p, &err) != TD_OK)
+        fail_msg("%s", err.msg);
+    double m = td_film_lightest_moes(&g, &path, &p);
+    td_path_free(&path);
+    return m;
+}
+
+/* The flooded grid of the film table at the spacing of `nodes` over the paper's domain. */
+static td_ehl_opts flooded_opts(int nodes)
+{
+    td_ehl_opts o;
+    td_ehl_opts_default(&o);
+    o.nodes = nodes;
+    td_ehl_opts_flooded(&o, table1_lightest_moes());
+    return o;
+}
+
+static td_ehl *create_or_fail(const td_ehl_opts *o)
+{
+    td_error err;
+    td_ehl *s = td_ehl_create(o, &err);
+    if (!s)
+        fail_msg("%s", err.msg);
+    return s;
+}
+
+static td_ehl_result solve_or_fail(td_ehl *s, const td_ehl_case *c, const char *what)
+{
+    td_ehl_result r;
+    td_error err;
+    if (td_ehl_solve(s, c, TD_EHL_START_HERTZ, 0.0, &r, &err) != TD_OK)
+        fail_msg("%s: %s", what, err.msg);
+    return r;
+}
+
+/* The last pressurised node: the rupture (Reynolds) point. */
+static double rupture_x(const td_ehl_result *r)
+{
+    int k = r->nodes - 2;
+    while (k > 0 && r->P[k] <= 0.0)
+        k--;
+    return r->X[k];
+}
+
+static void paper_domain_unchanged(void **state)
+{
+    (void)state;
+    /* h_c, h_min, p_max of the paper's grid (961 nodes over [-4.5, 1.5]) at
+     * A, P, E, steady and a transient step of 9 us at 5 % more load, and a
+     * load derivative of that step, as computed before the stretched grid
+     * existed (commit fc87953, %.17g): the finite volumes reduce to the
+     * uniform grid's numbers exactly, so this is equal bit for bit on the
+     * machine it was recorded on (the printout says 0); 1e-12 leaves room
+     * for another libm or FFTW. */
+    static const double before[3][7] = {
+        {1.0268562290717575e-06, 9.2930429360518995e-07, 347824769.30464178, 1.0298969381142167e-06,
+         9.2581102026788078e-07, 355781046.56497252, -2.7950687172866815e-12},
+        {1.1749479737624311e-06, 1.0105027260852435e-06, 707951980.75809455, 1.1733878400341879e-06,
+         1.0034756245231044e-06, 717456965.15386736, -2.9157253957096495e-12},
+        {1.1393701084734616e-06, 1.0648688887127951e-06, 289298824.57118469, 1.1417444475184991e-06,
+         1.0612254267853537e-06, 298250415.90394366, -2.6758645225288998e-12}};
+    td_ehl *s = solver(961);
+    double worst = 0.0;
+    for (int q = 0; q < 3; q++) {
+        td_ehl_case c = table1_case(table1_point(q), NULL);
+        td_ehl_result r = solve_or_fail(s, &c, "steady");
+        assert_int_equal(r.uniform_from, 0);
+        double now[7] = {r.h_central_m, r.h_min_m, r.p_max_pa};
+        td_ehl_commit(s);
+        c.load_n_per_m *= 1.05;
+        td_error err;
+        assert_int_equal(td_ehl_solve(s, &c, TD_EHL_START_WARM, 9e-6, &r, &err), TD_OK);
+        td_ehl_sensitivity d;
+        assert_int_equal(td_ehl_load_sensitivity(s, 9e-6, &d, &err), TD_OK);
+        now[3] = r.h_central_m;
+        now[4] = r.h_min_m;
+        now[5] = r.p_max_pa;
+        now[6] = d.dh_dw[480];
+        for (int k = 0; k < 7; k++)
+            worst = fmax(worst, fabs(now[k] / before[q][k] - 1.0));
+    }
+    printf("# paper's domain against the solver before the stretched grid: largest relative change %.3g\n", worst);
+    assert_true(worst <= 1e-12);
+    td_ehl_free(s);
+}
+
+/* The fewest even cells that reach x_far from the flooded lattice growing
+ * by at most `growth` (what td_ehl_opts_flooded does for its x_far). */
+static int cells_to(const td_ehl_opts *lattice, double x_far, double growth)
+{
+    const double h = (lattice->x_out - lattice->x_in) / (lattice->nodes - 1), length = lattice->x_in - x_far;
+    for (int m = 2;; m += 2) {
+        double sum = 0.0, w = 1.0;
+        for (int q = 0; q < m; q++) {
+            w *= growth;
+            sum += w;
+        }
+        if (sum * h >= length)
+            return m;
+    }
+}
+
+static void flooded_inlet_length(void **state)
+{
+    (void)state;
+    /* How long an inlet floods Table 1's contacts: h_c for inlets from the
+     * paper's -4.5 to -160 half-widths (stretched grids, so that -160 costs
+     * 80 cells), and the rule's (-40/min(1, M_lightest)) within 0.1 % of
+     * -160. The issue's criterion is 0.5 %. */
+    const double inlets[] = {-10, -15, -20, -30, -60, -160};
+    const int ninlets = sizeof inlets / sizeof inlets[0];
+    const td_ehl_opts rule = flooded_opts(961);
+    td_ehl *paper = solver(961), *flooded = create_or_fail(&rule), *other[6];
+    for (int k = 0; k < ninlets; k++) {
+        td_ehl_opts o = rule;
+        o.x_far = inlets[k];
+        o.far_cells = cells_to(&rule, inlets[k], 1.10);
+        other[k] = create_or_fail(&o);
+    }
+    printf("# h_c [um] against the inlet (half-widths); the rule's inlet %.2f, %d cells\n", rule.x_far, rule.far_cells);
+    printf("# point  M      -4.5 (paper)");
+    for (int k = 0; k < ninlets; k++)
+        printf("  %7.0f", inlets[k]);
+    printf("  rule     rule vs -160\n");
+    const char *name[3] = {"A", "P", "E"};
+    for (int q = 0; q < 3; q++) {
+        td_ehl_case c = table1_case(table1_point(q), NULL);
+        td_ehl_result rp = solve_or_fail(paper, &c, "paper"), rf = solve_or_fail(flooded, &c, "rule");
+        double hc[6];
+        for (int k = 0; k < ninlets; k++)
+            hc[k] = solve_or_fail(other[k], &c, "inlet").h_central_m;
+        printf("# %-5s  %5.3f  %.5f (%+.2f %%)", name[q], rp.moes_m, rp.h_central_m * 1e6,
+               100.0 * (rp.h_central_m / hc[ninlets - 1] - 1.0));
+        for (int k = 0; k < ninlets; k++)
+            printf("  %.5f", hc[k] * 1e6);
+        printf("  %.5f  %+.3f %%\n", rf.h_central_m * 1e6, 100.0 * (rf.h_central_m / hc[ninlets - 1] - 1.0));
+        assert_true(fabs(rf.h_central_m / hc[ninlets - 1] - 1.0) < 1e-3);
+        assert_true(rp.h_central_m / hc[ninlets - 1] < 0.96); /* the paper's domain starves them */
+    }
+    for (int k = 0; k < ninlets; k++)
+        td_ehl_free(other[k]);
+    td_ehl_free(paper);
+    td_ehl_free(flooded);
+}
+
+static void flooded_grid_matches_uniform_long_inlet(void **state)
+{
+    (void)state;
+    /* The stretched grid against a uniform grid of the same spacing over
+     * the same domain (-44.8 to 2 half-widths: 7486 nodes instead of 869):
+     * the film and the peak pressure within 0.05 % at A, P, E. */
+    const td_ehl_opts f = flooded_opts(961);
+    td_ehl_opts u;
+    td_ehl_opts_default(&u);
+    const double h = (f.x_out - f.x_in) / (f.nodes - 1);
+    u.x_in = f.x_far;
+    u.x_out = f.x_out;
+    u.nodes = (int)lround((u.x_out - u.x_in) / h) + 1;
+    td_ehl *paper = solver(961), *flooded = create_or_fail(&f), *uniform = create_or_fail(&u);
+    printf("# flooded grid: uniform over [%g, %g] (%d nodes) and %d stretched cells to %.2f, against %d uniform nodes\n",
+           f.x_in, f.x_out, f.nodes, f.far_cells, f.x_far, u.nodes);
+    printf("# point  domain     h_c [um]   h_min [um]  p_max [GPa]  rupture [c]\n");
+    const char *name[3] = {"A", "P", "E"};
+    for (int q = 0; q < 3; q++) {
+        td_ehl_case c = table1_case(table1_point(q), NULL);
+        td_ehl_result r[3] = {solve_or_fail(paper, &c, "paper"), solve_or_fail(flooded, &c, "flooded"),
+                              solve_or_fail(uniform, &c, "uniform")};
+        const char *dom[3] = {"paper", "flooded", "uniform"};
+        for (int k = 0; k < 3; k++)
+            printf("# %-5s  %-8s  %9.5f  %10.5f  %11.5f  %11.4f\n", name[q], dom[k], r[k].h_central_m * 1e6,
+                   r[k].h_min_m * 1e6, r[k].p_max_pa * 1e-9, rupture_x(&r[k]));
+        printf("# %-5s  flooded vs uniform: %+.4f %%, %+.4f %%, %+.4f %%\n", name[q],
+               100.0 * (r[1].h_central_m / r[2].h_central_m - 1.0), 100.0 * (r[1].h_min_m / r[2].h_min_m - 1.0),
+               100.0 * (r[1].p_max_pa / r[2].p_max_pa - 1.0));
+        assert_int_equal(r[1].uniform_from, f.far_cells);
+        assert_true(fabs(r[1].h_central_m / r[2].h_central_m - 1.0) < 5e-4);
+        assert_true(fabs(r[1].h_min_m / r[2].h_min_m - 1.0) < 5e-4);
+        assert_true(fabs(r[1].p_max_pa / r[2].p_max_pa - 1.0) < 5e-4);
+        /* the outlet at 2 keeps the rupture inside the domain, not at its last node */
+        assert_true(rupture_x(&r[1]) < f.x_out - 0.2);
+        /* the film carries the load: the trapezoid rule over the nodes
+         * (piecewise-constant cells are that rule) */
+        double integral = 0.0;
+        for (int i = 0; i < r[1].nodes - 1; i++)
+            integral += 0.5 * (r[1].p_pa[i] + r[1].p_pa[i + 1]) * (r[1].x_m[i + 1] - r[1].x_m[i]);
+        assert_true(fabs(integral / c.load_n_per_m - 1.0) < 1e-6);
+    }
+    td_ehl_free(paper);
+    td_ehl_free(flooded);
+    td_ehl_free(uniform);
+}
+
+/* int_a^b ln|x - t| dt, the plain antiderivative */
+static double cell_log_integral(double x, double a, double b)
+{
+    double u = x - a, v = x - b;
+    double fu = u == 0.0 ? 0.0 : u * (log(fabs(u)) - 1.0), fv = v == 0.0 ? 0.0 : v * (log(fabs(v)) - 1.0);
+    return fu - fv;
+}
+
+static void stretched_deformation_is_the_exact_kernel(void **state)
+{
+    (void)state;
+    /* The film of a flooded solution (the lattice by FFT, the stretched
+     * cells by direct sums) against the film recomputed by brute force:
+     * H_i = H0 + X_i^2/2 - (1/pi) sum_j P_j int over cell j of ln|X_i - t| dt,
+     * the cells from midpoint to midpoint between the nodes. */
+    const td_ehl_opts f = flooded_opts(961);
+    td_ehl *s = create_or_fail(&f);
+    td_ehl_case c = table1_case(table1_point(2), NULL);
+    td_ehl_result r = solve_or_fail(s, &c, "E");
+    const int n = r.nodes;
+    double worst = 0.0, scale = 0.0;
+    for (int i = 0; i < n; i++) {
+        double d = 0.0;
+        for (int j = 1; j < n - 1; j++)
+            if (r.P[j] != 0.0)
+                d += r.P[j] * cell_log_integral(r.X[i], 0.5 * (r.X[j - 1] + r.X[j]), 0.5 * (r.X[j] + r.X[j + 1]));
+        double H = r.H0 + 0.5 * r.X[i] * r.X[i] - d / M_PI;
+        worst = fmax(worst, fabs(H - r.H[i]));
+        scale = fmax(scale, fabs(d / M_PI));
+    }
+    printf("# stretched grid at E: film vs the brute-force exact kernel, max difference %.2e of the deformation %.3g\n",
+           worst / scale, scale);
+    assert_true(worst < 1e-11 * scale);
+    td_ehl_free(s);
+}
+
+static void stretched_grid_transient_and_load_derivative(void **state)
+{
+    (void)state;
+    /* on the flooded grid at 241 nodes' spacing: the load derivative
+     * against central differences (steady at A and in the single zone, a
+     * transient step), and a transient step at constant conditions keeps
+     * the steady film */
+    const td_ehl_opts f = flooded_opts(241);
+    td_ehl *s = create_or_fail(&f);
+    td_error err;
+    td_ehl_result r;
+    const double single = table1_point(1) - 0.4e-3;
+    for (int q = 0; q < 2; q++) {
+        td_ehl_case c = table1_case(q == 0 ? single : table1_point(0), NULL);
+        r = solve_or_fail(s, &c, "steady");
+        td_ehl_state *st = td_ehl_state_save(s);
+        compare_with_central_differences(s, &c, st, 0.0, q == 0 ? "stretched grid, steady, single zone"
+                                                                : "stretched grid, steady, A");
+        td_ehl_state_free(st);
+    }
+    td_ehl_case c = table1_case(table1_point(2), NULL);
+    r = solve_or_fail(s, &c, "E");
+    const double hc = r.h_central_m;
+    td_ehl_commit(s);
+    td_ehl_state *st = td_ehl_state_save(s);
+    assert_int_equal(td_ehl_solve(s, &c, TD_EHL_START_WARM, 9e-6, &r, &err), TD_OK);
+    printf("# stretched grid, transient step at constant conditions: h_c changes by %.2e\n", r.h_central_m / hc - 1.0);
+    assert_true(fabs(r.h_central_m / hc - 1.0) < 1e-7);
+    c.load_n_per_m *= 1.05;
+    compare_with_central_differences(s, &c, st, 9e-6, "stretched grid, transient step");
+    td_ehl_state_free(st);
+    td_ehl_free(s);
+}
+
+static void flooded_rule(void **state)
+{
+    (void)state;
+    /* Table 1 (lightest M 0.89 at E): the paper's spacing over [-3, 2], an
+     * inlet to -40/M; a lighter contact moves the outlet (its rupture point
+     * moves out) and the inlet further */
+    td_ehl_opts o = flooded_opts(961);
+    const double h = (o.x_out - o.x_in) / (o.nodes - 1);
+    assert_true(fabs(h - 6.0 / 960.0) < 1e-15);
+    assert_true(o.x_in == -3.0 && fabs(o.x_out - 2.0) < 1e-12 && o.nodes == 801);
+    assert_true(fabs(o.x_far + 40.0 / table1_lightest_moes()) < 1e-12);
+    assert_true(o.far_cells % 2 == 0 && o.far_cells >= 16 && td_ehl_opts_nodes(&o) == o.nodes + o.far_cells);
+    td_ehl_opts light;
+    td_ehl_opts_default(&light);
+    td_ehl_opts_flooded(&light, 0.25);
+    assert_true(light.x_out >= 1.2 + 0.7 / 0.25 && (light.nodes - 1) % 16 == 0 && light.x_far == -160.0);
+    td_ehl_opts heavy;
+    td_ehl_opts_default(&heavy);
+    td_ehl_opts_flooded(&heavy, 20.0);
+    assert_true(fabs(heavy.x_out - 2.0) < 1e-12 && heavy.x_far == -40.0);
+    printf("# flooded rule: M 0.89: %d + %d nodes to %.2f; M 0.25: [%g, %.3g] %d + %d nodes to %g; M 20: %d + %d\n",
+           o.nodes, o.far_cells, o.x_far, light.x_in, light.x_out, light.nodes, light.far_cells, light.x_far,
+           heavy.nodes, heavy.far_cells);
+    /* refused: a far inlet the cells cannot reach growing */
+    td_ehl_opts bad = o;
+    bad.x_far = o.x_in - 0.5 * bad.far_cells * h;
+    td_error err;
+    assert_null(td_ehl_create(&bad, &err));
+    assert_non_null(strstr(err.msg, "stretched inlet"));
+}
+
 static void bad_input(void **state)
 {
     (void)state;
@@ -520,6 +825,12 @@ int main(void)
         cmocka_unit_test(ree_eyring_tends_to_newtonian),
         cmocka_unit_test(transient_steps),
         cmocka_unit_test(load_derivative_matches_central_differences),
+        cmocka_unit_test(paper_domain_unchanged),
+        cmocka_unit_test(flooded_rule),
+        cmocka_unit_test(flooded_inlet_length),
+        cmocka_unit_test(flooded_grid_matches_uniform_long_inlet),
+        cmocka_unit_test(stretched_deformation_is_the_exact_kernel),
+        cmocka_unit_test(stretched_grid_transient_and_load_derivative),
         cmocka_unit_test(bad_input),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -462,6 +462,64 @@ static void disk_format_round_trip_and_damage(void **state)
     unlink(path);
 }
 
+/* The flooded domain ([solver] ehl_domain = flooded): the same march on the
+ * stretched grid of the lightest contact. The film thickens at the light
+ * loads near A and E (the paper's domain starves them), a little at the
+ * pitch point; in series with the teeth the mesh stiffness barely moves
+ * (near A and E, where the flooded k_o is many times the paper's, by a few
+ * per cent: k_o/k_g from about 20 to hundreds). */
+static void flooded_domain_table(void **state)
+{
+    (void)state;
+    fixture fl;
+    fl.p = F.p;
+    fl.p.ehl_domain = TD_EHL_DOMAIN_FLOODED;
+    build_or_fail(&fl);
+    const td_film_table *t = &fl.t, *u = &F.t;
+    const int n = t->positions;
+    assert_int_equal(n, u->positions);
+    assert_int_equal(td_film_unconverged(t), 0);
+    assert_int_equal(td_film_invalid(t), 0);
+    td_ehl_opts o;
+    td_film_ehl_opts(&fl.p, td_film_lightest_moes(&fl.g, &fl.path, &fl.p), &o);
+    assert_int_equal(t->nodes, td_ehl_opts_nodes(&o));
+    assert_true(t->X[0] == o.x_far && t->X[0] < -40.0);
+    const int first = td_film_profile_first(t);
+    assert_true(first > 0 && t->X[first] >= -4.5 && t->X[first - 1] < -4.5);
+    assert_int_equal(td_film_profile_first(u), 0);
+    assert_string_not_equal(t->key, u->key);
+    double lo = HUGE_VAL, *km = calloc((size_t)n * 2, sizeof *km);
+    if (!km) {
+        fail_msg("out of memory");
+        return;
+    }
+    double *one = km + n;
+    int pitch = 0;
+    for (int i = 0; i < n; i++) {
+        lo = fmin(lo, t->h_c_m[i] / u->h_c_m[i]);
+        if (fabs(t->s_m[i] - fl.g.s_p_m) < fabs(t->s_m[pitch] - fl.g.s_p_m))
+            pitch = i;
+        int zone = td_pwgrid_node_zone(&F.path.grid, i);
+        td_pair_coefficients a, b;
+        td_cycle_pair_enhanced(&fl.path, t, true, true, true, zone, t->s_m[i], &a);
+        td_cycle_pair_enhanced(&F.path, u, true, true, true, zone, u->s_m[i], &b);
+        km[i] = a.k;
+        one[i] = b.k;
+    }
+    const double km_median = median_relative_change(km, one, n), km_max = max_relative_change(km, one, n);
+    free(km);
+    const double a_ratio = t->h_c_m[0] / u->h_c_m[0], p_ratio = t->h_c_m[pitch] / u->h_c_m[pitch],
+                 e_ratio = t->h_c_m[n - 1] / u->h_c_m[n - 1];
+    print_message("# flooded vs paper domain (%d vs %d nodes): h_c x %.4f at A, %.4f at P, %.4f at E (>= %.4f); "
+                  "k_m changes by %.2f %% (median), %.2f %% at most\n",
+                  t->nodes, u->nodes, a_ratio, p_ratio, e_ratio, lo, 100.0 * km_median, 100.0 * km_max);
+    assert_true(lo > 1.0);
+    assert_true(a_ratio > 1.05 && e_ratio > 1.05 && p_ratio > 1.02 && p_ratio < 1.07);
+    assert_true(km_median < 0.01 && km_max < 0.05);
+    td_film_table_free(&fl.t);
+    td_path_free(&fl.path);
+}
+
 static void the_key_holds_what_the_table_depends_on(void **state)
 {
     (void)state;
@@ -493,6 +551,13 @@ static void the_key_holds_what_the_table_depends_on(void **state)
     q.ehl_nodes = 481;
     td_film_key(&q, b, sizeof b);
     assert_string_not_equal(a, b);
+    /* the domain too; the paper's key is the one it was before the flooded
+     * domain existed (its tables are the same, bit for bit) */
+    q = p;
+    q.ehl_domain = TD_EHL_DOMAIN_FLOODED;
+    td_film_key(&q, b, sizeof b);
+    assert_string_not_equal(a, b);
+    assert_null(strstr(a, "domain"));
 }
 
 static void cache_memory_disk_and_rebuild(void **state)
@@ -590,6 +655,7 @@ int main(void)
         cmocka_unit_test(one_thread_or_two_give_the_same_table),
         cmocka_unit_test(switches_and_limits),
         cmocka_unit_test(film_stiffness_softens_the_mesh_quasi_statically),
+        cmocka_unit_test(flooded_domain_table),
         cmocka_unit_test(the_key_holds_what_the_table_depends_on),
         cmocka_unit_test_setup_teardown(disk_format_round_trip_and_damage, make_tmpdir, remove_tmpdir),
         cmocka_unit_test_setup_teardown(cache_memory_disk_and_rebuild, make_tmpdir, remove_tmpdir),
