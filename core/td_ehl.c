@@ -119,7 +119,7 @@ static void build_grid(td_ehl *s, const double *finer)
  * 0.02 % of a uniform grid over the same domain at A, P and E (test_ehl).
  * Starting at -4 with 15 % growth is as close for 16 % more nodes; at
  * -2.5 or with 15 % growth the error doubles. */
-#define FLOODED_START -3.0
+#define FLOODED_START (-3.0)
 #define FLOODED_GROWTH 1.10
 
 void td_ehl_opts_flooded(td_ehl_opts *o, double moes_m)
