@@ -130,7 +130,7 @@ static td_status write_csv(const char *path, const columns *c, const td_model *m
     if (p->ehl_domain == TD_EHL_DOMAIN_FLOODED) /* the grid the rule made (ehl_inlet, ehl_outlet unused) */
         fprintf(f, "# ehl_grid=%d nodes, X from %.6g to %.6g\n", m->film.nodes, m->film.X[0],
                 m->film.X[m->film.nodes - 1]);
-    fprintf(f, "# derivatives=%s\n# k_o_solved=%d (interpolated between, estimated error %.2g)\n",
+    fprintf(f, "# derivatives=%s\n# k_o_solved=%d (interpolated between; estimated relative effect on k_m %.2g)\n",
             m->film.increment > 0.0 ? "increment" : "tangent", m->film.k_o_solved, m->film.k_o_error);
     fprintf(f, "# newtonian=%s\n# mesh_stiffness=%s\n", p->newtonian ? "on" : "off",
             td_stiffness_model_name(p->mesh_stiffness));
@@ -210,7 +210,7 @@ static void print_summary(const columns *c, const td_model *m, const char *label
            hc.lo, hc.hi, hm.lo, hm.hi, pm.lo, pm.hi, c->s_mm[pm.at_hi]);
     range ko = range_of(c->k_o, n), kog = ratio_range(c->k_o, c->k_g, n), kmg = ratio_range(c->k_m, c->k_g, n);
     printf("  k_o        %.4g..%.4g N/m; k_o/k_g %.1f..%.1f; solved at %d positions, interpolated between "
-           "(estimated error %.2g %%)\n",
+           "(its estimated effect on k_m %.2g %%)\n",
            ko.lo, ko.hi, kog.lo, kog.hi, t->k_o_solved, 100.0 * t->k_o_error);
     double kg_mean = m->path.k_mean_n_per_m, km_mean = m->cycle.k_mean * m->scaling.k_ref_n_per_m;
     printf("  k_m/k_g    %.4f..%.4f per pair; mesh cycle mean %.4g N/m vs k_g %.4g N/m (%.2f %%)\n", kmg.lo, kmg.hi,

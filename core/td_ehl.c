@@ -1101,10 +1101,10 @@ td_status td_ehl_load_sensitivity(td_ehl *s, double dt_s, td_ehl_sensitivity *ou
     if (dt_s < 0.0 || !isfinite(dt_s))
         return td_fail(err, TD_ERR_INVALID, "EHL: time step %g s; it must be 0 (steady) or positive", dt_s);
     const int n = s->n;
-    if (!s->sens && !(s->sens = malloc((size_t)n * 8 * sizeof *s->sens)))
+    if (!s->sens && !(s->sens = malloc((size_t)n * 9 * sizeof *s->sens)))
         return td_fail(err, TD_ERR_NOMEM, "out of memory for the EHL load derivative");
     double *dP = s->sens, *dH = dP + n, *dh = dH + n, *dtau = dh + n, *du = dtau + n, *Pt = du + n, *Ht = Pt + n,
-           *xm = Ht + n;
+           *xm = Ht + n, *wl = xm + n;
     double dH0, relres;
     int its;
     /* a restored state: the per-node properties, factors and active set
@@ -1157,8 +1157,11 @@ td_status td_ehl_load_sensitivity(td_ehl *s, double dt_s, td_ehl_sensitivity *ou
         du[i] = (um[0] - um[1]) / (2.0 * e) * per_w;
         dh[i] = dH[i] * hscale * per_w;
         xm[i] = s->X[i] * s->ell;
+        /* the node's load: its pressure over its cell (ehl_load's sum) */
+        wl[i] = i > 0 && i < n - 1 && s->P[i] > 0.0 ? s->P[i] * s->ph * s->lw[i] * s->h * s->ell : 0.0;
     }
     out->nodes = n;
+    out->load_n_per_m = wl;
     out->uniform_from = s->u0;
     out->x_m = xm;
     out->dh_dw = dh;

@@ -163,6 +163,7 @@ typedef struct {
     const double *dh_dw;       /* film thickness, m per N/m */
     const double *dtau_mid_dw; /* mid-film shear stress (mean of the surface stresses), Pa per N/m */
     const double *du_mid_dw;   /* mid-film fluid speed, m/s per N/m */
+    const double *load_n_per_m; /* the load each node carries, p times its cell (sums to the load) */
     double half_width_m, length_scale_m;
     double residual;           /* relative residual of the linear solve */
     int iterations;

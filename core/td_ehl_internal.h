@@ -105,7 +105,7 @@ struct td_ehl {
     double *prev_x, *prev_rhoh;
     double prev_curv; /* rho0 / 2R of the previous level: its rho h is rho0 x^2/2R plus a slowly varying rest */
     double *out;
-    double *sens;     /* the load derivatives of the last td_ehl_load_sensitivity and their work: 8 n */
+    double *sens;     /* the load derivatives of the last td_ehl_load_sensitivity and their work: 9 n */
     td_ehl *coarse;   /* half the nodes: nested iteration for a cold start */
 };
 

@@ -77,7 +77,7 @@ void td_film_key(const td_params *p, char *key, size_t size)
              "film=%d tribodyn=%s z=%d,%d m=%.17g a=%.17g ha=%.17g hf=%.17g rf=%.17g x=%.17g,%.17g b=%.17g "
              "E=%.17g nu=%.17g "
              "bore=%.17g,%.17g stiff=%d T=%.17g n=%.17g eta0=%.17g alpha=%.17g tau0=%.17g newt=%d rho0=%.17g "
-             "pos=%d nodes=%d in=%.17g out=%.17g inc=%.17g%s",
+             "pos=%d nodes=%d in=%.17g out=%.17g inc=%.17g%s%s",
              TD_FILM_ALGORITHM, TD_VERSION, p->teeth_pinion, p->teeth_gear, p->module_mm, p->pressure_angle_deg,
              p->addendum_coefficient,
              p->dedendum_coefficient, p->root_radius_coefficient, p->profile_shift_pinion,
@@ -85,7 +85,8 @@ void td_film_key(const td_params *p, char *key, size_t size)
              p->bore_radius_pinion_mm, p->bore_radius_gear_mm, (int)p->mesh_stiffness, p->torque_pinion_nm,
              p->speed_pinion_rpm, p->eta0_pa_s, p->alpha_per_pa, p->tau0_mpa, (int)p->newtonian,
              p->oil_density_kg_m3, p->path_positions, p->ehl_nodes, p->ehl_inlet, p->ehl_outlet,
-             p->film_increment, p->ehl_domain == TD_EHL_DOMAIN_FLOODED ? " domain=flooded" : "");
+             p->film_increment, p->ehl_domain == TD_EHL_DOMAIN_FLOODED ? " domain=flooded" : "",
+             p->film_displacement == TD_FILM_LOAD_WEIGHTED ? " displacement=load" : "");
 }
 
 int td_film_profile_first(const td_film_table *t)

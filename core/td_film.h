@@ -56,7 +56,7 @@ typedef struct {
     double *P, *H;       /* profiles [position][node], dimensionless (Hertz scaling of each position) */
     double table_ms;     /* time it took to compute (kept in the cache) */
     int k_o_solved;      /* positions where k_o was solved; interpolated at the others */
-    double k_o_error;    /* estimated relative error of the interpolated k_o (0: none interpolated) */
+    double k_o_error;    /* estimated relative error of the combined k_m from interpolating k_o (0: none) */
     size_t block_bytes;  /* the mapping behind s_m */
     char key[1024];      /* the inputs it was computed from (see td_film_key) */
 } td_film_table;

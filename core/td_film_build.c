@@ -79,42 +79,39 @@ static double barycentric(const double *x, const double *v, int k, int step, dou
 }
 
 /* k_o at every node of zone z from its solved nodes: the polynomial
- * interpolant of log k_o (a positive quantity that varies by factors near
- * the ends of the path), or piecewise linear in k_o where a solved value is
- * not positive (such values are counted invalid, and a polynomial would
- * spread them). Returns the error estimate of the zone: the largest
- * relative miss, at the left-out nodes, of the interpolant through every
- * other solved node (a coarser interpolant than the one used, so an
- * overestimate for a smooth k_o). */
-static double ko_interpolate(const td_pwgrid *g, int z, const int *idx, int k, double *k_o)
+ * interpolant of the compliance 1/k_o, the quantity the solves give (the
+ * film displacement per unit load) and the one that is smooth: k_o itself
+ * can grow without bound where the film barely responds to the load (light
+ * loads, the flooded domain), and the combined stiffness adds compliances
+ * (Eq. 26). Returns the error estimate of the zone, as its effect on the
+ * pair's combined stiffness k_m: the largest miss, at the left-out solved
+ * nodes, of the interpolant through every other solved node (a coarser
+ * interpolant than the one used, so an overestimate for a smooth
+ * compliance), over the pair's combined compliance 1/k_g + 1/k_o. */
+static double ko_interpolate(const td_pwgrid *g, const double *k_g, int z, const int *idx, int k, double *k_o)
 {
     const int a = g->first[z], b = g->first[z + 1] - 1;
     if (k == b - a + 1 || k < 2)
         return 0.0;
-    double x[KO_MAX_PER_ZONE] = {0}, lv[KO_MAX_PER_ZONE] = {0};
-    bool positive = true;
+    double x[KO_MAX_PER_ZONE] = {0}, cv[KO_MAX_PER_ZONE] = {0};
     for (int j = 0; j < k; j++) {
         x[j] = g->x[idx[j]];
-        positive = positive && k_o[idx[j]] > 0.0 && isfinite(k_o[idx[j]]);
-        lv[j] = positive ? log(k_o[idx[j]]) : 0.0;
+        const double ko = k_o[idx[j]];
+        cv[j] = isfinite(ko) ? 1.0 / ko : 0.0;
     }
     double miss = 0.0;
-    if (positive && k >= 5)
+    if (k >= 5)
         for (int j = 1; j < k; j += 2)
-            miss = fmax(miss, fabs(exp(barycentric(x, lv, k, 2, x[j]) - lv[j]) - 1.0));
+            miss = fmax(miss, fabs(barycentric(x, cv, k, 2, x[j]) - cv[j]) / (1.0 / k_g[idx[j]] + cv[j]));
     for (int i = a, j = 0; i <= b; i++) {
         while (j + 1 < k && idx[j + 1] < i)
             j++;
         if (i == idx[j] || (j + 1 < k && i == idx[j + 1]))
             continue;
-        if (positive)
-            k_o[i] = exp(barycentric(x, lv, k, 1, g->x[i]));
-        else {
-            double u = (g->x[i] - x[j]) / (x[j + 1] - x[j]);
-            k_o[i] = (1.0 - u) * k_o[idx[j]] + u * k_o[idx[j + 1]];
-        }
+        const double c = barycentric(x, cv, k, 1, g->x[i]);
+        k_o[i] = c != 0.0 ? 1.0 / c : HUGE_VAL;
     }
-    return positive ? miss : HUGE_VAL;
+    return miss;
 }
 
 /* ---- Eqs. (23)-(25) from one solution ---- */
@@ -160,24 +157,55 @@ static bool solved(td_status st, const td_ehl_result *r)
     return st == TD_OK || (st == TD_ERR_NOCONV && r->nodes > 0);
 }
 
+/* The load each node carries, p over its cell (from the midpoint with the
+ * node before to the midpoint with the node after): the weights of the
+ * load-weighted film displacement. */
+static void node_loads(const double *x, const double *p, int n, double *w)
+{
+    for (int i = 0; i < n; i++) {
+        double lo = i > 0 ? 0.5 * (x[i - 1] + x[i]) : x[i], hi = i < n - 1 ? 0.5 * (x[i] + x[i + 1]) : x[i];
+        w[i] = p[i] > 0.0 ? p[i] * (hi - lo) : 0.0;
+    }
+}
+
+/* The film displacement of Eqs. (23)-(24) from the film change per node:
+ * the Hertz-zone mean, or the mean weighted by the load each node carries
+ * (the displacement whose product with the load is the work: w delta =
+ * int p dh dx). */
+static double displacement(td_film_displacement measure, const double *x, int n, double c, const double *loads,
+                           const double *dh)
+{
+    if (measure != TD_FILM_LOAD_WEIGHTED)
+        return hertz_mean(x, n, c, dh);
+    double num = 0.0, den = 0.0;
+    for (int i = 0; i < n; i++) {
+        num += loads[i] * dh[i];
+        den += loads[i];
+    }
+    return den > 0.0 ? num / den : 0.0;
+}
+
 /* Increment mode: from the solution r the solver holds, the solve at the
  * load raised by dw over r's domain (warm, time step dt from the same
  * previous level: 0 for steady), the solver then put back. The response is
  * r minus the increment, over dw, at the same nodes (the same domain). */
 static td_status increment_response(td_ehl *solver, const td_ehl_case *c, const td_ehl_result *r, double dw,
-                                    double dt, film_response *out, bool *ok, td_error *e)
+                                    double dt, td_film_displacement measure, film_response *out, bool *ok,
+                                    td_error *e)
 {
     /* r lives in the solver's buffers, which the increment overwrites */
     const int n = r->nodes;
-    double *base = malloc((size_t)n * 4 * sizeof *base);
+    double *base = malloc((size_t)n * 5 * sizeof *base);
     td_ehl_state *saved = td_ehl_state_save(solver);
     if (!base || !saved) {
         free(base);
         td_ehl_state_free(saved);
         return td_fail(e, TD_ERR_NOMEM, "out of memory in the film table");
     }
-    double *x = base, *h = base + n, *tau = base + 2 * n, *u = base + 3 * n, c_half = r->half_width_m;
+    double *x = base, *h = base + n, *tau = base + 2 * n, *u = base + 3 * n, *wl = base + 4 * n;
+    const double c_half = r->half_width_m;
     memcpy(x, r->x_m, (size_t)n * sizeof *x);
+    node_loads(r->x_m, r->p_pa, n, wl);
     memcpy(h, r->h_m, (size_t)n * sizeof *h);
     memcpy(u, r->u_mid_m_s, (size_t)n * sizeof *u);
     for (int i = 0; i < n; i++)
@@ -202,6 +230,14 @@ static td_status increment_response(td_ehl *solver, const td_ehl_case *c, const 
                 count++;
             }
         out->dh = count ? dh / count / dw : 0.0;
+        if (measure == TD_FILM_LOAD_WEIGHTED) {
+            double num = 0.0, den = 0.0;
+            for (int i = 0; i < n; i++) {
+                num += wl[i] * (h[i] - ri.h_m[i]);
+                den += wl[i];
+            }
+            out->dh = den > 0.0 ? num / den / dw : 0.0;
+        }
         out->dtau = dtau / dw;
         out->du = count ? du / count / dw : 0.0;
         st = TD_OK;
@@ -211,13 +247,14 @@ static td_status increment_response(td_ehl *solver, const td_ehl_case *c, const 
 }
 
 /* Tangent mode: the load derivative of the solution the solver holds. */
-static td_status tangent_response(td_ehl *solver, double dt, film_response *out, td_error *e)
+static td_status tangent_response(td_ehl *solver, double dt, td_film_displacement measure, film_response *out,
+                                  td_error *e)
 {
     td_ehl_sensitivity q;
     td_status st = td_ehl_load_sensitivity(solver, dt, &q, e);
     if (st != TD_OK)
         return st;
-    out->dh = -hertz_mean(q.x_m, q.nodes, q.half_width_m, q.dh_dw);
+    out->dh = -displacement(measure, q.x_m, q.nodes, q.half_width_m, q.load_n_per_m, q.dh_dw);
     out->dtau = hertz_integral(q.x_m, q.nodes, q.uniform_from, q.half_width_m, q.dtau_mid_dw);
     out->du = hertz_mean(q.x_m, q.nodes, q.half_width_m, q.du_mid_dw);
     return TD_OK;
@@ -401,10 +438,11 @@ static td_status stiffness_at(build *b, int i, const td_ehl_case *c, bool *ok, t
     const double increment = b->p->film_increment;
     if (increment > 0.0) {
         bool inc_ok = true;
-        st = increment_response(b->S, c, &r, c->load_n_per_m * increment, 0.0, &f, &inc_ok, e);
+        st = increment_response(b->S, c, &r, c->load_n_per_m * increment, 0.0, b->p->film_displacement, &f,
+                                &inc_ok, e);
         *ok = *ok && inc_ok;
     } else
-        st = tangent_response(b->S, 0.0, &f, e);
+        st = tangent_response(b->S, 0.0, b->p->film_displacement, &f, e);
     if (st != TD_OK)
         return st;
     b->t->k_o[i] = f.dh != 0.0 ? b->g->face_width_m / f.dh : HUGE_VAL;
@@ -435,10 +473,11 @@ static td_status derive_at(build *b, int i, td_error *e)
             return td_fail(e, st, "damping at position %d: %s", i, e->msg);
         ok = st == TD_OK;
         bool inc_ok = true;
-        st = increment_response(b->D, &c, &r, c.load_n_per_m * increment, dt, &f, &inc_ok, e);
+        st = increment_response(b->D, &c, &r, c.load_n_per_m * increment, dt, b->p->film_displacement, &f,
+                                &inc_ok, e);
         ok = ok && inc_ok;
     } else
-        st = tangent_response(b->D, dt, &f, e);
+        st = tangent_response(b->D, dt, b->p->film_displacement, &f, e);
     if (st != TD_OK)
         return td_fail(e, st, "damping at position %d (s = %.4f mm): %s", i, b->path->grid.x[i] * 1e3, e->msg);
     t->c_no[i] = f.dh != 0.0 ? B * dt / f.dh : HUGE_VAL;
@@ -569,7 +608,7 @@ td_status td_film_table_build(td_film_table *t, const td_gear *g, const td_path 
         t->k_o_solved = 0;
         int converged = 0;
         for (int z = 0; z < path->grid.zones; z++) {
-            t->k_o_error = fmax(t->k_o_error, ko_interpolate(&path->grid, z, ko_idx[z], ko_k[z], t->k_o));
+            t->k_o_error = fmax(t->k_o_error, ko_interpolate(&path->grid, path->k_g, z, ko_idx[z], ko_k[z], t->k_o));
             t->k_o_solved += ko_k[z];
             bool zone_ok = true;
             for (int j = 0; j < ko_k[z]; j++)

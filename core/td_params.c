@@ -12,11 +12,13 @@ static const char *const stiffness_choices[] = {"ishikawa", "iso6336", "potentia
 static const char *const integrator_choices[] = {"auto", "arkode", "dp45", NULL};
 static const char *const format_choices[] = {"png", "svg", "pdf", NULL};
 static const char *const domain_choices[] = {"paper", "flooded", NULL};
+static const char *const displacement_choices[] = {"hertz_mean", "load_weighted", NULL};
 
 /* TD_KEY_ENUM fields are read and written as one enum type */
 _Static_assert(sizeof(td_integrator) == sizeof(td_stiffness_model), "enum fields share one size");
 _Static_assert(sizeof(td_output_format) == sizeof(td_stiffness_model), "enum fields share one size");
 _Static_assert(sizeof(td_ehl_domain) == sizeof(td_stiffness_model), "enum fields share one size");
+_Static_assert(sizeof(td_film_displacement) == sizeof(td_stiffness_model), "enum fields share one size");
 
 #define OFF(field) offsetof(td_params, field)
 #define INF HUGE_VAL
@@ -99,6 +101,10 @@ static const td_param_key keys[] = {
     {"model", "film_increment", TD_KEY_REAL, OFF(film_increment), 0, 0.5, 0, NULL, "",
      "oil film stiffness and damping (Eqs. 23-25): 0 for load derivatives (the small-increment limit), or "
      "a relative load increment of at least 0.001"},
+    {"model", "film_displacement", TD_KEY_ENUM, OFF(film_displacement), 0, 1, 0, displacement_choices, "",
+     "the film's normal displacement in Eqs. (23)-(24): hertz_mean = the mean film change over the Hertz zone "
+     "(MODEL-NOTES item 22); load_weighted = weighted by the load each node carries (the load's work-conjugate "
+     "displacement, robust at light loads and in the flooded domain)"},
 
     {"solver", "rtol", TD_KEY_REAL, OFF(rtol), 1e-14, 1e-2, 0, NULL, "",
      "relative tolerance of the Dormand-Prince 5(4) integrator"},
@@ -211,6 +217,7 @@ void td_params_default(td_params *p)
     p->tangential_damping = false;
     p->mesh_phase_start = 0.0;
     p->film_increment = 0.0;
+    p->film_displacement = TD_FILM_HERTZ_MEAN;
 
     p->rtol = 1e-8;
     p->atol = 1e-9;
@@ -599,6 +606,13 @@ const char *td_ehl_domain_name(td_ehl_domain d)
     if ((int)d < 0 || (int)d > 1)
         return "unknown";
     return domain_choices[d];
+}
+
+const char *td_film_displacement_name(td_film_displacement d)
+{
+    if ((int)d < 0 || (int)d > 1)
+        return "unknown";
+    return displacement_choices[d];
 }
 
 const char *td_stiffness_model_name(td_stiffness_model m)

@@ -35,6 +35,12 @@ typedef enum {
     TD_EHL_DOMAIN_FLOODED = 1 /* uniform over [-4, 2], a stretched inlet to -40 (td_ehl_opts_flooded) */
 } td_ehl_domain;
 
+/* [model] film_displacement: the film's normal displacement of Eqs. (23)-(24) */
+typedef enum {
+    TD_FILM_HERTZ_MEAN = 0,   /* the mean film change over the Hertz zone (MODEL-NOTES item 22) */
+    TD_FILM_LOAD_WEIGHTED = 1 /* weighted by the load each node carries: the load's work-conjugate displacement */
+} td_film_displacement;
+
 /* [output] format of the figures (tribodyn figures, the explorer's P key) */
 typedef enum { TD_OUTPUT_PNG = 0, TD_OUTPUT_SVG = 1, TD_OUTPUT_PDF = 2 } td_output_format;
 
@@ -95,6 +101,7 @@ typedef struct {
     double ehl_inlet;              /* EHL domain start, in Hertz half-widths (the paper: -4.5) */
     double ehl_outlet;             /* EHL domain end (the paper: 1.5) */
     td_ehl_domain ehl_domain;      /* the paper's domain or a flooded one */
+    td_film_displacement film_displacement; /* how Eqs. (23)-(24) average the film change */
     int threads;                   /* worker threads for the film table; 0 = one per core (at most 2) */
     td_integrator integrator;      /* which integrator runs the dynamics */
 
@@ -202,6 +209,7 @@ td_status td_params_check_relations(const td_params *p, td_error *err);
 const char *td_stiffness_model_name(td_stiffness_model m);
 const char *td_integrator_name(td_integrator i);
 const char *td_ehl_domain_name(td_ehl_domain d);
+const char *td_film_displacement_name(td_film_displacement d);
 /* "png", "svg", "pdf" */
 const char *td_output_format_name(td_output_format f);
 

@@ -461,6 +461,49 @@ static void the_teaching_preset_changes_the_motion(void **state)
     }
 }
 
+/* Eq. (23)'s film displacement, averaged over the Hertz zone or weighted
+ * by the load each node carries: the same in the Hertzian limit (a heavy
+ * load, Moes M about 60 at the pitch point: a parallel film over the zone
+ * that carries the load), apart at Table 1's light loads (M = 1-3, the
+ * load reaching far outside the Hertz zone). */
+static void the_two_film_displacements(void **state)
+{
+    (void)state;
+    double heavy_worst = 0.0, light_ratio = 0.0;
+    for (int q = 0; q < 2; q++) {
+        fixture hm, lw;
+        hm.p = F.p;
+        hm.p.path_positions = 40;
+        if (q == 1)
+            hm.p.torque_pinion_nm = 5000.0;
+        lw.p = hm.p;
+        lw.p.film_displacement = TD_FILM_LOAD_WEIGHTED;
+        build_or_fail(&hm);
+        build_or_fail(&lw);
+        int count = 0;
+        for (int i = 0; i < hm.t.positions; i++) {
+            double r = lw.t.k_o[i] / hm.t.k_o[i];
+            if (q == 1 && hm.path.pairs[i] == 1)
+                heavy_worst = fmax(heavy_worst, fabs(r - 1.0));
+            if (q == 0) {
+                light_ratio += r;
+                count++;
+            }
+        }
+        if (q == 0)
+            light_ratio /= count;
+        td_film_table_free(&hm.t);
+        td_path_free(&hm.path);
+        td_film_table_free(&lw.t);
+        td_path_free(&lw.path);
+    }
+    print_message("# load-weighted / Hertz-mean k_o: single zone at 5000 N m within %.2f %%; mean ratio at 250 N m "
+                  "%.3f\n",
+                  100 * heavy_worst, light_ratio);
+    assert_true(heavy_worst < 0.05);
+    assert_true(light_ratio < 0.85);
+}
+
 /* ---- the cache ---- */
 
 static char tmpdir[256];
@@ -610,6 +653,10 @@ static void the_key_holds_what_the_table_depends_on(void **state)
     q.ehl_nodes = 481;
     td_film_key(&q, b, sizeof b);
     assert_string_not_equal(a, b);
+    q = p;
+    q.film_displacement = TD_FILM_LOAD_WEIGHTED;
+    td_film_key(&q, b, sizeof b);
+    assert_string_not_equal(a, b);
     /* the domain too; the paper's key is the one it was before the flooded
      * domain existed (its tables are the same, bit for bit) */
     q = p;
@@ -715,6 +762,7 @@ int main(void)
         cmocka_unit_test(switches_and_limits),
         cmocka_unit_test(film_stiffness_softens_the_mesh_quasi_statically),
         cmocka_unit_test(the_teaching_preset_changes_the_motion),
+        cmocka_unit_test(the_two_film_displacements),
         cmocka_unit_test(flooded_domain_table),
         cmocka_unit_test(the_key_holds_what_the_table_depends_on),
         cmocka_unit_test_setup_teardown(disk_format_round_trip_and_damage, make_tmpdir, remove_tmpdir),
