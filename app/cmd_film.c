@@ -130,6 +130,7 @@ static td_status write_csv(const char *path, const columns *c, const td_model *m
     if (p->ehl_domain == TD_EHL_DOMAIN_FLOODED) /* the grid the rule made (ehl_inlet, ehl_outlet unused) */
         fprintf(f, "# ehl_grid=%d nodes, X from %.6g to %.6g\n", m->film.nodes, m->film.X[0],
                 m->film.X[m->film.nodes - 1]);
+    fprintf(f, "# film_displacement=%s\n", td_film_displacement_name(p->film_displacement));
     fprintf(f, "# derivatives=%s\n# k_o_solved=%d (interpolated between; estimated relative effect on k_m %.2g)\n",
             m->film.increment > 0.0 ? "increment" : "tangent", m->film.k_o_solved, m->film.k_o_error);
     fprintf(f, "# newtonian=%s\n# mesh_stiffness=%s\n", p->newtonian ? "on" : "off",
@@ -177,6 +178,7 @@ static void print_json(const columns *c, const td_model *m)
     json_kv_string(&j, "derivatives", t->increment > 0.0 ? "increment" : "tangent");
     json_kv_int(&j, "k_o_solved", t->k_o_solved);
     json_kv_number(&j, "k_o_interpolation_error", t->k_o_error);
+    json_kv_string(&j, "film_displacement", td_film_displacement_name(m->params.film_displacement));
     json_kv_int(&j, "ehl_nodes", t->nodes);
     json_kv_string(&j, "ehl_domain", td_ehl_domain_name(m->params.ehl_domain));
     json_kv_number(&j, "ehl_x_first", t->X[0]);
