@@ -19,8 +19,10 @@ static void usage(void)
          "Marches a tooth pair from A to E with the transient EHL solver and prints the oil\n"
          "film normal stiffness k_o (Eq. 23), normal damping c_no (Eq. 24) and tangential\n"
          "damping c_to (Eq. 25) per tooth pair, with the combined stiffness k_m (Eq. 26) and\n"
-         "damping c_m (Eq. 27) beside the teeth's k_g and c_g. The table is cached: the\n"
-         "first run takes seconds, the next ones read ~/.cache/tribodyn ($TRIBODYN_CACHE_DIR).\n"
+         "damping c_m (Eq. 27) beside the teeth's k_g and c_g. The terms are load derivatives\n"
+         "of the converged EHL solutions (the limit of the paper's load increments); k_o is\n"
+         "solved at about one position in ten and interpolated. The table takes a few tenths\n"
+         "of a second and is cached in ~/.cache/tribodyn ($TRIBODYN_CACHE_DIR).\n"
          "\n"
          "options:\n"
          "  --csv FILE               write the table (one row per position, written atomically)\n"
@@ -30,7 +32,9 @@ static void usage(void)
          "\n"
          "Useful keys: solver.path_positions (positions, default 201 plus the two sides of\n"
          "D and B), solver.ehl_nodes (961), solver.ehl_domain (paper; flooded for a fully\n"
-         "flooded inlet), model.film_increment (0.02), solver.threads.");
+         "flooded inlet), model.film_increment (0: derivatives; 0.02: the paper's finite\n"
+         "increments of 2 %), model.film_displacement (hertz_mean; load_weighted),\n"
+         "solver.threads.");
 }
 
 /* Everything per position, from the table and the path. */
