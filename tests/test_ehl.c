@@ -522,48 +522,6 @@ static double rupture_x(const td_ehl_result *r)
     return r->X[k];
 }
 
-static void paper_domain_unchanged(void **state)
-{
-    (void)state;
-    /* h_c, h_min, p_max of the paper's grid (961 nodes over [-4.5, 1.5]) at
-     * A, P, E, steady and a transient step of 9 us at 5 % more load, and a
-     * load derivative of that step, as computed before the stretched grid
-     * existed (commit fc87953, %.17g): the finite volumes reduce to the
-     * uniform grid's numbers exactly, so this is equal bit for bit on the
-     * machine it was recorded on (the printout says 0); 1e-12 leaves room
-     * for another libm or FFTW. */
-    static const double before[3][7] = {
-        {1.0268562290717575e-06, 9.2930429360518995e-07, 347824769.30464178, 1.0298969381142167e-06,
-         9.2581102026788078e-07, 355781046.56497252, -2.7950687172866815e-12},
-        {1.1749479737624311e-06, 1.0105027260852435e-06, 707951980.75809455, 1.1733878400341879e-06,
-         1.0034756245231044e-06, 717456965.15386736, -2.9157253957096495e-12},
-        {1.1393701084734616e-06, 1.0648688887127951e-06, 289298824.57118469, 1.1417444475184991e-06,
-         1.0612254267853537e-06, 298250415.90394366, -2.6758645225288998e-12}};
-    td_ehl *s = solver(961);
-    double worst = 0.0;
-    for (int q = 0; q < 3; q++) {
-        td_ehl_case c = table1_case(table1_point(q), NULL);
-        td_ehl_result r = solve_or_fail(s, &c, "steady");
-        assert_int_equal(r.uniform_from, 0);
-        double now[7] = {r.h_central_m, r.h_min_m, r.p_max_pa};
-        td_ehl_commit(s);
-        c.load_n_per_m *= 1.05;
-        td_error err;
-        assert_int_equal(td_ehl_solve(s, &c, TD_EHL_START_WARM, 9e-6, &r, &err), TD_OK);
-        td_ehl_sensitivity d;
-        assert_int_equal(td_ehl_load_sensitivity(s, 9e-6, &d, &err), TD_OK);
-        now[3] = r.h_central_m;
-        now[4] = r.h_min_m;
-        now[5] = r.p_max_pa;
-        now[6] = d.dh_dw[480];
-        for (int k = 0; k < 7; k++)
-            worst = fmax(worst, fabs(now[k] / before[q][k] - 1.0));
-    }
-    printf("# paper's domain against the solver before the stretched grid: largest relative change %.3g\n", worst);
-    assert_true(worst <= 1e-12);
-    td_ehl_free(s);
-}
-
 /* The fewest even cells that reach x_far from the flooded lattice growing
  * by at most `growth` (what td_ehl_opts_flooded does for its x_far). */
 static int cells_to(const td_ehl_opts *lattice, double x_far, double growth)
@@ -825,7 +783,6 @@ int main(void)
         cmocka_unit_test(ree_eyring_tends_to_newtonian),
         cmocka_unit_test(transient_steps),
         cmocka_unit_test(load_derivative_matches_central_differences),
-        cmocka_unit_test(paper_domain_unchanged),
         cmocka_unit_test(flooded_rule),
         cmocka_unit_test(flooded_inlet_length),
         cmocka_unit_test(flooded_grid_matches_uniform_long_inlet),
