@@ -142,6 +142,5 @@ void json_kv_numbers(td_json *j, const char *key, const double *v, int n)
 
 void json_finish(td_json *j)
 {
-    fputc('\n', j->f);
-    fflush(j->f);
+    fputc('\n', j->f); /* flushed, and checked, when the command ends (main.c) */
 }

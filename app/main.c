@@ -1,4 +1,6 @@
 /* tribodyn: spur gear tribo-dynamics. Dispatches to the commands. */
+#include <errno.h>
+#include <stdbool.h>
 #include <locale.h>
 #include <stdio.h>
 #include <string.h>
@@ -32,6 +34,25 @@ static void usage(FILE *f)
           f);
 }
 
+/* A command's stdout is its result: a write that failed there (a full
+ * disk, a closed descriptor) fails the command, however well it computed.
+ * A reader that went away (EPIPE) needs no message. */
+static int finish_stdout(int rc)
+{
+    errno = 0;
+    bool failed = fflush(stdout) != 0 || ferror(stdout);
+    int e = errno;
+    if (fclose(stdout) != 0 && !failed) {
+        failed = true;
+        e = errno;
+    }
+    if (!failed || rc != TD_EXIT_OK)
+        return rc;
+    if (e != EPIPE)
+        fprintf(stderr, "tribodyn: cannot write the output to stdout: %s\n", strerror(e ? e : EIO));
+    return TD_EXIT_FAIL;
+}
+
 static const struct {
     const char *name;
     int (*fn)(int, char **);
@@ -47,6 +68,12 @@ static const struct {
 
 int main(int argc, char **argv)
 {
+    /* a command's result leaves in one write at the end where it fits: its
+     * failure (a full disk) then reports its own errno, and a pipe's reader
+     * gets whole lines */
+    static char out_buffer[1 << 20];
+    if (!isatty(STDOUT_FILENO))
+        setvbuf(stdout, out_buffer, _IOFBF, sizeof out_buffer);
     /* numbers in presets, CSV and JSON are always C-locale */
     setlocale(LC_ALL, "C");
     td_ehl_runtime_init();
@@ -71,15 +98,18 @@ int main(int argc, char **argv)
     const char *cmd = argv[1];
     if (strcmp(cmd, "--version") == 0 || strcmp(cmd, "version") == 0) {
         printf("tribodyn %s\n", TD_VERSION);
-        return TD_EXIT_OK;
+        return finish_stdout(TD_EXIT_OK);
     }
     if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) {
         usage(stdout);
-        return TD_EXIT_OK;
+        return finish_stdout(TD_EXIT_OK);
     }
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
-        if (strcmp(cmd, commands[i].name) == 0)
-            return commands[i].fn(argc - 1, argv + 1);
+        if (strcmp(cmd, commands[i].name) == 0) {
+            int rc = commands[i].fn(argc - 1, argv + 1);
+            /* the explorer's stdout is the terminal it drew on, which may be gone */
+            return commands[i].fn == cmd_tui ? rc : finish_stdout(rc);
+        }
     fprintf(stderr, "tribodyn: unknown command '%s'\n\n", cmd);
     usage(stderr);
     return TD_EXIT_USAGE;

@@ -20,8 +20,15 @@ td_status td_atomic_open(td_atomic_file *af, const char *path, td_error *err)
 {
     af->f = NULL;
     af->tmp_path = af->dest_path = NULL;
-    struct stat st;
+    struct stat st, lst;
     bool exists = stat(path, &st) == 0;
+    /* a link that does not resolve: writing "through" it would replace the
+     * link with a plain file */
+    if (!exists && lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode))
+        return td_fail(err, TD_ERR_IO,
+                       "cannot write '%s': it is a symbolic link to a file that cannot be reached; give the "
+                       "file it should name, or remove the link",
+                       path);
     if (exists && S_ISDIR(st.st_mode))
         return td_fail(err, TD_ERR_IO, "cannot write '%s': it is a directory; give a file name", path);
     if (exists && !S_ISREG(st.st_mode)) {
@@ -40,7 +47,6 @@ td_status td_atomic_open(td_atomic_file *af, const char *path, td_error *err)
         return TD_OK;
     }
     /* through a symbolic link, replace the file it names and keep the link */
-    struct stat lst;
     char *target = exists && lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode) ? realpath(path, NULL) : NULL;
     const char *dest = target ? target : path;
 

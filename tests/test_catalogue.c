@@ -114,6 +114,10 @@ static void append(proc *p, int k, const char *data, size_t n)
 
 /* argv[0] is replaced by $TD_BINARY. fsize > 0: RLIMIT_FSIZE of the child,
  * with SIGXFSZ ignored so that the write fails with EFBIG instead. */
+/* The child's stdout: NULL the pipe the test reads, "closed" no
+ * descriptor 1 at all, else that file (a device: opened, not created). */
+static const char *child_stdout;
+
 static void proc_start(proc *p, const char *const *argv, const char *const *env, long fsize)
 {
     memset(p, 0, sizeof *p);
@@ -133,6 +137,15 @@ static void proc_start(proc *p, const char *const *argv, const char *const *env,
         dup2(devnull, 0);
         dup2(po[1], 1);
         dup2(pe[1], 2);
+        if (child_stdout && strcmp(child_stdout, "closed") == 0)
+            close(1);
+        else if (child_stdout) {
+            int fd = open(child_stdout, O_WRONLY);
+            if (fd < 0)
+                _exit(126);
+            dup2(fd, 1);
+            close(fd);
+        }
         putenv(cache_env);
         for (const char *const *e = env; e && *e; e++)
             putenv((char *)*e);
@@ -913,11 +926,33 @@ static void output_faults(void **state)
     expect_fail(run_full, 0, "run --csv /dev/full", "No space left on device");
     const char *ehl_full[] = {"tribodyn", "ehl", "--nodes", "121", "--csv", full, NULL};
     expect_fail(ehl_full, 0, "ehl --csv /dev/full", "No space left on device");
+    /* and on stdout: the result that could not be written is a failure */
+    child_stdout = full;
+    const char *film_out_full[] = {"tribodyn", "film", SMALL, "--json", NULL};
+    expect_fail(film_out_full, 0, "film --json > /dev/full", "No space left on device");
+    const char *sweep_out_full[] = {"tribodyn", "sweep", "--param", "omega_e", "--from", "0.2", "--to", "0.3",
+                                    "--steps", "2", "--transient", "5", "--sampled", "5", NULL};
+    expect_fail(sweep_out_full, 0, "sweep > /dev/full", "No space left on device");
+    child_stdout = "closed";
+    const char *run_closed[] = {"tribodyn", "run", "--periods", "20", "--model", "all", NULL};
+    expect_fail(run_closed, 0, "run --model all >&-", "cannot write the output to stdout");
+    child_stdout = NULL;
     struct stat st;
     assert_int_equal(stat(full, &st), 0);
     assert_true(S_ISCHR(st.st_mode));
     if (strcmp(full, "/dev/full") != 0)
         unlink(full);
+
+    /* a link that does not resolve is refused, and stays a link */
+    char link[512], nowhere[600];
+    path_in(link, sizeof link, "dangling.csv");
+    path_in(nowhere, sizeof nowhere, "no/such/target.csv");
+    assert_int_equal(symlink(nowhere, link), 0);
+    const char *to_dangling[] = {"tribodyn", "film", SMALL, "--csv", link, "--json", NULL};
+    expect_fail(to_dangling, 0, "film --csv to a dangling link", "symbolic link to a file that cannot be reached");
+    assert_int_equal(lstat(link, &st), 0);
+    assert_true(S_ISLNK(st.st_mode));
+    unlink(link);
 
     /* a good CSV, then a second write that fails part-way (file-size limit):
      * the first file stays as it was, byte for byte, and no temporary is left */
