@@ -37,22 +37,6 @@ int td_detect_period(const double *px, const double *pv, int n, double sx, doubl
     return 0;
 }
 
-int td_settling_index(const double *px, const double *pv, int n, int period, double sx, double sv,
-                      double tol)
-{
-    if (period < 1 || n < period)
-        return -1;
-    int last = n - 1;
-    int settled = -1;
-    for (int j = last; j >= 0; j--) {
-        int ref = last - ((last - j) % period);
-        if (scaled_distance(px[j] - px[ref], pv[j] - pv[ref], sx, sv) > tol)
-            break;
-        settled = j;
-    }
-    return settled;
-}
-
 /* ---- settling and the first overshoot ---- */
 
 static int settling_hold(int lag)

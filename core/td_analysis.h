@@ -47,12 +47,6 @@ td_status td_analyse(const td_record *rec, int steady_periods, td_steady *out, t
 int td_detect_period(const double *px, const double *pv, int n, double sx, double sv,
                      double tol, int max_period);
 
-/* First index from which every point is within tol (scaled distance) of
- * the final period-p orbit; -1 if the last point itself is not. (The
- * settling of earlier versions; td_analyse now uses td_settling_time.) */
-int td_settling_index(const double *px, const double *pv, int n, int period, double sx, double sv,
-                      double tol);
-
 /* The settling time of a sampled record, in mesh periods from its start:
  * the first t_s >= lag after which |x(t) - x(t - lag T)| < tol up to the
  * end. Between samples x is the cubic Hermite interpolant of the sampled

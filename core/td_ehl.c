@@ -891,7 +891,6 @@ td_status td_ehl_solve(td_ehl *s, const td_ehl_case *c, td_ehl_start start, doub
 {
     double t0 = td_now_ms();
     memset(out, 0, sizeof *out);
-    s->count.solves++;
     td_status st = td_ehl_check_case(c, err);
     if (st != TD_OK)
         return st;
@@ -1195,17 +1194,4 @@ void td_ehl_predict(td_ehl *s, int order, const double at[4])
         s->predict_w[k - 1] = w;
     }
     s->predict_order = order;
-}
-
-void td_ehl_get_counters(const td_ehl *s, td_ehl_counters *c)
-{
-    *c = s->count;
-    if (s->coarse) { /* the nested grids of cold starts */
-        td_ehl_counters k;
-        td_ehl_get_counters(s->coarse, &k);
-        c->newton_steps += k.newton_steps;
-        c->krylov_iterations += k.krylov_iterations;
-        c->factorizations += k.factorizations;
-        c->factor_passes += k.factor_passes;
-    }
 }

@@ -171,12 +171,6 @@ typedef struct {
 
 td_status td_ehl_load_sensitivity(td_ehl *s, double dt_s, td_ehl_sensitivity *out, td_error *err);
 
-/* Work done by a solver since it was made (for benchmarks and tuning). */
-typedef struct {
-    long solves, newton_steps, krylov_iterations, factorizations, factor_passes, tangents;
-} td_ehl_counters;
-void td_ehl_get_counters(const td_ehl *s, td_ehl_counters *c);
-
 /* Checks a case (positive load, radius, speeds, viscosity...). */
 td_status td_ehl_check_case(const td_ehl_case *c, td_error *err);
 

@@ -63,7 +63,6 @@ struct td_ehl {
     unsigned char *active_built; /* the active set the preconditioner was built with */
     bool have_preconditioner;    /* a factorised preconditioner is at hand */
     double prec_beta;            /* the squeeze coefficient it was built with */
-    td_ehl_counters count;       /* work done since the solver was made */
     bool jacobian_current;       /* the per-node arrays belong to P, H0 and beta (a converged Newton) */
     /* the last load tangent (ehl_load_tangent), a start for the next */
     double *tangent;

@@ -142,7 +142,6 @@ static td_film_point film_point(td_ehl *s, const double *P, const double *H, int
  * the separate factor pass. */
 static void non_newtonian_factors_and_derivatives(td_ehl *s, const double *P, const double *H)
 {
-    s->count.factor_passes++;
     if (isinf(s->cs.tau0_pa)) {
         for (int i = 0; i < s->n; i++) {
             s->epsfac[i] = s->wfac[i] = 1.0;
@@ -492,7 +491,6 @@ static td_status build_preconditioner(td_ehl *s, td_error *err)
         s->hcol[row] = h0col;
     }
     s->prec_beta = s->beta;
-    s->count.factorizations++;
     lapack_int info = LAPACKE_dgbtrf_work(LAPACK_COL_MAJOR, ni, ni, s->kl, s->ku, s->band, s->ldab, s->ipiv);
     if (info < 0)
         return td_fail(err, TD_ERR_SOLVER, "EHL: LAPACK dgbtrf argument %d invalid", (int)-info);
@@ -726,8 +724,6 @@ td_status ehl_newton(td_ehl *s, int max_iterations, bool give_up_on_stall, ehl_o
             memcpy(s->active_built, s->active, (size_t)s->n);
         }
         s->krylov_used = gmres(s, s->F, s->dx, fmin(1e-2, fmax(1e-6, merit)), false);
-        s->count.newton_steps++;
-        s->count.krylov_iterations += s->krylov_used;
         /* backtracking on the merit ||Phi|| */
         double t = 1.0, trial_merit = HUGE_VAL;
         double *Pt = s->trial;
@@ -807,9 +803,7 @@ td_status ehl_load_tangent(td_ehl *s, double beta, double *dP, double *dH0, doub
     if (guess)
         memcpy(s->dx, s->tangent, (size_t)N * sizeof *s->dx);
     int its = gmres(s, F, s->dx, 1e-7, guess);
-    s->count.tangents++;
     s->tangent_krylov = its;
-    s->count.krylov_iterations += its;
     /* the residual actually reached, with the exact product */
     double *w = s->F + N;
     jacobian_times(s, s->dx, w);

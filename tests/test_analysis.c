@@ -111,22 +111,6 @@ static void period_doubling_and_chaos_of_maps(void **state)
     assert_int_equal(td_detect_period(x, v, N, 1.0, 1.0, 1e-4, 16), 2);
 }
 
-static void settling_index(void **state)
-{
-    (void)state;
-    /* a period-2 orbit approached geometrically: distance 0.5^k */
-    double x[N], v[N];
-    for (int i = 0; i < N; i++) {
-        x[i] = (i % 2 ? 1.2 : 1.0) + pow(0.5, i);
-        v[i] = 0.0;
-    }
-    /* within 2 % of the orbit scale 1: 0.5^k < 0.02 from k = 6 */
-    assert_int_equal(td_settling_index(x, v, N, 2, 1.0, 1.0, 0.02), 6);
-    /* a late excursion: only what follows it counts as settled */
-    x[N - 3] += 0.5;
-    assert_int_equal(td_settling_index(x, v, N, 2, 1.0, 1.0, 0.02), N - 2);
-}
-
 static void poincare_settling_of_constructed_sequences(void **state)
 {
     (void)state;
@@ -407,7 +391,6 @@ int main(void)
         cmocka_unit_test(detects_constructed_periods),
         cmocka_unit_test(chaos_has_no_period),
         cmocka_unit_test(period_doubling_and_chaos_of_maps),
-        cmocka_unit_test(settling_index),
         cmocka_unit_test(poincare_settling_of_constructed_sequences),
         cmocka_unit_test(settling_and_overshoot_of_the_linear_oscillator),
         cmocka_unit_test(chaos_never_settles),
