@@ -159,10 +159,7 @@ static td_status sweep_job(tui_worker *w)
 {
     td_progress pr = {progress, w};
     td_sweep_opts o;
-    td_sweep_opts_default(&o);
-    o.transient_periods = 150;
-    o.sampled_periods = 50;
-    o.threads = w->params.threads;
+    td_study_sweep_opts(&o, &w->params);
     return td_sweep_run(&w->params, "omega_e", TD_STUDY_SWEEP_FROM, TD_STUDY_SWEEP_TO, tui_sweep_steps(&w->params),
                         &o, w->cache, &w->sweep, &pr, &w->err);
 }

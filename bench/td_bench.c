@@ -195,13 +195,16 @@ static td_status run_enhanced_warm(bench_state *s, td_error *err)
  * pinion speed, 1000 to 6000 rpm (omega_e 0.24 to 1.46, through the main
  * resonance), 200 values up and down with continuation, 300 transient +
  * 100 sampled mesh periods per value: the two directions on two threads. */
-static td_status run_sweep(bench_state *s, int threads, td_error *err)
+/* A sweep of s->p with the default options on `threads` (0: all cores);
+ * its steps of both directions go to the detail. */
+static td_status sweep_counting_steps(bench_state *s, const char *param, double from, double to, int steps,
+                                      int threads, td_error *err)
 {
     td_sweep_opts o;
     td_sweep_opts_default(&o);
     o.threads = threads;
     td_sweep_result r;
-    td_status st = td_sweep_run(&s->p, "operating.speed_pinion_rpm", 1000.0, 6000.0, 200, &o, NULL, &r, NULL, err);
+    td_status st = td_sweep_run(&s->p, param, from, to, steps, &o, NULL, &r, NULL, err);
     if (st == TD_OK) {
         s->steps = 0;
         for (int i = 0; i < r.n; i++)
@@ -209,6 +212,11 @@ static td_status run_sweep(bench_state *s, int threads, td_error *err)
         td_sweep_free(&r);
     }
     return st;
+}
+
+static td_status run_sweep(bench_state *s, int threads, td_error *err)
+{
+    return sweep_counting_steps(s, "operating.speed_pinion_rpm", 1000.0, 6000.0, 200, threads, err);
 }
 
 static td_status setup_params(bench_state *s, td_error *err)
@@ -231,17 +239,7 @@ static td_status setup_enhanced(bench_state *s, td_error *err)
 
 static td_status run_sweep_enhanced(bench_state *s, td_error *err)
 {
-    td_sweep_opts o;
-    td_sweep_opts_default(&o);
-    td_sweep_result r;
-    td_status st = td_sweep_run(&s->p, "omega_e", 0.2, 1.6, 50, &o, NULL, &r, NULL, err);
-    if (st == TD_OK) {
-        s->steps = 0;
-        for (int i = 0; i < r.n; i++)
-            s->steps += r.up.steps[i] + r.down.steps[i];
-        td_sweep_free(&r);
-    }
-    return st;
+    return sweep_counting_steps(s, "omega_e", 0.2, 1.6, 50, 0, err);
 }
 
 static td_status run_sweep_2(bench_state *s, td_error *err) { return run_sweep(s, 2, err); }

@@ -82,16 +82,21 @@ static void *study_thread(void *arg)
     return NULL;
 }
 
+void td_study_sweep_opts(td_sweep_opts *so, const td_params *p)
+{
+    td_sweep_opts_default(so);
+    so->transient_periods = 150;
+    so->sampled_periods = 50;
+    so->threads = p->threads;
+}
+
 /* The sweep, the spectrum and a basin map of the conventional model. */
 static td_status analysis(td_study *s, const td_params *p, td_error *err)
 {
     td_params q = *p;
     td_model_select(&q, "conventional", NULL);
     td_sweep_opts so;
-    td_sweep_opts_default(&so);
-    so.transient_periods = 150;
-    so.sampled_periods = 50;
-    so.threads = p->threads;
+    td_study_sweep_opts(&so, p);
     td_status st = td_sweep_run(&q, "omega_e", TD_STUDY_SWEEP_FROM, TD_STUDY_SWEEP_TO, TD_STUDY_SWEEP_STEPS, &so,
                                 NULL, &s->sweep, NULL, err);
     if (st != TD_OK)
@@ -146,10 +151,7 @@ static td_status compare_part(td_study *s, const td_params *p, td_film_cache *ca
     td_params q = *p;
     td_model_select(&q, "enhanced", NULL);
     td_sweep_opts so;
-    td_sweep_opts_default(&so);
-    so.transient_periods = 150;
-    so.sampled_periods = 50;
-    so.threads = p->threads;
+    td_study_sweep_opts(&so, p);
     so.compare = TD_SWEEP_COMPARE_CONVENTIONAL;
     td_status st = td_sweep_run(&q, "omega_e", TD_STUDY_SWEEP_FROM, TD_STUDY_SWEEP_TO,
                                 steps > 0 ? steps : TD_STUDY_COMPARE_STEPS, &so, cache, &s->compare, progress, err);

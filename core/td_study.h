@@ -40,6 +40,11 @@ typedef struct {
 #define TD_STUDY_SWEEP_TO 1.6
 #define TD_STUDY_SWEEP_STEPS 100
 
+/* The options of the study's omega_e sweeps (the figures' and the
+ * explorer's B): 150 + 50 mesh periods a value, up and down with
+ * continuation, on p's threads. */
+void td_study_sweep_opts(td_sweep_opts *so, const td_params *p);
+
 /* The compare part: TD_STUDY_COMPARE_STEPS values over the same range, up
  * and down, 150 + 50 periods, each value one film table (cached): fewer
  * values than the conventional sweep because every one costs a film table. */

@@ -972,32 +972,37 @@ static bool plain_tag(const char *tag)
     return true;
 }
 
+/* A figure of the caller's data (not of a study) as NAME.EXT in dir:
+ * `fill` holds its inputs, copied into a builder of its own. */
+static td_status write_own(const builder *fill, td_status (*build)(builder *), const char *name, const char *dir,
+                           td_format fmt, double dpi, char *path, size_t path_size, td_error *err)
+{
+    if (fmt == TD_FORMAT_AUTO)
+        fmt = TD_FORMAT_PNG;
+    snprintf(path, path_size, "%s/%s.%s", dir, name, td_format_extension(fmt));
+    builder *b = calloc(1, sizeof *b);
+    if (!b)
+        return td_fail(err, TD_ERR_NOMEM, "figure %s: out of memory", name);
+    *b = *fill;
+    td_status st = build_and_save(b, build, name, path, fmt, dpi, err);
+    free(b);
+    return st;
+}
+
 td_status td_figures_write_spectrum(const td_spectrum *sp, const char *model, const char *tag, const td_spectrum *cmp,
                                     const char *cmp_label, const char *cmp_tag, const char *dir, td_format fmt,
                                     double dpi, char *path, size_t path_size, td_error *err)
 {
     if (!plain_tag(tag) || (cmp && !plain_tag(cmp_tag)))
         return td_fail(err, TD_ERR_INVALID, "spectrum figure: a model tag must be letters, digits and '-'");
-    if (fmt == TD_FORMAT_AUTO)
-        fmt = TD_FORMAT_PNG;
     char name[256];
     if (cmp)
         snprintf(name, sizeof name, "spectrum-%s-vs-%s", tag, cmp_tag);
     else
         snprintf(name, sizeof name, "spectrum-%s", tag);
-    snprintf(path, path_size, "%s/%s.%s", dir, name, td_format_extension(fmt));
-    builder *b = calloc(1, sizeof *b);
-    if (!b)
-        return td_fail(err, TD_ERR_NOMEM, "figure %s: out of memory", name);
-    b->spectrum = sp;
-    b->spectrum_cmp = cmp;
-    b->model = model;
-    b->tag = tag;
-    b->cmp_label = cmp_label;
-    b->cmp_tag = cmp_tag;
-    td_status st = build_and_save(b, fig_spectrum, name, path, fmt, dpi, err);
-    free(b);
-    return st;
+    const builder fill = {.spectrum = sp, .spectrum_cmp = cmp, .model = model, .tag = tag, .cmp_label = cmp_label,
+                          .cmp_tag = cmp_tag};
+    return write_own(&fill, fig_spectrum, name, dir, fmt, dpi, path, path_size, err);
 }
 
 /* the two panels of a sweep: Poincare points and first-harmonic amplitude */
@@ -1017,20 +1022,10 @@ td_status td_figures_write_sweep(const td_sweep_result *r, const char *model, co
         return td_fail(err, TD_ERR_INVALID, "sweep figure: a model tag must be letters, digits and '-'");
     if (r->param.kind != TD_SWEEP_OMEGA_E)
         return td_fail(err, TD_ERR_INVALID, "sweep figure: the sweep is over %s, not omega_e", r->param.name);
-    if (fmt == TD_FORMAT_AUTO)
-        fmt = TD_FORMAT_PNG;
     char name[256];
     snprintf(name, sizeof name, "sweep-omega-e-%s", tag);
-    snprintf(path, path_size, "%s/%s.%s", dir, name, td_format_extension(fmt));
-    builder *b = calloc(1, sizeof *b);
-    if (!b)
-        return td_fail(err, TD_ERR_NOMEM, "figure %s: out of memory", name);
-    b->sweep = r;
-    b->model = model;
-    b->tag = tag;
-    td_status st = build_and_save(b, fig_sweep_pair, name, path, fmt, dpi, err);
-    free(b);
-    return st;
+    const builder fill = {.sweep = r, .model = model, .tag = tag};
+    return write_own(&fill, fig_sweep_pair, name, dir, fmt, dpi, path, path_size, err);
 }
 
 typedef struct {

@@ -41,16 +41,22 @@ static td_ehl_case moes_case(double m, double l)
     return c;
 }
 
+/* Table 1's gear pair and tooth-pair table along the path. */
+static void table1_pair(td_params *p, td_gear *g, td_path *path)
+{
+    td_params_default(p);
+    td_error err;
+    if (td_gear_init(g, p, &err) != TD_OK || td_path_build(path, g, p, &err) != TD_OK)
+        fail_msg("%s", err.msg);
+}
+
 /* The Table 1 contact at s (m from N1): quasi-static load of the pair there. */
 static td_ehl_case table1_case(double s_m, double *load_out)
 {
     td_params p;
-    td_params_default(&p);
     td_gear g;
     td_path path;
-    td_error err;
-    if (td_gear_init(&g, &p, &err) != TD_OK || td_path_build(&path, &g, &p, &err) != TD_OK)
-        fail_msg("%s", err.msg);
+    table1_pair(&p, &g, &path);
     td_kinematics k;
     td_gear_kinematics(&g, s_m, &k);
     int z = td_pwgrid_zone(&path.grid, s_m);
@@ -474,12 +480,9 @@ static void load_derivative_matches_central_differences(void **state)
 static double table1_lightest_moes(void)
 {
     td_params p;
-    td_params_default(&p);
     td_gear g;
     td_path path;
-    td_error err;
-    if (td_gear_init(&g, &p, &err) != TD_OK || td_path_build(&path, &g, &p, &err) != TD_OK)
-        fail_msg("%s", err.msg);
+    table1_pair(&p, &g, &path);
     double m = td_film_lightest_moes(&g, &path, &p);
     td_path_free(&path);
     return m;
