@@ -1,6 +1,9 @@
-/* Internals of the EHL solver shared by td_ehl.c (set-up, starts,
- * results) and td_ehl_newton.c (the discrete equations and the
- * Newton-Krylov iteration). Not part of the library's interface. */
+/* Internals of the EHL solver, shared by its files: td_ehl.c (options,
+ * set-up, the solve and its results, state), td_ehl_grid.c (grid,
+ * finite-volume coefficients, deformation, film), td_ehl_start.c (the
+ * starts of a solve), td_ehl_newton.c (the discrete equations and the
+ * Newton-Krylov iteration), td_ehl_sensitivity.c (the load derivative of
+ * the film results). Not part of the library's interface. */
 #ifndef TD_EHL_INTERNAL_H
 #define TD_EHL_INTERNAL_H
 
@@ -108,7 +111,35 @@ struct td_ehl {
     td_ehl *coarse;   /* half the nodes: nested iteration for a cold start */
 };
 
-/* td_ehl.c */
+/* A saved solution (td_ehl_state_save): enough to solve the same case
+ * again or to take its load derivative in another solver. */
+struct td_ehl_state {
+    int n;
+    double *P;
+    double H0, beta;
+    ehl_solution_scale sol;
+    td_ehl_case cs; /* the case solved: restoring rebuilds its scaling */
+    bool have_solution;
+    double *prev_x, *prev_rhoh; /* the previous time level (td_ehl_commit) */
+    double prev_curv;
+    bool have_prev;
+    /* with a converged solution: every per-node array of the solver (its
+     * properties, Yang-Wen factors and derivatives, active set, Jacobian
+     * coefficients), so that a solver it is restored into can take the
+     * load derivative without linearising again */
+    double *nodes;
+    int node_arrays;
+    unsigned char *active;
+};
+
+/* td_ehl_grid.c: the nodes (finer: the stretched inlet of the grid this
+ * one is the coarse grid of, NULL for the finest), the finite-volume
+ * coefficients, the uniform kernel K_k, the couplings of a stretched inlet,
+ * and the deformation and film */
+void ehl_build_grid(td_ehl *s, const double *finer);
+void ehl_grid_coefficients(td_ehl *s);
+double ehl_uniform_kernel(int k, double h);
+void ehl_direct_couplings(td_ehl *s);
 void ehl_deform(td_ehl *s, const double *v, double *out);
 /* int over the cell of node j of ln|X_i - X'| dX' (1 <= j <= n-2): the
  * coefficient of P_j in the deformation integral at node i */
@@ -121,6 +152,21 @@ static inline double ehl_kernel(const td_ehl *s, int i, int j)
     return s->K[i > j ? i - j : j - i];
 }
 void ehl_film(td_ehl *s, const double *P, double H0, double *H);
+
+/* td_ehl_start.c: interpolation on the grid, the starts of a solve (see
+ * td_ehl_solve), the previous time level on the grid */
+double ehl_interpolate_nodes(const double *x, const double *v, int n, int u0, double dx, double q, double curv);
+double ehl_interpolate(const td_ehl *s, const double *v, double X);
+void ehl_start_hertz(td_ehl *s);
+bool ehl_start_from_coarse(td_ehl *s, const td_ehl_case *c, double dt_s);
+bool ehl_start_from_coarse_warm(td_ehl *s, const td_ehl_case *c, double dt_s, double hc);
+double ehl_start_warm(td_ehl *s, int order, const double *w);
+void ehl_previous_level(td_ehl *s);
+
+/* td_ehl_sensitivity.c: the shear stresses on both surfaces and the
+ * mid-film speed at node i for P and H (dimensionless) */
+void ehl_node_shear(const td_ehl *s, const double *P, const double *H, int i, double *tau_p, double *tau_g,
+                    double *u_mid);
 
 /* td_ehl_newton.c */
 double ehl_positive_film(double H);
@@ -142,6 +188,10 @@ typedef struct {
  * coarse grids are faster then). TD_ERR_NOCONV only for a non-finite state
  * (not for running out of iterations: see out->converged). */
 td_status ehl_newton(td_ehl *s, int max_iterations, bool give_up_on_stall, ehl_outcome *out, td_error *err);
+
+/* td_ehl_start.c: the coarsest grid's cold start, from Hertz or by a
+ * continuation in the pressure-viscosity exponent */
+td_status ehl_cold_start_continuation(td_ehl *s, ehl_outcome *o, td_error *err);
 
 /* The per-node properties, Yang-Wen factors and derivatives, diagonal and
  * active set at the current P, H0 (with rhoh_old of the equation set):
