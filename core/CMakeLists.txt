@@ -17,6 +17,7 @@ add_library(tdcore STATIC
   td_ehl_start.c
   td_ehl_sensitivity.c
   td_ehl_newton.c
+  td_ehl_krylov.c
   td_film_formulas.c
   td_film.c
   td_film_build.c
@@ -40,6 +41,6 @@ target_link_libraries(tdcore PUBLIC PkgConfig::INIH PkgConfig::FFTW PkgConfig::L
 # The EHL solver's inner loops (the banded triangular solves, the Jacobian
 # products, the Gram-Schmidt of GMRES) are short loops over contiguous
 # arrays that gcc vectorizes at -O3 only: the film table is ~25 % faster.
-set_source_files_properties(td_ehl.c td_ehl_grid.c td_ehl_start.c td_ehl_sensitivity.c td_ehl_newton.c td_rheology.c
+set_source_files_properties(td_ehl.c td_ehl_grid.c td_ehl_start.c td_ehl_sensitivity.c td_ehl_newton.c td_ehl_krylov.c td_rheology.c
                             PROPERTIES
                             COMPILE_OPTIONS "$<$<CONFIG:Release>:-O3>")

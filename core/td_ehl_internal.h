@@ -2,8 +2,9 @@
  * set-up, the solve and its results, state), td_ehl_grid.c (grid,
  * finite-volume coefficients, deformation, film), td_ehl_start.c (the
  * starts of a solve), td_ehl_newton.c (the discrete equations and the
- * Newton-Krylov iteration), td_ehl_sensitivity.c (the load derivative of
- * the film results). Not part of the library's interface. */
+ * Newton iteration), td_ehl_krylov.c (its linear solves: preconditioner,
+ * GMRES), td_ehl_sensitivity.c (the load derivative of the film
+ * results). Not part of the library's interface. */
 #ifndef TD_EHL_INTERNAL_H
 #define TD_EHL_INTERNAL_H
 
@@ -168,6 +169,21 @@ void ehl_previous_level(td_ehl *s);
 void ehl_node_shear(const td_ehl *s, const double *P, const double *H, int i, double *tau_p, double *tau_g,
                     double *u_mid);
 
+/* Gradient stencil at node i: central inside, one-sided at the ends. */
+static inline void ehl_stencil(const td_ehl *s, int i, int *a, int *b)
+{
+    *a = i > 0 ? i - 1 : i;
+    *b = i < s->n - 1 ? i + 1 : i;
+}
+
+/* The wedge's weights of w_i, w_i-1, w_i-2 at node i */
+static inline void ehl_upwind(const td_ehl *s, int i, double c[3])
+{
+    c[0] = s->wc0[i];
+    c[1] = s->wc1[i];
+    c[2] = s->wc2[i];
+}
+
 /* td_ehl_newton.c */
 double ehl_positive_film(double H);
 void ehl_viscosity(const td_ehl *s, double P, double *eta_bar, double *dlog_eta);
@@ -197,6 +213,17 @@ td_status ehl_cold_start_continuation(td_ehl *s, ehl_outcome *o, td_error *err);
  * active set at the current P, H0 (with rhoh_old of the equation set):
  * what a Newton step or a tangent linearises. */
 void ehl_linearize(td_ehl *s);
+
+/* J v at the current linearisation (ehl_linearize or a Newton step),
+ * rows scaled by the diagonal like the residual */
+void ehl_jacobian_times(td_ehl *s, const double *v, double *out);
+
+/* td_ehl_krylov.c: the preconditioner at the current linearisation (into
+ * s->band, s->ipiv, s->z2), and GMRES for J dx = -F to relative tolerance
+ * rtol (from dx when guess and it is better than none); returns the
+ * Krylov iterations spent */
+td_status ehl_build_preconditioner(td_ehl *s, td_error *err);
+int ehl_gmres(td_ehl *s, const double *F, double *dx, double rtol, bool guess);
 
 /* d[P; H0]/d(load target) at the current solution (see td_ehl_newton.c). */
 td_status ehl_load_tangent(td_ehl *s, double beta, double *dP, double *dH0, double *relres, int *iterations,
