@@ -2,6 +2,7 @@
 
 #include <math.h>
 #include <pthread.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -9,9 +10,7 @@
 #include <omp.h>
 #endif
 
-#include "td_atomic.h"
 #include "td_lyapunov.h"
-#include "td_preset.h"
 #include "td_spectrum.h"
 #include "td_sweep_internal.h"
 
@@ -47,189 +46,6 @@ td_status td_sweep_direction_parse(const char *text, td_sweep_direction *d, td_e
     else
         return td_fail(err, TD_ERR_INVALID, "direction '%s': expected up, down or both", text);
     return TD_OK;
-}
-
-/* ---- what --param names ---- */
-
-#define PARAM_HINT                                                                                           \
-    "give a numeric preset key as section.key (e.g. operating.speed_pinion_rpm, operating.torque_pinion_nm, " \
-    "operating.backlash_um, operating.ste_amplitude_um, model.mesh_damping_ratio, lubricant.eta0_pa_s, "       \
-    "oscillator.omega) or omega_e, f_m, f_e"
-
-/* The [solver] keys the sweep sets itself. */
-static bool set_by_sweep(const td_param_key *k)
-{
-    static const char *const own[] = {"periods", "steady_periods", "samples_per_period", "threads", NULL};
-    if (strcmp(k->section, "solver") != 0)
-        return false;
-    for (int i = 0; own[i]; i++)
-        if (strcmp(k->key, own[i]) == 0)
-            return true;
-    return false;
-}
-
-/* A model without the film, for the scaling of the base point. */
-static td_status scaling_of(const td_params *p, td_scaling *sc, td_error *err)
-{
-    td_params q = *p;
-    q.film_stiffness = q.normal_damping = q.tangential_damping = false;
-    td_model m;
-    td_status st = td_model_build(&m, &q, NULL, NULL, err);
-    if (st != TD_OK)
-        return st;
-    *sc = m.scaling;
-    td_model_free(&m);
-    return TD_OK;
-}
-
-td_status td_sweep_resolve(const td_params *p, const char *name, td_sweep_param *out, td_error *err)
-{
-    memset(out, 0, sizeof *out);
-    snprintf(out->name, sizeof out->name, "%s", name);
-    static const struct {
-        const char *name;
-        td_sweep_kind kind;
-        const char *osc_key, *gear_section, *gear_key;
-    } derived[] = {
-        {"omega_e", TD_SWEEP_OMEGA_E, "omega", "operating", "speed_pinion_rpm"},
-        {"f_m", TD_SWEEP_F_M, "f_m", "operating", "torque_pinion_nm"},
-        {"f_e", TD_SWEEP_F_E, "f_e", "operating", "ste_amplitude_um"},
-    };
-    for (size_t i = 0; i < sizeof derived / sizeof derived[0]; i++) {
-        if (strcmp(name, derived[i].name) != 0)
-            continue;
-        out->kind = derived[i].kind;
-        snprintf(out->label, sizeof out->label, "%s", name);
-        if (p->osc_enabled) {
-            out->key = td_param_find("oscillator", derived[i].osc_key);
-            out->per_unit = 1.0;
-            return TD_OK;
-        }
-        out->key = td_param_find(derived[i].gear_section, derived[i].gear_key);
-        td_scaling sc;
-        td_status st = scaling_of(p, &sc, err);
-        if (st != TD_OK)
-            return st;
-        double now = td_param_get(p, out->key);
-        double q = out->kind == TD_SWEEP_OMEGA_E ? sc.omega_e : (out->kind == TD_SWEEP_F_M ? sc.f_m : sc.f_e);
-        /* omega_e is proportional to the speed (omega_n does not depend on
-         * it), f_e = e / b to the STE amplitude; f_m to the torque except
-         * where the stiffness depends on the load (ISO 6336 below 100 N/mm:
-         * td_sweep_params_at iterates) */
-        out->per_unit = out->kind == TD_SWEEP_F_E ? p->backlash_um : now / q;
-        return TD_OK;
-    }
-    const char *dot = strchr(name, '.');
-    char section[64];
-    if (!dot || dot == name || (size_t)(dot - name) >= sizeof section || !dot[1]) {
-        if (strcmp(name, "f_a") == 0 || strcmp(name, "zeta") == 0 || strcmp(name, "omega") == 0)
-            return td_fail(err, TD_ERR_INVALID, "--param %s: the oscillator's key is oscillator.%s", name, name);
-        return td_fail(err, TD_ERR_INVALID, "--param %s is not a key; " PARAM_HINT, name);
-    }
-    memcpy(section, name, (size_t)(dot - name));
-    section[dot - name] = '\0';
-    const char *key = dot + 1;
-    const td_param_key *k = td_param_find(section, key);
-    if (!k) {
-        if (td_param_list_find(section, key))
-            return td_fail(err, TD_ERR_INVALID,
-                           "--param %s is a list of numbers and cannot be swept; set it with --set and "
-                           "sweep a numeric key: " PARAM_HINT,
-                           name);
-        const char *where = NULL;
-        const char *s = td_preset_suggest(section, key, &where);
-        if (s)
-            return td_fail(err, TD_ERR_INVALID, "--param %s: unknown key; did you mean %s.%s? (" PARAM_HINT ")", name,
-                           where, s);
-        return td_fail(err, TD_ERR_INVALID, "--param %s: unknown key; " PARAM_HINT, name);
-    }
-    if (k->type == TD_KEY_BOOL || k->type == TD_KEY_ENUM) {
-        char range[160];
-        td_param_describe_range(k, range, sizeof range);
-        return td_fail(err, TD_ERR_INVALID,
-                       "--param %s takes %s, not a number, and cannot be swept; run each setting with --set, "
-                       "or " PARAM_HINT,
-                       name, range);
-    }
-    if (set_by_sweep(k))
-        return td_fail(err, TD_ERR_INVALID,
-                       "--param %s is set by the sweep itself (--transient, --sampled, --samples, --threads); "
-                       PARAM_HINT,
-                       name);
-    bool osc_key = strcmp(section, "oscillator") == 0, solver = strcmp(section, "solver") == 0;
-    if (osc_key && !p->osc_enabled)
-        return td_fail(err, TD_ERR_INVALID,
-                       "--param %s has no effect: [oscillator] enabled is off (use --set oscillator.enabled=on "
-                       "or --preset kahraman-singh)",
-                       name);
-    if (!osc_key && !solver && p->osc_enabled)
-        return td_fail(err, TD_ERR_INVALID,
-                       "--param %s has no effect: with [oscillator] enabled the gear sections are not used; "
-                       "sweep an oscillator key (oscillator.omega, oscillator.f_m, oscillator.f_a, "
-                       "oscillator.f_e, oscillator.zeta) or omega_e, f_m, f_e",
-                       name);
-    out->kind = TD_SWEEP_KEY;
-    out->key = k;
-    out->per_unit = 1.0;
-    if (k->unit[0])
-        snprintf(out->label, sizeof out->label, "%s [%s]", name, k->unit);
-    else
-        snprintf(out->label, sizeof out->label, "%s", name);
-    return TD_OK;
-}
-
-td_status td_sweep_params_at(const td_params *p, const td_sweep_param *sp, double value, td_params *out,
-                             td_error *err)
-{
-    *out = *p;
-    if (!isfinite(value))
-        return td_fail(err, TD_ERR_INVALID, "--param %s = %g is not a finite number", sp->name, value);
-    double kv = value * sp->per_unit;
-    if (sp->kind != TD_SWEEP_KEY && !p->osc_enabled) {
-        if (sp->kind == TD_SWEEP_OMEGA_E && !(value > 0.0))
-            return td_fail(err, TD_ERR_INVALID, "--param omega_e = %g: the frequency ratio must be > 0", value);
-        if (sp->kind == TD_SWEEP_F_M && !(value > 0.0))
-            return td_fail(err, TD_ERR_INVALID,
-                           "--param f_m = %g: the mean force must be > 0 (the torque drives the pinion)", value);
-        if (sp->kind == TD_SWEEP_F_E && value < 0.0)
-            return td_fail(err, TD_ERR_INVALID, "--param f_e = %g: the STE amplitude must be >= 0", value);
-    }
-    td_error kerr;
-    if (td_param_check(sp->key, kv, &kerr) != TD_OK) {
-        char range[160];
-        td_param_describe_range(sp->key, range, sizeof range);
-        if (sp->kind == TD_SWEEP_KEY)
-            return td_fail(err, TD_ERR_INVALID, "--param %s = %.10g is out of range: the key takes %s", sp->name,
-                           value, range);
-        return td_fail(err, TD_ERR_INVALID, "--param %s = %.10g needs [%s] %s = %.10g, out of its range %s",
-                       sp->name, value, sp->key->section, sp->key->key, kv, range);
-    }
-    td_param_set(out, sp->key, kv);
-    if (sp->kind == TD_SWEEP_F_M && !p->osc_enabled && p->mesh_stiffness == TD_STIFFNESS_ISO6336) {
-        /* f_m = T / (R b k(T)) with k growing like T^(1/4) at light load: the
-         * fixed point T <- T value / f_m(T) contracts by about 1/4 a step */
-        for (int it = 0; it < 60; it++) {
-            td_scaling sc;
-            td_status st = scaling_of(out, &sc, err);
-            if (st != TD_OK)
-                return st;
-            if (fabs(sc.f_m / value - 1.0) < 1e-13)
-                break;
-            kv *= value / sc.f_m;
-            if (td_param_check(sp->key, kv, &kerr) != TD_OK)
-                return td_fail(err, TD_ERR_INVALID, "--param f_m = %.10g needs a torque of %.10g N m, out of range",
-                               value, kv);
-            td_param_set(out, sp->key, kv);
-        }
-    }
-    td_status st = td_params_check_relations(out, err);
-    if (st == TD_OK) {
-        td_gear g;
-        st = td_gear_init(&g, out, err);
-    }
-    if (st != TD_OK)
-        td_error_prefix(err, "--param %s = %.10g", sp->name, value);
-    return st;
 }
 
 /* ---- one value ---- */
@@ -484,6 +300,154 @@ static void free_models(td_model *models, int built)
     free(models);
 }
 
+/* The swept values and the parameters at each (into *ps), every value
+ * checked before anything is computed. */
+static td_status sweep_values(const td_params *p, const char *param, double from, double to, int n,
+                              td_sweep_result *r, td_params **ps, td_error *err)
+{
+    td_status st = td_sweep_resolve(p, param, &r->param, err);
+    if (st != TD_OK)
+        return st;
+    if (r->param.key->type == TD_KEY_INT && (floor(from) != from || fmod(to - from, n - 1) != 0.0))
+        return td_fail(err, TD_ERR_INVALID,
+                       "--param %s is an integer key: --from, --to and the spacing (to - from)/(steps - 1) must be "
+                       "whole numbers",
+                       param);
+    r->n = n;
+    r->values = malloc(sizeof *r->values * (size_t)n * 5);
+    *ps = malloc(sizeof **ps * (size_t)n);
+    if (!r->values || !*ps)
+        return td_fail(err, TD_ERR_NOMEM, "out of memory for %d values", n);
+    r->omega_e = r->values + n;
+    r->f_m = r->values + 2 * n;
+    r->f_e = r->values + 3 * n;
+    r->f_a = r->values + 4 * n;
+    for (int i = 0; i < n; i++) {
+        r->values[i] = i == n - 1 ? to : from + (to - from) * i / (n - 1);
+        if ((st = td_sweep_params_at(p, &r->param, r->values[i], &(*ps)[i], err)) != TD_OK)
+            return st;
+    }
+    return TD_OK;
+}
+
+/* The models at every value, serially: a film table uses the cores
+ * itself, and the cache is not shared between threads. Set 0 is the
+ * model's, set 1 (with a comparison) the conventional model's at the same
+ * values (the same parameters, film switches off: no table). *built counts
+ * the models that exist (to free, whatever the outcome). The builds report
+ * progress as the first build_units of run_units more. */
+static td_status build_models(const td_params *ps, int nsets, bool film, const long *weight, long build_units,
+                              long run_units, td_film_cache *cache, const td_progress *progress,
+                              td_sweep_result *r, td_model *models, int *built, td_error *err)
+{
+    const int n = r->n;
+    const long periods = r->opts.transient_periods + r->opts.sampled_periods;
+    build_progress bp = {progress, (double)(build_units + run_units), 0.0, 0.0, "", PTHREAD_MUTEX_INITIALIZER};
+    td_progress build_pr = {on_build_progress, &bp};
+    td_status st = TD_OK;
+    for (int k = 0; k < n * nsets && st == TD_OK; k++) {
+        const int i = k % n, set = k / n;
+        td_params q = ps[i];
+        if (set == 1)
+            q.film_stiffness = q.normal_damping = q.tangential_damping = false;
+        bp.units = set == 0 ? (double)weight[i] : 0.0;
+        snprintf(bp.what, sizeof bp.what, film ? "sweep: oil film table %d of %d" : "sweep: models", i + 1, n);
+        if ((st = td_model_build(&models[k], &q, cache, progress ? &build_pr : NULL, err)) != TD_OK) {
+            td_error_prefix(err, "--param %s = %.10g", r->param.name, r->values[i]);
+            break;
+        }
+        (*built)++;
+        /* the dynamics reads only the cycle; a film table is megabytes (3 MB
+         * at the defaults): not one kept per value */
+        if (models[k].has_film) {
+            td_film_table_free(&models[k].film);
+            models[k].has_film = false;
+        }
+        if ((st = td_dynamics_check_work(models[k].scaling.omega_e, periods, err)) != TD_OK) {
+            td_error_prefix(err, "--param %s = %.10g", r->param.name, r->values[i]);
+            break;
+        }
+        if (set == 0) {
+            r->omega_e[i] = models[k].scaling.omega_e;
+            r->f_m[i] = models[k].scaling.f_m;
+            r->f_e[i] = models[k].scaling.f_e;
+            r->f_a[i] = models[k].scaling.f_a;
+        }
+        bp.done += bp.units;
+        /* a table read from the cache reports nothing itself: a cancel
+         * must still get through between values */
+        if (film && set == 0 && td_progress_report(progress, bp.done / bp.total, bp.what))
+            st = td_fail(err, TD_ERR_CANCELLED, "sweep cancelled");
+    }
+    pthread_mutex_destroy(&bp.lock);
+    return st;
+}
+
+/* The runs, spread over the threads. The tasks, for each set of models: a
+ * direction each with continuation, a value each without; a task is the
+ * same arithmetic whichever thread runs it. */
+static td_status run_tasks(const td_model *models, int nsets, long build_units, long run_units,
+                           const td_progress *progress, td_sweep_result *r, td_error *err)
+{
+    const td_sweep_opts *o = &r->opts;
+    const int n = r->n;
+    const bool chains = o->continuation;
+    const int ndirs = chains && o->direction == TD_SWEEP_BOTH ? 2 : 1;
+    const int per_set = chains ? ndirs : n;
+    const int ntasks = per_set * nsets;
+    const char *param = r->param.name;
+    /* the runs take the progress on from where the builds left it */
+    shared_progress sh = {progress, build_units + run_units, build_units, 0, "sweep", 0.0};
+    /* NOLINTNEXTLINE(clang-analyzer-deadcode.DeadStores): read by the omp pragma, which the analyzer skips */
+    int nthreads = o->threads < ntasks ? o->threads : ntasks;
+    td_status first = TD_OK;
+    td_error first_err;
+    td_error_clear(&first_err);
+#pragma omp parallel for num_threads(nthreads) schedule(dynamic, 1)
+    for (int task = 0; task < ntasks; task++) {
+        td_error e;
+        td_error_clear(&e);
+        td_status s = TD_OK;
+        const int set = task / per_set, t = task % per_set;
+        const td_model *ms = models + (size_t)set * n;
+        td_sweep_branch *up = set == 0 ? &r->up : &r->compare_up;
+        td_sweep_branch *down = set == 0 ? &r->down : &r->compare_down;
+        const char *which = set == 0 ? "" : " (conventional)";
+        double x = o->x0, v = o->v0;
+        if (chains) {
+            /* t 0 is the first direction asked for, t 1 the down sweep of both */
+            bool is_down = t == 1 || o->direction == TD_SWEEP_DOWN;
+            td_sweep_branch *b = is_down ? down : up;
+            for (int q = 0; q < n && s == TD_OK; q++) {
+                int i = is_down ? n - 1 - q : q;
+                s = run_point(&ms[i], o, &x, &v, b, i, r->points, &sh, &e);
+                if (s != TD_OK)
+                    td_error_prefix(&e, "%s sweep%s, %s = %.10g", is_down ? "down" : "up", which, param,
+                                    r->values[i]);
+            }
+        } else {
+            s = run_point(&ms[t], o, &x, &v, r->has_up ? up : down, t, r->points, &sh, &e);
+            if (s != TD_OK)
+                td_error_prefix(&e, "%s = %.10g%s", param, r->values[t], which);
+        }
+        if (s != TD_OK) {
+#pragma omp critical(td_sweep_error)
+            {
+                /* the first real failure wins over the cancellations it causes */
+                if (first == TD_OK || (first == TD_ERR_CANCELLED && s != TD_ERR_CANCELLED)) {
+                    first = s;
+                    first_err = e;
+                }
+            }
+#pragma omp atomic write
+            sh.cancel = 1;
+        }
+    }
+    if (first != TD_OK && err)
+        *err = first_err;
+    return first;
+}
+
 td_status td_sweep_run(const td_params *p, const char *param, double from, double to, int steps,
                        const td_sweep_opts *o, td_film_cache *cache, td_sweep_result *r,
                        const td_progress *progress, td_error *err)
@@ -502,52 +466,20 @@ td_status td_sweep_run(const td_params *p, const char *param, double from, doubl
     td_status st = check_opts(o, err);
     if (st != TD_OK)
         return st;
-    td_sweep_param sp;
-    if ((st = td_sweep_resolve(p, param, &sp, err)) != TD_OK)
-        return st;
-    if (sp.key->type == TD_KEY_INT && (floor(from) != from || fmod(to - from, steps - 1) != 0.0))
-        return td_fail(err, TD_ERR_INVALID,
-                       "--param %s is an integer key: --from, --to and the spacing (to - from)/(steps - 1) must be "
-                       "whole numbers",
-                       param);
     const int n = steps;
-    r->param = sp;
     r->opts = *o;
     if (r->opts.samples_per_period == 0)
         r->opts.samples_per_period = p->samples_per_period;
     if (r->opts.threads == 0)
         r->opts.threads = sweep_cores();
-    r->n = n;
     r->points = o->sampled_periods;
-    r->values = malloc(sizeof *r->values * (size_t)n * 5);
-    td_params *ps = malloc(sizeof *ps * (size_t)n);
-    if (!r->values || !ps) {
+    td_params *ps = NULL;
+    if ((st = sweep_values(p, param, from, to, n, r, &ps, err)) != TD_OK) {
         free(ps);
         td_sweep_free(r);
-        return td_fail(err, TD_ERR_NOMEM, "out of memory for %d values", n);
+        return st;
     }
-    r->omega_e = r->values + n;
-    r->f_m = r->values + 2 * n;
-    r->f_e = r->values + 3 * n;
-    r->f_a = r->values + 4 * n;
-    /* every value is checked before anything is computed */
-    for (int i = 0; i < n; i++) {
-        r->values[i] = i == n - 1 ? to : from + (to - from) * i / (n - 1);
-        if ((st = td_sweep_params_at(p, &sp, r->values[i], &ps[i], err)) != TD_OK) {
-            free(ps);
-            td_sweep_free(r);
-            return st;
-        }
-    }
-    /* sets of models: the model's, and with a comparison the conventional
-     * model's at the same values (the same parameters, film switches off) */
     const int nsets = o->compare == TD_SWEEP_COMPARE_CONVENTIONAL ? 2 : 1;
-    td_model *models = calloc((size_t)n * nsets, sizeof *models);
-    if (!models) {
-        free(ps);
-        td_sweep_free(r);
-        return td_fail(err, TD_ERR_NOMEM, "out of memory for %d models", n * nsets);
-    }
     /* what each build weighs in the progress: a film table to build, one
      * to read, or nothing (a model without film builds in a millisecond) */
     const bool film = !p->osc_enabled && (p->film_stiffness || p->normal_damping || p->tangential_damping);
@@ -555,64 +487,24 @@ td_status td_sweep_run(const td_params *p, const char *param, double from, doubl
     long per_value = o->transient_periods + o->sampled_periods +
                      (o->lyapunov ? o->sampled_periods + o->sampled_periods / 10 : 0);
     long run_units = (long)n * (dirs2 ? 2 : 1) * per_value * nsets, build_units = 0;
+    td_model *models = calloc((size_t)n * nsets, sizeof *models);
     long *weight = calloc((size_t)n, sizeof *weight);
-    if (!weight) {
+    if (!models || !weight) {
+        free(weight);
         free(models);
         free(ps);
         td_sweep_free(r);
-        return td_fail(err, TD_ERR_NOMEM, "out of memory for %d values", n);
+        return td_fail(err, TD_ERR_NOMEM, "out of memory for %d models", n * nsets);
     }
     for (int i = 0; i < n && film; i++) {
         long cold = table_periods(&ps[i]);
         weight[i] = cache && td_film_cache_holds(cache, &ps[i]) ? cold / 100 + 1 : cold;
         build_units += weight[i];
     }
-    build_progress bp = {progress, (double)(build_units + run_units), 0.0, 0.0, "", PTHREAD_MUTEX_INITIALIZER};
-    td_progress build_pr = {on_build_progress, &bp};
-    /* the models, serially: a film table uses the cores itself, and the
-     * cache is not shared between threads; one table per value, the
-     * conventional models need none */
     int built = 0;
-    for (int k = 0; k < n * nsets; k++) {
-        const int i = k % n, set = k / n;
-        td_params q = ps[i];
-        if (set == 1)
-            q.film_stiffness = q.normal_damping = q.tangential_damping = false;
-        bp.units = set == 0 ? (double)weight[i] : 0.0;
-        snprintf(bp.what, sizeof bp.what, film ? "sweep: oil film table %d of %d" : "sweep: models", i + 1, n);
-        if ((st = td_model_build(&models[k], &q, cache, progress ? &build_pr : NULL, err)) != TD_OK) {
-            td_error_prefix(err, "--param %s = %.10g", param, r->values[i]);
-            break;
-        }
-        built++;
-        /* the dynamics reads only the cycle; a film table is megabytes (3 MB
-         * at the defaults): not one kept per value */
-        if (models[k].has_film) {
-            td_film_table_free(&models[k].film);
-            models[k].has_film = false;
-        }
-        long periods = o->transient_periods + o->sampled_periods;
-        if ((st = td_dynamics_check_work(models[k].scaling.omega_e, periods, err)) != TD_OK) {
-            td_error_prefix(err, "--param %s = %.10g", param, r->values[i]);
-            break;
-        }
-        if (set == 0) {
-            r->omega_e[i] = models[k].scaling.omega_e;
-            r->f_m[i] = models[k].scaling.f_m;
-            r->f_e[i] = models[k].scaling.f_e;
-            r->f_a[i] = models[k].scaling.f_a;
-        }
-        bp.done += bp.units;
-        /* a table read from the cache reports nothing itself: a cancel
-         * must still get through between values */
-        if (film && set == 0 && td_progress_report(progress, bp.done / bp.total, bp.what)) {
-            st = td_fail(err, TD_ERR_CANCELLED, "sweep cancelled");
-            break;
-        }
-    }
+    st = build_models(ps, nsets, film, weight, build_units, run_units, cache, progress, r, models, &built, err);
     free(ps);
     free(weight);
-    pthread_mutex_destroy(&bp.lock);
     if (st != TD_OK) {
         free_models(models, built);
         td_sweep_free(r);
@@ -622,7 +514,6 @@ td_status td_sweep_run(const td_params *p, const char *param, double from, doubl
     r->has_compare = nsets == 2;
     if (r->has_compare)
         snprintf(r->compare_model, sizeof r->compare_model, "%s", td_model_name(&models[n].params));
-    const bool both = o->direction == TD_SWEEP_BOTH;
     r->has_up = o->direction != TD_SWEEP_DOWN;
     r->has_down = o->direction != TD_SWEEP_UP;
     if ((r->has_up && !branch_alloc(&r->up, n, r->points)) ||
@@ -633,70 +524,13 @@ td_status td_sweep_run(const td_params *p, const char *param, double from, doubl
         td_sweep_free(r);
         return td_fail(err, TD_ERR_NOMEM, "out of memory for the sweep results");
     }
-
-    /* the tasks, for each set: a direction each with continuation, a value
-     * each without; a task is the same arithmetic whichever thread runs it */
-    const bool chains = o->continuation;
-    const int ndirs = chains && both ? 2 : 1;
-    const int per_set = chains ? ndirs : n;
-    const int ntasks = per_set * nsets;
-    /* the runs take the progress on from where the builds left it */
-    shared_progress sh = {progress, build_units + run_units, build_units, 0, "sweep", 0.0};
-    /* NOLINTNEXTLINE(clang-analyzer-deadcode.DeadStores): read by the omp pragma, which the analyzer skips */
-    int nthreads = r->opts.threads < ntasks ? r->opts.threads : ntasks;
-    td_status first = TD_OK;
-    td_error first_err;
-    td_error_clear(&first_err);
-    const td_sweep_opts *ro = &r->opts;
-#pragma omp parallel for num_threads(nthreads) schedule(dynamic, 1)
-    for (int task = 0; task < ntasks; task++) {
-        td_error e;
-        td_error_clear(&e);
-        td_status s = TD_OK;
-        const int set = task / per_set, t = task % per_set;
-        const td_model *ms = models + (size_t)set * n;
-        td_sweep_branch *up = set == 0 ? &r->up : &r->compare_up;
-        td_sweep_branch *down = set == 0 ? &r->down : &r->compare_down;
-        const char *which = set == 0 ? "" : " (conventional)";
-        if (chains) {
-            /* t 0 is the first direction asked for, t 1 the down sweep of both */
-            bool is_down = t == 1 || o->direction == TD_SWEEP_DOWN;
-            td_sweep_branch *b = is_down ? down : up;
-            double x = o->x0, v = o->v0;
-            for (int q = 0; q < n && s == TD_OK; q++) {
-                int i = is_down ? n - 1 - q : q;
-                s = run_point(&ms[i], ro, &x, &v, b, i, r->points, &sh, &e);
-                if (s != TD_OK)
-                    td_error_prefix(&e, "%s sweep%s, %s = %.10g", is_down ? "down" : "up", which, param,
-                                    r->values[i]);
-            }
-        } else {
-            double x = o->x0, v = o->v0;
-            s = run_point(&ms[t], ro, &x, &v, r->has_up ? up : down, t, r->points, &sh, &e);
-            if (s != TD_OK)
-                td_error_prefix(&e, "%s = %.10g%s", param, r->values[t], which);
-        }
-        if (s != TD_OK) {
-#pragma omp critical(td_sweep_error)
-            {
-                /* the first real failure wins over the cancellations it causes */
-                if (first == TD_OK || (first == TD_ERR_CANCELLED && s != TD_ERR_CANCELLED)) {
-                    first = s;
-                    first_err = e;
-                }
-            }
-#pragma omp atomic write
-            sh.cancel = 1;
-        }
-    }
+    st = run_tasks(models, nsets, build_units, run_units, progress, r, err);
     free_models(models, built);
-    if (first != TD_OK) {
-        if (err)
-            *err = first_err;
+    if (st != TD_OK) {
         td_sweep_free(r);
-        return first;
+        return st;
     }
-    if (!chains && both) {
+    if (!o->continuation && o->direction == TD_SWEEP_BOTH) {
         branch_copy(&r->down, &r->up, n, r->points);
         if (r->has_compare)
             branch_copy(&r->compare_down, &r->compare_up, n, r->points);
@@ -729,137 +563,6 @@ bool td_sweep_hysteresis(const td_sweep_result *r, double rel_tol, double *lo, d
     *lo = r->values[a];
     *hi = r->values[b];
     return true;
-}
-
-static void csv_header(FILE *f, const td_sweep_result *r, const char *what, const char *title)
-{
-    fprintf(f, "# tribodyn %s sweep %s%s%s\n", TD_VERSION, what, title ? ": " : "", title ? title : "");
-    fprintf(f, "# param=%s\n# model=%s\n# direction=%s\n# continuation=%s\n", r->param.name, r->model,
-            td_sweep_direction_name(r->opts.direction), r->opts.continuation ? "on" : "off");
-    fprintf(f, "# transient_periods=%d\n# sampled_periods=%d\n# samples_per_period=%d\n", r->opts.transient_periods,
-            r->opts.sampled_periods, r->opts.samples_per_period);
-    if (r->has_compare)
-        fprintf(f, "# compare=%s\n", r->compare_model);
-}
-
-static void put(FILE *f, double v)
-{
-    if (isfinite(v))
-        fprintf(f, ",%.10g", v);
-    else
-        fputs(",", f);
-}
-
-static void put_settling(FILE *f, int k)
-{
-    if (k >= 0)
-        fprintf(f, ",%d", k);
-    else
-        fputs(",", f);
-}
-
-td_status td_sweep_write_csv(const char *path, const td_sweep_result *r, const char *title, td_error *err)
-{
-    td_atomic_file af;
-    td_status st = td_atomic_open(&af, path, err);
-    if (st != TD_OK)
-        return st;
-    FILE *f = af.f;
-    csv_header(f, r, "summary", title);
-    fprintf(f, "# columns: x = DTE / b; amplitude_1 = first harmonic of x at the mesh frequency; lyapunov per unit "
-               "dimensionless time (empty unless asked); settling_periods: mesh periods from the value's start "
-               "state until |x_k - x_{k-p}| < %g at every later Poincare point (empty: not settled)\n",
-            TD_SETTLING_TOL);
-    const char *m = r->model;
-    if (r->has_compare)
-        fprintf(f, "# columns of the comparison: <quantity>_%s of the %s model swept at the same values; "
-                   "delta_pp_x_percent_%s = 100 (pp_x / pp_x_%s - 1), delta_mean_x_%s and "
-                   "delta_settling_periods_%s the %s model minus the %s, regime_changed_%s 1 where the period or "
-                   "the regime differ\n",
-                r->compare_model, r->compare_model, m, r->compare_model, m, m, m, r->compare_model, m);
-    fprintf(f, "direction,index,value,omega_e,f_m,f_e,period,regime,mean_x,rms_x,pp_x,min_x,max_x,amplitude_1,"
-               "dynamic_factor,separation_fraction,back_contact_fraction,lyapunov,x_start,v_start,steps,"
-               "settling_periods");
-    if (r->has_compare) {
-        static const char *const cq[] = {"period", "regime", "mean_x", "rms_x", "pp_x", "min_x", "max_x",
-                                         "amplitude_1", "settling_periods"};
-        for (size_t k = 0; k < sizeof cq / sizeof cq[0]; k++)
-            fprintf(f, ",%s_%s", cq[k], r->compare_model);
-        fprintf(f, ",delta_pp_x_percent_%s,delta_mean_x_%s,delta_settling_periods_%s,regime_changed_%s", m, m, m, m);
-    }
-    fputc('\n', f);
-    for (int d = 0; d < 2; d++) {
-        const td_sweep_branch *b = d == 0 ? &r->up : &r->down;
-        const td_sweep_branch *c = d == 0 ? &r->compare_up : &r->compare_down;
-        const td_sweep_delta *dl = d == 0 ? &r->delta_up : &r->delta_down;
-        if (d == 0 ? !r->has_up : !r->has_down)
-            continue;
-        for (int q = 0; q < r->n; q++) {
-            int i = d == 0 ? q : r->n - 1 - q; /* in the order swept */
-            fprintf(f, "%s,%d,%.12g", d == 0 ? "up" : "down", i, r->values[i]);
-            put(f, r->omega_e[i]);
-            put(f, r->f_m[i]);
-            put(f, r->f_e[i]);
-            fprintf(f, ",%d,%s", b->period[i], td_regime_name(b->regime[i]));
-            put(f, b->mean_x[i]);
-            put(f, b->rms_x[i]);
-            put(f, b->pp_x[i]);
-            put(f, b->min_x[i]);
-            put(f, b->max_x[i]);
-            put(f, b->amplitude[i]);
-            put(f, b->dynamic_factor[i]);
-            put(f, b->separation_fraction[i]);
-            put(f, b->back_contact_fraction[i]);
-            put(f, b->lyapunov[i]);
-            put(f, b->x_start[i]);
-            put(f, b->v_start[i]);
-            fprintf(f, ",%ld", b->steps[i]);
-            put_settling(f, b->settling[i]);
-            if (r->has_compare) {
-                fprintf(f, ",%d,%s", c->period[i], td_regime_name(c->regime[i]));
-                put(f, c->mean_x[i]);
-                put(f, c->rms_x[i]);
-                put(f, c->pp_x[i]);
-                put(f, c->min_x[i]);
-                put(f, c->max_x[i]);
-                put(f, c->amplitude[i]);
-                put_settling(f, c->settling[i]);
-                put(f, dl->pp_x_percent[i]);
-                put(f, dl->mean_x[i]);
-                put(f, dl->settling_periods[i]);
-                fprintf(f, ",%d", dl->regime_changed[i] ? 1 : 0);
-            }
-            fputc('\n', f);
-        }
-    }
-    return td_atomic_commit(&af, err);
-}
-
-td_status td_sweep_write_poincare_csv(const char *path, const td_sweep_result *r, const char *title,
-                                      td_error *err)
-{
-    td_atomic_file af;
-    td_status st = td_atomic_open(&af, path, err);
-    if (st != TD_OK)
-        return st;
-    FILE *f = af.f;
-    csv_header(f, r, "Poincare points", title);
-    fprintf(f, "# columns: the state at each of the sampled mesh periods' ends, x = DTE / b, v = dx/dt\n");
-    fprintf(f, "direction,index,value,point,x,v\n");
-    for (int d = 0; d < 2; d++) {
-        const td_sweep_branch *b = d == 0 ? &r->up : &r->down;
-        if (d == 0 ? !r->has_up : !r->has_down)
-            continue;
-        for (int q = 0; q < r->n; q++) {
-            int i = d == 0 ? q : r->n - 1 - q;
-            for (int j = 0; j < r->points; j++) {
-                size_t k = (size_t)i * r->points + j;
-                fprintf(f, "%s,%d,%.12g,%d,%.10g,%.10g\n", d == 0 ? "up" : "down", i, r->values[i], j,
-                        b->poincare_x[k], b->poincare_v[k]);
-            }
-        }
-    }
-    return td_atomic_commit(&af, err);
 }
 
 /* ---- what sweeps and basins share ---- */
