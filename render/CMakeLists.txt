@@ -15,6 +15,7 @@ add_library(tdrender STATIC
   td_surface_scene.c
   td_surface_raster.c
   td_figures.c
+  td_figures_beyond.c
   td_braille.c
 )
 target_include_directories(tdrender PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

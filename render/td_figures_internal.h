@@ -1,0 +1,122 @@
+/* What the figure builders share (td_figures.c: the paper's figures, the
+ * table and the writers; td_figures_beyond.c: the sweeps, the spectrum,
+ * the basins): the builder a figure is filled into and its helpers.
+ * Private to render/. */
+#ifndef TD_FIGURES_INTERNAL_H
+#define TD_FIGURES_INTERNAL_H
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "td_figures.h"
+
+/* ---- scratch arrays: a figure's converted data lives until it is saved ---- */
+
+#define MAX_SCRATCH 64
+
+typedef struct {
+    double *block[MAX_SCRATCH];
+    int used;
+    bool failed;
+} scratch;
+
+static inline double *scratch_alloc(scratch *sc, int n)
+{
+    if (sc->used == MAX_SCRATCH || n < 1) {
+        sc->failed = true;
+        return NULL;
+    }
+    double *b = malloc((size_t)n * sizeof *b);
+    if (!b)
+        sc->failed = true;
+    else
+        sc->block[sc->used++] = b;
+    return b;
+}
+
+static inline void scratch_free(scratch *sc)
+{
+    for (int i = 0; i < sc->used; i++)
+        free(sc->block[i]);
+    sc->used = 0;
+}
+
+/* What a figure builder fills in: up to 4 panels of up to 6 series. */
+typedef struct {
+    td_figure fig;
+    td_panel panel[4];
+    td_series series[4][6];
+    scratch sc;
+    const td_study *s;
+    /* a 3-D figure instead */
+    bool is_surface;
+    td_surface surf;
+    td_film_surface fsurf;
+    cairo_surface_t *image; /* a map drawn in a panel (destroyed after saving) */
+    bool basin_csv;          /* the data beside it is the basin grid, not the plotted series */
+    /* the sweep and the spectrum drawn: the study's, or the caller's
+     * (td_figures_write_spectrum, td_figures_write_sweep), whose model the
+     * titles and the CSV columns then name */
+    const td_sweep_result *sweep;
+    const td_spectrum *spectrum, *spectrum_cmp;
+    const char *model, *tag;     /* NULL: the set's (conventional) titles and columns */
+    const char *cmp_label, *cmp_tag;
+    char title[4][256];
+    char column[4][6][96];
+} builder;
+
+/* "x_up" for the set, "x_up_enhanced" for a caller's data of the enhanced model */
+static inline const char *column_of(builder *b, int panel, int series, const char *quantity, const char *tag)
+{
+    if (!tag)
+        return quantity;
+    snprintf(b->column[panel][series], sizeof b->column[panel][series], "%s_%s", quantity, tag);
+    return b->column[panel][series];
+}
+
+static inline td_panel *add_panel(builder *b, const char *title, const char *xlabel, const char *ylabel)
+{
+    int k = b->fig.npanels++;
+    td_panel *p = &b->panel[k];
+    memset(p, 0, sizeof *p);
+    p->title = title;
+    p->x = (td_axis){NAN, NAN, false, xlabel};
+    p->y = (td_axis){NAN, NAN, false, ylabel};
+    p->y2 = (td_axis){NAN, NAN, false, NULL};
+    p->series = b->series[k];
+    p->legend = true;
+    b->fig.panels = b->panel;
+    return p;
+}
+
+static inline td_series *add_series(td_panel *p, const char *label, const char *column, const double *x,
+                                    const double *y, int n, td_series_kind kind)
+{
+    td_series *s = &p->series[p->nseries++];
+    memset(s, 0, sizeof *s);
+    s->label = label;
+    s->column = column;
+    s->x = x;
+    s->y = y;
+    s->n = n;
+    s->kind = kind;
+    s->color = -1;
+    return s;
+}
+
+/* the study's models, in the order of td_study */
+enum { CONVENTIONAL = 0, STIFFNESS = 1, NORMAL = 2, TANGENTIAL = 3, ENHANCED = 4 };
+
+static const char *const model_label[] = {"conventional", "film stiffness", "film normal damping",
+                                          "film tangential damping", "enhanced (all three)"};
+
+/* td_figures_beyond.c: the figures beyond the paper */
+td_status fig_bifurcation(builder *b);
+td_status fig_frequency_response(builder *b);
+td_status fig_compare(builder *b);
+td_status fig_spectrum(builder *b);
+td_status fig_basin(builder *b);
+
+#endif
