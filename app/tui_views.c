@@ -283,15 +283,6 @@ const td_spectrum *tui_overlay_spectrum(const tui *t, const char **label, const 
     return NULL;
 }
 
-/* the bins of orders 1/P .. 8 (order 0, the mean, is the static deflection) */
-static int spectrum_bins(const td_spectrum *sp)
-{
-    int n = 0;
-    while (n + 1 < sp->bins && sp->order[n + 1] <= 8.0)
-        n++;
-    return n;
-}
-
 /* The spectrum of the run on screen as stems (line pieces (o, 0)-(o, a)
  * split by NaN); the overlay's as points on its stem tops, where its stems
  * would hide the others. */
@@ -302,7 +293,7 @@ static void draw_spectrum(tui *t, int y0, int x0, int rows, int cols)
         return;
     }
     const td_spectrum *sp = &t->spectrum;
-    int n = spectrum_bins(sp);
+    int n = td_spectrum_shown(sp);
     temp tp = {0};
     double *x = temp_alloc(&tp, 3 * n + 1), *y = temp_alloc(&tp, 3 * n + 1);
     if (!x || !y) {
@@ -322,25 +313,13 @@ static void draw_spectrum(tui *t, int y0, int x0, int rows, int cols)
     int ns = 1;
     const char *cmp_label, *cmp_tag;
     const td_spectrum *cmp = tui_overlay_spectrum(t, &cmp_label, &cmp_tag);
-    int m = cmp ? spectrum_bins(cmp) : 0;
+    int m = cmp ? td_spectrum_shown(cmp) : 0;
     double *cx = m ? temp_alloc(&tp, m) : NULL, *cy = m ? temp_alloc(&tp, m) : NULL;
     if (cx && cy) {
-        /* points where it has a line (as the PNG): a dot on the baseline at
-         * every order in between says nothing */
-        double big = 0.0;
-        for (int i = 1; i <= n; i++)
-            big = fmax(big, sp->amplitude[i]);
-        for (int i = 1; i <= m; i++)
-            big = fmax(big, cmp->amplitude[i]);
-        int k = 0;
-        for (int i = 1; i <= m; i++)
-            if (cmp->amplitude[i] >= 5e-3 * big) {
-                cx[k] = cmp->order[i];
-                cy[k++] = cmp->amplitude[i];
-            }
+        int k = td_spectrum_overlay_points(sp, cmp, cx, cy);
         s[ns++] = (td_canvas_series){cmp_label, cx, cy, k, TD_MARK_POINTS, 2};
     }
-    td_canvas_axes ax = {title, "mesh order", "amplitude of x", 0.0, 8.0, NAN, NAN, ns > 1};
+    td_canvas_axes ax = {title, "mesh order", "amplitude of x", 0.0, TD_SPECTRUM_MAX_ORDER, NAN, NAN, ns > 1};
     plot_into(t, y0, x0, rows, cols, &ax, s, ns);
     temp_free(&tp);
 }

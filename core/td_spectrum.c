@@ -109,6 +109,31 @@ double td_spectrum_at(const td_spectrum *s, double order)
     return s->amplitude[i];
 }
 
+int td_spectrum_shown(const td_spectrum *s)
+{
+    int n = 0;
+    while (n + 1 < s->bins && s->order[n + 1] <= TD_SPECTRUM_MAX_ORDER)
+        n++;
+    return n;
+}
+
+int td_spectrum_overlay_points(const td_spectrum *s, const td_spectrum *other, double *x, double *y)
+{
+    const int n = td_spectrum_shown(s), m = td_spectrum_shown(other);
+    double big = 0.0;
+    for (int i = 1; i <= n; i++)
+        big = fmax(big, s->amplitude[i]);
+    for (int i = 1; i <= m; i++)
+        big = fmax(big, other->amplitude[i]);
+    int k = 0;
+    for (int i = 1; i <= m; i++)
+        if (other->amplitude[i] >= 5e-3 * big) {
+            x[k] = other->order[i];
+            y[k++] = other->amplitude[i];
+        }
+    return k;
+}
+
 void td_harmonic(const double *x, int samples_per_period, int periods, double order, double *amplitude,
                  double *phase)
 {

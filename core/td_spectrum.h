@@ -37,6 +37,19 @@ void td_spectrum_free(td_spectrum *s);
 /* Amplitude of the bin nearest to `order` (0 outside the spectrum). */
 double td_spectrum_at(const td_spectrum *s, double order);
 
+/* What a plot of spectra shows (the figures and the explorer alike): the
+ * bins 1 .. td_spectrum_shown(s), the orders 1/P .. TD_SPECTRUM_MAX_ORDER
+ * (bin 0, the mean, is the static deflection: left out). */
+#define TD_SPECTRUM_MAX_ORDER 8.0
+int td_spectrum_shown(const td_spectrum *s);
+
+/* The lines of `other` drawn as points on their stem tops beside the stems
+ * of s (its stems would hide those of s): those of its shown bins at least
+ * 0.5 % of the largest shown amplitude of either; a point on the baseline
+ * at every order in between says nothing. x, y have room for
+ * td_spectrum_shown(other); returns how many were written. */
+int td_spectrum_overlay_points(const td_spectrum *s, const td_spectrum *other, double *x, double *y);
+
 /* One bin without FFTW, by direct summation (O(n), re-entrant, for the
  * many points of a sweep): amplitude and phase of x at mesh order `order`
  * (a multiple of 1 / periods), the same definition as td_spectrum. */

@@ -184,24 +184,15 @@ td_status fig_compare(builder *b)
     return TD_OK;
 }
 
-/* the bins of orders 1/P .. 8 (the mean, order 0, is the static deflection: left out) */
-static int spectrum_bins(const td_spectrum *sp)
-{
-    int n = 0;
-    while (n + 1 < sp->bins && sp->order[n + 1] <= 8.0)
-        n++;
-    return n;
-}
-
 td_status fig_spectrum(builder *b)
 {
     const td_spectrum *sp = b->spectrum, *c = b->spectrum_cmp;
     snprintf(b->title[0], sizeof b->title[0], "Spectrum of the steady dynamic transmission error (%s model)",
              b->model ? b->model : "conventional");
     td_panel *p = add_panel(b, b->title[0], "mesh order", "amplitude of x");
-    int n = spectrum_bins(sp), m = c ? spectrum_bins(c) : 0;
+    int n = td_spectrum_shown(sp), m = c ? td_spectrum_shown(c) : 0;
     p->x.lo = 0.0;
-    p->x.hi = 8.0;
+    p->x.hi = TD_SPECTRUM_MAX_ORDER;
     p->legend = c != NULL;
     if (n > 0)
         add_series(p, c ? b->model : "|X|", column_of(b, 0, 0, "amplitude", b->tag), sp->order + 1,
@@ -209,23 +200,11 @@ td_status fig_spectrum(builder *b)
             ->width = 1.2;
     if (m < 1)
         return TD_OK;
-    /* the other model as markers on its stem tops (its stems would hide
-     * the others), where it has a line at all: a marker on the baseline
-     * at every order in between says nothing */
-    double big = 0.0;
-    for (int i = 1; i <= n; i++)
-        big = fmax(big, sp->amplitude[i]);
-    for (int i = 1; i <= m; i++)
-        big = fmax(big, c->amplitude[i]);
+    /* the other model as markers on its stem tops */
     double *x = scratch_alloc(&b->sc, m), *y = scratch_alloc(&b->sc, m);
     if (!x || !y)
         return TD_ERR_NOMEM;
-    int k = 0;
-    for (int i = 1; i <= m; i++)
-        if (c->amplitude[i] >= 5e-3 * big) {
-            x[k] = c->order[i];
-            y[k++] = c->amplitude[i];
-        }
+    int k = td_spectrum_overlay_points(sp, c, x, y);
     td_series *sr = add_series(p, b->cmp_label, column_of(b, 0, 1, "amplitude", b->cmp_tag), x, y, k, TD_SERIES_SCATTER);
     sr->width = 3.0;
     sr->color = 1;
@@ -241,7 +220,7 @@ td_status fig_spectrum(builder *b)
     snprintf(b->title[1], sizeof b->title[1], "Difference: %s minus %s", b->model, b->cmp_label);
     td_panel *q = add_panel(b, b->title[1], "mesh order", "amplitude difference");
     q->x.lo = 0.0;
-    q->x.hi = 8.0;
+    q->x.hi = TD_SPECTRUM_MAX_ORDER;
     q->legend = false;
     char delta[96];
     snprintf(delta, sizeof delta, "delta_amplitude_%s", b->tag ? b->tag : "model");

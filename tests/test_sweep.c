@@ -377,6 +377,39 @@ static void spectrum_of_constructed_signals(void **state)
     assert_int_equal(td_spectrum_compute(NULL, 1, 4, &sp, &err), TD_ERR_INVALID);
 }
 
+/* What the spectrum figure and the explorer's S view draw: the bins of
+ * orders 1/P .. 8, and the other spectrum's lines where they stand out
+ * (0.5 % of the largest drawn amplitude of either). */
+static void what_a_spectrum_plot_shows(void **state)
+{
+    (void)state;
+    const int spp = 64, periods = 8, n = spp * periods;
+    double *x = malloc(sizeof *x * n), *y = malloc(sizeof *y * n);
+    for (int i = 0; i < n; i++) {
+        double t = (double)i / spp;
+        x[i] = cos(2.0 * M_PI * t);
+        /* below the threshold at order 2, above it at 3; order 9 is not
+         * drawn and must not set the threshold */
+        y[i] = 0.004 * cos(4.0 * M_PI * t) + 0.006 * cos(6.0 * M_PI * t) + 5.0 * cos(18.0 * M_PI * t);
+    }
+    td_spectrum a, b;
+    td_error err;
+    assert_int_equal(td_spectrum_compute(x, spp, periods, &a, &err), TD_OK);
+    assert_int_equal(td_spectrum_compute(y, spp, periods, &b, &err), TD_OK);
+    assert_int_equal(td_spectrum_shown(&a), 8 * periods); /* orders 1/8, 2/8, ..., 8 */
+    double px[64], pv[64];
+    assert_int_equal(td_spectrum_overlay_points(&a, &b, px, pv), 1);
+    assert_true(fabs(px[0] - 3.0) < 1e-15 && fabs(pv[0] - 0.006) < 1e-12);
+    /* a spectrum shorter than order 8 is drawn whole */
+    td_spectrum_free(&a);
+    assert_int_equal(td_spectrum_compute(x, 8, periods, &a, &err), TD_OK);
+    assert_int_equal(td_spectrum_shown(&a), a.bins - 1);
+    td_spectrum_free(&a);
+    td_spectrum_free(&b);
+    free(x);
+    free(y);
+}
+
 /* The steady forced response of the linear limit: x = 1 + F_m + X sin(W t - phi). */
 static void spectrum_and_mesh_force_of_the_linear_limit(void **state)
 {
@@ -1179,6 +1212,7 @@ int main(void)
         cmocka_unit_test(lyapunov_sum_is_the_mean_trace),
         cmocka_unit_test(lyapunov_in_permanent_contact_is_minus_zeta),
         cmocka_unit_test(spectrum_of_constructed_signals),
+        cmocka_unit_test(what_a_spectrum_plot_shows),
         cmocka_unit_test(spectrum_and_mesh_force_of_the_linear_limit),
         cmocka_unit_test(mesh_force_balance_and_contact_fractions),
         cmocka_unit_test(basin_finds_the_coexisting_attractors),
