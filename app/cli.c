@@ -165,16 +165,20 @@ bool cli_parse_int(const td_cli *cli, const char *opt, const char *text, int lo,
 
 static volatile sig_atomic_t interrupted = 0;
 
-static void on_sigint(int sig)
+static void on_interrupt(int sig)
 {
-    (void)sig;
     interrupted = 1;
-    signal(SIGINT, SIG_DFL); /* a second Ctrl-C ends the program at once */
+    signal(sig, SIG_DFL); /* a second one ends the program at once */
 }
 
+/* Ctrl-C, a batch system's cancel or time limit (Slurm sends SIGTERM before
+ * SIGKILL) and a closed SSH session all stop the work the same way: the
+ * files being written are finished or removed, none is left half-written. */
 void cli_install_interrupt(void)
 {
-    signal(SIGINT, on_sigint);
+    signal(SIGINT, on_interrupt);
+    signal(SIGTERM, on_interrupt);
+    signal(SIGHUP, on_interrupt);
 }
 
 const volatile int *cli_interrupt_flag(void)

@@ -63,7 +63,9 @@ void cli_error(const td_cli *cli, const char *fmt, ...) __attribute__((format(pr
 bool cli_parse_int(const td_cli *cli, const char *opt, const char *text, int lo, int hi, int *out);
 
 /* Progress on stderr when it is a terminal, after the work has taken a
- * second; Ctrl-C (SIGINT) makes the callback ask for cancellation. */
+ * second; after cli_install_interrupt, SIGINT (Ctrl-C), SIGTERM and SIGHUP
+ * make the callback ask for cancellation (a second signal ends the
+ * program at once). */
 typedef struct {
     double start_ms, last_ms;
     bool shown;

@@ -9,6 +9,7 @@
  * (root ignores permissions, not rlimits). */
 /* pipe2, nftw; a feature-test macro is reserved by design */
 #define _GNU_SOURCE /* NOLINT(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp) */
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <ftw.h>
@@ -901,6 +902,74 @@ static void expect_fail(const char *const *argv, long fsize, const char *what, c
     proc_free(&p);
 }
 
+/* The finished figures in dir (PDFs that end as a PDF does), and whether
+ * any is there at all. */
+static int finished_pdfs(const char *dir, bool check)
+{
+    DIR *d = opendir(dir);
+    if (!d)
+        return 0;
+    int n = 0;
+    for (struct dirent *e; (e = readdir(d));) {
+        size_t len = strlen(e->d_name);
+        if (len < 5 || strcmp(e->d_name + len - 4, ".pdf") != 0)
+            continue;
+        n++;
+        if (!check)
+            continue;
+        char path[1200], tail[16] = {0};
+        snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+        FILE *f = fopen(path, "rb");
+        assert_non_null(f);
+        fseek(f, -7, SEEK_END);
+        size_t got = fread(tail, 1, sizeof tail - 1, f);
+        fclose(f);
+        if (got < 5 || !strstr(tail, "%%EOF"))
+            fail_msg("%s is not a whole PDF (it ends \"%s\")", path, tail);
+    }
+    closedir(d);
+    return n;
+}
+
+/* A batch job cancelled (Slurm: SIGTERM, then SIGKILL), a closed SSH
+ * session (SIGHUP) and Ctrl-C all stop the figure set cleanly: exit 1 with
+ * the reason, every figure written whole, no temporary left (or, on a
+ * machine slow enough for the set to finish before the signal, exit 0). */
+static void signals_leave_whole_files(void **state)
+{
+    (void)state;
+    static const int sigs[] = {SIGINT, SIGTERM, SIGHUP};
+    static const char *const names[] = {"int", "term", "hup"};
+    for (int k = 0; k < 3; k++) {
+        char dir[512], leaf[32];
+        snprintf(leaf, sizeof leaf, "signal-%s", names[k]);
+        path_in(dir, sizeof dir, leaf);
+        const char *argv[] = {"tribodyn", "figures", SMALL, "--group", "paper", "--format", "pdf", "--out", dir, NULL};
+        proc p;
+        proc_start(&p, argv, NULL, 0);
+        /* the state to wait for: the first figure is written, the set is not */
+        for (;;) {
+            siginfo_t si = {0};
+            if (waitid(P_PID, (id_t)p.pid, &si, WEXITED | WNOHANG | WNOWAIT) == 0 && si.si_pid == p.pid)
+                break; /* ended already: the outcome is checked below */
+            if (finished_pdfs(dir, false) > 0)
+                break;
+            poll(NULL, 0, 10);
+        }
+        assert_int_equal(kill(p.pid, sigs[k]), 0);
+        procs_wait(&p, 1);
+        if (p.status == 0)
+            printf("# SIG%s: the set was finished before the signal\n", names[k]);
+        else if (p.status != 1 || !strstr(p.text[1], "interrupted"))
+            fail_msg("figures, signal %s: exit %d (expected 1), stderr: %s", names[k], p.status, p.text[1]);
+        int whole = finished_pdfs(dir, true);
+        assert_true(whole >= 1);
+        assert_no_temporaries(dir);
+        printf("# SIG%s: exit %d, %d whole figures, no temporary\n", names[k], p.status, whole);
+        proc_free(&p);
+    }
+}
+
 static void output_faults(void **state)
 {
     (void)state;
@@ -1158,6 +1227,7 @@ int main(void)
         cmocka_unit_test(catalogue),
         cmocka_unit_test(physically_meaningless),
         cmocka_unit_test(output_faults),
+        cmocka_unit_test(signals_leave_whole_files),
         cmocka_unit_test(cache_faults),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
