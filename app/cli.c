@@ -1,5 +1,6 @@
 #include "cli.h"
 
+#include "td_atomic.h"
 #include "td_film_cache.h"
 
 #include <signal.h>
@@ -101,6 +102,72 @@ int cli_parse(td_cli *cli, int argc, char **argv, const cli_option *opts)
             return TD_EXIT_USAGE;
         }
     }
+    return cli->help ? TD_EXIT_OK : cli_check_files(cli, opts, NULL, 0);
+}
+
+typedef struct {
+    const char *label;  /* "--csv", "the preset", ... */
+    const char *path;
+    td_file_id id;
+    bool known, device;
+} named_file;
+
+static named_file name_file(const char *label, const char *path)
+{
+    named_file f = {label, path, {0}, false, false};
+    f.known = td_file_identify(path, &f.id);
+    struct stat st;
+    f.device = stat(path, &st) == 0 && S_ISCHR(st.st_mode);
+    return f;
+}
+
+int cli_check_files(const td_cli *cli, const cli_option *opts, const char *const *extra, int nextra)
+{
+    enum { MAX_FILES = 16 };
+    named_file in[MAX_FILES], out[MAX_FILES + 1];
+    int nin = 0, nout = 0;
+    char buf[4096];
+    if (cli->preset)
+        in[nin++] = name_file("--preset", cli_resolve_preset(cli->preset, buf, sizeof buf));
+    for (const cli_option *o = opts; o && o->name && nin < MAX_FILES && nout < MAX_FILES; o++)
+        if (o->value && *o->value && o->role != CLI_VALUE) {
+            named_file f = name_file(o->name, *o->value);
+            if (o->role == CLI_INPUT)
+                in[nin++] = f;
+            else
+                out[nout++] = f;
+        }
+    struct stat so;
+    bool stdout_file = fstat(STDOUT_FILENO, &so) == 0 && S_ISREG(so.st_mode);
+    for (int k = 0; k < nin; k++) {
+        if (stdout_file && in[k].known && in[k].id.exists && in[k].id.dev == so.st_dev && in[k].id.ino == so.st_ino) {
+            cli_error(cli, "stdout is redirected into %s, the file given to %s: the shell has already emptied it; "
+                           "redirect the output elsewhere", in[k].path, in[k].label);
+            return TD_EXIT_USAGE;
+        }
+        for (int e = 0; e < nextra; e++) {
+            named_file f = name_file("output", extra[e]);
+            if (in[k].known && f.known && td_file_id_same(&in[k].id, &f.id)) {
+                cli_error(cli, "%s %s would be overwritten by the output %s; give another file or --out",
+                          in[k].label, in[k].path, extra[e]);
+                return TD_EXIT_USAGE;
+            }
+        }
+    }
+    for (int a = 0; a < nout; a++) {
+        for (int k = 0; k < nin; k++)
+            if (out[a].known && in[k].known && !out[a].device && td_file_id_same(&out[a].id, &in[k].id)) {
+                cli_error(cli, "--%s %s is the file given to %s: writing it would replace that input; give "
+                               "another file name", out[a].label, out[a].path, in[k].label);
+                return TD_EXIT_USAGE;
+            }
+        for (int b = 0; b < a; b++)
+            if (out[a].known && out[b].known && !out[a].device && td_file_id_same(&out[a].id, &out[b].id)) {
+                cli_error(cli, "--%s %s and --%s %s are the same file: one output would replace the other; "
+                               "give each its own file", out[b].label, out[b].path, out[a].label, out[a].path);
+                return TD_EXIT_USAGE;
+            }
+    }
     return TD_EXIT_OK;
 }
 
@@ -163,22 +230,51 @@ bool cli_parse_int(const td_cli *cli, const char *opt, const char *text, int lo,
     return true;
 }
 
+/* the first signal's number; 0 until one came */
 static volatile sig_atomic_t interrupted = 0;
 
+/* The first signal asks the work to stop: it winds down, keeps the old
+ * files and exits 128 + signal. A second one ends the program at once,
+ * removing the temporary files first so that nothing half-written stays. */
 static void on_interrupt(int sig)
 {
-    interrupted = 1;
-    signal(sig, SIG_DFL); /* a second one ends the program at once */
+    if (interrupted) {
+        td_atomic_remove_temporaries();
+        _exit(128 + interrupted);
+    }
+    interrupted = sig;
+}
+
+/* A reader that went away (| head) ends the program quietly, as it does
+ * every Unix tool, but not before the temporaries are gone. */
+static void on_broken_pipe(int sig)
+{
+    td_atomic_remove_temporaries();
+    signal(sig, SIG_DFL);
+    raise(sig);
 }
 
 /* Ctrl-C, a batch system's cancel or time limit (Slurm sends SIGTERM before
  * SIGKILL) and a closed SSH session all stop the work the same way: the
- * files being written are finished or removed, none is left half-written. */
+ * files being written are left as they were, none is left half-written. */
 void cli_install_interrupt(void)
 {
-    signal(SIGINT, on_interrupt);
-    signal(SIGTERM, on_interrupt);
-    signal(SIGHUP, on_interrupt);
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sigfillset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    sa.sa_handler = on_interrupt;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL);
+    sa.sa_handler = on_broken_pipe;
+    sigaction(SIGPIPE, &sa, NULL);
+    td_atomic_set_interrupt(&interrupted);
+}
+
+int cli_interrupt_signal(void)
+{
+    return interrupted;
 }
 
 const volatile int *cli_interrupt_flag(void)

@@ -25,10 +25,13 @@ typedef struct {
 
 /* An option of one command: "--name VALUE" or "--name=VALUE" stores VALUE
  * in *value (the last one given wins); a flag, "--name" exactly, sets *flag. */
+typedef enum { CLI_VALUE = 0, CLI_OUTPUT, CLI_INPUT } cli_role;
+
 typedef struct {
     const char *name;
     const char **value;
     bool *flag;
+    cli_role role;   /* a file the command writes or reads: checked before any work */
 } cli_option;
 
 /* Parses the whole command line: the shared options (--preset, --set,
@@ -36,6 +39,15 @@ typedef struct {
  * else is a usage error pointing to the command's --help. Returns
  * TD_EXIT_OK, or TD_EXIT_USAGE after reporting. */
 int cli_parse(td_cli *cli, int argc, char **argv, const cli_option *opts);
+
+/* Refuses (usage error, reported) an output that is also an input of the
+ * command (the preset, an option with role CLI_INPUT, stdout redirected
+ * into the preset) or the same file as another output: compared by device
+ * and inode, so that a link or another spelling of the name is caught.
+ * cli_parse calls it for its options; a command that writes files of its
+ * own naming (figures) calls it with those. Character devices (/dev/null)
+ * may be given twice. */
+int cli_check_files(const td_cli *cli, const cli_option *opts, const char *const *extra, int nextra);
 
 /* The value of option argv[*i]: "--opt=value" or "--opt value". Reports a
  * usage error and returns NULL if it is missing. */
@@ -65,7 +77,7 @@ bool cli_parse_int(const td_cli *cli, const char *opt, const char *text, int lo,
 /* Progress on stderr when it is a terminal, after the work has taken a
  * second; after cli_install_interrupt, SIGINT (Ctrl-C), SIGTERM and SIGHUP
  * make the callback ask for cancellation (a second signal ends the
- * program at once). */
+ * program at once, removing the temporary files). */
 typedef struct {
     double start_ms, last_ms;
     bool shown;
@@ -73,6 +85,8 @@ typedef struct {
 
 void cli_install_interrupt(void);
 bool cli_interrupted(void);
+/* The signal that interrupted the command (0: none); it exits 128 + it. */
+int cli_interrupt_signal(void);
 /* The flag itself, for work on other threads to poll. */
 const volatile int *cli_interrupt_flag(void);
 int cli_progress(void *user, double fraction, const char *what);

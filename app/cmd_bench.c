@@ -22,7 +22,7 @@ int cmd_bench(int argc, char **argv)
     td_cli cli = {.command = "bench"};
     int runs = 11;
     const char *only = NULL, *runs_text = NULL;
-    const cli_option opts[] = {{"runs", &runs_text, NULL}, {"only", &only, NULL}, {0}};
+    const cli_option opts[] = {{"runs", &runs_text, NULL, CLI_VALUE}, {"only", &only, NULL, CLI_VALUE}, {0}};
     if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
         return TD_EXIT_USAGE;
     if (cli.help) {

@@ -171,7 +171,7 @@ int cmd_ehl(int argc, char **argv)
     const char *at = "pitch", *csv = NULL, *nodes = NULL;
     bool newtonian = false;
     const cli_option opts[] = {
-        {"at", &at, NULL}, {"csv", &csv, NULL}, {"nodes", &nodes, NULL}, {"newtonian", NULL, &newtonian}, {0}};
+        {"at", &at, NULL, CLI_VALUE}, {"csv", &csv, NULL, CLI_OUTPUT}, {"nodes", &nodes, NULL, CLI_VALUE}, {"newtonian", NULL, &newtonian, CLI_VALUE}, {0}};
     if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
         return TD_EXIT_USAGE;
     if (cli.help) {

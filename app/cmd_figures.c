@@ -77,6 +77,29 @@ static int prepare_dir(const td_cli *cli, const char *dir)
     return TD_EXIT_OK;
 }
 
+/* The preset must not be one of the files the figures would replace. */
+static int check_outputs(const td_cli *cli, const bool *want, const char *dir, td_format fmt)
+{
+    if (fmt == TD_FORMAT_AUTO)
+        fmt = TD_FORMAT_PNG;
+    int rc = TD_EXIT_OK;
+    for (int i = 0; i < td_figures_count() && rc == TD_EXIT_OK; i++) {
+        if (!want[i])
+            continue;
+        char fig[4096], csv[4096];
+        const char *name = td_figures_entry(i)->name;
+        if (snprintf(fig, sizeof fig, "%s/%s.%s", dir, name, td_format_extension(fmt)) >= (int)sizeof fig ||
+            snprintf(csv, sizeof csv, "%s/%s.csv", dir, name) >= (int)sizeof csv) {
+            cli_error(cli, "--out: the path is too long (at most %zu characters with the figure's name)",
+                      sizeof fig - 1);
+            return TD_EXIT_USAGE;
+        }
+        const char *files[] = {fig, csv};
+        rc = cli_check_files(cli, NULL, files, 2);
+    }
+    return rc;
+}
+
 /* --only: a comma-separated list of names, each checked */
 static int select_figures(const td_cli *cli, const char *only, bool *want)
 {
@@ -103,8 +126,8 @@ int cmd_figures(int argc, char **argv)
     td_cli cli = {.command = "figures"};
     const char *out = "figures", *format = NULL, *dpi_text = NULL, *only = NULL, *group = "all";
     bool list = false;
-    const cli_option opts[] = {{"out", &out, NULL},       {"format", &format, NULL}, {"dpi", &dpi_text, NULL},
-                               {"only", &only, NULL},     {"group", &group, NULL},   {"list", NULL, &list},
+    const cli_option opts[] = {{"out", &out, NULL, CLI_VALUE},       {"format", &format, NULL, CLI_VALUE}, {"dpi", &dpi_text, NULL, CLI_VALUE},
+                               {"only", &only, NULL, CLI_VALUE},     {"group", &group, NULL, CLI_VALUE},   {"list", NULL, &list, CLI_VALUE},
                                {0}};
     if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
         return TD_EXIT_USAGE;
@@ -172,13 +195,14 @@ int cmd_figures(int argc, char **argv)
             dpi = p.output_dpi;
     }
     if (rc == TD_EXIT_OK)
+        rc = check_outputs(&cli, want, out, fmt);
+    if (rc == TD_EXIT_OK)
         rc = prepare_dir(&cli, out);
     if (rc != TD_EXIT_OK) {
         free(want);
         return rc;
     }
 
-    cli_install_interrupt();
     cli_progress_state ps = {0};
     td_progress progress = {cli_progress, &ps};
     td_film_cache *cache = cli_film_cache(&cli, 1);

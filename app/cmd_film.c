@@ -242,7 +242,7 @@ int cmd_film(int argc, char **argv)
 {
     td_cli cli = {.command = "film"};
     const char *csv = NULL;
-    const cli_option opts[] = {{"csv", &csv, NULL}, {0}};
+    const cli_option opts[] = {{"csv", &csv, NULL, CLI_OUTPUT}, {0}};
     if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
         return TD_EXIT_USAGE;
     if (cli.help) {
@@ -257,7 +257,6 @@ int cmd_film(int argc, char **argv)
     /* the model with every film term on: its cycle holds the combined means */
     td_error err;
     td_model_select(&p, "enhanced", NULL);
-    cli_install_interrupt();
     cli_progress_state ps = {0};
     td_progress progress = {cli_progress, &ps};
     td_film_cache *cache = cli_film_cache(&cli, 0);

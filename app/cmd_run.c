@@ -272,12 +272,12 @@ int cmd_run(int argc, char **argv)
     static const char *const switch_opts[3] = {"film-stiffness", "normal-damping", "tangential-damping"};
     static const char *const switch_keys[3] = {"film_stiffness", "normal_damping", "tangential_damping"};
     const char *periods = NULL;
-    const cli_option opts[] = {{"model", &model, NULL},
-                               {"csv", &csv, NULL},
-                               {"periods", &periods, NULL},
-                               {switch_opts[0], &switches[0], NULL},
-                               {switch_opts[1], &switches[1], NULL},
-                               {switch_opts[2], &switches[2], NULL},
+    const cli_option opts[] = {{"model", &model, NULL, CLI_VALUE},
+                               {"csv", &csv, NULL, CLI_OUTPUT},
+                               {"periods", &periods, NULL, CLI_VALUE},
+                               {switch_opts[0], &switches[0], NULL, CLI_VALUE},
+                               {switch_opts[1], &switches[1], NULL, CLI_VALUE},
+                               {switch_opts[2], &switches[2], NULL, CLI_VALUE},
                                {0}};
     if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
         return TD_EXIT_USAGE;
@@ -312,7 +312,6 @@ int cmd_run(int argc, char **argv)
             p.steady_periods = n;
     }
 
-    cli_install_interrupt();
     cli_progress_state ps = {0};
     td_progress progress = {cli_progress, &ps};
     const bool all = model && strcmp(model, "all") == 0;

@@ -344,23 +344,23 @@ int cmd_sweep(int argc, char **argv)
     td_sweep_opts_default(&o);
     const char *direction = NULL, *continuation = NULL, *transient = NULL, *sampled = NULL, *samples = NULL,
                *threads = NULL, *x0 = NULL, *v0 = NULL;
-    const cli_option opts[] = {{"param", &param, NULL},
-                               {"from", &from_s, NULL},
-                               {"to", &to_s, NULL},
-                               {"steps", &steps_s, NULL},
-                               {"direction", &direction, NULL},
-                               {"continuation", &continuation, NULL},
-                               {"transient", &transient, NULL},
-                               {"sampled", &sampled, NULL},
-                               {"samples", &samples, NULL},
-                               {"threads", &threads, NULL},
-                               {"x0", &x0, NULL},
-                               {"v0", &v0, NULL},
-                               {"csv", &csv, NULL},
-                               {"poincare-csv", &pcsv, NULL},
-                               {"model", &model, NULL},
-                               {"compare", &compare, NULL},
-                               {"lyapunov", NULL, &o.lyapunov},
+    const cli_option opts[] = {{"param", &param, NULL, CLI_VALUE},
+                               {"from", &from_s, NULL, CLI_VALUE},
+                               {"to", &to_s, NULL, CLI_VALUE},
+                               {"steps", &steps_s, NULL, CLI_VALUE},
+                               {"direction", &direction, NULL, CLI_VALUE},
+                               {"continuation", &continuation, NULL, CLI_VALUE},
+                               {"transient", &transient, NULL, CLI_VALUE},
+                               {"sampled", &sampled, NULL, CLI_VALUE},
+                               {"samples", &samples, NULL, CLI_VALUE},
+                               {"threads", &threads, NULL, CLI_VALUE},
+                               {"x0", &x0, NULL, CLI_VALUE},
+                               {"v0", &v0, NULL, CLI_VALUE},
+                               {"csv", &csv, NULL, CLI_OUTPUT},
+                               {"poincare-csv", &pcsv, NULL, CLI_OUTPUT},
+                               {"model", &model, NULL, CLI_VALUE},
+                               {"compare", &compare, NULL, CLI_VALUE},
+                               {"lyapunov", NULL, &o.lyapunov, CLI_VALUE},
                                {0}};
     if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
         return TD_EXIT_USAGE;
@@ -422,7 +422,6 @@ int cmd_sweep(int argc, char **argv)
                   compare, model ? "" : " (the preset's [model] switches are off)");
         return TD_EXIT_USAGE;
     }
-    cli_install_interrupt();
     cli_progress_state ps = {0};
     td_progress progress = {cli_progress, &ps};
     td_film_cache *cache = cli_film_cache(&cli, 0);

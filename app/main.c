@@ -1,5 +1,6 @@
 /* tribodyn: spur gear tribo-dynamics. Dispatches to the commands. */
 #include <errno.h>
+#include <fcntl.h>
 #include <stdbool.h>
 #include <locale.h>
 #include <stdio.h>
@@ -66,8 +67,24 @@ static const struct {
     {"tui", cmd_tui},
 };
 
+/* A descriptor 0-2 that the caller closed is held by a read-only
+ * /dev/null: no file opened later can take it (the summary meant for
+ * stdout would land in a CSV), and writing to it fails as it should. */
+static void hold_closed_stdio(void)
+{
+    for (int fd = 0; fd <= 2; fd++)
+        if (fcntl(fd, F_GETFD) < 0 && errno == EBADF) {
+            int held = open("/dev/null", O_RDONLY);
+            if (held >= 0 && held != fd) {
+                dup2(held, fd);
+                close(held);
+            }
+        }
+}
+
 int main(int argc, char **argv)
 {
+    hold_closed_stdio();
     /* a command's result leaves in one write at the end where it fits: its
      * failure (a full disk) then reports its own errno, and a pipe's reader
      * gets whole lines */
@@ -106,9 +123,14 @@ int main(int argc, char **argv)
     }
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         if (strcmp(cmd, commands[i].name) == 0) {
-            int rc = commands[i].fn(argc - 1, argv + 1);
-            /* the explorer's stdout is the terminal it drew on, which may be gone */
-            return commands[i].fn == cmd_tui ? rc : finish_stdout(rc);
+            /* the explorer restores its terminal on signals of its own */
+            if (commands[i].fn == cmd_tui)
+                return cmd_tui(argc - 1, argv + 1);
+            cli_install_interrupt();
+            int rc = finish_stdout(commands[i].fn(argc - 1, argv + 1));
+            /* interrupted: 128 + the signal, as a shell reports a process it
+             * ended, whatever the command made of the interruption */
+            return cli_interrupt_signal() ? 128 + cli_interrupt_signal() : rc;
         }
     fprintf(stderr, "tribodyn: unknown command '%s'\n\n", cmd);
     usage(stderr);

@@ -657,7 +657,7 @@ int cmd_tui(int argc, char **argv)
     double t_start = td_now_ms();
     td_cli cli = {.command = "tui"};
     const char *script = NULL, *images_text = NULL;
-    const cli_option opts[] = {{"script", &script, NULL}, {"images", &images_text, NULL}, {0}};
+    const cli_option opts[] = {{"script", &script, NULL, CLI_INPUT}, {"images", &images_text, NULL, CLI_VALUE}, {0}};
     if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
         return TD_EXIT_USAGE;
     if (cli.help) {

@@ -2,6 +2,7 @@
 
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
@@ -21,18 +22,52 @@ const char *td_strerror(td_status code)
     return "unknown status";
 }
 
+/* Puts text into a buffer of `size`; text that does not fit loses its
+ * middle, not its end: a message names the file first and the reason last,
+ * and the reason is what the user needs. */
+static void fit_middle(char *out, size_t size, const char *text, size_t n)
+{
+    static const char gap[] = " ... ";
+    if (n < size) {
+        memcpy(out, text, n);
+        out[n] = '\0';
+        return;
+    }
+    size_t keep = size - sizeof gap, head = keep / 3, tail = keep - head;
+    memcpy(out, text, head);
+    memcpy(out + head, gap, sizeof gap - 1);
+    memcpy(out + head + sizeof gap - 1, text + n - tail, tail);
+    out[size - 1] = '\0';
+}
+
 /* the parentheses keep the analyzer's td_fail macro (td_status.h) out of the definition */
 td_status (td_fail)(td_error *err, td_status code, const char *fmt, ...)
 {
     if (err) {
-        va_list ap;
+        va_list ap, again;
         va_start(ap, fmt);
+        va_copy(again, ap);
         err->code = code;
         err->key[0] = '\0';
-        vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+        int n = vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+        if (n >= (int)sizeof err->msg) {
+            char *whole = malloc((size_t)n + 1);
+            if (whole) {
+                vsnprintf(whole, (size_t)n + 1, fmt, again);
+                fit_middle(err->msg, sizeof err->msg, whole, (size_t)n);
+                free(whole);
+            }
+        }
+        va_end(again);
         va_end(ap);
     }
     return code;
+}
+
+const char *td_short_path(const char *path, char *buf, size_t size)
+{
+    fit_middle(buf, size, path, strlen(path));
+    return buf;
 }
 
 void td_error_prefix(td_error *err, const char *fmt, ...)
@@ -44,21 +79,16 @@ void td_error_prefix(td_error *err, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(prefix, sizeof prefix, fmt, ap);
     va_end(ap);
-    /* prefix + ": " + old message, truncated to the buffer */
-    char old[TD_ERROR_MSG_MAX];
-    memcpy(old, err->msg, sizeof old);
-    size_t cap = sizeof err->msg - 1, n = strlen(prefix);
-    if (n > cap)
-        n = cap;
-    memcpy(err->msg, prefix, n);
-    size_t used = n;
-    for (const char *s = ": "; *s && used < cap; s++)
-        err->msg[used++] = *s;
-    size_t m = strlen(old);
-    if (m > cap - used)
-        m = cap - used;
-    memcpy(err->msg + used, old, m);
-    err->msg[used + m] = '\0';
+    /* prefix + ": " + old message; what does not fit goes from the middle */
+    size_t n = strlen(prefix), m = strlen(err->msg);
+    char *whole = malloc(n + 2 + m + 1);
+    if (!whole)
+        return;
+    memcpy(whole, prefix, n);
+    memcpy(whole + n, ": ", 2);
+    memcpy(whole + n + 2, err->msg, m + 1);
+    fit_middle(err->msg, sizeof err->msg, whole, n + 2 + m);
+    free(whole);
 }
 
 void td_error_clear(td_error *err)

@@ -52,6 +52,13 @@ static inline td_status td_fail_returns_(td_status ignored, td_status code)
 #define td_fail(err, code, ...) td_fail_returns_(td_fail((err), (code), __VA_ARGS__), (code))
 #endif
 
+/* A message longer than TD_ERROR_MSG_MAX keeps its start and its end (the
+ * reason) and loses its middle. */
+
+/* path shortened to fit buf (size bytes) by cutting its middle, for a
+ * message that names a very long path; returns buf. */
+const char *td_short_path(const char *path, char *buf, size_t size);
+
 /* Prepends "prefix: " to the message already in err (context for a caller). */
 void td_error_prefix(td_error *err, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));

@@ -540,7 +540,10 @@ static td_status write_figure(const builder *fill, td_status (*build)(builder *)
 {
     if (fmt == TD_FORMAT_AUTO)
         fmt = TD_FORMAT_PNG;
-    snprintf(path, path_size, "%s/%s.%s", dir, name, td_format_extension(fmt));
+    int n = snprintf(path, path_size, "%s/%s.%s", dir, name, td_format_extension(fmt));
+    if (n < 0 || (size_t)n >= path_size)
+        return td_fail(err, TD_ERR_IO, "figure %s: the path in %.200s... is too long (%d characters; at most %zu)",
+                       name, dir, n, path_size - 1);
     builder *b = calloc(1, sizeof *b);
     if (!b)
         return td_fail(err, TD_ERR_NOMEM, "figure %s: out of memory", name);

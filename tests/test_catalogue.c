@@ -116,7 +116,7 @@ static void append(proc *p, int k, const char *data, size_t n)
 /* argv[0] is replaced by $TD_BINARY. fsize > 0: RLIMIT_FSIZE of the child,
  * with SIGXFSZ ignored so that the write fails with EFBIG instead. */
 /* The child's stdout: NULL the pipe the test reads, "closed" no
- * descriptor 1 at all, else that file (a device: opened, not created). */
+ * descriptor 1 at all, "broken" a pipe nobody reads, else that file (a device: opened, not created). */
 static const char *child_stdout;
 
 static void proc_start(proc *p, const char *const *argv, const char *const *env, long fsize)
@@ -138,9 +138,17 @@ static void proc_start(proc *p, const char *const *argv, const char *const *env,
         dup2(devnull, 0);
         dup2(po[1], 1);
         dup2(pe[1], 2);
-        if (child_stdout && strcmp(child_stdout, "closed") == 0)
+        int broken[2];
+        if (child_stdout && strcmp(child_stdout, "closed") == 0) {
             close(1);
-        else if (child_stdout) {
+        } else if (child_stdout && strcmp(child_stdout, "broken") == 0) {
+            /* a pipe whose reader is gone: | head after head exited */
+            if (pipe(broken) != 0)
+                _exit(126);
+            dup2(broken[1], 1);
+            close(broken[0]);
+            close(broken[1]);
+        } else if (child_stdout) {
             int fd = open(child_stdout, O_WRONLY);
             if (fd < 0)
                 _exit(126);
@@ -932,9 +940,9 @@ static int finished_pdfs(const char *dir, bool check)
 }
 
 /* A batch job cancelled (Slurm: SIGTERM, then SIGKILL), a closed SSH
- * session (SIGHUP) and Ctrl-C all stop the figure set cleanly: exit 1 with
- * the reason, every figure written whole, no temporary left (or, on a
- * machine slow enough for the set to finish before the signal, exit 0). */
+ * session (SIGHUP) and Ctrl-C all stop the figure set cleanly: exit 128 +
+ * the signal with the reason (unless the set was complete), every figure
+ * written whole, no temporary left. */
 static void signals_leave_whole_files(void **state)
 {
     (void)state;
@@ -958,10 +966,9 @@ static void signals_leave_whole_files(void **state)
         }
         assert_int_equal(kill(p.pid, sigs[k]), 0);
         procs_wait(&p, 1);
-        if (p.status == 0)
-            printf("# SIG%s: the set was finished before the signal\n", names[k]);
-        else if (p.status != 1 || !strstr(p.text[1], "interrupted"))
-            fail_msg("figures, signal %s: exit %d (expected 1), stderr: %s", names[k], p.status, p.text[1]);
+        if (p.status != 128 + sigs[k] || (!strstr(p.text[1], "interrupted") && finished_pdfs(dir, false) < 24))
+            fail_msg("figures, signal %s: exit %d (expected %d), stderr: %s", names[k], p.status, 128 + sigs[k],
+                     p.text[1]);
         int whole = finished_pdfs(dir, true);
         assert_true(whole >= 1);
         assert_no_temporaries(dir);
@@ -1086,6 +1093,274 @@ static void output_faults(void **state)
     snprintf(png_path, sizeof png_path, "%s/mesh-stiffness-models.png", sub);
     assert_int_not_equal(access(png_path, F_OK), 0); /* no partial figure */
     assert_no_temporaries(sub);
+}
+
+/* ---- every kind of destination, through the one writer ---- */
+
+static void expect_status(const char *const *argv, int status, const char *what, const char *word)
+{
+    proc p = run(argv);
+    if (p.status != status || !strstr(p.text[1], word))
+        fail_msg("%s: exit %d (expected %d), stderr: %s (expected \"%s\")", what, p.status, status, p.text[1], word);
+    proc_free(&p);
+}
+
+static bool file_is(const char *path, const char *start)
+{
+    size_t n = 0;
+    char *text = read_file(path, &n);
+    bool ok = text && n >= strlen(start) && strncmp(text, start, strlen(start)) == 0;
+    free(text);
+    return ok;
+}
+
+static void destinations(void **state)
+{
+    (void)state;
+    char csv[512], link[512], chain[512], fifo[512], dir[512], fig_fifo[700];
+    struct stat st;
+
+    /* a regular file keeps its mode, and its owner and group (where the
+     * writer may set them: as root) */
+    path_in(csv, sizeof csv, "private.csv");
+    write_file("private.csv", "old\n", 4);
+    chmod(csv, 0640);
+    bool root = geteuid() == 0 && chown(csv, 4321, 4322) == 0;
+    const char *to_private[] = {"tribodyn", "run", "--periods", "2", "--csv", csv, NULL};
+    proc p = run(to_private);
+    assert_int_equal(p.status, 0);
+    proc_free(&p);
+    assert_int_equal(stat(csv, &st), 0);
+    if ((st.st_mode & 07777) != 0640)
+        fail_msg("the replaced file has mode %o (expected 640)", st.st_mode & 07777);
+    if (root && (st.st_uid != 4321 || st.st_gid != 4322))
+        fail_msg("the replaced file is owned by %d:%d (expected 4321:4322)", (int)st.st_uid, (int)st.st_gid);
+    assert_true(file_is(csv, "# tribodyn"));
+    printf("# mode 640 kept%s\n", root ? ", owner 4321:4322 kept" : " (not root: owner not checked)");
+
+    /* a link, and a link to a link: the file at the end is replaced, the links stay */
+    path_in(link, sizeof link, "link.csv");
+    path_in(chain, sizeof chain, "chain.csv");
+    write_file("private.csv", "old\n", 4);
+    assert_int_equal(symlink("private.csv", link), 0);
+    assert_int_equal(symlink("link.csv", chain), 0);
+    const char *through[] = {"tribodyn", "ehl", "--nodes", "121", "--csv", chain, NULL};
+    p = run(through);
+    assert_int_equal(p.status, 0);
+    proc_free(&p);
+    assert_int_equal(lstat(link, &st), 0);
+    assert_true(S_ISLNK(st.st_mode));
+    assert_int_equal(lstat(chain, &st), 0);
+    assert_true(S_ISLNK(st.st_mode));
+    assert_true(file_is(csv, "# tribodyn"));
+    assert_no_temporaries(tmpdir);
+
+    /* /dev/stdout with descriptor 1 closed does not resolve: refused, and
+     * (as root the rename would have succeeded) /dev/stdout stays a link */
+    child_stdout = "closed";
+    const char *to_closed[] = {"tribodyn", "run", "--periods", "2", "--csv", "/dev/stdout", NULL};
+    expect_fail(to_closed, 0, "run --csv /dev/stdout >&-", "standard output is closed");
+    const char *version_closed[] = {"tribodyn", "--version", NULL};
+    expect_fail(version_closed, 0, "--version >&-", "cannot write the output to stdout");
+    child_stdout = NULL;
+    assert_int_equal(lstat("/dev/stdout", &st), 0);
+    assert_true(S_ISLNK(st.st_mode));
+
+    /* the stdout of every command is a file like any other: /dev/full fails
+     * --help, --version, figures --list and help, with a message */
+    char dev[512];
+    child_stdout = full_device(dev, sizeof dev);
+    const char *const *full_cases[] = {
+        (const char *const[]){"tribodyn", "--help", NULL},
+        (const char *const[]){"tribodyn", "--version", NULL},
+        (const char *const[]){"tribodyn", "run", "--help", NULL},
+        (const char *const[]){"tribodyn", "figures", "--list", NULL},
+        (const char *const[]){"tribodyn", "run", "--periods", "2", "--csv", "/dev/stdout", NULL},
+    };
+    for (size_t i = 0; i < sizeof full_cases / sizeof full_cases[0]; i++)
+        expect_fail(full_cases[i], 0, full_cases[i][1], "No space left on device");
+    child_stdout = NULL;
+    if (strcmp(dev, "/dev/full") != 0)
+        unlink(dev);
+
+    /* a reader that went away (| head): quiet, and not a success */
+    child_stdout = "broken";
+    const char *to_broken[] = {"tribodyn", "run", "--periods", "200", "--csv", "/dev/stdout", NULL};
+    p = run(to_broken);
+    if (p.status == 0 || p.text[1][0])
+        fail_msg("run --csv /dev/stdout | (closed): exit %d, stderr \"%s\" (expected quiet and non-zero)", p.status,
+                 p.text[1]);
+    proc_free(&p);
+    child_stdout = NULL;
+
+    /* a FIFO: written in place while someone reads it, refused after a
+     * short wait when nobody does, and a FIFO still */
+    path_in(fifo, sizeof fifo, "out.fifo");
+    assert_int_equal(mkfifo(fifo, 0644), 0);
+    const char *to_fifo[] = {"tribodyn", "run", "--periods", "2", "--set", "solver.samples_per_period=8", "--csv",
+                             fifo, NULL};
+    expect_fail(to_fifo, 0, "run --csv FIFO without a reader", "nothing read from it");
+    int rd = open(fifo, O_RDONLY | O_NONBLOCK);
+    assert_true(rd >= 0);
+    p = run(to_fifo);
+    assert_int_equal(p.status, 0);
+    proc_free(&p);
+    char head[16] = {0};
+    assert_true(read(rd, head, 10) == 10);
+    close(rd);
+    assert_string_equal(head, "# tribodyn");
+    assert_int_equal(lstat(fifo, &st), 0);
+    assert_true(S_ISFIFO(st.st_mode));
+    /* a FIFO named like a figure's CSV fails that figure instead of hanging the set */
+    path_in(dir, sizeof dir, "fifo-figs");
+    mkdir(dir, 0755);
+    snprintf(fig_fifo, sizeof fig_fifo, "%s/mesh-stiffness-models.csv", dir);
+    assert_int_equal(mkfifo(fig_fifo, 0644), 0);
+    const char *fig_to_fifo[] = {"tribodyn", "figures", "--out", dir, "--only", "mesh-stiffness-models", NULL};
+    expect_fail(fig_to_fifo, 0, "figures with a FIFO for a CSV", "it is a FIFO");
+    assert_no_temporaries(dir);
+
+    /* a socket cannot be written as a file */
+    path_in(csv, sizeof csv, "a.sock");
+    if (mknod(csv, S_IFSOCK | 0644, 0) == 0) {
+        const char *to_socket[] = {"tribodyn", "run", "--periods", "2", "--csv", csv, NULL};
+        expect_fail(to_socket, 0, "run --csv SOCKET", "it is a socket");
+    }
+
+    /* names too long for the system are refused, not cut short */
+    char *longpath = malloc(5000);
+    assert_non_null(longpath);
+    memset(longpath, 'a', 4999);
+    longpath[0] = '/';
+    longpath[4999] = '\0';
+    const char *too_long[] = {"tribodyn", "run", "--periods", "2", "--csv", longpath, NULL};
+    expect_fail(too_long, 0, "--csv with a 4999-character path", "the path is too long");
+    free(longpath);
+    /* a file name of 250 characters has no room for NAME.tmp-XXXXXX: it is
+     * still written, atomically */
+    char name250[256], long_csv[800];
+    memset(name250, 'n', 250);
+    name250[250] = '\0';
+    snprintf(long_csv, sizeof long_csv, "%s/%s", tmpdir, name250);
+    const char *to_long_name[] = {"tribodyn", "run", "--periods", "2", "--csv", long_csv, NULL};
+    p = run(to_long_name);
+    if (p.status != 0)
+        fail_msg("--csv with a 250-character file name: exit %d, %s", p.status, p.text[1]);
+    proc_free(&p);
+    assert_true(file_is(long_csv, "# tribodyn"));
+    unlink(long_csv);
+    assert_no_temporaries(tmpdir);
+}
+
+/* An output that is an input, or two outputs that are one file, are
+ * refused before any work (usage, exit 2), whatever the spelling. */
+static void outputs_that_are_inputs(void **state)
+{
+    (void)state;
+    char preset[512], alias[512], out[512], figs[512], fig_csv[700];
+    const char text[] = "version = 1\n[solver]\nperiods = 80\n";
+    path_in(preset, sizeof preset, "self.ini");
+    write_file("self.ini", text, sizeof text - 1);
+    const char *same[] = {"tribodyn", "run", "--preset", preset, "--csv", preset, NULL};
+    expect_status(same, 2, "run --csv x.ini --preset x.ini", "is the file given to --preset");
+    path_in(alias, sizeof alias, "alias.ini");
+    assert_int_equal(symlink("self.ini", alias), 0);
+    const char *via_link[] = {"tribodyn", "film", SMALL, "--preset", alias, "--csv", preset, NULL};
+    expect_status(via_link, 2, "film --csv through another name", "is the file given to --preset");
+    const char *other_spelling[] = {"tribodyn", "ehl", "--preset", preset, "--csv", "./self.ini", NULL};
+    expect_status(other_spelling, 2, "ehl --csv ./x.ini --preset /tmp/../x.ini", "is the file given to --preset");
+    size_t n = 0;
+    char *after = read_file(preset, &n);
+    assert_true(after && n == sizeof text - 1 && memcmp(after, text, n) == 0);
+    free(after);
+
+    path_in(out, sizeof out, "twice.csv");
+    const char *two_outputs[] = {"tribodyn", "sweep", "--param", "omega_e", "--from", "0.2", "--to", "0.3", "--steps",
+                                 "2", "--csv", out, "--poincare-csv", "twice.csv", NULL};
+    expect_status(two_outputs, 2, "sweep --csv X --poincare-csv X", "are the same file");
+    assert_int_not_equal(access(out, F_OK), 0);
+    const char *two_nulls[] = {"tribodyn", "sweep", "--param", "omega_e", "--from", "0.2", "--to", "0.3", "--steps",
+                               "2", "--transient", "5", "--sampled", "5", "--csv", "/dev/null", "--poincare-csv",
+                               "/dev/null", NULL};
+    proc p = run(two_nulls);
+    assert_int_equal(p.status, 0);
+    proc_free(&p);
+
+    /* the preset among the files the figure set writes */
+    path_in(figs, sizeof figs, "selffigs");
+    mkdir(figs, 0755);
+    snprintf(fig_csv, sizeof fig_csv, "%s/mesh-stiffness-models.csv", figs);
+    write_file("selffigs/mesh-stiffness-models.csv", text, sizeof text - 1);
+    const char *fig_self[] = {"tribodyn", "figures", "--preset", fig_csv, "--out", figs, NULL};
+    expect_status(fig_self, 2, "figures --preset OUT/NAME.csv", "would be overwritten by the output");
+
+    /* stdout redirected into the preset: said so, not "missing version" */
+    child_stdout = preset;
+    const char *into_preset[] = {"tribodyn", "run", "--preset", preset, "--json", NULL};
+    expect_status(into_preset, 2, "run --preset x.ini > x.ini", "stdout is redirected into");
+    child_stdout = NULL;
+}
+
+/* A signal in the middle of a CSV write: the old file stays byte for
+ * byte, no temporary stays, the exit is 128 + the signal; a second signal
+ * (the impatient Ctrl-C) ends it at once, as cleanly. The child is stopped
+ * while its temporary exists, so that the signal lands mid-write whatever
+ * the machine's load. */
+static void signal_mid_write(void **state)
+{
+    (void)state;
+    static const struct {
+        int first, second, status;
+        const char *name;
+    } sig_cases[] = {{SIGINT, 0, 130, "SIGINT"},
+                 {SIGTERM, 0, 143, "SIGTERM"},
+                 {SIGHUP, 0, 129, "SIGHUP"},
+                 {SIGINT, SIGTERM, 130, "SIGINT then SIGTERM"}};
+    char csv[512];
+    path_in(csv, sizeof csv, "midwrite.csv");
+    const char old[] = "the old file\n";
+    for (size_t k = 0; k < sizeof sig_cases / sizeof sig_cases[0]; k++) {
+        write_file("midwrite.csv", old, sizeof old - 1);
+        bool landed = false;
+        for (int periods = 3000; periods <= 48000 && !landed; periods *= 2) {
+            char pn[16];
+            snprintf(pn, sizeof pn, "%d", periods);
+            const char *argv[] = {"tribodyn", "run", "--periods", pn, "--set", "solver.steady_periods=10", "--csv",
+                                  csv, NULL};
+            proc p;
+            proc_start(&p, argv, NULL, 0);
+            for (;;) { /* the state: the temporary exists, or the run ended */
+                siginfo_t si = {0};
+                if (waitid(P_PID, (id_t)p.pid, &si, WEXITED | WNOHANG | WNOWAIT) == 0 && si.si_pid == p.pid)
+                    break;
+                if (system("ls -a . | grep -q 'midwrite.csv.tmp-'") == 0) {
+                    kill(p.pid, SIGSTOP);
+                    landed = system("ls -a . | grep -q 'midwrite.csv.tmp-'") == 0;
+                    if (landed) {
+                        kill(p.pid, sig_cases[k].first);
+                        if (sig_cases[k].second)
+                            kill(p.pid, sig_cases[k].second);
+                    }
+                    kill(p.pid, SIGCONT);
+                    break;
+                }
+                poll(NULL, 0, 2);
+            }
+            procs_wait(&p, 1);
+            if (landed && (p.status != sig_cases[k].status || (!sig_cases[k].second && !strstr(p.text[1], "interrupted"))))
+                fail_msg("%s mid-write: exit %d (expected %d), stderr: %s", sig_cases[k].name, p.status, sig_cases[k].status,
+                         p.text[1]);
+            proc_free(&p);
+        }
+        if (!landed)
+            fail_msg("%s: the CSV was never caught mid-write", sig_cases[k].name);
+        size_t n = 0;
+        char *after = read_file(csv, &n);
+        assert_true(after && n == sizeof old - 1 && memcmp(after, old, n) == 0);
+        free(after);
+        assert_no_temporaries(tmpdir);
+        printf("# %s mid-write: exit %d, the old file intact, no temporary\n", sig_cases[k].name, sig_cases[k].status);
+    }
 }
 
 /* ---- damaged film cache files ---- */
@@ -1229,6 +1504,9 @@ int main(void)
         cmocka_unit_test(output_faults),
         cmocka_unit_test(signals_leave_whole_files),
         cmocka_unit_test(cache_faults),
+        cmocka_unit_test(destinations),
+        cmocka_unit_test(outputs_that_are_inputs),
+        cmocka_unit_test(signal_mid_write),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
