@@ -317,7 +317,11 @@ void cli_progress_done(cli_progress_state *s)
     s->shown = false;
 }
 
-struct td_film_cache *cli_film_cache(const td_cli *cli, int tables)
+struct td_film_cache *cli_film_cache(const td_cli *cli, int tables, const td_params *p)
 {
-    return td_film_cache_create(cli->no_cache ? "" : NULL, tables);
+    td_error err;
+    td_film_cache *c = td_film_cache_open(cli->no_cache ? "" : NULL, tables, p ? p->cache_max_mb : 0.0, &err);
+    if (!c)
+        cli_error(cli, "%s", err.msg);
+    return c;
 }

@@ -65,8 +65,10 @@ int cli_load_params(const td_cli *cli, td_params *p, char *preset_label, size_t 
 const char *cli_resolve_preset(const char *arg, char *buf, size_t size);
 
 /* The film-table cache for this command: `tables` kept in memory plus the
- * user's disk cache (no disk with --no-cache). NULL only when out of memory. */
-struct td_film_cache *cli_film_cache(const td_cli *cli, int tables);
+ * user's disk cache (no disk with --no-cache), capped by p's cache_max_mb
+ * (p may be NULL: the default). NULL after reporting why (out of memory, a
+ * cache directory name too long to use). */
+struct td_film_cache *cli_film_cache(const td_cli *cli, int tables, const td_params *p);
 
 /* "tribodyn <command>: message" on stderr. */
 void cli_error(const td_cli *cli, const char *fmt, ...) __attribute__((format(printf, 2, 3)));

@@ -205,11 +205,14 @@ int cmd_figures(int argc, char **argv)
 
     cli_progress_state ps = {0};
     td_progress progress = {cli_progress, &ps};
-    td_film_cache *cache = cli_film_cache(&cli, 1);
+    td_film_cache *cache = cli_film_cache(&cli, 1, &p);
     td_study study;
     double t0 = td_now_ms();
-    td_status st = cache ? td_study_run_parts(&study, &p, cache, &parts, &progress, &err)
-                         : td_fail(&err, TD_ERR_NOMEM, "out of memory");
+    if (!cache) {
+        free(want);
+        return TD_EXIT_FAIL;
+    }
+    td_status st = td_study_run_parts(&study, &p, cache, &parts, &progress, &err);
     cli_progress_done(&ps);
     td_film_cache_free(cache);
     if (st != TD_OK) {

@@ -259,11 +259,9 @@ int cmd_film(int argc, char **argv)
     td_model_select(&p, "enhanced", NULL);
     cli_progress_state ps = {0};
     td_progress progress = {cli_progress, &ps};
-    td_film_cache *cache = cli_film_cache(&cli, 0);
-    if (!cache) {
-        cli_error(&cli, "out of memory");
+    td_film_cache *cache = cli_film_cache(&cli, 0, &p);
+    if (!cache)
         return TD_EXIT_FAIL;
-    }
     td_model m;
     td_status st = td_model_build(&m, &p, cache, &progress, &err);
     cli_progress_done(&ps);

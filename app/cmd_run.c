@@ -316,11 +316,9 @@ int cmd_run(int argc, char **argv)
     td_progress progress = {cli_progress, &ps};
     const bool all = model && strcmp(model, "all") == 0;
     /* --model all shares one table between four models: keep it in memory */
-    td_film_cache *cache = cli_film_cache(&cli, all ? 1 : 0);
-    if (!cache) {
-        cli_error(&cli, "out of memory");
+    td_film_cache *cache = cli_film_cache(&cli, all ? 1 : 0, &p);
+    if (!cache)
         return TD_EXIT_FAIL;
-    }
     const int count = all ? 5 : 1;
     static const char *const names[5] = {"conventional", "stiffness", "normal", "tangential", "enhanced"};
     td_model m[5];

@@ -424,11 +424,9 @@ int cmd_sweep(int argc, char **argv)
     }
     cli_progress_state ps = {0};
     td_progress progress = {cli_progress, &ps};
-    td_film_cache *cache = cli_film_cache(&cli, 0);
-    if (!cache) {
-        cli_error(&cli, "out of memory");
+    td_film_cache *cache = cli_film_cache(&cli, 0, &p);
+    if (!cache)
         return TD_EXIT_FAIL;
-    }
     td_sweep_result r;
     td_status st = td_sweep_run(&p, param, from, to, steps, &o, cache, &r, &progress, &err);
     cli_progress_done(&ps);

@@ -692,10 +692,8 @@ int cmd_tui(int argc, char **argv)
         cli_error(&cli, "the explorer needs a terminal; for scripts use tribodyn run, film, figures");
         return TD_EXIT_USAGE;
     }
-    if (!(t.cache = cli_film_cache(&cli, 2))) {
-        cli_error(&cli, "out of memory");
+    if (!(t.cache = cli_film_cache(&cli, 2, NULL)))
         return TD_EXIT_FAIL;
-    }
     t.worker.cache = t.cache;
     setlocale(LC_ALL, "");
     setlocale(LC_NUMERIC, "C"); /* presets and CSV stay C-locale */

@@ -1,11 +1,16 @@
 #include "td_film_cache.h"
 
+#include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "td_atomic.h"
 
@@ -73,7 +78,7 @@ static void put(writer *w, const void *data, size_t n)
 td_status td_film_table_write(const td_film_table *t, const char *path, td_error *err)
 {
     td_atomic_file af;
-    td_status st = td_atomic_open(&af, path, err);
+    td_status st = td_atomic_open_flags(&af, path, TD_ATOMIC_PRIVATE, err);
     if (st != TD_OK)
         return st;
     writer w = {af.f, {14695981039346656037ull}, true};
@@ -133,9 +138,23 @@ static bool length_fits(FILE *f, uint32_t klen, int32_t positions, int32_t nodes
 td_status td_film_table_read(td_film_table *t, const char *path, const char *expect_key, td_error *err)
 {
     memset(t, 0, sizeof *t);
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return td_fail(err, TD_ERR_IO, "cannot open %s: %s", path, strerror(errno));
+    /* not through a link (it could name another user's file), and not
+     * waiting on a FIFO put in the table's place */
+    int fd = open(path, O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+    struct stat fst;
+    if (fd < 0)
+        return td_fail(err, TD_ERR_IO, "cannot open %s: %s", path,
+                       errno == ELOOP ? "it is a symbolic link, which the cache never follows" : strerror(errno));
+    if (fstat(fd, &fst) != 0 || !S_ISREG(fst.st_mode)) {
+        close(fd);
+        return td_fail(err, TD_ERR_PARSE, "film cache file %s is not usable: it is not a regular file", path);
+    }
+    fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+    FILE *f = fdopen(fd, "rb");
+    if (!f) {
+        close(fd);
+        return td_fail(err, TD_ERR_NOMEM, "cannot read %s: %s", path, strerror(errno));
+    }
     reader r = {f, {14695981039346656037ull}, true};
     char m[sizeof magic];
     uint32_t version = 0, order = 0, dsize = 0, klen = 0;
@@ -219,49 +238,77 @@ td_status td_film_table_copy(td_film_table *dst, const td_film_table *src, td_er
 
 /* ---- the cache ---- */
 
+/* room for the directory and a file name in it */
+enum { DIR_MAX = PATH_MAX - 64 };
+
 struct td_film_cache {
     pthread_mutex_t lock;
-    char dir[1024];      /* empty: no disk cache */
+    char dir[DIR_MAX];   /* empty: no disk cache */
+    double max_bytes;    /* the disk cache's cap */
     int capacity, used;
     td_film_table *tables; /* most recently used first */
 };
 
-static void default_dir(char *dir, size_t size)
+/* the directory from the environment; false when it names a path too long
+ * to be used (refused, not cut to another directory) */
+static bool default_dir(char *dir, size_t size, const char **source)
 {
     const char *env = getenv("TRIBODYN_CACHE_DIR");
+    int n = 0;
+    *source = "TRIBODYN_CACHE_DIR";
     if (env && *env) {
-        snprintf(dir, size, "%s", env);
-        return;
-    }
-    env = getenv("XDG_CACHE_HOME");
-    if (env && *env == '/') {
-        snprintf(dir, size, "%s/tribodyn", env);
-        return;
-    }
-    env = getenv("HOME");
-    if (env && *env == '/')
-        snprintf(dir, size, "%s/.cache/tribodyn", env);
-    else
+        n = snprintf(dir, size, "%s", env);
+    } else if ((env = getenv("XDG_CACHE_HOME")) && *env == '/') {
+        *source = "XDG_CACHE_HOME";
+        n = snprintf(dir, size, "%s/tribodyn", env);
+    } else if ((env = getenv("HOME")) && *env == '/') {
+        *source = "HOME";
+        n = snprintf(dir, size, "%s/.cache/tribodyn", env);
+    } else {
         dir[0] = '\0';
+    }
+    return n >= 0 && (size_t)n < size;
+}
+
+double td_film_cache_default_max_mb(void)
+{
+    const char *env = getenv("TRIBODYN_CACHE_MAX_MB");
+    char *end;
+    double mb = env && *env ? strtod(env, &end) : 0.0;
+    return env && *env && *end == '\0' && mb >= 0.0 && mb <= 1e9 ? mb : TD_FILM_CACHE_MAX_MB;
+}
+
+td_film_cache *td_film_cache_open(const char *dir, int capacity, double max_mb, td_error *err)
+{
+    char path[DIR_MAX];
+    const char *source = "the directory";
+    bool fits = dir ? snprintf(path, sizeof path, "%s", dir) < (int)sizeof path
+                    : default_dir(path, sizeof path, &source);
+    if (!fits) {
+        td_fail(err, TD_ERR_INVALID,
+                "the film cache directory from %s is too long (at most %d characters); set TRIBODYN_CACHE_DIR "
+                "to a shorter path, or use --no-cache",
+                source, DIR_MAX - 1);
+        return NULL;
+    }
+    td_film_cache *c = calloc(1, sizeof *c);
+    if (c)
+        c->tables = calloc((size_t)(capacity < 0 ? 0 : capacity) + 1, sizeof *c->tables);
+    if (!c || !c->tables) {
+        free(c);
+        td_fail(err, TD_ERR_NOMEM, "out of memory for the film cache");
+        return NULL;
+    }
+    c->capacity = capacity < 0 ? 0 : capacity;
+    memcpy(c->dir, path, sizeof path);
+    c->max_bytes = (max_mb > 0.0 ? max_mb : td_film_cache_default_max_mb()) * 1048576.0;
+    pthread_mutex_init(&c->lock, NULL);
+    return c;
 }
 
 td_film_cache *td_film_cache_create(const char *dir, int capacity)
 {
-    td_film_cache *c = calloc(1, sizeof *c);
-    if (!c)
-        return NULL;
-    c->capacity = capacity < 0 ? 0 : capacity;
-    c->tables = calloc((size_t)c->capacity + 1, sizeof *c->tables);
-    if (!c->tables) {
-        free(c);
-        return NULL;
-    }
-    if (dir)
-        snprintf(c->dir, sizeof c->dir, "%s", dir);
-    else
-        default_dir(c->dir, sizeof c->dir);
-    pthread_mutex_init(&c->lock, NULL);
-    return c;
+    return td_film_cache_open(dir, capacity, 0.0, NULL);
 }
 
 void td_film_cache_free(td_film_cache *c)
@@ -303,26 +350,102 @@ bool td_film_cache_holds(td_film_cache *c, const td_params *p)
     pthread_mutex_unlock(&c->lock);
     if (found)
         return true;
-    char file[1200];
+    char file[PATH_MAX];
     file_for_key(c, key, file, sizeof file);
     struct stat sb;
-    return file[0] && stat(file, &sb) == 0 && S_ISREG(sb.st_mode);
+    return file[0] && lstat(file, &sb) == 0 && S_ISREG(sb.st_mode);
 }
 
-/* mkdir -p */
+/* mkdir -p, private to the user as the XDG base directory rules ask */
 static bool make_dirs(const char *dir)
 {
-    char buf[1024];
+    char buf[DIR_MAX];
     snprintf(buf, sizeof buf, "%s", dir);
     for (char *q = buf + 1; *q; q++) {
         if (*q != '/')
             continue;
         *q = '\0';
-        if (mkdir(buf, 0755) != 0 && errno != EEXIST)
+        if (mkdir(buf, 0700) != 0 && errno != EEXIST)
             return false;
         *q = '/';
     }
-    return mkdir(buf, 0755) == 0 || errno == EEXIST;
+    return mkdir(buf, 0700) == 0 || errno == EEXIST;
+}
+
+/* A directory someone else owns or may write in could hold a planted
+ * table (the checksum catches damage, not intent): not used. NULL: fine. */
+static const char *unsafe_dir(const char *dir)
+{
+    struct stat st;
+    if (stat(dir, &st) != 0)
+        return NULL; /* not there yet: made 0700 when written */
+    if (!S_ISDIR(st.st_mode))
+        return "it is not a directory";
+    if (st.st_uid != geteuid())
+        return "it belongs to another user";
+    if (st.st_mode & 022)
+        return "others may write in it (chmod 700 it to use it)";
+    return NULL;
+}
+
+/* ---- the cap: least recently used tables go first ----
+ * A table's mtime is its last use (set when it is read), so that the
+ * oldest is the one unused longest. Old format versions and temporaries
+ * left by a killed process an hour ago count and go too. */
+typedef struct {
+    char name[128];
+    double when, bytes;
+} entry;
+
+static int by_age(const void *a, const void *b)
+{
+    const entry *x = a, *y = b;
+    return (x->when > y->when) - (x->when < y->when);
+}
+
+static void mark_used(const char *file)
+{
+    utimensat(AT_FDCWD, file, NULL, AT_SYMLINK_NOFOLLOW);
+}
+
+static void evict(const td_film_cache *c, const char *keep)
+{
+    DIR *d = opendir(c->dir);
+    if (!d)
+        return;
+    entry *list = NULL;
+    size_t n = 0, cap = 0;
+    double total = 0.0, now = (double)time(NULL);
+    const char *keep_name = strrchr(keep, '/') ? strrchr(keep, '/') + 1 : keep;
+    for (struct dirent *e; (e = readdir(d));) {
+        struct stat st;
+        if (strncmp(e->d_name, "film-v", 6) != 0 || strlen(e->d_name) >= sizeof list->name ||
+            fstatat(dirfd(d), e->d_name, &st, AT_SYMLINK_NOFOLLOW) != 0 || !S_ISREG(st.st_mode))
+            continue;
+        bool temporary = strstr(e->d_name, ".tmp-") != NULL;
+        if (temporary && now - (double)st.st_mtime < 3600.0)
+            continue; /* perhaps being written now */
+        if (n == cap) {
+            entry *grown = realloc(list, (cap = cap ? 2 * cap : 64) * sizeof *list);
+            if (!grown)
+                break;
+            list = grown;
+        }
+        snprintf(list[n].name, sizeof list[n].name, "%s", e->d_name);
+        list[n].when = temporary ? -1.0 : (double)st.st_mtime + 1e-9 * (double)st.st_mtim.tv_nsec;
+        list[n].bytes = (double)st.st_size;
+        total += list[n].bytes;
+        n++;
+    }
+    qsort(list, n, sizeof *list, by_age);
+    for (size_t i = 0; i < n && (total > c->max_bytes || list[i].when < 0.0); i++) {
+        if (strcmp(list[i].name, keep_name) == 0)
+            continue;
+        if (unlinkat(dirfd(d), list[i].name, 0) == 0)
+            total -= list[i].bytes;
+    }
+    free(list);
+    closedir(d);
 }
 
 /* A table matches the path it is used on only if it was built on the same
@@ -386,13 +509,21 @@ td_status td_film_cache_get(td_film_cache *c, const td_gear *g, const td_path *p
         }
     pthread_mutex_unlock(&c->lock);
 
-    char file[1200];
+    char file[PATH_MAX];
     file_for_key(c, key, file, sizeof file);
+    const char *unsafe = file[0] ? unsafe_dir(c->dir) : NULL;
+    if (unsafe) {
+        char msg[PATH_MAX + 200];
+        snprintf(msg, sizeof msg, "the film cache directory %s is not used: %s", c->dir, unsafe);
+        set_note(note, note_size, msg);
+        file[0] = '\0';
+    }
     struct stat sb;
-    if (file[0] && stat(file, &sb) == 0) {
+    if (file[0] && lstat(file, &sb) == 0) {
         td_error e;
         if (td_film_table_read(out, file, key, &e) == TD_OK) {
             if (fits_path(out, path)) {
+                mark_used(file);
                 pthread_mutex_lock(&c->lock);
                 td_status st = remember(c, out, err);
                 pthread_mutex_unlock(&c->lock);
@@ -420,6 +551,8 @@ td_status td_film_cache_get(td_film_cache *c, const td_gear *g, const td_path *p
             set_note(note, note_size, "the cache directory cannot be created: the table is not kept on disk");
         else if (td_film_table_write(out, file, &e) != TD_OK)
             set_note(note, note_size, e.msg);
+        else
+            evict(c, file);
     }
     pthread_mutex_lock(&c->lock);
     st = remember(c, out, err);

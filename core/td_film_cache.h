@@ -24,9 +24,20 @@ const char *td_film_origin_name(td_film_origin o);
 
 typedef struct td_film_cache td_film_cache;
 
+/* The disk cache's default cap, in MiB ($TRIBODYN_CACHE_MAX_MB overrides
+ * it): over it, the least recently used tables are removed. */
+#define TD_FILM_CACHE_MAX_MB 512.0
+
+double td_film_cache_default_max_mb(void);
+
 /* dir: the disk cache directory; NULL for the default above, "" for memory
  * only. capacity: tables kept in memory (0: none, a one-shot command that
- * reads the disk once). */
+ * reads the disk once). max_mb: the disk cap (0: the default). NULL with
+ * the reason: out of memory, or a directory name too long to use.
+ * The directory is made 0700; one that another user owns or may write in
+ * is not used (the note of td_film_cache_get says so). */
+td_film_cache *td_film_cache_open(const char *dir, int capacity, double max_mb, td_error *err);
+/* td_film_cache_open with the default cap and no report; NULL: out of memory */
 td_film_cache *td_film_cache_create(const char *dir, int capacity);
 void td_film_cache_free(td_film_cache *c);
 

@@ -132,6 +132,9 @@ static const td_param_key keys[] = {
     {"solver", "threads", TD_KEY_INT, OFF(threads), 0, 64, TD_KEY_MIN_OPEN | TD_KEY_AUTO, NULL, "threads",
      "threads for the film table: its steady and transient marches run side by side on 2 or more, one "
      "after the other on 1 (more than 2 changes nothing); auto = 2 on a multi-core machine"},
+    {"solver", "cache_max_mb", TD_KEY_REAL, OFF(cache_max_mb), 0, 1e7, TD_KEY_MIN_OPEN | TD_KEY_AUTO, NULL, "MiB",
+     "cap of the disk film cache: over it the least recently used tables are removed; auto = "
+     "$TRIBODYN_CACHE_MAX_MB, else 512"},
     {"solver", "integrator", TD_KEY_ENUM, OFF(integrator), 0, 2, 0, integrator_choices, "",
      "dynamics integrator: arkode (SUNDIALS, the reference), dp45 (tribodyn's own Dormand-Prince 5(4), "
      "same method and error control, about 4 times faster); auto = dp45"},
@@ -230,6 +233,7 @@ void td_params_default(td_params *p)
     p->ehl_outlet = 1.5;
     p->ehl_domain = TD_EHL_DOMAIN_PAPER;
     p->threads = 0;
+    p->cache_max_mb = 0.0;
     p->integrator = TD_INTEGRATOR_AUTO;
     p->output_format = TD_OUTPUT_PNG;
     p->output_dpi = 150;

@@ -103,6 +103,7 @@ typedef struct {
     td_ehl_domain ehl_domain;      /* the paper's domain or a flooded one */
     td_film_displacement film_displacement; /* how Eqs. (23)-(24) average the film change */
     int threads;                   /* worker threads for the film table; 0 = one per core (at most 2) */
+    double cache_max_mb;           /* disk film cache cap; 0 = $TRIBODYN_CACHE_MAX_MB, else 512 */
     td_integrator integrator;      /* which integrator runs the dynamics */
 
     /* [output] defaults of the figure options (--format, --dpi override them) */

@@ -1472,6 +1472,132 @@ static void cache_faults(void **state)
     free(good);
 }
 
+/* film --json at a torque with the cache in dir, capped at max_mb (NULL:
+ * the default): where the table came from, and stderr */
+static void film_at(const char *dir, const char *max_mb, const char *torque, char *origin, size_t size, char *err,
+                    size_t esize)
+{
+    char env_dir[700], env_max[64], set[64];
+    snprintf(env_dir, sizeof env_dir, "TRIBODYN_CACHE_DIR=%s", dir);
+    snprintf(env_max, sizeof env_max, "TRIBODYN_CACHE_MAX_MB=%s", max_mb ? max_mb : "");
+    snprintf(set, sizeof set, "operating.torque_pinion_nm=%s", torque);
+    const char *argv[] = {"tribodyn", "film", SMALL, "--set", set, "--json", NULL};
+    const char *envv[] = {env_dir, env_max, NULL};
+    proc p = run_env(argv, envv, 0);
+    if (p.status != 0)
+        fail_msg("film at %s N m: exit %d: %s", torque, p.status, p.text[1]);
+    size_t at = 0;
+    mj_value *j = mj_parse(p.text[0], &at);
+    assert_non_null(j);
+    snprintf(origin, size, "%s", mj_str(j, "cache") ? mj_str(j, "cache") : "?");
+    snprintf(err, esize, "%s", p.text[1]);
+    mj_free(j);
+    proc_free(&p);
+}
+
+static int cache_tables(const char *dir)
+{
+    DIR *d = opendir(dir);
+    int n = 0;
+    for (struct dirent *e; d && (e = readdir(d));)
+        n += strncmp(e->d_name, "film-v", 6) == 0;
+    if (d)
+        closedir(d);
+    return n;
+}
+
+/* The cache directory is the user's alone, its entries are never followed
+ * or waited on, and it keeps to its cap by dropping the least recently
+ * used tables. */
+static void cache_private_and_capped(void **state)
+{
+    (void)state;
+    char dir[512], file[800], victim[512], origin[32], err[4096];
+    struct stat st;
+    /* made 0700, parents too */
+    path_in(dir, sizeof dir, "private-cache/tribodyn");
+    film_at(dir, NULL, "250", origin, sizeof origin, err, sizeof err);
+    assert_string_equal(origin, "built");
+    assert_int_equal(stat(dir, &st), 0);
+    assert_int_equal(st.st_mode & 0777, 0700);
+    cache_file(dir, file, sizeof file);
+    assert_int_equal(stat(file, &st), 0);
+    assert_int_equal(st.st_mode & 0777, 0600);
+
+    /* a link planted in place of the table: not followed, not written through */
+    path_in(victim, sizeof victim, "victim.txt");
+    write_file("victim.txt", "someone else's\n", 15);
+    unlink(file);
+    assert_int_equal(symlink(victim, file), 0);
+    film_at(dir, NULL, "250", origin, sizeof origin, err, sizeof err);
+    assert_string_equal(origin, "built");
+    ASSERT_HAS(err, "symbolic link");
+    assert_true(file_is(victim, "someone else's"));
+    assert_int_equal(lstat(file, &st), 0);
+    assert_true(S_ISREG(st.st_mode));
+
+    /* a FIFO in its place: no hang */
+    unlink(file);
+    assert_int_equal(mkfifo(file, 0600), 0);
+    film_at(dir, NULL, "250", origin, sizeof origin, err, sizeof err);
+    assert_string_equal(origin, "built");
+    ASSERT_HAS(err, "not a regular file");
+
+    /* a directory others may write in is not used */
+    chmod(dir, 0777);
+    film_at(dir, NULL, "250", origin, sizeof origin, err, sizeof err);
+    assert_string_equal(origin, "built");
+    ASSERT_HAS(err, "others may write in it");
+    chmod(dir, 0700);
+
+    /* a directory name too long to use is refused, not cut to another one */
+    char *longdir = malloc(5000);
+    assert_non_null(longdir);
+    memset(longdir, 'c', 4999);
+    longdir[0] = '/';
+    longdir[4999] = '\0';
+    char *env_long = malloc(5100);
+    assert_non_null(env_long);
+    snprintf(env_long, 5100, "TRIBODYN_CACHE_DIR=%s", longdir);
+    const char *film_long[] = {"tribodyn", "film", SMALL, NULL};
+    const char *envv[] = {env_long, NULL};
+    proc p = run_env(film_long, envv, 0);
+    if (p.status != 1 || !strstr(p.text[1], "TRIBODYN_CACHE_DIR is too long"))
+        fail_msg("a 4999-character cache directory: exit %d, %s", p.status, p.text[1]);
+    proc_free(&p);
+    free(env_long);
+    free(longdir);
+
+    /* the cap: tables of about 85 kB; 0.2 MiB holds two. The table read
+     * last stays, the one unused longest goes. */
+    path_in(dir, sizeof dir, "capped-cache");
+    film_at(dir, "0.2", "150", origin, sizeof origin, err, sizeof err);
+    film_at(dir, "0.2", "200", origin, sizeof origin, err, sizeof err);
+    assert_int_equal(cache_tables(dir), 2);
+    film_at(dir, "0.2", "300", origin, sizeof origin, err, sizeof err);
+    assert_int_equal(cache_tables(dir), 2);
+    film_at(dir, "0.2", "150", origin, sizeof origin, err, sizeof err);
+    assert_string_equal(origin, "built"); /* the oldest went */
+    film_at(dir, "0.2", "300", origin, sizeof origin, err, sizeof err);
+    assert_string_equal(origin, "disk"); /* now the most recently used */
+    film_at(dir, "0.2", "350", origin, sizeof origin, err, sizeof err);
+    assert_int_equal(cache_tables(dir), 2);
+    film_at(dir, "0.2", "300", origin, sizeof origin, err, sizeof err);
+    assert_string_equal(origin, "disk");
+    film_at(dir, "0.2", "350", origin, sizeof origin, err, sizeof err);
+    assert_string_equal(origin, "disk");
+    /* the preset key beats the environment: 0.1 MiB holds one */
+    char env_dir[700];
+    snprintf(env_dir, sizeof env_dir, "TRIBODYN_CACHE_DIR=%s", dir);
+    const char *keyed[] = {"tribodyn", "film", SMALL, "--set", "solver.cache_max_mb=0.1", "--json", NULL};
+    const char *envk[] = {env_dir, "TRIBODYN_CACHE_MAX_MB=100", NULL};
+    p = run_env(keyed, envk, 0);
+    assert_int_equal(p.status, 0);
+    proc_free(&p);
+    assert_int_equal(cache_tables(dir), 1);
+    printf("# cache: 0700/0600, links and FIFOs not followed, the cap keeps the 2 most recently used tables\n");
+}
+
 /* ---- set-up ---- */
 
 static int setup(void **state)
@@ -1507,6 +1633,7 @@ int main(void)
         cmocka_unit_test(destinations),
         cmocka_unit_test(outputs_that_are_inputs),
         cmocka_unit_test(signal_mid_write),
+        cmocka_unit_test(cache_private_and_capped),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
