@@ -17,6 +17,7 @@
 #include <cairo.h>
 
 #include "cli.h"
+#include "td_atomic.h"
 #include "commands.h"
 #include "td_figures.h"
 #include "tui.h"
@@ -535,9 +536,10 @@ static int key_by_name(const char *name)
 
 static void dump_screen(const char *path)
 {
-    FILE *f = fopen(path, "w");
-    if (!f)
+    td_atomic_file af;
+    if (td_atomic_open(&af, path, NULL) != TD_OK)
         return;
+    FILE *f = af.f;
     int rows, cols;
     getmaxyx(stdscr, rows, cols);
     for (int y = 0; y < rows; y++) {
@@ -578,7 +580,7 @@ static void dump_screen(const char *path)
         /* cppcheck-suppress uninitvar ; the first n characters were written */
         fprintf(f, "%.*s\n", n, line);
     }
-    fclose(f);
+    td_atomic_commit(&af, NULL);
 }
 
 /* One script command; returns true while the script goes on. The loop
