@@ -3,6 +3,7 @@
 #include "td_atomic.h"
 #include "td_film_cache.h"
 
+#include <limits.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -181,8 +182,8 @@ const char *cli_resolve_preset(const char *arg, char *buf, size_t size)
         dir = TD_SOURCE_DIR "/presets";
     size_t n = strlen(arg);
     bool has_ext = n > 4 && strcmp(arg + n - 4, ".ini") == 0;
-    snprintf(buf, size, "%s/%s%s", dir, arg, has_ext ? "" : ".ini");
-    if (stat(buf, &st) == 0)
+    int len = snprintf(buf, size, "%s/%s%s", dir, arg, has_ext ? "" : ".ini");
+    if (len > 0 && (size_t)len < size && stat(buf, &st) == 0)
         return buf;
     return arg; /* let the loader report the original name */
 }
@@ -198,7 +199,7 @@ int cli_load_params(const td_cli *cli, td_params *p, char *label, size_t label_s
     td_error_clear(&err);
     td_status st = TD_OK;
     if (cli->preset) {
-        char buf[1024];
+        char buf[PATH_MAX];
         const char *path = cli_resolve_preset(cli->preset, buf, sizeof buf);
         st = td_preset_load(path, p, &origin, &err);
         snprintf(label, label_size, "%s", path);

@@ -1,5 +1,6 @@
 /* tribodyn ehl: one EHL line-contact solve at a point of the path of contact. */
 #include <math.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -179,7 +180,7 @@ int cmd_ehl(int argc, char **argv)
         return TD_EXIT_OK;
     }
     td_params p;
-    char label_preset[1024];
+    char label_preset[PATH_MAX + 64];
     int rc = cli_load_params(&cli, &p, label_preset, sizeof label_preset);
     if (rc != TD_EXIT_OK)
         return rc;

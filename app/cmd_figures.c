@@ -1,6 +1,7 @@
 /* tribodyn figures: the paper's figure set and more, as PNG, SVG or PDF,
  * each with its data as CSV beside it. */
 #include <errno.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -182,7 +183,7 @@ int cmd_figures(int argc, char **argv)
         parts.analysis = parts.analysis || (want[i] && e->analysis && !e->compare);
     }
     td_params p;
-    char label[1024];
+    char label[PATH_MAX + 64];
     if (rc == TD_EXIT_OK)
         rc = cli_load_params(&cli, &p, label, sizeof label);
     if (rc == TD_EXIT_OK) {

@@ -1,6 +1,7 @@
 /* tribodyn film: the oil film stiffness and damping along the path of
  * contact, and the combined stiffness and damping (Eqs. 23-28). */
 #include <math.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -250,7 +251,7 @@ int cmd_film(int argc, char **argv)
         return TD_EXIT_OK;
     }
     td_params p;
-    char label[1024];
+    char label[PATH_MAX + 64];
     int rc = cli_load_params(&cli, &p, label, sizeof label);
     if (rc != TD_EXIT_OK)
         return rc;

@@ -1,5 +1,6 @@
 /* tribodyn run: the dynamic response of one model at one operating point. */
 #include <math.h>
+#include <limits.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -286,7 +287,7 @@ int cmd_run(int argc, char **argv)
         return TD_EXIT_OK;
     }
     td_params p;
-    char label[1024];
+    char label[PATH_MAX + 64];
     int rc = cli_load_params(&cli, &p, label, sizeof label);
     if (rc != TD_EXIT_OK)
         return rc;

@@ -1,6 +1,7 @@
 /* tribodyn sweep: frequency-response and bifurcation sweeps of one preset key
  * with continuation, up and down. */
 #include <math.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -401,7 +402,7 @@ int cmd_sweep(int argc, char **argv)
         return TD_EXIT_USAGE;
     }
     td_params p;
-    char label[1024];
+    char label[PATH_MAX + 64];
     int rc = cli_load_params(&cli, &p, label, sizeof label);
     if (rc != TD_EXIT_OK)
         return rc;

@@ -3,6 +3,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <langinfo.h>
+#include <limits.h>
 #include <locale.h>
 #include <math.h>
 #include <ncurses.h>
@@ -86,9 +87,11 @@ static void install_signals(void)
 static void quiet_stderr(void)
 {
     const char *dir = getenv("TMPDIR");
-    char path[512];
-    snprintf(path, sizeof path, "%s/tribodyn-tui-%d.log", dir && *dir ? dir : "/tmp", (int)getpid());
-    int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    char path[PATH_MAX];
+    /* a name of its own (mkstemp: O_EXCL): a predictable one in /tmp could
+     * be a link another user planted, and O_TRUNC would empty its target */
+    int n = snprintf(path, sizeof path, "%s/tribodyn-tui-XXXXXX", dir && *dir ? dir : "/tmp");
+    int fd = n > 0 && (size_t)n < sizeof path ? mkstemp(path) : -1;
     if (fd < 0)
         fd = open("/dev/null", O_WRONLY);
     if (fd < 0)

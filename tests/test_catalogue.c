@@ -1250,6 +1250,33 @@ static void destinations(void **state)
     assert_true(file_is(long_csv, "# tribodyn"));
     unlink(long_csv);
     assert_no_temporaries(tmpdir);
+
+    /* a message longer than its buffer keeps its reason (the end): a preset
+     * 1400 characters deep with a misspelt key */
+    char deep[1600], deep_ini[1700];
+    snprintf(deep, sizeof deep, "%s", tmpdir);
+    for (int level = 0; level < 7; level++) {
+        size_t at = strlen(deep);
+        deep[at] = '/';
+        memset(deep + at + 1, 'd', 199);
+        deep[at + 200] = '\0';
+        assert_int_equal(mkdir(deep, 0755), 0);
+    }
+    snprintf(deep_ini, sizeof deep_ini, "%s/p.ini", deep);
+    FILE *f = fopen(deep_ini, "w");
+    assert_non_null(f);
+    fputs("version = 1\n[operating]\nspeed_pinon_rpm = 1000\n", f);
+    fclose(f);
+    const char *deep_run[] = {"tribodyn", "run", "--preset", deep_ini, NULL};
+    expect_fail(deep_run, 0, "a misspelt key in a preset 1400 characters deep", "did you mean 'speed_pinion_rpm'");
+    /* and the writer names a long path by its two ends */
+    char deep_csv[1700];
+    snprintf(deep_csv, sizeof deep_csv, "%s/no/out.csv", deep);
+    const char *deep_out[] = {"tribodyn", "run", "--periods", "2", "--csv", deep_csv, NULL};
+    p = run(deep_out);
+    if (p.status != 1 || !strstr(p.text[1], " ... ") || !strstr(p.text[1], "no/out.csv': No such file or directory"))
+        fail_msg("--csv into a missing directory 1400 characters deep: exit %d, %s", p.status, p.text[1]);
+    proc_free(&p);
 }
 
 /* An output that is an input, or two outputs that are one file, are
