@@ -7,7 +7,9 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -160,10 +162,23 @@ static td_status open_descriptor(td_atomic_file *af, const char *path, int n, td
  * place of the device, and as root it would succeed). */
 static td_status open_in_place(td_atomic_file *af, const char *path, const struct stat *st, td_error *err)
 {
-    if (S_ISSOCK(st->st_mode))
-        return refuse(af, err, TD_ERR_IO, path, "it is a socket; give a file, a device or a FIFO");
     int fd = -1;
-    if (S_ISFIFO(st->st_mode)) {
+    if (S_ISSOCK(st->st_mode)) {
+        /* a listening Unix socket (a collector, a logger): connect and send */
+        struct sockaddr_un sa = {.sun_family = AF_UNIX};
+        if (strlen(path) >= sizeof sa.sun_path)
+            return refuse(af, err, TD_ERR_IO, path, "it is a socket whose name is too long to connect to");
+        strcpy(sa.sun_path, path);
+        fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+        if (fd >= 0 && connect(fd, (const struct sockaddr *)&sa, sizeof sa) != 0) {
+            int e = errno;
+            close(fd);
+            return refuse(af, err, TD_ERR_IO, path,
+                          e == ECONNREFUSED ? "it is a socket and nothing listens on it; start its listener first"
+                          : e == EPROTOTYPE ? "it is a datagram socket; give a stream socket, a file or a FIFO"
+                                            : strerror(e));
+        }
+    } else if (S_ISFIFO(st->st_mode)) {
         /* O_NONBLOCK: an open for writing fails at once (ENXIO) while the
          * FIFO has no reader, instead of waiting for one forever */
         for (int waited = 0;; waited += 20) {

@@ -27,9 +27,11 @@
 #include <linux/capability.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/syscall.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -1220,12 +1222,29 @@ static void destinations(void **state)
     expect_fail(fig_to_fifo, 0, "figures with a FIFO for a CSV", "it is a FIFO");
     assert_no_temporaries(dir);
 
-    /* a socket cannot be written as a file */
+    /* a Unix socket: written to its listener; refused when nobody listens */
     path_in(csv, sizeof csv, "a.sock");
-    if (mknod(csv, S_IFSOCK | 0644, 0) == 0) {
-        const char *to_socket[] = {"tribodyn", "run", "--periods", "2", "--csv", csv, NULL};
-        expect_fail(to_socket, 0, "run --csv SOCKET", "it is a socket");
-    }
+    int ls = socket(AF_UNIX, SOCK_STREAM, 0);
+    struct sockaddr_un sa = {.sun_family = AF_UNIX};
+    assert_true(ls >= 0 && strlen(csv) < sizeof sa.sun_path);
+    strcpy(sa.sun_path, csv);
+    assert_int_equal(bind(ls, (const struct sockaddr *)&sa, sizeof sa), 0);
+    const char *to_socket[] = {"tribodyn", "run", "--periods", "2", "--set", "solver.samples_per_period=8", "--csv",
+                               csv, NULL};
+    expect_fail(to_socket, 0, "run --csv SOCKET nobody listens on", "nothing listens on it");
+    assert_int_equal(listen(ls, 1), 0);
+    p = run(to_socket); /* the backlog takes the connection; the CSV fits the socket's buffer */
+    assert_int_equal(p.status, 0);
+    proc_free(&p);
+    int conn = accept(ls, NULL, NULL);
+    assert_true(conn >= 0);
+    memset(head, 0, sizeof head);
+    assert_true(read(conn, head, 10) == 10);
+    assert_string_equal(head, "# tribodyn");
+    close(conn);
+    close(ls);
+    assert_int_equal(lstat(csv, &st), 0);
+    assert_true(S_ISSOCK(st.st_mode));
 
     /* names too long for the system are refused, not cut short */
     char *longpath = malloc(5000);
