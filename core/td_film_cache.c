@@ -393,7 +393,7 @@ static const char *unsafe_dir(const char *dir)
  * oldest is the one unused longest. Old format versions and temporaries
  * left by a killed process an hour ago count and go too. */
 typedef struct {
-    char name[128];
+    char name[256]; /* NAME_MAX + 1 */
     double when, bytes;
 } entry;
 
