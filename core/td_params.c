@@ -324,8 +324,13 @@ td_status td_param_check(const td_param_key *k, double value, td_error *err)
 }
 
 /* A decimal number: [+-]digits[.digits][(e|E)[+-]digits], at least one digit
- * in the mantissa. Rejects hex floats, "nan", "inf" and "1,5". */
-static bool is_decimal_number(const char *s)
+ * in the mantissa ("2." and ".5" are numbers, as for strtod). Rejects hex
+ * floats, "nan", "inf" and "1,5". A text that stops where more must follow
+ * (a sign alone, "2e", "2e+") is incomplete: the sign of a cut-off file or
+ * a half-typed value, so its message says so. */
+typedef enum { NUMBER_OK, NUMBER_BAD, NUMBER_INCOMPLETE } number_form;
+
+static number_form decimal_form(const char *s)
 {
     const char *c = s;
     if (*c == '+' || *c == '-')
@@ -343,17 +348,40 @@ static bool is_decimal_number(const char *s)
         }
     }
     if (digits == 0)
-        return false;
+        return *c == '\0' && (s[0] == '+' || s[0] == '-') ? NUMBER_INCOMPLETE : NUMBER_BAD;
     if (*c == 'e' || *c == 'E') {
         c++;
         if (*c == '+' || *c == '-')
             c++;
+        if (*c == '\0')
+            return NUMBER_INCOMPLETE;
         if (!isdigit((unsigned char)*c))
-            return false;
+            return NUMBER_BAD;
         while (isdigit((unsigned char)*c))
             c++;
     }
-    return *c == '\0';
+    return *c == '\0' ? NUMBER_OK : NUMBER_BAD;
+}
+
+static bool is_decimal_number(const char *s)
+{
+    return decimal_form(s) == NUMBER_OK;
+}
+
+/* "is not a number" or "is an incomplete number", and why, for the message. */
+static void number_fault(const char *text, const char **what, const char **hint)
+{
+    const char *c = text + (text[0] == '+' || text[0] == '-');
+    *what = "is not a number";
+    *hint = "";
+    if (decimal_form(text) == NUMBER_INCOMPLETE) {
+        *what = "is an incomplete number";
+        *hint = strpbrk(text, "eE") ? " (the exponent after 'e' has no digits)" : " (a sign without digits)";
+    } else if (strchr(text, ',')) {
+        *hint = " (use a decimal point, not a comma)";
+    } else if (c[0] == '0' && (c[1] == 'x' || c[1] == 'X')) {
+        *hint = " (hexadecimal is not accepted)";
+    }
 }
 
 static td_status parse_number(const td_param_key *k, const char *text, double *value, td_error *err)
@@ -361,12 +389,9 @@ static td_status parse_number(const td_param_key *k, const char *text, double *v
     char range[160];
     td_param_describe_range(k, range, sizeof range);
     if (!is_decimal_number(text)) {
-        const char *hint = "";
-        if (strchr(text, ','))
-            hint = " (use a decimal point, not a comma)";
-        else if (strpbrk(text, "xX"))
-            hint = " (hexadecimal is not accepted)";
-        return td_fail(err, TD_ERR_PARSE, "'%s' is not a number%s; expected %s", text, hint, range);
+        const char *what, *hint;
+        number_fault(text, &what, &hint);
+        return td_fail(err, TD_ERR_PARSE, "'%s' %s%s; expected %s", text, what, hint, range);
     }
     errno = 0;
     double v = strtod(text, NULL);
@@ -544,9 +569,12 @@ td_status td_param_list_parse(const td_param_list_key *k, const char *text, doub
         if (n >= k->max_count)
             return td_fail(err, TD_ERR_INVALID, "more than %d entries; at most %d are allowed", k->max_count,
                            k->max_count);
-        if (!is_decimal_number(item))
-            return td_fail(err, TD_ERR_PARSE, "entry %d, '%s', is not a number; expected comma-separated "
-                           "numbers in [%s, %s]", n + 1, item, lo, hi);
+        if (!is_decimal_number(item)) {
+            const char *what, *hint;
+            number_fault(item, &what, &hint);
+            return td_fail(err, TD_ERR_PARSE, "entry %d, '%s', %s%s; expected comma-separated numbers in [%s, %s]",
+                           n + 1, item, what, hint, lo, hi);
+        }
         double v = strtod(item, NULL);
         if (v == 0.0)
             v = 0.0;

@@ -241,13 +241,6 @@ static char *read_line(char *buf, int size, void *stream)
                 "at most %d", overflow ? "more than " : "", n, size - 2);
         return NULL;
     }
-    if (ch == EOF && c->file) {
-        /* a file cut short in a number ("2.5" -> "2.") still parses: only the
-         * missing newline tells; tribodyn and editors end every line */
-        fail_at(c, TD_ERR_PARSE, "the file ends in the middle of the line '%.60s' (no newline after it): "
-                "it looks truncated; if the line is complete, end it with a newline", line);
-        return NULL;
-    }
     for (size_t i = 1; i < n; i++)
         if (line[i] == '#' && (line[i - 1] == ' ' || line[i - 1] == '\t'))
             line[i] = ';';

@@ -325,7 +325,7 @@ typedef struct {
     size_t len;             /* bytes of text when it holds NUL bytes; 0: strlen */
     int status;
     const char *args[MAX_ARGS]; /* after "tribodyn"; "@P": the preset, "@T...": in the temp dir */
-    const char *expect[3];  /* words the message must hold */
+    const char *expect[3];  /* words the message must hold (status 0: the output) */
 } cat_case;
 
 #define SWEEP_ARGS "--param", "operating.speed_pinion_rpm", "--from", "500", "--to", "1500", "--steps", "3"
@@ -337,8 +337,8 @@ static const char nul_value[] = "version = 1\n[gear]\nmodule_mm = 2\0.5\n";
 
 static const cat_case cases[] = {
     /* ---- malformed presets, through run ---- */
-    {"truncated", "version = 1\n[gear]\nmodule_mm = 2.", 0, 1, {"run", "--preset", "@P", "--json"},
-     {"truncated.ini:3", "looks truncated", "module_mm = 2."}},
+    {"truncated", "version = 1\n[gear]\nmodule_mm = 2e", 0, 1, {"run", "--preset", "@P", "--json"},
+     {"truncated.ini:3", "module_mm = 2e", "'2e' is an incomplete number (the exponent after 'e' has no digits)"}},
     {"truncated_key", "version = 1\n[operating]\ntorque_pin\n", 0, 1, {"run", "--preset", "@P", "--json"},
      {"truncated_key.ini:3", "expected 'key = value'"}},
     {"truncated_section", "version = 1\n[gea\nmodule_mm = 2.5\n", 0, 1, {"run", "--preset", "@P"},
@@ -393,22 +393,35 @@ static const cat_case cases[] = {
     {"preset_dev_zero", NULL, 0, 1, {"run", "--preset", "/dev/zero"}, {"/dev/zero:1", "NUL byte"}},
     {"unreadable", "version = 1\n", 0, 1, {"run", "--preset", "@P"}, {"unreadable.ini", "Permission denied"}},
 
+    /* ---- issue 13: parsing ---- */
+    /* a last line without its newline is valid INI (VS Code saves so); a cut shows in what it cut */
+    {"no_final_newline", "version = 1\n[solver]\nperiods = 10\nsteady_periods = 5", 0, 0,
+     {"run", "--model", "conventional", "--preset", "@P", "--json"}, {"\"periods\":10", "\"steady_periods\":5"}},
+    {"point_number", "version = 1\n[gear]\nmodule_mm = 2.\n[solver]\nperiods = 10\nsteady_periods = 5\n", 0, 0,
+     {"run", "--model", "conventional", "--preset", "@P", "--json"}, {"\"periods\":10"}},
+    {"sign_only", "version = 1\n[operating]\nbacklash_um = -\n", 0, 1, {"run", "--preset", "@P"},
+     {"sign_only.ini:3", "'-' is an incomplete number (a sign without digits)", "(0, 10000]"}},
+    {"list_incomplete", "version = 1\n[oscillator]\nstiffness_harmonics = 0.1, 2e-", 0, 1, {"run", "--preset", "@P"},
+     {"list_incomplete.ini:3", "entry 2, '2e-', is an incomplete number"}},
+    {"set_incomplete", NULL, 0, 1, {"run", "--set", "gear.module_mm=2E"},
+     {"--set gear.module_mm=2E", "'2E' is an incomplete number", "(0, 100]"}},
+
     /* ---- the same faults through the other commands ---- */
-    {"ehl_truncated", "version = 1\n[gear]\nmodule_mm = 2.", 0, 1, {"ehl", "--preset", "@P", "--json"},
-     {"ehl_truncated.ini:3", "truncated"}},
+    {"ehl_truncated", "version = 1\n[gear]\nmodule_mm = 2e+", 0, 1, {"ehl", "--preset", "@P", "--json"},
+     {"ehl_truncated.ini:3", "'2e+' is an incomplete number"}},
     {"ehl_binary", elf, sizeof elf - 1, 1, {"ehl", "--preset", "@P"}, {"ehl_binary.ini:1", "NUL byte"}},
-    {"film_truncated", "version = 1\n[gear]\nmodule_mm = 2.", 0, 1, {"film", "--preset", "@P", "--json"},
-     {"film_truncated.ini:3", "truncated"}},
+    {"film_truncated", "version = 1\n[gear]\nmodule_mm = 2e+", 0, 1, {"film", "--preset", "@P", "--json"},
+     {"film_truncated.ini:3", "'2e+' is an incomplete number"}},
     {"film_binary", png, sizeof png - 1, 1, {"film", "--preset", "@P"}, {"film_binary.ini:2", "control character"}},
     {"film_directory", NULL, 0, 1, {"film", "--preset", "@T/adir", "--csv", "@T/f.csv"}, {"it is a directory"}},
-    {"figures_truncated", "version = 1\n[gear]\nmodule_mm = 2.", 0, 1,
-     {"figures", "--preset", "@P", "--out", "@T/figs"}, {"figures_truncated.ini:3", "truncated"}},
+    {"figures_truncated", "version = 1\n[gear]\nmodule_mm = 2e+", 0, 1,
+     {"figures", "--preset", "@P", "--out", "@T/figs"}, {"figures_truncated.ini:3", "'2e+' is an incomplete number"}},
     {"figures_directory", NULL, 0, 1, {"figures", "--preset", "@T/adir", "--out", "@T/figs"}, {"it is a directory"}},
-    {"sweep_truncated", "version = 1\n[gear]\nmodule_mm = 2.", 0, 1, {"sweep", SWEEP_ARGS, "--preset", "@P", "--json"},
-     {"sweep_truncated.ini:3", "truncated"}},
+    {"sweep_truncated", "version = 1\n[gear]\nmodule_mm = 2e+", 0, 1, {"sweep", SWEEP_ARGS, "--preset", "@P", "--json"},
+     {"sweep_truncated.ini:3", "'2e+' is an incomplete number"}},
     {"sweep_directory", NULL, 0, 1, {"sweep", SWEEP_ARGS, "--preset", "@T/adir"}, {"it is a directory"}},
-    {"tui_truncated", "version = 1\n[gear]\nmodule_mm = 2.", 0, 1, {"tui", SCRIPT, "--preset", "@P"},
-     {"tui_truncated.ini:3", "truncated"}},
+    {"tui_truncated", "version = 1\n[gear]\nmodule_mm = 2e+", 0, 1, {"tui", SCRIPT, "--preset", "@P"},
+     {"tui_truncated.ini:3", "'2e+' is an incomplete number"}},
     {"tui_binary", elf, sizeof elf - 1, 1, {"tui", SCRIPT, "--preset", "@P"}, {"NUL byte"}},
     {"tui_directory", NULL, 0, 1, {"tui", SCRIPT, "--preset", "@T/adir"}, {"it is a directory"}},
 
@@ -603,15 +616,20 @@ static void check_case(const cat_case *c, const proc *p, const char *before, int
         WHY("exit status %d, expected %d; ", p->status, c->status);
     if (p->status >= 128)
         WHY("killed by signal %d (%s); ", p->status - 128, p->status - 128 == SIGALRM ? "timeout: a hang" : "a crash");
-    if (p->text[0][0])
+    /* a case that must succeed (status 0: input that is valid, however
+     * unusual) has its words in the result on stdout, and no message */
+    const char *words = c->status == 0 ? p->text[0] : p->text[1];
+    if (c->status == 0 && p->text[1][0])
+        WHY("wrote to stderr; ");
+    if (c->status != 0 && p->text[0][0])
         WHY("wrote to stdout (%.120s); ", p->text[0]);
-    if (strncmp(p->text[1], "tribodyn", 8) != 0)
+    if (c->status != 0 && strncmp(p->text[1], "tribodyn", 8) != 0)
         WHY("the message does not start with 'tribodyn'; ");
     if (strlen(p->text[1]) > 2000)
         WHY("the message is %zu characters long; ", strlen(p->text[1]));
     for (int k = 0; k < 3 && c->expect[k]; k++)
-        if (!strstr(p->text[1], c->expect[k]))
-            WHY("the message lacks \"%s\"; ", c->expect[k]);
+        if (!strstr(words, c->expect[k]))
+            WHY("the %s lacks \"%s\"; ", c->status == 0 ? "output" : "message", c->expect[k]);
     if (before) {
         char *after = snapshot();
         if (strcmp(before, after) != 0)

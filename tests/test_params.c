@@ -92,6 +92,18 @@ static void strict_numbers(void **state)
     assert_non_null(strstr(err.msg, "decimal point"));
     assert_int_equal(parse("gear", "module_mm", "0x10", &v, &err), TD_ERR_PARSE);
     assert_non_null(strstr(err.msg, "hexadecimal"));
+    /* the hint only where it is true: an x elsewhere is not hexadecimal */
+    const char *not_hex[] = {"2.5x", "1x", "max", "2.5;x"};
+    for (size_t i = 0; i < sizeof not_hex / sizeof not_hex[0]; i++) {
+        assert_int_equal(parse("gear", "module_mm", not_hex[i], &v, &err), TD_ERR_PARSE);
+        if (strstr(err.msg, "hexadecimal"))
+            fail_msg("'%s' called hexadecimal: %s", not_hex[i], err.msg);
+    }
+    /* a number cut short says so */
+    assert_int_equal(parse("gear", "module_mm", "1e", &v, &err), TD_ERR_PARSE);
+    assert_non_null(strstr(err.msg, "'1e' is an incomplete number"));
+    assert_int_equal(parse("gear", "module_mm", "-", &v, &err), TD_ERR_PARSE);
+    assert_non_null(strstr(err.msg, "'-' is an incomplete number"));
     assert_int_equal(parse("gear", "module_mm", "1e999", &v, &err), TD_ERR_INVALID);
     assert_non_null(strstr(err.msg, "too large"));
 }

@@ -320,6 +320,35 @@ static void unreadable_inputs(void **state)
     ASSERT_HAS(err.msg, ":2:");
 }
 
+/* A last line without its newline is valid INI (VS Code, Notepad and
+ * printf > file save so): read as if the newline were there, from a file
+ * as from a string. A cut shows in what it cut: an incomplete number. */
+static void last_line_without_newline(void **state)
+{
+    (void)state;
+    td_params p;
+    td_error err;
+    char path[512];
+    snprintf(path, sizeof path, "%s/nonl.ini", tmpdir);
+    FILE *f = fopen(path, "wb");
+    fputs("version = 1\n[operating]\ntorque_pinion_nm = 300", f);
+    fclose(f);
+    assert_int_equal(td_preset_load(path, &p, NULL, &err), TD_OK);
+    assert_true(p.torque_pinion_nm == 300.0);
+    f = fopen(path, "wb");
+    fputs("version = 1\n[gear]\nmodule_mm = 2.5e", f);
+    fclose(f);
+    assert_int_equal(td_preset_load(path, &p, NULL, &err), TD_ERR_PARSE);
+    ASSERT_HAS(err.msg, "nonl.ini:3");
+    ASSERT_HAS(err.msg, "'2.5e' is an incomplete number");
+    /* "2." is a number, as for strtod: a value ending in a point is complete */
+    assert_int_equal(td_preset_load_string("version = 1\n[gear]\nmodule_mm = 2.", "x.ini", &p, NULL, &err), TD_OK);
+    assert_true(p.module_mm == 2.0);
+    EXPECT("version = 1\n[gear]\nmodule_mm = 2E+\n", "x.ini:3", "'2E+' is an incomplete number", "(0, 100]");
+    EXPECT("version = 1\n[gear]\nmodule_mm = +\n", "x.ini:3", "'+' is an incomplete number (a sign without digits)");
+    EXPECT("version = 1\n[gear]\nmodule_mm = .\n", "x.ini:3", "'.' is not a number;");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -332,6 +361,7 @@ int main(void)
         cmocka_unit_test(oscillator_lists),
         cmocka_unit_test(write_round_trip_and_atomicity),
         cmocka_unit_test(unreadable_inputs),
+        cmocka_unit_test(last_line_without_newline),
     };
     return cmocka_run_group_tests(tests, make_tmpdir, remove_tmpdir);
 }
