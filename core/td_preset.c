@@ -13,6 +13,8 @@
 #include "td_atomic.h"
 #include "td_gear.h"
 
+#define VALID_SECTIONS "[gear], [operating], [lubricant], [model], [solver], [output], [oscillator]"
+
 static const char *const sections[] = {"gear", "operating", "lubricant", "model",
                                        "solver", "output", "oscillator", NULL};
 
@@ -253,11 +255,24 @@ static char *read_line(char *buf, int size, void *stream)
                 len = sizeof name - 1;
             memcpy(name, line + 1, len);
             name[len] = '\0';
+            if (!name[0]) {
+                fail_at(c, TD_ERR_PARSE, "the section header [] has no name; valid sections: " VALID_SECTIONS);
+                return NULL;
+            }
             if (!known_section(name)) {
                 const char *s = suggest_section(name);
-                fail_at(c, TD_ERR_PARSE, "unknown section [%s]%s%s%s; valid sections: [gear], "
-                        "[operating], [lubricant], [model], [solver], [output], [oscillator]",
+                fail_at(c, TD_ERR_PARSE, "unknown section [%s]%s%s%s; valid sections: " VALID_SECTIONS,
                         name, s ? "; did you mean [" : "", s ? s : "", s ? "]?" : "");
+                return NULL;
+            }
+            /* inih ignores whatever follows the ']': "[gear]junk" or
+             * "[gear]]]" would pass for [gear] */
+            const char *rest = close + 1;
+            while (*rest == ' ' || *rest == '\t')
+                rest++;
+            if (*rest && !(*rest == ';' && rest > close + 1)) {
+                fail_at(c, TD_ERR_PARSE, "'%.40s' after the section header [%s]; only blanks or a comment "
+                        "(';' or '#' after a blank) may follow its ']'", rest, name);
                 return NULL;
             }
             if (!c->first_section_line)

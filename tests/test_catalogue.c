@@ -406,6 +406,18 @@ static const cat_case cases[] = {
     {"set_incomplete", NULL, 0, 1, {"run", "--set", "gear.module_mm=2E"},
      {"--set gear.module_mm=2E", "'2E' is an incomplete number", "(0, 100]"}},
 
+    /* after a section header's ']' only blanks or a comment; inih ignored the rest */
+    {"section_junk", "version = 1\n[gear]junk\nmodule_mm = 2.5\n", 0, 1, {"run", "--preset", "@P"},
+     {"section_junk.ini:2", "'junk' after the section header [gear]", "only blanks or a comment"}},
+    {"section_brackets", "version = 1\n[gear]]]\n", 0, 1, {"run", "--preset", "@P", "--json"},
+     {"section_brackets.ini:2", "']]' after the section header [gear]"}},
+    {"section_stuck_comment", "version = 1\n[operating];note\n", 0, 1, {"film", "--preset", "@P"},
+     {"section_stuck_comment.ini:2", "';note' after the section header [operating]", "after a blank"}},
+    {"section_comment", "version = 1\n[solver]  ; the run's length\nperiods = 10 # short\nsteady_periods = 5\n",
+     0, 0, {"run", "--model", "conventional", "--preset", "@P", "--json"}, {"\"periods\":10"}},
+    {"section_empty", "version = 1\n[]\n", 0, 1, {"run", "--preset", "@P"},
+     {"section_empty.ini:2", "[] has no name", "valid sections: [gear]"}},
+
     /* ---- the same faults through the other commands ---- */
     {"ehl_truncated", "version = 1\n[gear]\nmodule_mm = 2e+", 0, 1, {"ehl", "--preset", "@P", "--json"},
      {"ehl_truncated.ini:3", "'2e+' is an incomplete number"}},

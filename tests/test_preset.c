@@ -96,6 +96,10 @@ static void bad_structure(void **state)
     EXPECT("version = 2\n[gear]\n", "version = 2 is not supported");
     EXPECT("version = 1\n[gears]\nmodule_mm = 2\n", "x.ini:2", "unknown section [gears]", "did you mean [gear]");
     EXPECT("version = 1\nmodule_mm = 2\n", "x.ini:2", "outside any section");
+    EXPECT("version = 1\n[gear]junk\n", "x.ini:2", "'junk' after the section header [gear]");
+    EXPECT("version = 1\n[gear] ]\n", "x.ini:2", "']' after the section header [gear]");
+    EXPECT("version = 1\n[gear]#c\n", "x.ini:2", "'#c' after");
+    EXPECT("version = 1\n[]\n", "x.ini:2", "[] has no name");
     EXPECT("version = 1\n[gear]\nthis line has no equals sign\n", "x.ini:3", "cannot read this line");
     EXPECT("version = 1\n[gear]\nmodule_mm = 2\x01\n", "control character");
     char longline[1200];
@@ -132,6 +136,10 @@ static void comments_blanks_and_bom(void **state)
     assert_true(p.torque_pinion_nm == 300.0);
     assert_true(p.speed_pinion_rpm == 1500.0);
     assert_true(p.module_mm == 2.5); /* untouched keys keep the defaults */
+    /* a comment after a section header, after a blank */
+    assert_int_equal(td_preset_load_string("version = 1\n[gear] ; c\nmodule_mm = 3\n[operating]\t# c\n", "c.ini", &p,
+                                           NULL, &err), TD_OK);
+    assert_true(p.module_mm == 3.0);
 }
 
 static void set_overrides(void **state)
