@@ -294,6 +294,16 @@ static int on_pair(void *user, const char *section, const char *name, const char
     reader_ctx *c = user;
     if (c->failed)
         return 0;
+    /* inih ends a value at ';' after a blank (read_line makes ' #' that
+     * too): one left in the value was meant as a comment but stuck to it,
+     * and no value holds ';' or '#' */
+    const char *stuck = strpbrk(value, ";#");
+    if (stuck) {
+        fail_at(c, TD_ERR_PARSE, "%s%s%s%s = %s: an inline comment needs a blank before '%c' (write '%.*s %s'); "
+                "no value holds ';' or '#'", section[0] ? "[" : "", section, section[0] ? "] " : "", name, value,
+                *stuck, (int)(stuck - value), value, stuck);
+        return 0;
+    }
     if (section[0] == '\0') {
         if (strcmp(name, "version") != 0) {
             fail_at(c, TD_ERR_PARSE, "'%s' is outside any section; only 'version = %d' may come "

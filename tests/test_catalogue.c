@@ -418,6 +418,17 @@ static const cat_case cases[] = {
     {"section_empty", "version = 1\n[]\n", 0, 1, {"run", "--preset", "@P"},
      {"section_empty.ini:2", "[] has no name", "valid sections: [gear]"}},
 
+    /* a comment starts at ';' or '#' after a blank; stuck to a value it is named, not called hexadecimal */
+    {"comment_stuck_semicolon", "version = 1\n[gear]\nmodule_mm = 2.5;x\n", 0, 1, {"run", "--preset", "@P"},
+     {"comment_stuck_semicolon.ini:3", "[gear] module_mm = 2.5;x: an inline comment needs a blank before ';'",
+      "write '2.5 ;x'"}},
+    {"comment_stuck_hash", "version = 1\n[model]\nfilm_stiffness = on#x\n", 0, 1, {"ehl", "--preset", "@P"},
+     {"comment_stuck_hash.ini:3", "an inline comment needs a blank before '#'"}},
+    {"comment_after_blank", "version = 1\n[solver]\nperiods = 10 #x\nsteady_periods = 5\t;x\n", 0, 0,
+     {"run", "--model", "conventional", "--preset", "@P", "--json"}, {"\"periods\":10", "\"steady_periods\":5"}},
+    {"set_stuck_semicolon", NULL, 0, 1, {"run", "--set", "gear.module_mm=2.5;x"},
+     {"--set gear.module_mm=2.5;x", "'2.5;x' is not a number; expected a number in (0, 100]"}},
+
     /* ---- the same faults through the other commands ---- */
     {"ehl_truncated", "version = 1\n[gear]\nmodule_mm = 2e+", 0, 1, {"ehl", "--preset", "@P", "--json"},
      {"ehl_truncated.ini:3", "'2e+' is an incomplete number"}},
