@@ -11,6 +11,8 @@
 #include <time.h>
 #include <unistd.h>
 
+enum { CLI_MAX_OPTIONS = 64 }; /* of one command; sweep has 17 */
+
 void cli_error(const td_cli *cli, const char *fmt, ...)
 {
     va_list ap;
@@ -31,13 +33,33 @@ bool cli_is_option(const char *arg, const char *name)
 const char *cli_option_value(const td_cli *cli, int argc, char **argv, int *i)
 {
     const char *eq = strchr(argv[*i], '=');
-    if (eq)
-        return eq + 1;
-    if (*i + 1 >= argc) {
+    const char *v = eq ? eq + 1 : *i + 1 < argc ? argv[*i + 1] : NULL;
+    if (!v) {
         cli_error(cli, "%s needs a value (see tribodyn %s --help)", argv[*i], cli->command);
         return NULL;
     }
-    return argv[++*i];
+    /* no option takes an empty value: "--csv=" or "--periods ''" is a
+     * slip (an unset shell variable), not a file or number named "" */
+    if (!v[0]) {
+        cli_error(cli, "%.*s needs a value, and the one given is empty (see tribodyn %s --help)",
+                  eq ? (int)(eq - argv[*i]) : (int)strlen(argv[*i]), argv[*i], cli->command);
+        return NULL;
+    }
+    if (!eq)
+        ++*i;
+    return v;
+}
+
+/* An option with a value names one thing (a file, a model, a count): given
+ * twice, which one was meant is a guess, so it is a usage error; the
+ * earlier one is shown. --set is the one option meant to repeat. A flag
+ * given twice means what it means once. */
+static bool given_once(const td_cli *cli, const char *name, const char *earlier, const char *now)
+{
+    if (!earlier)
+        return true;
+    cli_error(cli, "--%s is given twice (--%s %s, then --%s %s); give it once", name, name, earlier, name, now);
+    return false;
 }
 
 /* 1: argv[*i] was a shared option (consumed with its value), 0: not one,
@@ -59,7 +81,7 @@ static int common_option(td_cli *cli, int argc, char **argv, int *i)
     }
     if (cli_is_option(a, "preset")) {
         const char *v = cli_option_value(cli, argc, argv, i);
-        if (!v)
+        if (!v || !given_once(cli, "preset", cli->preset, v))
             return -1;
         cli->preset = v;
         return 1;
@@ -80,6 +102,9 @@ static int common_option(td_cli *cli, int argc, char **argv, int *i)
 
 int cli_parse(td_cli *cli, int argc, char **argv, const cli_option *opts)
 {
+    /* the value each option got on this command line, to refuse a second:
+     * a command may have put a default in *value beforehand */
+    const char *given[CLI_MAX_OPTIONS] = {NULL};
     for (int i = 1; i < argc; i++) {
         int c = common_option(cli, argc, argv, &i);
         if (c < 0)
@@ -95,11 +120,19 @@ int cli_parse(td_cli *cli, int argc, char **argv, const cli_option *opts)
             cli_error(cli, "unknown option '%s' (see tribodyn %s --help)", argv[i], cli->command);
             return TD_EXIT_USAGE;
         }
-        if (o->flag) {
-            *o->flag = true;
-        } else if (!(*o->value = cli_option_value(cli, argc, argv, &i))) {
+        size_t k = (size_t)(o - opts);
+        if (k >= CLI_MAX_OPTIONS) {
+            cli_error(cli, "internal error: more than %d options", CLI_MAX_OPTIONS);
             return TD_EXIT_USAGE;
         }
+        if (o->flag) {
+            *o->flag = true;
+            continue;
+        }
+        const char *v = cli_option_value(cli, argc, argv, &i);
+        if (!v || !given_once(cli, o->name, given[k], v))
+            return TD_EXIT_USAGE;
+        given[k] = *o->value = v;
     }
     return TD_EXIT_OK;
 }

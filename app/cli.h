@@ -24,7 +24,8 @@ typedef struct {
 } td_cli;
 
 /* An option of one command: "--name VALUE" or "--name=VALUE" stores VALUE
- * in *value (the last one given wins); a flag, "--name" exactly, sets *flag. */
+ * in *value (given twice, or with an empty value, is a usage error); a
+ * flag, "--name" exactly, sets *flag (twice is the same as once). */
 typedef struct {
     const char *name;
     const char **value;
@@ -38,7 +39,7 @@ typedef struct {
 int cli_parse(td_cli *cli, int argc, char **argv, const cli_option *opts);
 
 /* The value of option argv[*i]: "--opt=value" or "--opt value". Reports a
- * usage error and returns NULL if it is missing. */
+ * usage error and returns NULL if it is missing or empty. */
 const char *cli_option_value(const td_cli *cli, int argc, char **argv, int *i);
 
 /* Does argv[i] name option `name` (as "--name" or "--name=...")? */

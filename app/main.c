@@ -26,7 +26,7 @@ static void usage(FILE *f)
           "  sweep      frequency-response and bifurcation sweeps of any preset key\n"
           "  tui        the explorer: toggles, views, edits (the default on a terminal)\n"
           "  bench      timings of the hot paths\n"
-          "  help       this list (tribodyn COMMAND --help: the options of one)\n"
+          "  help       this list; help COMMAND (or COMMAND --help): the options of one\n"
           "  --version  print the version\n"
           "\n"
           "Every command takes --preset FILE, --set SECTION.KEY=VALUE and --help.\n"
@@ -97,18 +97,33 @@ int main(int argc, char **argv)
     }
     const char *cmd = argv[1];
     if (strcmp(cmd, "--version") == 0 || strcmp(cmd, "version") == 0) {
+        /* a word after it was meant for something: say so, not ignore it */
+        if (argc > 2) {
+            fprintf(stderr, "tribodyn: %s takes no arguments ('%s' given)\n", cmd, argv[2]);
+            return TD_EXIT_USAGE;
+        }
         printf("tribodyn %s\n", TD_VERSION);
         return finish_stdout(TD_EXIT_OK);
     }
-    if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) {
+    bool help = strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0;
+    if (help && (argc == 2 || strcmp(argv[2], "help") == 0)) {
         usage(stdout);
         return finish_stdout(TD_EXIT_OK);
     }
+    if (help && argc > 3) {
+        fprintf(stderr, "tribodyn: %s takes one command ('%s' after '%s')\n", cmd, argv[3], argv[2]);
+        return TD_EXIT_USAGE;
+    }
+    /* help COMMAND: that command's own help, as COMMAND --help */
+    static char help_option[] = "--help";
+    char *help_argv[] = {help ? argv[2] : NULL, help_option, NULL};
+    if (help)
+        cmd = argv[2];
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         if (strcmp(cmd, commands[i].name) == 0) {
-            int rc = commands[i].fn(argc - 1, argv + 1);
+            int rc = help ? commands[i].fn(2, help_argv) : commands[i].fn(argc - 1, argv + 1);
             /* the explorer's stdout is the terminal it drew on, which may be gone */
-            return commands[i].fn == cmd_tui ? rc : finish_stdout(rc);
+            return commands[i].fn == cmd_tui && !help ? rc : finish_stdout(rc);
         }
     fprintf(stderr, "tribodyn: unknown command '%s'\n\n", cmd);
     usage(stderr);
