@@ -24,6 +24,20 @@ static bool set_by_sweep(const td_param_key *k)
     return false;
 }
 
+/* Keys that reach the equations of motion only through the oil film table
+ * (the lubricant, the EHL grid, the film increment): without a film term
+ * in the model every value of a sweep over them gives the same motion. */
+static bool film_only(const td_param_key *k)
+{
+    static const char *const film[] = {"ehl_nodes", "ehl_inlet", "ehl_outlet", "film_increment", NULL};
+    if (strcmp(k->section, "lubricant") == 0)
+        return true;
+    for (int i = 0; film[i]; i++)
+        if (strcmp(k->key, film[i]) == 0)
+            return true;
+    return false;
+}
+
 /* A model without the film, for the scaling of the base point. */
 static td_status scaling_of(const td_params *p, td_scaling *sc, td_error *err)
 {
@@ -99,6 +113,12 @@ td_status td_sweep_resolve(const td_params *p, const char *name, td_sweep_param 
                            where, s);
         return td_fail(err, TD_ERR_INVALID, "--param %s: unknown key; " PARAM_HINT, name);
     }
+    /* [output] is read by the figure writers only */
+    if (strcmp(section, "output") == 0)
+        return td_fail(err, TD_ERR_INVALID,
+                       "--param %s does not change the dynamics: [output] sets only the figures (format, "
+                       "resolution) and cannot be swept; " PARAM_HINT,
+                       name);
     if (k->type == TD_KEY_BOOL || k->type == TD_KEY_ENUM) {
         char range[160];
         td_param_describe_range(k, range, sizeof range);
@@ -124,6 +144,18 @@ td_status td_sweep_resolve(const td_params *p, const char *name, td_sweep_param 
                        "sweep an oscillator key (oscillator.omega, oscillator.f_m, oscillator.f_a, "
                        "oscillator.f_e, oscillator.zeta) or omega_e, f_m, f_e",
                        name);
+    bool film_used = !p->osc_enabled && (p->film_stiffness || p->normal_damping || p->tangential_damping);
+    if (film_only(k) && !film_used)
+        return td_fail(err, TD_ERR_INVALID,
+                       "--param %s has no effect: it reaches the dynamics only through the oil film, and %s",
+                       name, p->osc_enabled ? "with [oscillator] enabled there is none; sweep an oscillator key "
+                                              "(oscillator.omega, oscillator.f_m, oscillator.f_a, oscillator.f_e, "
+                                              "oscillator.zeta) or omega_e, f_m, f_e"
+                                            : "the model swept has none (conventional: the [model] switches "
+                                              "film_stiffness, normal_damping and tangential_damping are off); "
+                                              "sweep it with --model stiffness, normal, tangential or enhanced, "
+                                              "or sweep a key of the gear pair (operating.speed_pinion_rpm, "
+                                              "operating.torque_pinion_nm, ...) or omega_e, f_m, f_e");
     out->kind = TD_SWEEP_KEY;
     out->key = k;
     out->per_unit = 1.0;

@@ -458,6 +458,17 @@ static const cat_case cases[] = {
     {"help_two_words", NULL, 0, 2, {"help", "run", "extra"}, {"help takes one command ('extra' after 'run')"}},
     {"version_extra", NULL, 0, 2, {"--version", "extra"}, {"--version takes no arguments ('extra' given)"}},
 
+    /* a sweep over a key that does not reach the dynamics */
+    {"sweep_output_dpi", NULL, 0, 1, {"sweep", "--param", "output.dpi", "--from", "100", "--to", "200", "--steps", "3"},
+     {"--param output.dpi does not change the dynamics", "[output] sets only the figures", "operating.speed_pinion_rpm"}},
+    {"sweep_output_format", NULL, 0, 1, {"sweep", "--param", "output.format", "--from", "0", "--to", "2", "--steps",
+     "3", "--json"}, {"--param output.format does not change the dynamics"}},
+    {"sweep_lubricant_no_film", NULL, 0, 1, {"sweep", "--param", "lubricant.eta0_pa_s", "--from", "0.05", "--to",
+     "0.1", "--steps", "2"}, {"--param lubricant.eta0_pa_s has no effect", "only through the oil film",
+     "--model stiffness, normal, tangential or enhanced"}},
+    {"sweep_ehl_oscillator", NULL, 0, 1, {"sweep", "--param", "solver.ehl_nodes", "--from", "241", "--to", "481",
+     "--steps", "2", "--preset", "kahraman-singh"}, {"--param solver.ehl_nodes has no effect", "oscillator.omega"}},
+
     /* ---- the same faults through the other commands ---- */
     {"ehl_truncated", "version = 1\n[gear]\nmodule_mm = 2e+", 0, 1, {"ehl", "--preset", "@P", "--json"},
      {"ehl_truncated.ini:3", "'2e+' is an incomplete number"}},

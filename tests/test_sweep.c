@@ -903,11 +903,29 @@ static void bad_sweeps_are_refused_before_computing(void **state)
     expect_refused(&p, "model.mesh_damping_ratio", 0.5, 1.0, 3, (const char *[]){"= 1", "[0, 1)", NULL});
     expect_refused(&p, "gear.teeth_pinion", 40, 61, 3, (const char *[]){"integer key", NULL});
     expect_refused(&p, "oscillator.omega", 0.5, 1, 3, (const char *[]){"enabled is off", NULL});
+    /* keys that never change the motion: the figure settings, and the film's without a film term */
+    expect_refused(&p, "output.dpi", 100, 200, 3,
+                   (const char *[]){"output.dpi does not change the dynamics", "figures", "omega_e", NULL});
+    expect_refused(&p, "output.format", 0, 2, 3, (const char *[]){"does not change the dynamics", NULL});
+    expect_refused(&p, "lubricant.eta0_pa_s", 0.05, 0.1, 3,
+                   (const char *[]){"has no effect", "only through the oil film", "--model stiffness", NULL});
+    expect_refused(&p, "solver.ehl_nodes", 241, 481, 2, (const char *[]){"only through the oil film", NULL});
+    expect_refused(&p, "model.film_increment", 0, 0.02, 3, (const char *[]){"only through the oil film", NULL});
+    {
+        td_params q = p;
+        q.normal_damping = true; /* with a film term the lubricant matters */
+        td_sweep_param sp;
+        td_error err;
+        assert_int_equal(td_sweep_resolve(&q, "lubricant.eta0_pa_s", &sp, &err), TD_OK);
+        assert_int_equal(td_sweep_resolve(&q, "solver.ehl_nodes", &sp, &err), TD_OK);
+    }
     /* a value that breaks the geometry: 20 teeth undercut with this rack */
     expect_refused(&p, "gear.teeth_pinion", 5, 61, 57, (const char *[]){"--param gear.teeth_pinion = 5", NULL});
     p.osc_enabled = true;
     expect_refused(&p, "operating.speed_pinion_rpm", 1000, 2000, 3, (const char *[]){"gear sections", NULL});
     expect_refused(&p, "omega_e", -1, 1, 3, (const char *[]){"omega", NULL});
+    expect_refused(&p, "solver.ehl_nodes", 241, 481, 2,
+                   (const char *[]){"only through the oil film", "[oscillator] enabled", "oscillator.omega", NULL});
 }
 
 static int cancel_soon(void *user, double fraction, const char *what)
