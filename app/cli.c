@@ -184,11 +184,24 @@ int cli_load_params(const td_cli *cli, td_params *p, char *label, size_t label_s
     return TD_EXIT_OK;
 }
 
+bool cli_parse_number(const td_cli *cli, const char *opt, const char *text, double *out)
+{
+    td_error err;
+    if (td_parse_decimal(text, out, &err) != TD_OK) {
+        cli_error(cli, "%s %s: %s; expected a number", opt, text, err.msg);
+        return false;
+    }
+    return true;
+}
+
 bool cli_parse_int(const td_cli *cli, const char *opt, const char *text, int lo, int hi, int *out)
 {
     char *end;
     long v = strtol(text, &end, 10);
-    if (end == text || *end != '\0' || v < lo || v > hi) {
+    /* strtol skips leading blanks: " 5" would pass where "5 " does not */
+    bool digits = (text[0] >= '0' && text[0] <= '9') ||
+                  ((text[0] == '-' || text[0] == '+') && text[1] >= '0' && text[1] <= '9');
+    if (!digits || *end != '\0' || v < lo || v > hi) {
         cli_error(cli, "%s %s: expected an integer in [%d, %d]", opt, text, lo, hi);
         return false;
     }

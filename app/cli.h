@@ -60,7 +60,11 @@ struct td_film_cache *cli_film_cache(const td_cli *cli, int tables);
 /* "tribodyn <command>: message" on stderr. */
 void cli_error(const td_cli *cli, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
-/* Parses a positive integer option value; reports and returns false if bad. */
+/* A number option value, strict as in presets (td_parse_decimal); reports
+ * and returns false if bad. */
+bool cli_parse_number(const td_cli *cli, const char *opt, const char *text, double *out);
+
+/* Parses an integer option value in [lo, hi]; reports and returns false if bad. */
 bool cli_parse_int(const td_cli *cli, const char *opt, const char *text, int lo, int hi, int *out);
 
 /* Progress on stderr when it is a terminal, after the work has taken a

@@ -45,10 +45,10 @@ static int parse_point(const td_cli *cli, const char *at, const td_gear *g, doub
         *s = g->s_e_m - inside;
         *label = "recession";
     } else if (strncmp(at, "s_mm=", 5) == 0) {
-        char *end;
-        double v = strtod(at + 5, &end);
-        if (end == at + 5 || *end != '\0' || !isfinite(v) || strpbrk(at + 5, "xX")) {
-            cli_error(cli, "--at %s: '%s' is not a number of millimetres", at, at + 5);
+        double v;
+        td_error err;
+        if (td_parse_decimal(at + 5, &v, &err) != TD_OK) {
+            cli_error(cli, "--at %s: %s; expected a number of millimetres", at, err.msg);
             return TD_EXIT_USAGE;
         }
         *s = v * 1e-3;

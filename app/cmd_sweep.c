@@ -57,19 +57,6 @@ static void usage(void)
          "tribodyn's Dormand-Prince 5(4) (--set solver.integrator=arkode for SUNDIALS ARKODE).");
 }
 
-/* A strict decimal number: all of the text, finite. */
-static bool parse_number(const td_cli *cli, const char *opt, const char *text, double *out)
-{
-    char *end;
-    double v = strtod(text, &end);
-    if (end == text || *end != '\0' || !isfinite(v) || strpbrk(text, "xXnN")) {
-        cli_error(cli, "%s %s: expected a number", opt, text);
-        return false;
-    }
-    *out = v;
-    return true;
-}
-
 static bool parse_switch(const td_cli *cli, const char *opt, const char *text, bool *out)
 {
     if (strcmp(text, "on") == 0)
@@ -382,7 +369,7 @@ int cmd_sweep(int argc, char **argv)
         (sampled && !cli_parse_int(&cli, "--sampled", sampled, 1, 1000000, &o.sampled_periods)) ||
         (samples && !cli_parse_int(&cli, "--samples", samples, 4, 4096, &o.samples_per_period)) ||
         (threads && !cli_parse_int(&cli, "--threads", threads, 1, 1024, &o.threads)) ||
-        (x0 && !parse_number(&cli, "--x0", x0, &o.x0)) || (v0 && !parse_number(&cli, "--v0", v0, &o.v0)))
+        (x0 && !cli_parse_number(&cli, "--x0", x0, &o.x0)) || (v0 && !cli_parse_number(&cli, "--v0", v0, &o.v0)))
         return TD_EXIT_USAGE;
     if (!param || !from_s || !to_s || !steps_s) {
         cli_error(&cli, "needs --param KEY --from A --to B --steps N (see tribodyn sweep --help)");
@@ -390,7 +377,7 @@ int cmd_sweep(int argc, char **argv)
     }
     double from, to;
     int steps;
-    if (!parse_number(&cli, "--from", from_s, &from) || !parse_number(&cli, "--to", to_s, &to))
+    if (!cli_parse_number(&cli, "--from", from_s, &from) || !cli_parse_number(&cli, "--to", to_s, &to))
         return TD_EXIT_USAGE;
     if (!cli_parse_int(&cli, "--steps", steps_s, 2, 100000, &steps))
         return TD_EXIT_USAGE;

@@ -384,26 +384,35 @@ static void number_fault(const char *text, const char **what, const char **hint)
     }
 }
 
-static td_status parse_number(const td_param_key *k, const char *text, double *value, td_error *err)
+td_status td_parse_decimal(const char *text, double *value, td_error *err)
 {
-    char range[160];
-    td_param_describe_range(k, range, sizeof range);
     if (!is_decimal_number(text)) {
         const char *what, *hint;
         number_fault(text, &what, &hint);
-        return td_fail(err, TD_ERR_PARSE, "'%s' %s%s; expected %s", text, what, hint, range);
+        return td_fail(err, TD_ERR_PARSE, "'%s' %s%s", text, what, hint);
     }
     errno = 0;
     double v = strtod(text, NULL);
     if (errno == ERANGE && isinf(v))
-        return td_fail(err, TD_ERR_INVALID, "'%s' is too large; expected %s", text, range);
-    if (v == 0.0)
-        v = 0.0; /* -0 reads as 0 */
+        return td_fail(err, TD_ERR_INVALID, "'%s' is too large", text);
+    *value = v == 0.0 ? 0.0 : v; /* -0 reads as 0 */
+    return TD_OK;
+}
+
+static td_status parse_number(const td_param_key *k, const char *text, double *value, td_error *err)
+{
+    char range[160];
+    td_param_describe_range(k, range, sizeof range);
+    double v;
+    td_error derr;
+    td_status st = td_parse_decimal(text, &v, &derr);
+    if (st != TD_OK)
+        return td_fail(err, st, "%s; expected %s", derr.msg, range);
     if ((k->flags & TD_KEY_AUTO) && v == 0.0)
         return td_fail(err, TD_ERR_INVALID, "0 is not allowed; expected %s", range);
     if (k->type == TD_KEY_INT && v != floor(v))
         return td_fail(err, TD_ERR_INVALID, "'%s' is not an integer; expected %s", text, range);
-    td_status st = td_param_check(k, v, err);
+    st = td_param_check(k, v, err);
     if (st != TD_OK)
         return td_fail(err, st, "%s is out of range; expected %s", text, range);
     *value = v;

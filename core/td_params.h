@@ -199,6 +199,13 @@ void td_param_describe_range(const td_param_key *k, char *buf, size_t size);
  * only. Range is checked too. */
 td_status td_param_parse(const td_param_key *k, const char *text, double *value, td_error *err);
 
+/* A number as presets write it, also for command-line options: decimal
+ * only ([+-]digits[.digits][e[+-]digits], "2." and ".5" included), all of
+ * the text, finite; -0 reads as 0. The message says why not ("'2e' is an
+ * incomplete number (...)", "'0x10' is not a number (hexadecimal ...)",
+ * "'1e400' is too large"): TD_ERR_PARSE, or TD_ERR_INVALID if too large. */
+td_status td_parse_decimal(const char *text, double *value, td_error *err);
+
 /* Formats the field's value as it would appear in a preset. */
 void td_param_format(const td_params *p, const td_param_key *k, char *buf, size_t size);
 

@@ -469,6 +469,17 @@ static const cat_case cases[] = {
     {"sweep_ehl_oscillator", NULL, 0, 1, {"sweep", "--param", "solver.ehl_nodes", "--from", "241", "--to", "481",
      "--steps", "2", "--preset", "kahraman-singh"}, {"--param solver.ehl_nodes has no effect", "oscillator.omega"}},
 
+    /* the command line's numbers follow the presets' rules and words */
+    {"from_incomplete", NULL, 0, 2, {"sweep", "--param", "omega_e", "--from", "1e", "--to", "2", "--steps", "3"},
+     {"--from 1e: '1e' is an incomplete number (the exponent after 'e' has no digits)"}},
+    {"from_leading_blank", NULL, 0, 2, {"sweep", "--param", "omega_e", "--from", " 0.5", "--to", "1", "--steps", "3"},
+     {"--from  0.5: ' 0.5' is not a number"}},
+    {"to_comma", NULL, 0, 2, {"sweep", "--param", "omega_e", "--from", "0.5", "--to", "1,5", "--steps", "3"},
+     {"'1,5' is not a number (use a decimal point, not a comma)"}},
+    {"at_incomplete", NULL, 0, 2, {"ehl", "--at", "s_mm=22e-"}, {"--at s_mm=22e-: '22e-' is an incomplete number"}},
+    {"at_empty", NULL, 0, 2, {"ehl", "--at", "s_mm="}, {"'' is not a number; expected a number of millimetres"}},
+    {"periods_leading_blank", NULL, 0, 2, {"run", "--periods", " 5"}, {"--periods  5: expected an integer"}},
+
     /* ---- the same faults through the other commands ---- */
     {"ehl_truncated", "version = 1\n[gear]\nmodule_mm = 2e+", 0, 1, {"ehl", "--preset", "@P", "--json"},
      {"ehl_truncated.ini:3", "'2e+' is an incomplete number"}},
@@ -515,7 +526,7 @@ static const cat_case cases[] = {
     /* ---- ehl ---- */
     {"ehl_at_missing_value", NULL, 0, 2, {"ehl", "--at"}, {"--at needs a value"}},
     {"ehl_at_bad", NULL, 0, 2, {"ehl", "--at", "middle", "--json"}, {"approach, pitch, recession or s_mm=VALUE"}},
-    {"ehl_at_not_number", NULL, 0, 2, {"ehl", "--at", "s_mm=abc"}, {"'abc' is not a number of millimetres"}},
+    {"ehl_at_not_number", NULL, 0, 2, {"ehl", "--at", "s_mm=abc"}, {"'abc' is not a number; expected a number of millimetres"}},
     {"ehl_at_hex", NULL, 0, 2, {"ehl", "--at", "s_mm=0x16"}, {"'0x16' is not a number"}},
     {"ehl_at_outside", NULL, 0, 1, {"ehl", "--at", "s_mm=50", "--json"},
      {"path of contact runs from A = 19.2389 mm to E = 32.6744 mm"}},
