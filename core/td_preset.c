@@ -294,6 +294,10 @@ static int on_pair(void *user, const char *section, const char *name, const char
     reader_ctx *c = user;
     if (c->failed)
         return 0;
+    if (!name[0]) {
+        fail_at(c, TD_ERR_PARSE, "'= %s' has no key before the '='; expected 'key = value'", value);
+        return 0;
+    }
     /* inih ends a value at ';' after a blank (read_line makes ' #' that
      * too): one left in the value was meant as a comment but stuck to it,
      * and no value holds ';' or '#' */

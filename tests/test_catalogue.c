@@ -480,6 +480,17 @@ static const cat_case cases[] = {
     {"at_empty", NULL, 0, 2, {"ehl", "--at", "s_mm="}, {"'' is not a number; expected a number of millimetres"}},
     {"periods_leading_blank", NULL, 0, 2, {"run", "--periods", " 5"}, {"--periods  5: expected an integer"}},
 
+    /* a key or a value left out */
+    {"key_missing", "version = 1\n[gear]\n= 2.5\n", 0, 1, {"run", "--preset", "@P"},
+     {"key_missing.ini:3", "'= 2.5' has no key before the '='", "expected 'key = value'"}},
+    {"value_missing", "version = 1\n[gear]\nmodule_mm =\n", 0, 1, {"run", "--preset", "@P"},
+     {"value_missing.ini:3", "[gear] module_mm = : the value is empty", "expected a number in (0, 100]"}},
+    {"value_only_comment", "version = 1\n[model]\nfilm_stiffness = ; on?\n", 0, 1, {"run", "--preset", "@P"},
+     {"value_only_comment.ini:3", "the value is empty", "expected on or off"}},
+    {"set_key_missing", NULL, 0, 1, {"run", "--set", "gear.=2"}, {"--set gear.=2", "expected section.key=value"}},
+    {"set_value_missing", NULL, 0, 1, {"run", "--set", "gear.module_mm="},
+     {"--set gear.module_mm=", "the value is empty", "(0, 100]"}},
+
     /* ---- the same faults through the other commands ---- */
     {"ehl_truncated", "version = 1\n[gear]\nmodule_mm = 2e+", 0, 1, {"ehl", "--preset", "@P", "--json"},
      {"ehl_truncated.ini:3", "'2e+' is an incomplete number"}},

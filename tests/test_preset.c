@@ -100,6 +100,7 @@ static void bad_structure(void **state)
     EXPECT("version = 1\n[gear] ]\n", "x.ini:2", "']' after the section header [gear]");
     EXPECT("version = 1\n[gear]#c\n", "x.ini:2", "'#c' after");
     EXPECT("version = 1\n[]\n", "x.ini:2", "[] has no name");
+    EXPECT("version = 1\n[gear]\n = 2\n", "x.ini:3", "has no key before the '='");
     EXPECT("version = 1\n[gear]\nmodule_mm = 2.5;x\n", "x.ini:3", "inline comment needs a blank before ';'");
     EXPECT("version = 1\n[oscillator]\nstiffness_harmonics = 0.1,0.2#x\n", "x.ini:3", "before '#'");
     EXPECT("version = 1 ;\n[gear]\nteeth_pinion = 61#\n", "x.ini:3", "before '#'");
