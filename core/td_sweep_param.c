@@ -24,6 +24,19 @@ static bool set_by_sweep(const td_param_key *k)
     return false;
 }
 
+/* The [solver] keys that change the motion computed: the integrator's
+ * tolerances, the resolution of the tooth-pair tables, the EHL grid (through
+ * the film). The others (threads, ...) only say how the program runs. */
+static bool solver_numerics(const td_param_key *k)
+{
+    static const char *const numerics[] = {"rtol", "atol", "path_positions", "ehl_nodes", "ehl_inlet", "ehl_outlet",
+                                           "ehl_domain", "integrator", NULL};
+    for (int i = 0; numerics[i]; i++)
+        if (strcmp(k->key, numerics[i]) == 0)
+            return true;
+    return false;
+}
+
 /* Keys that reach the equations of motion only through the oil film table
  * (the lubricant, the EHL grid, the film increment): without a film term
  * in the model every value of a sweep over them gives the same motion. */
@@ -113,11 +126,18 @@ td_status td_sweep_resolve(const td_params *p, const char *name, td_sweep_param 
                            where, s);
         return td_fail(err, TD_ERR_INVALID, "--param %s: unknown key; " PARAM_HINT, name);
     }
-    /* [output] is read by the figure writers only */
+    /* [output] is read by the figure writers only, and a [solver] key other
+     * than the numerics is a setting of the program (threads, caching) */
     if (strcmp(section, "output") == 0)
         return td_fail(err, TD_ERR_INVALID,
                        "--param %s does not change the dynamics: [output] sets only the figures (format, "
                        "resolution) and cannot be swept; " PARAM_HINT,
+                       name);
+    if (strcmp(section, "solver") == 0 && !solver_numerics(k) && !set_by_sweep(k))
+        return td_fail(err, TD_ERR_INVALID,
+                       "--param %s does not change the dynamics: it is a setting of the program, not of the "
+                       "motion; of [solver] a sweep can vary rtol, atol, path_positions and, with a film term, "
+                       "ehl_nodes, ehl_inlet, ehl_outlet; or " PARAM_HINT,
                        name);
     if (k->type == TD_KEY_BOOL || k->type == TD_KEY_ENUM) {
         char range[160];
