@@ -1,5 +1,6 @@
 /* tribodyn ehl: one EHL line-contact solve at a point of the path of contact. */
 #include <math.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -171,7 +172,7 @@ int cmd_ehl(int argc, char **argv)
     const char *at = "pitch", *csv = NULL, *nodes = NULL;
     bool newtonian = false;
     const cli_option opts[] = {
-        {"at", &at, NULL}, {"csv", &csv, NULL}, {"nodes", &nodes, NULL}, {"newtonian", NULL, &newtonian}, {0}};
+        {"at", &at, NULL, CLI_VALUE}, {"csv", &csv, NULL, CLI_OUTPUT}, {"nodes", &nodes, NULL, CLI_VALUE}, {"newtonian", NULL, &newtonian, CLI_VALUE}, {0}};
     if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
         return TD_EXIT_USAGE;
     if (cli.help) {
@@ -179,7 +180,7 @@ int cmd_ehl(int argc, char **argv)
         return TD_EXIT_OK;
     }
     td_params p;
-    char label_preset[1024];
+    char label_preset[PATH_MAX + 64];
     int rc = cli_load_params(&cli, &p, label_preset, sizeof label_preset);
     if (rc != TD_EXIT_OK)
         return rc;

@@ -1,6 +1,7 @@
 /* tribodyn film: the oil film stiffness and damping along the path of
  * contact, and the combined stiffness and damping (Eqs. 23-28). */
 #include <math.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -242,7 +243,7 @@ int cmd_film(int argc, char **argv)
 {
     td_cli cli = {.command = "film"};
     const char *csv = NULL;
-    const cli_option opts[] = {{"csv", &csv, NULL}, {0}};
+    const cli_option opts[] = {{"csv", &csv, NULL, CLI_OUTPUT}, {0}};
     if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
         return TD_EXIT_USAGE;
     if (cli.help) {
@@ -250,21 +251,18 @@ int cmd_film(int argc, char **argv)
         return TD_EXIT_OK;
     }
     td_params p;
-    char label[1024];
+    char label[PATH_MAX + 64];
     int rc = cli_load_params(&cli, &p, label, sizeof label);
     if (rc != TD_EXIT_OK)
         return rc;
     /* the model with every film term on: its cycle holds the combined means */
     td_error err;
     td_model_select(&p, "enhanced", NULL);
-    cli_install_interrupt();
     cli_progress_state ps = {0};
     td_progress progress = {cli_progress, &ps};
-    td_film_cache *cache = cli_film_cache(&cli, 0);
-    if (!cache) {
-        cli_error(&cli, "out of memory");
+    td_film_cache *cache = cli_film_cache(&cli, 0, &p);
+    if (!cache)
         return TD_EXIT_FAIL;
-    }
     td_model m;
     td_status st = td_model_build(&m, &p, cache, &progress, &err);
     cli_progress_done(&ps);

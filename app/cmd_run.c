@@ -1,5 +1,6 @@
 /* tribodyn run: the dynamic response of one model at one operating point. */
 #include <math.h>
+#include <limits.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -272,12 +273,12 @@ int cmd_run(int argc, char **argv)
     static const char *const switch_opts[3] = {"film-stiffness", "normal-damping", "tangential-damping"};
     static const char *const switch_keys[3] = {"film_stiffness", "normal_damping", "tangential_damping"};
     const char *periods = NULL;
-    const cli_option opts[] = {{"model", &model, NULL},
-                               {"csv", &csv, NULL},
-                               {"periods", &periods, NULL},
-                               {switch_opts[0], &switches[0], NULL},
-                               {switch_opts[1], &switches[1], NULL},
-                               {switch_opts[2], &switches[2], NULL},
+    const cli_option opts[] = {{"model", &model, NULL, CLI_VALUE},
+                               {"csv", &csv, NULL, CLI_OUTPUT},
+                               {"periods", &periods, NULL, CLI_VALUE},
+                               {switch_opts[0], &switches[0], NULL, CLI_VALUE},
+                               {switch_opts[1], &switches[1], NULL, CLI_VALUE},
+                               {switch_opts[2], &switches[2], NULL, CLI_VALUE},
                                {0}};
     if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
         return TD_EXIT_USAGE;
@@ -286,7 +287,7 @@ int cmd_run(int argc, char **argv)
         return TD_EXIT_OK;
     }
     td_params p;
-    char label[1024];
+    char label[PATH_MAX + 64];
     int rc = cli_load_params(&cli, &p, label, sizeof label);
     if (rc != TD_EXIT_OK)
         return rc;
@@ -312,16 +313,13 @@ int cmd_run(int argc, char **argv)
             p.steady_periods = n;
     }
 
-    cli_install_interrupt();
     cli_progress_state ps = {0};
     td_progress progress = {cli_progress, &ps};
     const bool all = model && strcmp(model, "all") == 0;
     /* --model all shares one table between four models: keep it in memory */
-    td_film_cache *cache = cli_film_cache(&cli, all ? 1 : 0);
-    if (!cache) {
-        cli_error(&cli, "out of memory");
+    td_film_cache *cache = cli_film_cache(&cli, all ? 1 : 0, &p);
+    if (!cache)
         return TD_EXIT_FAIL;
-    }
     const int count = all ? 5 : 1;
     static const char *const names[5] = {"conventional", "stiffness", "normal", "tangential", "enhanced"};
     td_model m[5];

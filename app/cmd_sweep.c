@@ -1,6 +1,7 @@
 /* tribodyn sweep: frequency-response and bifurcation sweeps of one preset key
  * with continuation, up and down. */
 #include <math.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -331,23 +332,23 @@ int cmd_sweep(int argc, char **argv)
     td_sweep_opts_default(&o);
     const char *direction = NULL, *continuation = NULL, *transient = NULL, *sampled = NULL, *samples = NULL,
                *threads = NULL, *x0 = NULL, *v0 = NULL;
-    const cli_option opts[] = {{"param", &param, NULL},
-                               {"from", &from_s, NULL},
-                               {"to", &to_s, NULL},
-                               {"steps", &steps_s, NULL},
-                               {"direction", &direction, NULL},
-                               {"continuation", &continuation, NULL},
-                               {"transient", &transient, NULL},
-                               {"sampled", &sampled, NULL},
-                               {"samples", &samples, NULL},
-                               {"threads", &threads, NULL},
-                               {"x0", &x0, NULL},
-                               {"v0", &v0, NULL},
-                               {"csv", &csv, NULL},
-                               {"poincare-csv", &pcsv, NULL},
-                               {"model", &model, NULL},
-                               {"compare", &compare, NULL},
-                               {"lyapunov", NULL, &o.lyapunov},
+    const cli_option opts[] = {{"param", &param, NULL, CLI_VALUE},
+                               {"from", &from_s, NULL, CLI_VALUE},
+                               {"to", &to_s, NULL, CLI_VALUE},
+                               {"steps", &steps_s, NULL, CLI_VALUE},
+                               {"direction", &direction, NULL, CLI_VALUE},
+                               {"continuation", &continuation, NULL, CLI_VALUE},
+                               {"transient", &transient, NULL, CLI_VALUE},
+                               {"sampled", &sampled, NULL, CLI_VALUE},
+                               {"samples", &samples, NULL, CLI_VALUE},
+                               {"threads", &threads, NULL, CLI_VALUE},
+                               {"x0", &x0, NULL, CLI_VALUE},
+                               {"v0", &v0, NULL, CLI_VALUE},
+                               {"csv", &csv, NULL, CLI_OUTPUT},
+                               {"poincare-csv", &pcsv, NULL, CLI_OUTPUT},
+                               {"model", &model, NULL, CLI_VALUE},
+                               {"compare", &compare, NULL, CLI_VALUE},
+                               {"lyapunov", NULL, &o.lyapunov, CLI_VALUE},
                                {0}};
     if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
         return TD_EXIT_USAGE;
@@ -388,7 +389,7 @@ int cmd_sweep(int argc, char **argv)
         return TD_EXIT_USAGE;
     }
     td_params p;
-    char label[1024];
+    char label[PATH_MAX + 64];
     int rc = cli_load_params(&cli, &p, label, sizeof label);
     if (rc != TD_EXIT_OK)
         return rc;
@@ -409,14 +410,11 @@ int cmd_sweep(int argc, char **argv)
                   compare, model ? "" : " (the preset's [model] switches are off)");
         return TD_EXIT_USAGE;
     }
-    cli_install_interrupt();
     cli_progress_state ps = {0};
     td_progress progress = {cli_progress, &ps};
-    td_film_cache *cache = cli_film_cache(&cli, 0);
-    if (!cache) {
-        cli_error(&cli, "out of memory");
+    td_film_cache *cache = cli_film_cache(&cli, 0, &p);
+    if (!cache)
         return TD_EXIT_FAIL;
-    }
     td_sweep_result r;
     td_status st = td_sweep_run(&p, param, from, to, steps, &o, cache, &r, &progress, &err);
     cli_progress_done(&ps);

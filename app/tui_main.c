@@ -3,6 +3,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <langinfo.h>
+#include <limits.h>
 #include <locale.h>
 #include <math.h>
 #include <ncurses.h>
@@ -17,6 +18,7 @@
 #include <cairo.h>
 
 #include "cli.h"
+#include "td_atomic.h"
 #include "commands.h"
 #include "td_figures.h"
 #include "tui.h"
@@ -85,9 +87,11 @@ static void install_signals(void)
 static void quiet_stderr(void)
 {
     const char *dir = getenv("TMPDIR");
-    char path[512];
-    snprintf(path, sizeof path, "%s/tribodyn-tui-%d.log", dir && *dir ? dir : "/tmp", (int)getpid());
-    int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    char path[PATH_MAX];
+    /* a name of its own (mkstemp: O_EXCL): a predictable one in /tmp could
+     * be a link another user planted, and O_TRUNC would empty its target */
+    int n = snprintf(path, sizeof path, "%s/tribodyn-tui-XXXXXX", dir && *dir ? dir : "/tmp");
+    int fd = n > 0 && (size_t)n < sizeof path ? mkstemp(path) : -1;
     if (fd < 0)
         fd = open("/dev/null", O_WRONLY);
     if (fd < 0)
@@ -535,9 +539,10 @@ static int key_by_name(const char *name)
 
 static void dump_screen(const char *path)
 {
-    FILE *f = fopen(path, "w");
-    if (!f)
+    td_atomic_file af;
+    if (td_atomic_open(&af, path, NULL) != TD_OK)
         return;
+    FILE *f = af.f;
     int rows, cols;
     getmaxyx(stdscr, rows, cols);
     for (int y = 0; y < rows; y++) {
@@ -578,7 +583,7 @@ static void dump_screen(const char *path)
         /* cppcheck-suppress uninitvar ; the first n characters were written */
         fprintf(f, "%.*s\n", n, line);
     }
-    fclose(f);
+    td_atomic_commit(&af, NULL);
 }
 
 /* One script command; returns true while the script goes on. The loop
@@ -657,7 +662,7 @@ int cmd_tui(int argc, char **argv)
     double t_start = td_now_ms();
     td_cli cli = {.command = "tui"};
     const char *script = NULL, *images_text = NULL;
-    const cli_option opts[] = {{"script", &script, NULL}, {"images", &images_text, NULL}, {0}};
+    const cli_option opts[] = {{"script", &script, NULL, CLI_INPUT}, {"images", &images_text, NULL, CLI_VALUE}, {0}};
     if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
         return TD_EXIT_USAGE;
     if (cli.help) {
@@ -692,10 +697,8 @@ int cmd_tui(int argc, char **argv)
         cli_error(&cli, "the explorer needs a terminal; for scripts use tribodyn run, film, figures");
         return TD_EXIT_USAGE;
     }
-    if (!(t.cache = cli_film_cache(&cli, 2))) {
-        cli_error(&cli, "out of memory");
+    if (!(t.cache = cli_film_cache(&cli, 2, NULL)))
         return TD_EXIT_FAIL;
-    }
     t.worker.cache = t.cache;
     setlocale(LC_ALL, "");
     setlocale(LC_NUMERIC, "C"); /* presets and CSV stay C-locale */

@@ -27,9 +27,11 @@
 #include <linux/capability.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/syscall.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -116,7 +118,7 @@ static void append(proc *p, int k, const char *data, size_t n)
 /* argv[0] is replaced by $TD_BINARY. fsize > 0: RLIMIT_FSIZE of the child,
  * with SIGXFSZ ignored so that the write fails with EFBIG instead. */
 /* The child's stdout: NULL the pipe the test reads, "closed" no
- * descriptor 1 at all, else that file (a device: opened, not created). */
+ * descriptor 1 at all, "broken" a pipe nobody reads, else that file (a device: opened, not created). */
 static const char *child_stdout;
 
 static void proc_start(proc *p, const char *const *argv, const char *const *env, long fsize)
@@ -138,9 +140,17 @@ static void proc_start(proc *p, const char *const *argv, const char *const *env,
         dup2(devnull, 0);
         dup2(po[1], 1);
         dup2(pe[1], 2);
-        if (child_stdout && strcmp(child_stdout, "closed") == 0)
+        int broken[2];
+        if (child_stdout && strcmp(child_stdout, "closed") == 0) {
             close(1);
-        else if (child_stdout) {
+        } else if (child_stdout && strcmp(child_stdout, "broken") == 0) {
+            /* a pipe whose reader is gone: | head after head exited */
+            if (pipe(broken) != 0)
+                _exit(126);
+            dup2(broken[1], 1);
+            close(broken[0]);
+            close(broken[1]);
+        } else if (child_stdout) {
             int fd = open(child_stdout, O_WRONLY);
             if (fd < 0)
                 _exit(126);
@@ -466,6 +476,8 @@ static const cat_case cases[] = {
     {"sweep_lubricant_no_film", NULL, 0, 1, {"sweep", "--param", "lubricant.eta0_pa_s", "--from", "0.05", "--to",
      "0.1", "--steps", "2"}, {"--param lubricant.eta0_pa_s has no effect", "only through the oil film",
      "--model stiffness, normal, tangential or enhanced"}},
+    {"sweep_cache_cap", NULL, 0, 1, {"sweep", "--param", "solver.cache_max_mb", "--from", "100", "--to", "200",
+     "--steps", "2"}, {"--param solver.cache_max_mb does not change the dynamics", "a setting of the program"}},
     {"sweep_ehl_oscillator", NULL, 0, 1, {"sweep", "--param", "solver.ehl_nodes", "--from", "241", "--to", "481",
      "--steps", "2", "--preset", "kahraman-singh"}, {"--param solver.ehl_nodes has no effect", "oscillator.omega"}},
 
@@ -1035,9 +1047,9 @@ static int finished_pdfs(const char *dir, bool check)
 }
 
 /* A batch job cancelled (Slurm: SIGTERM, then SIGKILL), a closed SSH
- * session (SIGHUP) and Ctrl-C all stop the figure set cleanly: exit 1 with
- * the reason, every figure written whole, no temporary left (or, on a
- * machine slow enough for the set to finish before the signal, exit 0). */
+ * session (SIGHUP) and Ctrl-C all stop the figure set cleanly: exit 128 +
+ * the signal with the reason (unless the set was complete), every figure
+ * written whole, no temporary left. */
 static void signals_leave_whole_files(void **state)
 {
     (void)state;
@@ -1061,10 +1073,9 @@ static void signals_leave_whole_files(void **state)
         }
         assert_int_equal(kill(p.pid, sigs[k]), 0);
         procs_wait(&p, 1);
-        if (p.status == 0)
-            printf("# SIG%s: the set was finished before the signal\n", names[k]);
-        else if (p.status != 1 || !strstr(p.text[1], "interrupted"))
-            fail_msg("figures, signal %s: exit %d (expected 1), stderr: %s", names[k], p.status, p.text[1]);
+        if (p.status != 128 + sigs[k] || (!strstr(p.text[1], "interrupted") && finished_pdfs(dir, false) < 24))
+            fail_msg("figures, signal %s: exit %d (expected %d), stderr: %s", names[k], p.status, 128 + sigs[k],
+                     p.text[1]);
         int whole = finished_pdfs(dir, true);
         assert_true(whole >= 1);
         assert_no_temporaries(dir);
@@ -1191,6 +1202,318 @@ static void output_faults(void **state)
     assert_no_temporaries(sub);
 }
 
+/* ---- every kind of destination, through the one writer ---- */
+
+static void expect_status(const char *const *argv, int status, const char *what, const char *word)
+{
+    proc p = run(argv);
+    if (p.status != status || !strstr(p.text[1], word))
+        fail_msg("%s: exit %d (expected %d), stderr: %s (expected \"%s\")", what, p.status, status, p.text[1], word);
+    proc_free(&p);
+}
+
+static bool file_is(const char *path, const char *start)
+{
+    size_t n = 0;
+    char *text = read_file(path, &n);
+    bool ok = text && n >= strlen(start) && strncmp(text, start, strlen(start)) == 0;
+    free(text);
+    return ok;
+}
+
+static void destinations(void **state)
+{
+    (void)state;
+    char csv[512], link[512], chain[512], fifo[512], dir[512], fig_fifo[700];
+    struct stat st;
+
+    /* a regular file keeps its mode, and its owner and group (where the
+     * writer may set them: as root) */
+    path_in(csv, sizeof csv, "private.csv");
+    write_file("private.csv", "old\n", 4);
+    chmod(csv, 0640);
+    bool root = geteuid() == 0 && chown(csv, 4321, 4322) == 0;
+    const char *to_private[] = {"tribodyn", "run", "--periods", "2", "--csv", csv, NULL};
+    proc p = run(to_private);
+    assert_int_equal(p.status, 0);
+    proc_free(&p);
+    assert_int_equal(stat(csv, &st), 0);
+    if ((st.st_mode & 07777) != 0640)
+        fail_msg("the replaced file has mode %o (expected 640)", st.st_mode & 07777);
+    if (root && (st.st_uid != 4321 || st.st_gid != 4322))
+        fail_msg("the replaced file is owned by %d:%d (expected 4321:4322)", (int)st.st_uid, (int)st.st_gid);
+    assert_true(file_is(csv, "# tribodyn"));
+    printf("# mode 640 kept%s\n", root ? ", owner 4321:4322 kept" : " (not root: owner not checked)");
+
+    /* a link, and a link to a link: the file at the end is replaced, the links stay */
+    path_in(link, sizeof link, "link.csv");
+    path_in(chain, sizeof chain, "chain.csv");
+    write_file("private.csv", "old\n", 4);
+    assert_int_equal(symlink("private.csv", link), 0);
+    assert_int_equal(symlink("link.csv", chain), 0);
+    const char *through[] = {"tribodyn", "ehl", "--nodes", "121", "--csv", chain, NULL};
+    p = run(through);
+    assert_int_equal(p.status, 0);
+    proc_free(&p);
+    assert_int_equal(lstat(link, &st), 0);
+    assert_true(S_ISLNK(st.st_mode));
+    assert_int_equal(lstat(chain, &st), 0);
+    assert_true(S_ISLNK(st.st_mode));
+    assert_true(file_is(csv, "# tribodyn"));
+    assert_no_temporaries(tmpdir);
+
+    /* /dev/stdout with descriptor 1 closed does not resolve: refused, and
+     * (as root the rename would have succeeded) /dev/stdout stays a link */
+    child_stdout = "closed";
+    const char *to_closed[] = {"tribodyn", "run", "--periods", "2", "--csv", "/dev/stdout", NULL};
+    expect_fail(to_closed, 0, "run --csv /dev/stdout >&-", "standard output is closed");
+    const char *version_closed[] = {"tribodyn", "--version", NULL};
+    expect_fail(version_closed, 0, "--version >&-", "cannot write the output to stdout");
+    child_stdout = NULL;
+    assert_int_equal(lstat("/dev/stdout", &st), 0);
+    assert_true(S_ISLNK(st.st_mode));
+
+    /* the stdout of every command is a file like any other: /dev/full fails
+     * --help, --version, figures --list and help, with a message */
+    char dev[512];
+    child_stdout = full_device(dev, sizeof dev);
+    const char *const *full_cases[] = {
+        (const char *const[]){"tribodyn", "--help", NULL},
+        (const char *const[]){"tribodyn", "--version", NULL},
+        (const char *const[]){"tribodyn", "run", "--help", NULL},
+        (const char *const[]){"tribodyn", "figures", "--list", NULL},
+        (const char *const[]){"tribodyn", "run", "--periods", "2", "--csv", "/dev/stdout", NULL},
+    };
+    for (size_t i = 0; i < sizeof full_cases / sizeof full_cases[0]; i++)
+        expect_fail(full_cases[i], 0, full_cases[i][1], "No space left on device");
+    child_stdout = NULL;
+    if (strcmp(dev, "/dev/full") != 0)
+        unlink(dev);
+
+    /* a reader that went away (| head): quiet, and not a success */
+    child_stdout = "broken";
+    const char *to_broken[] = {"tribodyn", "run", "--periods", "200", "--csv", "/dev/stdout", NULL};
+    p = run(to_broken);
+    if (p.status == 0 || p.text[1][0])
+        fail_msg("run --csv /dev/stdout | (closed): exit %d, stderr \"%s\" (expected quiet and non-zero)", p.status,
+                 p.text[1]);
+    proc_free(&p);
+    child_stdout = NULL;
+
+    /* a FIFO: written in place while someone reads it, refused after a
+     * short wait when nobody does, and a FIFO still */
+    path_in(fifo, sizeof fifo, "out.fifo");
+    assert_int_equal(mkfifo(fifo, 0644), 0);
+    const char *to_fifo[] = {"tribodyn", "run", "--periods", "2", "--set", "solver.samples_per_period=8", "--csv",
+                             fifo, NULL};
+    expect_fail(to_fifo, 0, "run --csv FIFO without a reader", "nothing read from it");
+    int rd = open(fifo, O_RDONLY | O_NONBLOCK);
+    assert_true(rd >= 0);
+    p = run(to_fifo);
+    assert_int_equal(p.status, 0);
+    proc_free(&p);
+    char head[16] = {0};
+    assert_true(read(rd, head, 10) == 10);
+    close(rd);
+    assert_string_equal(head, "# tribodyn");
+    assert_int_equal(lstat(fifo, &st), 0);
+    assert_true(S_ISFIFO(st.st_mode));
+    /* a FIFO named like a figure's CSV fails that figure instead of hanging the set */
+    path_in(dir, sizeof dir, "fifo-figs");
+    mkdir(dir, 0755);
+    snprintf(fig_fifo, sizeof fig_fifo, "%s/mesh-stiffness-models.csv", dir);
+    assert_int_equal(mkfifo(fig_fifo, 0644), 0);
+    const char *fig_to_fifo[] = {"tribodyn", "figures", "--out", dir, "--only", "mesh-stiffness-models", NULL};
+    expect_fail(fig_to_fifo, 0, "figures with a FIFO for a CSV", "it is a FIFO");
+    assert_no_temporaries(dir);
+
+    /* a Unix socket: written to its listener; refused when nobody listens */
+    path_in(csv, sizeof csv, "a.sock");
+    int ls = socket(AF_UNIX, SOCK_STREAM, 0);
+    struct sockaddr_un sa = {.sun_family = AF_UNIX};
+    assert_true(ls >= 0 && strlen(csv) < sizeof sa.sun_path);
+    strcpy(sa.sun_path, csv);
+    assert_int_equal(bind(ls, (const struct sockaddr *)&sa, sizeof sa), 0);
+    const char *to_socket[] = {"tribodyn", "run", "--periods", "2", "--set", "solver.samples_per_period=8", "--csv",
+                               csv, NULL};
+    expect_fail(to_socket, 0, "run --csv SOCKET nobody listens on", "nothing listens on it");
+    assert_int_equal(listen(ls, 1), 0);
+    p = run(to_socket); /* the backlog takes the connection; the CSV fits the socket's buffer */
+    assert_int_equal(p.status, 0);
+    proc_free(&p);
+    int conn = accept(ls, NULL, NULL);
+    assert_true(conn >= 0);
+    memset(head, 0, sizeof head);
+    assert_true(read(conn, head, 10) == 10);
+    assert_string_equal(head, "# tribodyn");
+    close(conn);
+    close(ls);
+    assert_int_equal(lstat(csv, &st), 0);
+    assert_true(S_ISSOCK(st.st_mode));
+
+    /* names too long for the system are refused, not cut short */
+    char *longpath = malloc(5000);
+    assert_non_null(longpath);
+    memset(longpath, 'a', 4999);
+    longpath[0] = '/';
+    longpath[4999] = '\0';
+    const char *too_long[] = {"tribodyn", "run", "--periods", "2", "--csv", longpath, NULL};
+    expect_fail(too_long, 0, "--csv with a 4999-character path", "the path is too long");
+    free(longpath);
+    /* a file name of 250 characters has no room for NAME.tmp-XXXXXX: it is
+     * still written, atomically */
+    char name250[256], long_csv[800];
+    memset(name250, 'n', 250);
+    name250[250] = '\0';
+    snprintf(long_csv, sizeof long_csv, "%s/%s", tmpdir, name250);
+    const char *to_long_name[] = {"tribodyn", "run", "--periods", "2", "--csv", long_csv, NULL};
+    p = run(to_long_name);
+    if (p.status != 0)
+        fail_msg("--csv with a 250-character file name: exit %d, %s", p.status, p.text[1]);
+    proc_free(&p);
+    assert_true(file_is(long_csv, "# tribodyn"));
+    unlink(long_csv);
+    assert_no_temporaries(tmpdir);
+
+    /* a message longer than its buffer keeps its reason (the end): a preset
+     * 1400 characters deep with a misspelt key */
+    char deep[1600], deep_ini[1700];
+    snprintf(deep, sizeof deep, "%s", tmpdir);
+    for (int level = 0; level < 7; level++) {
+        size_t at = strlen(deep);
+        deep[at] = '/';
+        memset(deep + at + 1, 'd', 199);
+        deep[at + 200] = '\0';
+        assert_int_equal(mkdir(deep, 0755), 0);
+    }
+    snprintf(deep_ini, sizeof deep_ini, "%s/p.ini", deep);
+    FILE *f = fopen(deep_ini, "w");
+    assert_non_null(f);
+    fputs("version = 1\n[operating]\nspeed_pinon_rpm = 1000\n", f);
+    fclose(f);
+    const char *deep_run[] = {"tribodyn", "run", "--preset", deep_ini, NULL};
+    expect_fail(deep_run, 0, "a misspelt key in a preset 1400 characters deep", "did you mean 'speed_pinion_rpm'");
+    /* and the writer names a long path by its two ends */
+    char deep_csv[1700];
+    snprintf(deep_csv, sizeof deep_csv, "%s/no/out.csv", deep);
+    const char *deep_out[] = {"tribodyn", "run", "--periods", "2", "--csv", deep_csv, NULL};
+    p = run(deep_out);
+    if (p.status != 1 || !strstr(p.text[1], " ... ") || !strstr(p.text[1], "no/out.csv': No such file or directory"))
+        fail_msg("--csv into a missing directory 1400 characters deep: exit %d, %s", p.status, p.text[1]);
+    proc_free(&p);
+}
+
+/* An output that is an input, or two outputs that are one file, are
+ * refused before any work (usage, exit 2), whatever the spelling. */
+static void outputs_that_are_inputs(void **state)
+{
+    (void)state;
+    char preset[512], alias[512], out[512], figs[512], fig_csv[700];
+    const char text[] = "version = 1\n[solver]\nperiods = 80\n";
+    path_in(preset, sizeof preset, "self.ini");
+    write_file("self.ini", text, sizeof text - 1);
+    const char *same[] = {"tribodyn", "run", "--preset", preset, "--csv", preset, NULL};
+    expect_status(same, 2, "run --csv x.ini --preset x.ini", "is the file given to --preset");
+    path_in(alias, sizeof alias, "alias.ini");
+    assert_int_equal(symlink("self.ini", alias), 0);
+    const char *via_link[] = {"tribodyn", "film", SMALL, "--preset", alias, "--csv", preset, NULL};
+    expect_status(via_link, 2, "film --csv through another name", "is the file given to --preset");
+    const char *other_spelling[] = {"tribodyn", "ehl", "--preset", preset, "--csv", "./self.ini", NULL};
+    expect_status(other_spelling, 2, "ehl --csv ./x.ini --preset /tmp/../x.ini", "is the file given to --preset");
+    size_t n = 0;
+    char *after = read_file(preset, &n);
+    assert_true(after && n == sizeof text - 1 && memcmp(after, text, n) == 0);
+    free(after);
+
+    path_in(out, sizeof out, "twice.csv");
+    const char *two_outputs[] = {"tribodyn", "sweep", "--param", "omega_e", "--from", "0.2", "--to", "0.3", "--steps",
+                                 "2", "--csv", out, "--poincare-csv", "twice.csv", NULL};
+    expect_status(two_outputs, 2, "sweep --csv X --poincare-csv X", "are the same file");
+    assert_int_not_equal(access(out, F_OK), 0);
+    const char *two_nulls[] = {"tribodyn", "sweep", "--param", "omega_e", "--from", "0.2", "--to", "0.3", "--steps",
+                               "2", "--transient", "5", "--sampled", "5", "--csv", "/dev/null", "--poincare-csv",
+                               "/dev/null", NULL};
+    proc p = run(two_nulls);
+    assert_int_equal(p.status, 0);
+    proc_free(&p);
+
+    /* the preset among the files the figure set writes */
+    path_in(figs, sizeof figs, "selffigs");
+    mkdir(figs, 0755);
+    snprintf(fig_csv, sizeof fig_csv, "%s/mesh-stiffness-models.csv", figs);
+    write_file("selffigs/mesh-stiffness-models.csv", text, sizeof text - 1);
+    const char *fig_self[] = {"tribodyn", "figures", "--preset", fig_csv, "--out", figs, NULL};
+    expect_status(fig_self, 2, "figures --preset OUT/NAME.csv", "would be overwritten by the output");
+
+    /* stdout redirected into the preset: said so, not "missing version" */
+    child_stdout = preset;
+    const char *into_preset[] = {"tribodyn", "run", "--preset", preset, "--json", NULL};
+    expect_status(into_preset, 2, "run --preset x.ini > x.ini", "stdout is redirected into");
+    child_stdout = NULL;
+}
+
+/* A signal in the middle of a CSV write: the old file stays byte for
+ * byte, no temporary stays, the exit is 128 + the signal; a second signal
+ * (the impatient Ctrl-C) ends it at once, as cleanly. The child is stopped
+ * while its temporary exists, so that the signal lands mid-write whatever
+ * the machine's load. */
+static void signal_mid_write(void **state)
+{
+    (void)state;
+    static const struct {
+        int first, second, status;
+        const char *name;
+    } sig_cases[] = {{SIGINT, 0, 130, "SIGINT"},
+                 {SIGTERM, 0, 143, "SIGTERM"},
+                 {SIGHUP, 0, 129, "SIGHUP"},
+                 {SIGINT, SIGTERM, 130, "SIGINT then SIGTERM"}};
+    char csv[512];
+    path_in(csv, sizeof csv, "midwrite.csv");
+    const char old[] = "the old file\n";
+    for (size_t k = 0; k < sizeof sig_cases / sizeof sig_cases[0]; k++) {
+        write_file("midwrite.csv", old, sizeof old - 1);
+        bool landed = false;
+        for (int periods = 3000; periods <= 48000 && !landed; periods *= 2) {
+            char pn[16];
+            snprintf(pn, sizeof pn, "%d", periods);
+            const char *argv[] = {"tribodyn", "run", "--periods", pn, "--set", "solver.steady_periods=10", "--csv",
+                                  csv, NULL};
+            proc p;
+            proc_start(&p, argv, NULL, 0);
+            for (;;) { /* the state: the temporary exists, or the run ended */
+                siginfo_t si = {0};
+                if (waitid(P_PID, (id_t)p.pid, &si, WEXITED | WNOHANG | WNOWAIT) == 0 && si.si_pid == p.pid)
+                    break;
+                if (system("ls -a . | grep -q 'midwrite.csv.tmp-'") == 0) {
+                    kill(p.pid, SIGSTOP);
+                    landed = system("ls -a . | grep -q 'midwrite.csv.tmp-'") == 0;
+                    if (landed) {
+                        kill(p.pid, sig_cases[k].first);
+                        if (sig_cases[k].second)
+                            kill(p.pid, sig_cases[k].second);
+                    }
+                    kill(p.pid, SIGCONT);
+                    break;
+                }
+                poll(NULL, 0, 2);
+            }
+            procs_wait(&p, 1);
+            if (landed && (p.status != sig_cases[k].status || (!sig_cases[k].second && !strstr(p.text[1], "interrupted"))))
+                fail_msg("%s mid-write: exit %d (expected %d), stderr: %s", sig_cases[k].name, p.status, sig_cases[k].status,
+                         p.text[1]);
+            proc_free(&p);
+        }
+        if (!landed)
+            fail_msg("%s: the CSV was never caught mid-write", sig_cases[k].name);
+        size_t n = 0;
+        char *after = read_file(csv, &n);
+        assert_true(after && n == sizeof old - 1 && memcmp(after, old, n) == 0);
+        free(after);
+        assert_no_temporaries(tmpdir);
+        printf("# %s mid-write: exit %d, the old file intact, no temporary\n", sig_cases[k].name, sig_cases[k].status);
+    }
+}
+
 /* ---- damaged film cache files ---- */
 
 static void cache_file(const char *dir, char *path, size_t size)
@@ -1300,6 +1623,132 @@ static void cache_faults(void **state)
     free(good);
 }
 
+/* film --json at a torque with the cache in dir, capped at max_mb (NULL:
+ * the default): where the table came from, and stderr */
+static void film_at(const char *dir, const char *max_mb, const char *torque, char *origin, size_t size, char *err,
+                    size_t esize)
+{
+    char env_dir[700], env_max[64], set[64];
+    snprintf(env_dir, sizeof env_dir, "TRIBODYN_CACHE_DIR=%s", dir);
+    snprintf(env_max, sizeof env_max, "TRIBODYN_CACHE_MAX_MB=%s", max_mb ? max_mb : "");
+    snprintf(set, sizeof set, "operating.torque_pinion_nm=%s", torque);
+    const char *argv[] = {"tribodyn", "film", SMALL, "--set", set, "--json", NULL};
+    const char *envv[] = {env_dir, env_max, NULL};
+    proc p = run_env(argv, envv, 0);
+    if (p.status != 0)
+        fail_msg("film at %s N m: exit %d: %s", torque, p.status, p.text[1]);
+    size_t at = 0;
+    mj_value *j = mj_parse(p.text[0], &at);
+    assert_non_null(j);
+    snprintf(origin, size, "%s", mj_str(j, "cache") ? mj_str(j, "cache") : "?");
+    snprintf(err, esize, "%s", p.text[1]);
+    mj_free(j);
+    proc_free(&p);
+}
+
+static int cache_tables(const char *dir)
+{
+    DIR *d = opendir(dir);
+    int n = 0;
+    for (struct dirent *e; d && (e = readdir(d));)
+        n += strncmp(e->d_name, "film-v", 6) == 0;
+    if (d)
+        closedir(d);
+    return n;
+}
+
+/* The cache directory is the user's alone, its entries are never followed
+ * or waited on, and it keeps to its cap by dropping the least recently
+ * used tables. */
+static void cache_private_and_capped(void **state)
+{
+    (void)state;
+    char dir[512], file[800], victim[512], origin[32], err[4096];
+    struct stat st;
+    /* made 0700, parents too */
+    path_in(dir, sizeof dir, "private-cache/tribodyn");
+    film_at(dir, NULL, "250", origin, sizeof origin, err, sizeof err);
+    assert_string_equal(origin, "built");
+    assert_int_equal(stat(dir, &st), 0);
+    assert_int_equal(st.st_mode & 0777, 0700);
+    cache_file(dir, file, sizeof file);
+    assert_int_equal(stat(file, &st), 0);
+    assert_int_equal(st.st_mode & 0777, 0600);
+
+    /* a link planted in place of the table: not followed, not written through */
+    path_in(victim, sizeof victim, "victim.txt");
+    write_file("victim.txt", "someone else's\n", 15);
+    unlink(file);
+    assert_int_equal(symlink(victim, file), 0);
+    film_at(dir, NULL, "250", origin, sizeof origin, err, sizeof err);
+    assert_string_equal(origin, "built");
+    ASSERT_HAS(err, "symbolic link");
+    assert_true(file_is(victim, "someone else's"));
+    assert_int_equal(lstat(file, &st), 0);
+    assert_true(S_ISREG(st.st_mode));
+
+    /* a FIFO in its place: no hang */
+    unlink(file);
+    assert_int_equal(mkfifo(file, 0600), 0);
+    film_at(dir, NULL, "250", origin, sizeof origin, err, sizeof err);
+    assert_string_equal(origin, "built");
+    ASSERT_HAS(err, "not a regular file");
+
+    /* a directory others may write in is not used */
+    chmod(dir, 0777);
+    film_at(dir, NULL, "250", origin, sizeof origin, err, sizeof err);
+    assert_string_equal(origin, "built");
+    ASSERT_HAS(err, "others may write in it");
+    chmod(dir, 0700);
+
+    /* a directory name too long to use is refused, not cut to another one */
+    char *longdir = malloc(5000);
+    assert_non_null(longdir);
+    memset(longdir, 'c', 4999);
+    longdir[0] = '/';
+    longdir[4999] = '\0';
+    char *env_long = malloc(5100);
+    assert_non_null(env_long);
+    snprintf(env_long, 5100, "TRIBODYN_CACHE_DIR=%s", longdir);
+    const char *film_long[] = {"tribodyn", "film", SMALL, NULL};
+    const char *envv[] = {env_long, NULL};
+    proc p = run_env(film_long, envv, 0);
+    if (p.status != 1 || !strstr(p.text[1], "TRIBODYN_CACHE_DIR is too long"))
+        fail_msg("a 4999-character cache directory: exit %d, %s", p.status, p.text[1]);
+    proc_free(&p);
+    free(env_long);
+    free(longdir);
+
+    /* the cap: tables of about 85 kB; 0.2 MiB holds two. The table read
+     * last stays, the one unused longest goes. */
+    path_in(dir, sizeof dir, "capped-cache");
+    film_at(dir, "0.2", "150", origin, sizeof origin, err, sizeof err);
+    film_at(dir, "0.2", "200", origin, sizeof origin, err, sizeof err);
+    assert_int_equal(cache_tables(dir), 2);
+    film_at(dir, "0.2", "300", origin, sizeof origin, err, sizeof err);
+    assert_int_equal(cache_tables(dir), 2);
+    film_at(dir, "0.2", "150", origin, sizeof origin, err, sizeof err);
+    assert_string_equal(origin, "built"); /* the oldest went */
+    film_at(dir, "0.2", "300", origin, sizeof origin, err, sizeof err);
+    assert_string_equal(origin, "disk"); /* now the most recently used */
+    film_at(dir, "0.2", "350", origin, sizeof origin, err, sizeof err);
+    assert_int_equal(cache_tables(dir), 2);
+    film_at(dir, "0.2", "300", origin, sizeof origin, err, sizeof err);
+    assert_string_equal(origin, "disk");
+    film_at(dir, "0.2", "350", origin, sizeof origin, err, sizeof err);
+    assert_string_equal(origin, "disk");
+    /* the preset key beats the environment: 0.1 MiB holds one */
+    char env_dir[700];
+    snprintf(env_dir, sizeof env_dir, "TRIBODYN_CACHE_DIR=%s", dir);
+    const char *keyed[] = {"tribodyn", "film", SMALL, "--set", "solver.cache_max_mb=0.1", "--json", NULL};
+    const char *envk[] = {env_dir, "TRIBODYN_CACHE_MAX_MB=100", NULL};
+    p = run_env(keyed, envk, 0);
+    assert_int_equal(p.status, 0);
+    proc_free(&p);
+    assert_int_equal(cache_tables(dir), 1);
+    printf("# cache: 0700/0600, links and FIFOs not followed, the cap keeps the 2 most recently used tables\n");
+}
+
 /* ---- set-up ---- */
 
 static int setup(void **state)
@@ -1332,6 +1781,10 @@ int main(void)
         cmocka_unit_test(output_faults),
         cmocka_unit_test(signals_leave_whole_files),
         cmocka_unit_test(cache_faults),
+        cmocka_unit_test(destinations),
+        cmocka_unit_test(outputs_that_are_inputs),
+        cmocka_unit_test(signal_mid_write),
+        cmocka_unit_test(cache_private_and_capped),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
