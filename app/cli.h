@@ -24,7 +24,8 @@ typedef struct {
 } td_cli;
 
 /* An option of one command: "--name VALUE" or "--name=VALUE" stores VALUE
- * in *value (the last one given wins); a flag, "--name" exactly, sets *flag. */
+ * in *value (given twice, or with an empty value, is a usage error); a
+ * flag, "--name" exactly, sets *flag (twice is the same as once). */
 typedef enum { CLI_VALUE = 0, CLI_OUTPUT, CLI_INPUT } cli_role;
 
 typedef struct {
@@ -50,7 +51,7 @@ int cli_parse(td_cli *cli, int argc, char **argv, const cli_option *opts);
 int cli_check_files(const td_cli *cli, const cli_option *opts, const char *const *extra, int nextra);
 
 /* The value of option argv[*i]: "--opt=value" or "--opt value". Reports a
- * usage error and returns NULL if it is missing. */
+ * usage error and returns NULL if it is missing or empty. */
 const char *cli_option_value(const td_cli *cli, int argc, char **argv, int *i);
 
 /* Does argv[i] name option `name` (as "--name" or "--name=...")? */
@@ -73,7 +74,11 @@ struct td_film_cache *cli_film_cache(const td_cli *cli, int tables, const td_par
 /* "tribodyn <command>: message" on stderr. */
 void cli_error(const td_cli *cli, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
-/* Parses a positive integer option value; reports and returns false if bad. */
+/* A number option value, strict as in presets (td_parse_decimal); reports
+ * and returns false if bad. */
+bool cli_parse_number(const td_cli *cli, const char *opt, const char *text, double *out);
+
+/* Parses an integer option value in [lo, hi]; reports and returns false if bad. */
 bool cli_parse_int(const td_cli *cli, const char *opt, const char *text, int lo, int hi, int *out);
 
 /* Progress on stderr when it is a terminal, after the work has taken a

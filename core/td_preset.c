@@ -13,6 +13,8 @@
 #include "td_atomic.h"
 #include "td_gear.h"
 
+#define VALID_SECTIONS "[gear], [operating], [lubricant], [model], [solver], [output], [oscillator]"
+
 static const char *const sections[] = {"gear", "operating", "lubricant", "model",
                                        "solver", "output", "oscillator", NULL};
 
@@ -241,13 +243,6 @@ static char *read_line(char *buf, int size, void *stream)
                 "at most %d", overflow ? "more than " : "", n, size - 2);
         return NULL;
     }
-    if (ch == EOF && c->file) {
-        /* a file cut short in a number ("2.5" -> "2.") still parses: only the
-         * missing newline tells; tribodyn and editors end every line */
-        fail_at(c, TD_ERR_PARSE, "the file ends in the middle of the line '%.60s' (no newline after it): "
-                "it looks truncated; if the line is complete, end it with a newline", line);
-        return NULL;
-    }
     for (size_t i = 1; i < n; i++)
         if (line[i] == '#' && (line[i - 1] == ' ' || line[i - 1] == '\t'))
             line[i] = ';';
@@ -260,11 +255,24 @@ static char *read_line(char *buf, int size, void *stream)
                 len = sizeof name - 1;
             memcpy(name, line + 1, len);
             name[len] = '\0';
+            if (!name[0]) {
+                fail_at(c, TD_ERR_PARSE, "the section header [] has no name; valid sections: " VALID_SECTIONS);
+                return NULL;
+            }
             if (!known_section(name)) {
                 const char *s = suggest_section(name);
-                fail_at(c, TD_ERR_PARSE, "unknown section [%s]%s%s%s; valid sections: [gear], "
-                        "[operating], [lubricant], [model], [solver], [output], [oscillator]",
+                fail_at(c, TD_ERR_PARSE, "unknown section [%s]%s%s%s; valid sections: " VALID_SECTIONS,
                         name, s ? "; did you mean [" : "", s ? s : "", s ? "]?" : "");
+                return NULL;
+            }
+            /* inih ignores whatever follows the ']': "[gear]junk" or
+             * "[gear]]]" would pass for [gear] */
+            const char *rest = close + 1;
+            while (*rest == ' ' || *rest == '\t')
+                rest++;
+            if (*rest && !(*rest == ';' && rest > close + 1)) {
+                fail_at(c, TD_ERR_PARSE, "'%.40s' after the section header [%s]; only blanks or a comment "
+                        "(';' or '#' after a blank) may follow its ']'", rest, name);
                 return NULL;
             }
             if (!c->first_section_line)
@@ -286,6 +294,20 @@ static int on_pair(void *user, const char *section, const char *name, const char
     reader_ctx *c = user;
     if (c->failed)
         return 0;
+    if (!name[0]) {
+        fail_at(c, TD_ERR_PARSE, "'= %s' has no key before the '='; expected 'key = value'", value);
+        return 0;
+    }
+    /* inih ends a value at ';' after a blank (read_line makes ' #' that
+     * too): one left in the value was meant as a comment but stuck to it,
+     * and no value holds ';' or '#' */
+    const char *stuck = strpbrk(value, ";#");
+    if (stuck) {
+        fail_at(c, TD_ERR_PARSE, "%s%s%s%s = %s: an inline comment needs a blank before '%c' (write '%.*s %s'); "
+                "no value holds ';' or '#'", section[0] ? "[" : "", section, section[0] ? "] " : "", name, value,
+                *stuck, (int)(stuck - value), value, stuck);
+        return 0;
+    }
     if (section[0] == '\0') {
         if (strcmp(name, "version") != 0) {
             fail_at(c, TD_ERR_PARSE, "'%s' is outside any section; only 'version = %d' may come "

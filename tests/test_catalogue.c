@@ -335,7 +335,7 @@ typedef struct {
     size_t len;             /* bytes of text when it holds NUL bytes; 0: strlen */
     int status;
     const char *args[MAX_ARGS]; /* after "tribodyn"; "@P": the preset, "@T...": in the temp dir */
-    const char *expect[3];  /* words the message must hold */
+    const char *expect[3];  /* words the message must hold (status 0: the output) */
 } cat_case;
 
 #define SWEEP_ARGS "--param", "operating.speed_pinion_rpm", "--from", "500", "--to", "1500", "--steps", "3"
@@ -347,8 +347,8 @@ static const char nul_value[] = "version = 1\n[gear]\nmodule_mm = 2\0.5\n";
 
 static const cat_case cases[] = {
     /* ---- malformed presets, through run ---- */
-    {"truncated", "version = 1\n[gear]\nmodule_mm = 2.", 0, 1, {"run", "--preset", "@P", "--json"},
-     {"truncated.ini:3", "looks truncated", "module_mm = 2."}},
+    {"truncated", "version = 1\n[gear]\nmodule_mm = 2e", 0, 1, {"run", "--preset", "@P", "--json"},
+     {"truncated.ini:3", "module_mm = 2e", "'2e' is an incomplete number (the exponent after 'e' has no digits)"}},
     {"truncated_key", "version = 1\n[operating]\ntorque_pin\n", 0, 1, {"run", "--preset", "@P", "--json"},
      {"truncated_key.ini:3", "expected 'key = value'"}},
     {"truncated_section", "version = 1\n[gea\nmodule_mm = 2.5\n", 0, 1, {"run", "--preset", "@P"},
@@ -403,22 +403,122 @@ static const cat_case cases[] = {
     {"preset_dev_zero", NULL, 0, 1, {"run", "--preset", "/dev/zero"}, {"/dev/zero:1", "NUL byte"}},
     {"unreadable", "version = 1\n", 0, 1, {"run", "--preset", "@P"}, {"unreadable.ini", "Permission denied"}},
 
+    /* ---- issue 13: parsing ---- */
+    /* a last line without its newline is valid INI (VS Code saves so); a cut shows in what it cut */
+    {"no_final_newline", "version = 1\n[solver]\nperiods = 10\nsteady_periods = 5", 0, 0,
+     {"run", "--model", "conventional", "--preset", "@P", "--json"}, {"\"periods\":10", "\"steady_periods\":5"}},
+    {"point_number", "version = 1\n[gear]\nmodule_mm = 2.\n[solver]\nperiods = 10\nsteady_periods = 5\n", 0, 0,
+     {"run", "--model", "conventional", "--preset", "@P", "--json"}, {"\"periods\":10"}},
+    {"sign_only", "version = 1\n[operating]\nbacklash_um = -\n", 0, 1, {"run", "--preset", "@P"},
+     {"sign_only.ini:3", "'-' is an incomplete number (a sign without digits)", "(0, 10000]"}},
+    {"list_incomplete", "version = 1\n[oscillator]\nstiffness_harmonics = 0.1, 2e-", 0, 1, {"run", "--preset", "@P"},
+     {"list_incomplete.ini:3", "entry 2, '2e-', is an incomplete number"}},
+    {"set_incomplete", NULL, 0, 1, {"run", "--set", "gear.module_mm=2E"},
+     {"--set gear.module_mm=2E", "'2E' is an incomplete number", "(0, 100]"}},
+
+    /* after a section header's ']' only blanks or a comment; inih ignored the rest */
+    {"section_junk", "version = 1\n[gear]junk\nmodule_mm = 2.5\n", 0, 1, {"run", "--preset", "@P"},
+     {"section_junk.ini:2", "'junk' after the section header [gear]", "only blanks or a comment"}},
+    {"section_brackets", "version = 1\n[gear]]]\n", 0, 1, {"run", "--preset", "@P", "--json"},
+     {"section_brackets.ini:2", "']]' after the section header [gear]"}},
+    {"section_stuck_comment", "version = 1\n[operating];note\n", 0, 1, {"film", "--preset", "@P"},
+     {"section_stuck_comment.ini:2", "';note' after the section header [operating]", "after a blank"}},
+    {"section_comment", "version = 1\n[solver]  ; the run's length\nperiods = 10 # short\nsteady_periods = 5\n",
+     0, 0, {"run", "--model", "conventional", "--preset", "@P", "--json"}, {"\"periods\":10"}},
+    {"section_empty", "version = 1\n[]\n", 0, 1, {"run", "--preset", "@P"},
+     {"section_empty.ini:2", "[] has no name", "valid sections: [gear]"}},
+
+    /* a comment starts at ';' or '#' after a blank; stuck to a value it is named, not called hexadecimal */
+    {"comment_stuck_semicolon", "version = 1\n[gear]\nmodule_mm = 2.5;x\n", 0, 1, {"run", "--preset", "@P"},
+     {"comment_stuck_semicolon.ini:3", "[gear] module_mm = 2.5;x: an inline comment needs a blank before ';'",
+      "write '2.5 ;x'"}},
+    {"comment_stuck_hash", "version = 1\n[model]\nfilm_stiffness = on#x\n", 0, 1, {"ehl", "--preset", "@P"},
+     {"comment_stuck_hash.ini:3", "an inline comment needs a blank before '#'"}},
+    {"comment_after_blank", "version = 1\n[solver]\nperiods = 10 #x\nsteady_periods = 5\t;x\n", 0, 0,
+     {"run", "--model", "conventional", "--preset", "@P", "--json"}, {"\"periods\":10", "\"steady_periods\":5"}},
+    {"set_stuck_semicolon", NULL, 0, 1, {"run", "--set", "gear.module_mm=2.5;x"},
+     {"--set gear.module_mm=2.5;x", "'2.5;x' is not a number; expected a number in (0, 100]"}},
+
+    /* an option with a value is given once (--set repeats, a flag twice is a flag); no value is empty */
+    {"twice_csv", NULL, 0, 2, {"run", "--csv", "@T/a.csv", "--model", "conventional", "--csv", "@T/b.csv"},
+     {"--csv is given twice", "then --csv", "give it once"}},
+    {"twice_preset", NULL, 0, 2, {"run", "--preset", "table1", "--preset=rattle", "--json"},
+     {"--preset is given twice (--preset table1, then --preset rattle)"}},
+    {"twice_param", NULL, 0, 2, {"sweep", "--param", "omega_e", "--from", "0.5", "--to", "1", "--steps", "3", "--param",
+     "f_m"}, {"--param is given twice (--param omega_e, then --param f_m)"}},
+    {"twice_model", NULL, 0, 2, {"run", "--model", "conventional", "--model=enhanced"},
+     {"--model is given twice (--model conventional, then --model enhanced)"}},
+    {"twice_at", NULL, 0, 2, {"ehl", "--at", "pitch", "--at", "approach", "--json"}, {"--at is given twice"}},
+    {"twice_dpi", NULL, 0, 2, {"figures", "--dpi", "100", "--out", "@T/figs", "--dpi=200"},
+     {"--dpi is given twice (--dpi 100, then --dpi 200)"}},
+    {"twice_script", NULL, 0, 2, {"tui", SCRIPT, SCRIPT}, {"--script is given twice"}},
+    {"twice_runs", NULL, 0, 2, {"bench", "--runs", "1", "--runs", "2"}, {"--runs is given twice"}},
+    {"set_repeats", NULL, 0, 0, {"run", "--model", "conventional", "--set", "solver.periods=10", "--set",
+     "solver.steady_periods=5", "--json", "--json"}, {"\"periods\":10", "\"steady_periods\":5"}},
+    {"empty_csv", NULL, 0, 2, {"run", "--model", "conventional", "--csv="},
+     {"--csv needs a value, and the one given is empty"}},
+    {"empty_periods", NULL, 0, 2, {"run", "--periods", ""}, {"--periods needs a value, and the one given is empty"}},
+    {"empty_preset", NULL, 0, 2, {"film", "--preset", "", "--json"}, {"--preset needs a value, and the one given is empty"}},
+    {"empty_set", NULL, 0, 2, {"run", "--set="}, {"--set needs a value, and the one given is empty"}},
+    {"empty_param", NULL, 0, 2, {"sweep", "--param", "", "--from", "0.5", "--to", "1", "--steps", "3"},
+     {"--param needs a value, and the one given is empty"}},
+    /* help COMMAND is that command's help; anything else after help or --version is a usage error */
+    {"help_command", NULL, 0, 0, {"help", "sweep"}, {"usage: tribodyn sweep", "--param"}},
+    {"help_unknown", NULL, 0, 2, {"help", "nosuch"}, {"unknown command 'nosuch'"}},
+    {"help_two_words", NULL, 0, 2, {"help", "run", "extra"}, {"help takes one command ('extra' after 'run')"}},
+    {"version_extra", NULL, 0, 2, {"--version", "extra"}, {"--version takes no arguments ('extra' given)"}},
+
+    /* a sweep over a key that does not reach the dynamics */
+    {"sweep_output_dpi", NULL, 0, 1, {"sweep", "--param", "output.dpi", "--from", "100", "--to", "200", "--steps", "3"},
+     {"--param output.dpi does not change the dynamics", "[output] sets only the figures", "operating.speed_pinion_rpm"}},
+    {"sweep_output_format", NULL, 0, 1, {"sweep", "--param", "output.format", "--from", "0", "--to", "2", "--steps",
+     "3", "--json"}, {"--param output.format does not change the dynamics"}},
+    {"sweep_lubricant_no_film", NULL, 0, 1, {"sweep", "--param", "lubricant.eta0_pa_s", "--from", "0.05", "--to",
+     "0.1", "--steps", "2"}, {"--param lubricant.eta0_pa_s has no effect", "only through the oil film",
+     "--model stiffness, normal, tangential or enhanced"}},
+    {"sweep_cache_cap", NULL, 0, 1, {"sweep", "--param", "solver.cache_max_mb", "--from", "100", "--to", "200",
+     "--steps", "2"}, {"--param solver.cache_max_mb does not change the dynamics", "a setting of the program"}},
+    {"sweep_ehl_oscillator", NULL, 0, 1, {"sweep", "--param", "solver.ehl_nodes", "--from", "241", "--to", "481",
+     "--steps", "2", "--preset", "kahraman-singh"}, {"--param solver.ehl_nodes has no effect", "oscillator.omega"}},
+
+    /* the command line's numbers follow the presets' rules and words */
+    {"from_incomplete", NULL, 0, 2, {"sweep", "--param", "omega_e", "--from", "1e", "--to", "2", "--steps", "3"},
+     {"--from 1e: '1e' is an incomplete number (the exponent after 'e' has no digits)"}},
+    {"from_leading_blank", NULL, 0, 2, {"sweep", "--param", "omega_e", "--from", " 0.5", "--to", "1", "--steps", "3"},
+     {"--from  0.5: ' 0.5' is not a number"}},
+    {"to_comma", NULL, 0, 2, {"sweep", "--param", "omega_e", "--from", "0.5", "--to", "1,5", "--steps", "3"},
+     {"'1,5' is not a number (use a decimal point, not a comma)"}},
+    {"at_incomplete", NULL, 0, 2, {"ehl", "--at", "s_mm=22e-"}, {"--at s_mm=22e-: '22e-' is an incomplete number"}},
+    {"at_empty", NULL, 0, 2, {"ehl", "--at", "s_mm="}, {"'' is not a number; expected a number of millimetres"}},
+    {"periods_leading_blank", NULL, 0, 2, {"run", "--periods", " 5"}, {"--periods  5: expected an integer"}},
+
+    /* a key or a value left out */
+    {"key_missing", "version = 1\n[gear]\n= 2.5\n", 0, 1, {"run", "--preset", "@P"},
+     {"key_missing.ini:3", "'= 2.5' has no key before the '='", "expected 'key = value'"}},
+    {"value_missing", "version = 1\n[gear]\nmodule_mm =\n", 0, 1, {"run", "--preset", "@P"},
+     {"value_missing.ini:3", "[gear] module_mm = : the value is empty", "expected a number in (0, 100]"}},
+    {"value_only_comment", "version = 1\n[model]\nfilm_stiffness = ; on?\n", 0, 1, {"run", "--preset", "@P"},
+     {"value_only_comment.ini:3", "the value is empty", "expected on or off"}},
+    {"set_key_missing", NULL, 0, 1, {"run", "--set", "gear.=2"}, {"--set gear.=2", "expected section.key=value"}},
+    {"set_value_missing", NULL, 0, 1, {"run", "--set", "gear.module_mm="},
+     {"--set gear.module_mm=", "the value is empty", "(0, 100]"}},
+
     /* ---- the same faults through the other commands ---- */
-    {"ehl_truncated", "version = 1\n[gear]\nmodule_mm = 2.", 0, 1, {"ehl", "--preset", "@P", "--json"},
-     {"ehl_truncated.ini:3", "truncated"}},
+    {"ehl_truncated", "version = 1\n[gear]\nmodule_mm = 2e+", 0, 1, {"ehl", "--preset", "@P", "--json"},
+     {"ehl_truncated.ini:3", "'2e+' is an incomplete number"}},
     {"ehl_binary", elf, sizeof elf - 1, 1, {"ehl", "--preset", "@P"}, {"ehl_binary.ini:1", "NUL byte"}},
-    {"film_truncated", "version = 1\n[gear]\nmodule_mm = 2.", 0, 1, {"film", "--preset", "@P", "--json"},
-     {"film_truncated.ini:3", "truncated"}},
+    {"film_truncated", "version = 1\n[gear]\nmodule_mm = 2e+", 0, 1, {"film", "--preset", "@P", "--json"},
+     {"film_truncated.ini:3", "'2e+' is an incomplete number"}},
     {"film_binary", png, sizeof png - 1, 1, {"film", "--preset", "@P"}, {"film_binary.ini:2", "control character"}},
     {"film_directory", NULL, 0, 1, {"film", "--preset", "@T/adir", "--csv", "@T/f.csv"}, {"it is a directory"}},
-    {"figures_truncated", "version = 1\n[gear]\nmodule_mm = 2.", 0, 1,
-     {"figures", "--preset", "@P", "--out", "@T/figs"}, {"figures_truncated.ini:3", "truncated"}},
+    {"figures_truncated", "version = 1\n[gear]\nmodule_mm = 2e+", 0, 1,
+     {"figures", "--preset", "@P", "--out", "@T/figs"}, {"figures_truncated.ini:3", "'2e+' is an incomplete number"}},
     {"figures_directory", NULL, 0, 1, {"figures", "--preset", "@T/adir", "--out", "@T/figs"}, {"it is a directory"}},
-    {"sweep_truncated", "version = 1\n[gear]\nmodule_mm = 2.", 0, 1, {"sweep", SWEEP_ARGS, "--preset", "@P", "--json"},
-     {"sweep_truncated.ini:3", "truncated"}},
+    {"sweep_truncated", "version = 1\n[gear]\nmodule_mm = 2e+", 0, 1, {"sweep", SWEEP_ARGS, "--preset", "@P", "--json"},
+     {"sweep_truncated.ini:3", "'2e+' is an incomplete number"}},
     {"sweep_directory", NULL, 0, 1, {"sweep", SWEEP_ARGS, "--preset", "@T/adir"}, {"it is a directory"}},
-    {"tui_truncated", "version = 1\n[gear]\nmodule_mm = 2.", 0, 1, {"tui", SCRIPT, "--preset", "@P"},
-     {"tui_truncated.ini:3", "truncated"}},
+    {"tui_truncated", "version = 1\n[gear]\nmodule_mm = 2e+", 0, 1, {"tui", SCRIPT, "--preset", "@P"},
+     {"tui_truncated.ini:3", "'2e+' is an incomplete number"}},
     {"tui_binary", elf, sizeof elf - 1, 1, {"tui", SCRIPT, "--preset", "@P"}, {"NUL byte"}},
     {"tui_directory", NULL, 0, 1, {"tui", SCRIPT, "--preset", "@T/adir"}, {"it is a directory"}},
 
@@ -449,7 +549,7 @@ static const cat_case cases[] = {
     /* ---- ehl ---- */
     {"ehl_at_missing_value", NULL, 0, 2, {"ehl", "--at"}, {"--at needs a value"}},
     {"ehl_at_bad", NULL, 0, 2, {"ehl", "--at", "middle", "--json"}, {"approach, pitch, recession or s_mm=VALUE"}},
-    {"ehl_at_not_number", NULL, 0, 2, {"ehl", "--at", "s_mm=abc"}, {"'abc' is not a number of millimetres"}},
+    {"ehl_at_not_number", NULL, 0, 2, {"ehl", "--at", "s_mm=abc"}, {"'abc' is not a number; expected a number of millimetres"}},
     {"ehl_at_hex", NULL, 0, 2, {"ehl", "--at", "s_mm=0x16"}, {"'0x16' is not a number"}},
     {"ehl_at_outside", NULL, 0, 1, {"ehl", "--at", "s_mm=50", "--json"},
      {"path of contact runs from A = 19.2389 mm to E = 32.6744 mm"}},
@@ -613,15 +713,20 @@ static void check_case(const cat_case *c, const proc *p, const char *before, int
         WHY("exit status %d, expected %d; ", p->status, c->status);
     if (p->status >= 128)
         WHY("killed by signal %d (%s); ", p->status - 128, p->status - 128 == SIGALRM ? "timeout: a hang" : "a crash");
-    if (p->text[0][0])
+    /* a case that must succeed (status 0: input that is valid, however
+     * unusual) has its words in the result on stdout, and no message */
+    const char *words = c->status == 0 ? p->text[0] : p->text[1];
+    if (c->status == 0 && p->text[1][0])
+        WHY("wrote to stderr; ");
+    if (c->status != 0 && p->text[0][0])
         WHY("wrote to stdout (%.120s); ", p->text[0]);
-    if (strncmp(p->text[1], "tribodyn", 8) != 0)
+    if (c->status != 0 && strncmp(p->text[1], "tribodyn", 8) != 0)
         WHY("the message does not start with 'tribodyn'; ");
     if (strlen(p->text[1]) > 2000)
         WHY("the message is %zu characters long; ", strlen(p->text[1]));
     for (int k = 0; k < 3 && c->expect[k]; k++)
-        if (!strstr(p->text[1], c->expect[k]))
-            WHY("the message lacks \"%s\"; ", c->expect[k]);
+        if (!strstr(words, c->expect[k]))
+            WHY("the %s lacks \"%s\"; ", c->status == 0 ? "output" : "message", c->expect[k]);
     if (before) {
         char *after = snapshot();
         if (strcmp(before, after) != 0)

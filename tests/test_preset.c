@@ -96,6 +96,14 @@ static void bad_structure(void **state)
     EXPECT("version = 2\n[gear]\n", "version = 2 is not supported");
     EXPECT("version = 1\n[gears]\nmodule_mm = 2\n", "x.ini:2", "unknown section [gears]", "did you mean [gear]");
     EXPECT("version = 1\nmodule_mm = 2\n", "x.ini:2", "outside any section");
+    EXPECT("version = 1\n[gear]junk\n", "x.ini:2", "'junk' after the section header [gear]");
+    EXPECT("version = 1\n[gear] ]\n", "x.ini:2", "']' after the section header [gear]");
+    EXPECT("version = 1\n[gear]#c\n", "x.ini:2", "'#c' after");
+    EXPECT("version = 1\n[]\n", "x.ini:2", "[] has no name");
+    EXPECT("version = 1\n[gear]\n = 2\n", "x.ini:3", "has no key before the '='");
+    EXPECT("version = 1\n[gear]\nmodule_mm = 2.5;x\n", "x.ini:3", "inline comment needs a blank before ';'");
+    EXPECT("version = 1\n[oscillator]\nstiffness_harmonics = 0.1,0.2#x\n", "x.ini:3", "before '#'");
+    EXPECT("version = 1 ;\n[gear]\nteeth_pinion = 61#\n", "x.ini:3", "before '#'");
     EXPECT("version = 1\n[gear]\nthis line has no equals sign\n", "x.ini:3", "cannot read this line");
     EXPECT("version = 1\n[gear]\nmodule_mm = 2\x01\n", "control character");
     char longline[1200];
@@ -132,6 +140,10 @@ static void comments_blanks_and_bom(void **state)
     assert_true(p.torque_pinion_nm == 300.0);
     assert_true(p.speed_pinion_rpm == 1500.0);
     assert_true(p.module_mm == 2.5); /* untouched keys keep the defaults */
+    /* a comment after a section header, after a blank */
+    assert_int_equal(td_preset_load_string("version = 1\n[gear] ; c\nmodule_mm = 3\n[operating]\t# c\n", "c.ini", &p,
+                                           NULL, &err), TD_OK);
+    assert_true(p.module_mm == 3.0);
 }
 
 static void set_overrides(void **state)
@@ -320,6 +332,35 @@ static void unreadable_inputs(void **state)
     ASSERT_HAS(err.msg, ":2:");
 }
 
+/* A last line without its newline is valid INI (VS Code, Notepad and
+ * printf > file save so): read as if the newline were there, from a file
+ * as from a string. A cut shows in what it cut: an incomplete number. */
+static void last_line_without_newline(void **state)
+{
+    (void)state;
+    td_params p;
+    td_error err;
+    char path[512];
+    snprintf(path, sizeof path, "%s/nonl.ini", tmpdir);
+    FILE *f = fopen(path, "wb");
+    fputs("version = 1\n[operating]\ntorque_pinion_nm = 300", f);
+    fclose(f);
+    assert_int_equal(td_preset_load(path, &p, NULL, &err), TD_OK);
+    assert_true(p.torque_pinion_nm == 300.0);
+    f = fopen(path, "wb");
+    fputs("version = 1\n[gear]\nmodule_mm = 2.5e", f);
+    fclose(f);
+    assert_int_equal(td_preset_load(path, &p, NULL, &err), TD_ERR_PARSE);
+    ASSERT_HAS(err.msg, "nonl.ini:3");
+    ASSERT_HAS(err.msg, "'2.5e' is an incomplete number");
+    /* "2." is a number, as for strtod: a value ending in a point is complete */
+    assert_int_equal(td_preset_load_string("version = 1\n[gear]\nmodule_mm = 2.", "x.ini", &p, NULL, &err), TD_OK);
+    assert_true(p.module_mm == 2.0);
+    EXPECT("version = 1\n[gear]\nmodule_mm = 2E+\n", "x.ini:3", "'2E+' is an incomplete number", "(0, 100]");
+    EXPECT("version = 1\n[gear]\nmodule_mm = +\n", "x.ini:3", "'+' is an incomplete number (a sign without digits)");
+    EXPECT("version = 1\n[gear]\nmodule_mm = .\n", "x.ini:3", "'.' is not a number;");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -332,6 +373,7 @@ int main(void)
         cmocka_unit_test(oscillator_lists),
         cmocka_unit_test(write_round_trip_and_atomicity),
         cmocka_unit_test(unreadable_inputs),
+        cmocka_unit_test(last_line_without_newline),
     };
     return cmocka_run_group_tests(tests, make_tmpdir, remove_tmpdir);
 }
