@@ -312,6 +312,12 @@ int cmd_run(int argc, char **argv)
             p.steady_periods = n;
     }
 
+    /* the dynamics refuses a record that cannot be held; asked here too, before a film table is built */
+    if (td_dynamics_check_memory(p.periods, p.samples_per_period, "solver.periods or --periods",
+                                 "solver.samples_per_period", &err) != TD_OK) {
+        cli_error(&cli, "%s", err.msg);
+        return TD_EXIT_FAIL;
+    }
     cli_install_interrupt();
     cli_progress_state ps = {0};
     td_progress progress = {cli_progress, &ps};

@@ -285,6 +285,17 @@ td_status td_analyse(const td_record *rec, int steady_periods, td_steady *out, t
         sv = range_scale(vmn, vmx, 0.0) + 1e-3;
     }
 
+    /* the one number check of a run's results: a statistic that is not
+     * finite (x overflowing, typically the response in units of a backlash
+     * that is numerically 0) is a failed computation, never a result; the
+     * caller knows the parameters and adds the likeliest cause */
+    const double stat[] = {out->mean_x, out->rms_x, out->pp_x, out->min_x, out->max_x,
+                           out->mean_v, out->rms_v, out->rms_a};
+    for (size_t q = 0; q < sizeof stat / sizeof stat[0]; q++)
+        if (!isfinite(stat[q]))
+            return td_fail(err, TD_ERR_SOLVER,
+                           "the steady-state response is not finite: x, the DTE over the half backlash b, "
+                           "overflows the range of numbers");
     const double *px = rec->px + rec->poincare - steady_periods - 1;
     const double *pv = rec->pv + rec->poincare - steady_periods - 1;
     out->period = td_detect_period(px, pv, steady_periods + 1, sx, sv, PERIOD_TOL, TD_MAX_PERIOD);

@@ -1,6 +1,7 @@
 #include "td_cycle.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -17,6 +18,89 @@ void td_scaling_init(td_scaling *sc, const td_gear *g, const td_path *path, cons
     sc->f_e = p->ste_amplitude_um / p->backlash_um;
     sc->f_a = 0.0;
     sc->phase0 = p->mesh_phase_start;
+}
+
+/* Decades from 1; not finite or not positive counts as the furthest. */
+static double decades(double v)
+{
+    return v > 0.0 && isfinite(v) ? fabs(log10(v)) : 1e3;
+}
+
+/* "2.8e+299" or "not a finite number": a message never shows inf or nan */
+static void show(double v, char *buf, size_t size)
+{
+    if (isfinite(v))
+        snprintf(buf, size, "%.3g", v);
+    else
+        snprintf(buf, size, "not a finite number");
+}
+
+const char *td_scaling_suspect(const td_scaling *sc, const td_params *p, char *why, size_t size)
+{
+    char a[48], b[48];
+    if (p->osc_enabled) {
+        /* the ranges bound every oscillator key: the forcing is the likeliest */
+        double fm = fabs(p->osc_f_m), fe = fabs(p->osc_f_e) * p->osc_omega * p->osc_omega, fa = fabs(p->osc_f_a);
+        const char *key = fe >= fm && fe >= fa ? "oscillator.f_e" : (fa >= fm ? "oscillator.f_a" : "oscillator.f_m");
+        snprintf(why, size, "%s (the largest forcing of the oscillator)", key);
+        return key;
+    }
+    double dm = decades(sc->f_m), de = p->ste_amplitude_um > 0.0 ? decades(sc->f_e) : 0.0;
+    double dw = decades(sc->omega_e);
+    const bool big_m = dm > 3.0 && !(sc->f_m < 1.0), big_e = de > 3.0 && !(sc->f_e < 1.0);
+    show(sc->f_m, a, sizeof a);
+    show(sc->f_e, b, sizeof b);
+    if (big_m && (big_e || p->ste_amplitude_um == 0.0)) {
+        snprintf(why, size,
+                 "operating.backlash_um = %g um: the response x is measured in half backlashes, and "
+                 "F_m / (b k_ref) is %s, e / b is %s",
+                 p->backlash_um, a, b);
+        return "operating.backlash_um";
+    }
+    if (dw >= dm && dw >= de) {
+        show(sc->omega_e, a, sizeof a);
+        snprintf(why, size, "operating.speed_pinion_rpm = %g rpm: the frequency ratio omega_e is %s",
+                 p->speed_pinion_rpm, a);
+        return "operating.speed_pinion_rpm";
+    }
+    if (de > dm) {
+        snprintf(why, size, "operating.ste_amplitude_um = %g um: e / b is %s", p->ste_amplitude_um, b);
+        return "operating.ste_amplitude_um";
+    }
+    snprintf(why, size, "operating.torque_pinion_nm = %g N m: F_m / (b k_ref) is %s", p->torque_pinion_nm, a);
+    return "operating.torque_pinion_nm";
+}
+
+td_status td_scaling_check(const td_scaling *sc, const td_params *p, td_error *err)
+{
+    char v[48], why[512];
+    const char *key = NULL;
+    if (!(sc->m_e_kg > 0.0 && isfinite(sc->m_e_kg))) {
+        show(sc->m_e_kg, v, sizeof v);
+        snprintf(why, sizeof why,
+                 "the equivalent mass m_e (%s kg) must be a positive number: it comes from gear.density_kg_m3 = "
+                 "%g kg/m^3 and gear.face_width_mm = %g mm (solid disks), or from gear.inertia_pinion_kg_m2 and "
+                 "gear.inertia_gear_kg_m2",
+                 v, p->gear_density_kg_m3, p->face_width_mm);
+        key = "gear.density_kg_m3";
+    } else if (!(sc->k_ref_n_per_m > 0.0 && isfinite(sc->k_ref_n_per_m))) {
+        show(sc->k_ref_n_per_m, v, sizeof v);
+        snprintf(why, sizeof why,
+                 "the mean mesh stiffness (%s N/m) must be a positive number: it comes from "
+                 "gear.reduced_modulus_gpa = %g GPa and gear.face_width_mm = %g mm",
+                 v, p->reduced_modulus_gpa, p->face_width_mm);
+        key = "gear.reduced_modulus_gpa";
+    } else if (!(sc->omega_e > 0.0 && isfinite(sc->omega_e) && isfinite(sc->f_m) && isfinite(sc->f_e))) {
+        char s[200];
+        key = td_scaling_suspect(sc, p, s, sizeof s);
+        snprintf(why, sizeof why, "the dimensionless groups of Eq. (7) cannot be formed; the likeliest cause: %s",
+                 s);
+    }
+    if (!key)
+        return TD_OK;
+    td_fail(err, TD_ERR_INVALID, "%s", why);
+    td_error_blame(err, key);
+    return TD_ERR_INVALID;
 }
 
 static td_status alloc_fields(td_cycle *cy, td_error *err)

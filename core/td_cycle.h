@@ -82,6 +82,20 @@ void td_cycle_pair_along(const td_path *path, const td_film_table *film, td_pair
 td_status td_cycle_enhanced(td_cycle *cy, const td_gear *g, const td_path *path, const td_film_table *film,
                             const td_scaling *sc, const td_params *p, int nodes, td_error *err);
 
+/* The preset key most likely to blame when the response in these units
+ * fails or is not finite: the dimensionless group furthest from 1 (in
+ * decades) names it: F_m/(b k_ref) and e/b both far above 1 the backlash b
+ * (it divides both, and x is measured in it), F_m/(b k_ref) alone the
+ * torque, e/b alone the STE amplitude, omega_e the speed; with the
+ * oscillator its own keys. `why` gets the key, its value and the group, in
+ * words, with finite numbers only. */
+const char *td_scaling_suspect(const td_scaling *sc, const td_params *p, char *why, size_t size);
+
+/* TD_ERR_INVALID, naming a key, when the reference quantities (m_e, k_ref,
+ * omega_n) or the groups (omega_e, F_m, F_e) are not finite and positive:
+ * checked before they reach an integrator or a message. */
+td_status td_scaling_check(const td_scaling *sc, const td_params *p, td_error *err);
+
 /* The dimensionless oscillator of [oscillator] (td_params.h): no dimensional
  * scale (m_e = k_ref = omega_n = 1, b = 1 m so that x is in backlash units),
  * omega_e = omega, f_m, f_e, f_a as given, phase 0 at t = 0. */

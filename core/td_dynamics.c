@@ -222,6 +222,34 @@ static td_status advance(integrator *in, double target, double t_stop, td_run_st
 
 
 
+double td_record_bytes(double periods, double samples_per_period)
+{
+    double samples = samples_per_period > 0 ? periods * samples_per_period + 1.0 : 0.0;
+    return samples * (5.0 * sizeof(double) + 1.0) +
+           periods * (2.0 * sizeof(double) + 2.0 * sizeof(int) + 3.0 * sizeof(double)) + 2.0 * sizeof(double);
+}
+
+td_status td_dynamics_check_memory(long periods, int samples_per_period, const char *periods_name,
+                                   const char *samples_name, td_error *err)
+{
+    double bytes = td_record_bytes((double)periods, samples_per_period);
+    if (bytes <= TD_RECORD_MAX_BYTES)
+        return TD_OK;
+    double samples = samples_per_period > 0 ? (double)periods * samples_per_period + 1.0 : 0.0;
+    /* the largest number of periods that fits at this sampling */
+    double fit = floor(TD_RECORD_MAX_BYTES / td_record_bytes(1.0, samples_per_period));
+    td_fail(err, TD_ERR_INVALID,
+            "%ld mesh periods with %d samples per period are %.4g samples, %.3g GB of records, more than the "
+            "limit of %.3g GB: integrate fewer periods (%s; at most %.0f at this sampling) or take fewer "
+            "samples per period (%s)",
+            periods, samples_per_period, samples, bytes / 1e9, TD_RECORD_MAX_BYTES / 1e9, periods_name, fit,
+            samples_name);
+    /* the one further above its default (200 periods, 64 samples) is the likelier mistake */
+    td_error_blame(err, (double)periods / 200.0 >= samples_per_period / 64.0 ? "solver.periods"
+                                                                               : "solver.samples_per_period");
+    return TD_ERR_INVALID;
+}
+
 static td_status alloc_record(td_record *rec, const td_run_opts *opts, double T, td_error *err)
 {
     const int spp = opts->samples_per_period;
@@ -230,14 +258,17 @@ static td_status alloc_record(td_record *rec, const td_run_opts *opts, double T,
     rec->px = malloc((size_t)rec->poincare * 2 * sizeof *rec->px);
     rec->crossings = calloc((size_t)opts->periods * 2, sizeof *rec->crossings);
     rec->mode_time = calloc((size_t)opts->periods * 3, sizeof *rec->mode_time);
+    /* check_opts kept the record below TD_RECORD_MAX_BYTES: the count fits an int */
+    const long samples = spp > 0 ? (long)opts->periods * spp + 1 : 0;
     if (spp > 0) {
-        rec->samples = (int)((long)opts->periods * spp + 1);
-        rec->t = malloc((size_t)rec->samples * 5 * sizeof *rec->t);
-        rec->mode = malloc((size_t)rec->samples);
+        rec->samples = (int)samples;
+        rec->t = malloc((size_t)samples * 5 * sizeof *rec->t);
+        rec->mode = malloc((size_t)samples);
     }
     if (!rec->px || !rec->crossings || !rec->mode_time || (spp > 0 && (!rec->t || !rec->mode))) {
         td_record_free(rec);
-        td_fail(err, TD_ERR_NOMEM, "out of memory for %d samples", rec->samples);
+        td_fail(err, TD_ERR_NOMEM, "out of memory for %ld samples (%.3g GB of records)", samples,
+                td_record_bytes(opts->periods, spp) / 1e9);
         return TD_ERR_NOMEM; /* spelled out: the callers rely on a failure here */
     }
     rec->pv = rec->px + rec->poincare;
@@ -309,9 +340,13 @@ static td_status check_opts(const td_run_opts *o, const td_scaling *sc, td_error
     if (o->samples_per_period < 0 || o->samples_per_period > 4096)
         return td_fail(err, TD_ERR_INVALID, "samples_per_period = %d: need 0..4096", o->samples_per_period);
     if (!(sc->omega_e > 0.0) || !isfinite(sc->omega_e))
-        return td_fail(err, TD_ERR_INVALID, "mesh frequency ratio w_e = %g: need a positive number", sc->omega_e);
+        return td_fail(err, TD_ERR_INVALID, "the mesh frequency ratio w_e (mesh frequency / natural frequency) is %s: "
+                       "it must be a positive number", isfinite(sc->omega_e) ? "not positive" : "not a finite number");
     if (!isfinite(o->x0) || !isfinite(o->v0) || !isfinite(o->t0))
         return td_fail(err, TD_ERR_INVALID, "initial state (%g, %g) at t0 = %g is not finite", o->x0, o->v0, o->t0);
+    td_status st = td_dynamics_check_memory(o->periods, o->samples_per_period, "periods", "samples_per_period", err);
+    if (st != TD_OK)
+        return st;
     return td_dynamics_check_work(sc->omega_e, o->periods, err);
 }
 

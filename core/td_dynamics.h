@@ -56,6 +56,25 @@ typedef struct {
 
 void td_run_opts_default(td_run_opts *o, const td_params *p);
 
+/* Most bytes the sampled records of one run may take (2 GiB): a request
+ * beyond it is refused before anything is allocated, with the count, rather
+ * than left to fail in malloc or, with the kernel's overcommit, to fill
+ * the machine's memory page by page. */
+#define TD_RECORD_MAX_BYTES 2147483648.0
+
+/* Bytes of the record of `periods` mesh periods with `samples_per_period`
+ * samples each (the samples' t, x, v, a, k and mode; the Poincare points,
+ * crossings and mode times per period). In double: no overflow. */
+double td_record_bytes(double periods, double samples_per_period);
+
+/* TD_ERR_INVALID when that record is over TD_RECORD_MAX_BYTES; the
+ * message gives the samples, the bytes and what to change, by the names
+ * the caller's user knows them (periods_name, samples_name: "solver.periods
+ * or --periods", "--sampled"). Blames solver.periods or
+ * solver.samples_per_period, whichever is further above its default. */
+td_status td_dynamics_check_memory(long periods, int samples_per_period, const char *periods_name,
+                                   const char *samples_name, td_error *err);
+
 /* Most integration steps a run may need at least (about 20 s of work):
  * beyond it a request is refused rather than left to run for hours. */
 #define TD_DYNAMICS_MAX_STEPS 1e8

@@ -47,7 +47,10 @@ td_status td_ehl_check_case(const td_ehl_case *c, td_error *err)
                     {"reduced modulus", c->reduced_modulus_pa}, {"viscosity eta0", c->eta0_pa_s},
                     {"density rho0", c->rho0_kg_m3}, {"Eyring stress tau0", c->tau0_pa}};
     for (size_t i = 0; i < sizeof positive / sizeof positive[0]; i++)
-        if (!(positive[i].v > 0.0) || isnan(positive[i].v))
+        if (isnan(positive[i].v)) /* no nan in a message: say what it is (+inf is allowed: tau0 of a Newtonian oil) */
+            return td_fail(err, TD_ERR_INVALID, "EHL: the %s is not a number (it overflowed before the solve)",
+                           positive[i].what);
+        else if (!(positive[i].v > 0.0))
             return td_fail(err, TD_ERR_INVALID, "EHL: the %s is %g; it must be positive", positive[i].what,
                            positive[i].v);
     double ue = 0.5 * (c->u_p_m_s + c->u_g_m_s);
@@ -61,6 +64,19 @@ td_status td_ehl_check_case(const td_ehl_case *c, td_error *err)
     if (!(c->length_scale_m >= 0.0) || !isfinite(c->length_scale_m))
         return td_fail(err, TD_ERR_INVALID, "EHL: length scale %g m; it must be 0 (the Hertz half-width) or positive",
                        c->length_scale_m);
+    /* the Moes parameters of scale(): each input positive and finite can
+     * still give a dimensionless speed that underflows (a speed or a
+     * viscosity of 1e-320) and an M that is not a number */
+    const double ER = c->reduced_modulus_pa * c->radius_m, U = c->eta0_pa_s * ue / ER;
+    const double M = c->load_n_per_m / ER / sqrt(2.0 * U), L = c->alpha_per_pa * c->reduced_modulus_pa * pow(2.0 * U, 0.25);
+    if (!isfinite(M) || !isfinite(L) || !(U > 0.0)) {
+        td_fail(err, TD_ERR_INVALID,
+                "EHL: the dimensionless speed eta0 u_e / (E' R) underflows to %g (u_e = %g m/s, eta0 = %g Pa s): no "
+                "film can be computed; raise operating.speed_pinion_rpm or lubricant.eta0_pa_s",
+                U, ue, c->eta0_pa_s);
+        td_error_blame(err, "operating.speed_pinion_rpm");
+        return TD_ERR_INVALID;
+    }
     return TD_OK;
 }
 

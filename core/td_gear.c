@@ -95,6 +95,17 @@ td_status td_gear_init(td_gear *g, const td_params *p, td_error *err)
 
     /* the rack's tip rounding must fit in its tip land */
     double rho_max = (M_PI / 4.0 - hf * tan(alpha)) * cos(alpha) / (1.0 - sin(alpha));
+    if (rho_max <= 0.0) {
+        /* no root radius fits (not even 0): the advice is about the keys that did it */
+        td_fail(err, TD_ERR_GEOMETRY,
+                "[gear] dedendum_coefficient = %g is too deep for pressure_angle_deg = %g: the basic rack's "
+                "tooth comes to a point before its tip, leaving no tip land for any root radius (h_fP tan(alpha) "
+                "must be below pi/4: a dedendum_coefficient below %.4g at this pressure angle, or a smaller "
+                "pressure angle for this dedendum)",
+                hf, p->pressure_angle_deg, M_PI / 4.0 / tan(alpha));
+        td_error_blame(err, "gear.dedendum_coefficient");
+        return TD_ERR_GEOMETRY;
+    }
     if (rho > rho_max)
         return blame(err, "gear.root_radius_coefficient",
                      "[gear] root_radius_coefficient = %g does not fit the basic rack's tip: at "

@@ -1,5 +1,6 @@
 #include "td_pipeline.h"
 
+#include <stdio.h>
 #include <string.h>
 #include <time.h>
 
@@ -75,6 +76,10 @@ td_status td_model_build(td_model *m, const td_params *p, td_film_cache *cache, 
         return TD_OK;
     }
     td_scaling_init(&m->scaling, &m->gear, &m->path, p);
+    if ((st = td_scaling_check(&m->scaling, p, err)) != TD_OK) {
+        td_model_free(m);
+        return st;
+    }
     if (p->film_stiffness || p->normal_damping || p->tangential_damping) {
         if (cache)
             st = td_film_cache_get(cache, &m->gear, &m->path, p, progress, &m->film, &m->film_origin, m->film_note,
@@ -100,17 +105,27 @@ td_status td_model_build(td_model *m, const td_params *p, td_film_cache *cache, 
     return TD_OK;
 }
 
+void td_model_blame(const td_model *m, td_error *err)
+{
+    if (!err || (err->code != TD_ERR_SOLVER && err->code != TD_ERR_NOCONV))
+        return;
+    char why[256];
+    const char *key = td_scaling_suspect(&m->scaling, &m->params, why, sizeof why);
+    size_t n = strlen(err->msg);
+    snprintf(err->msg + n, sizeof err->msg - n, "; the likeliest cause: %s", why);
+    td_error_blame(err, key);
+}
+
 td_status td_model_run(const td_model *m, td_run_result *r, const td_progress *progress, td_error *err)
 {
     memset(r, 0, sizeof *r);
     td_run_opts o;
     td_run_opts_default(&o, &m->params);
     td_status st = td_dynamics_run(&m->cycle, &m->scaling, &o, &r->rec, progress, err);
-    if (st != TD_OK)
-        return st;
-    st = td_analyse(&r->rec, m->params.steady_periods, &r->steady, err);
-    if (st != TD_OK)
+    if (st == TD_OK && (st = td_analyse(&r->rec, m->params.steady_periods, &r->steady, err)) != TD_OK)
         td_record_free(&r->rec);
+    if (st != TD_OK)
+        td_model_blame(m, err);
     return st;
 }
 

@@ -51,7 +51,14 @@ td_status td_model_build(td_model *m, const td_params *p, td_film_cache *cache, 
                          td_error *err);
 void td_model_free(td_model *m);
 
-/* Integrates from rest over params.periods and analyses the steady window. */
+/* Adds to the message of a failed integration or analysis (a solver
+ * error, a response that is not finite) the preset key most likely
+ * responsible (td_scaling_suspect) and blames it. */
+void td_model_blame(const td_model *m, td_error *err);
+
+/* Integrates from rest over params.periods and analyses the steady window.
+ * A failure of the integration or a result that is not finite is an error
+ * (td_model_blame names the key), never a result. */
 td_status td_model_run(const td_model *m, td_run_result *r, const td_progress *progress, td_error *err);
 void td_run_result_free(td_run_result *r);
 

@@ -154,7 +154,8 @@ td_status td_stepper_init(td_stepper *s, const td_cycle *cy, const td_scaling *s
         return td_fail(err, TD_ERR_INVALID, "tolerances rtol = %g, atol = %g: need 0 < rtol <= 0.01 and atol > 0",
                        rtol, atol);
     if (!(sc->omega_e > 0.0) || !isfinite(sc->omega_e))
-        return td_fail(err, TD_ERR_INVALID, "mesh frequency ratio w_e = %g: need a positive number", sc->omega_e);
+        return td_fail(err, TD_ERR_INVALID, "the mesh frequency ratio w_e (mesh frequency / natural frequency) is %s: "
+                       "it must be a positive number", isfinite(sc->omega_e) ? "not positive" : "not a finite number");
     s->n = 2 + 2 * tangents;
     s->rtol = rtol;
     s->atol = atol;

@@ -385,6 +385,48 @@ static void regime_from_a_record(void **state)
     assert_int_equal(s.regime, TD_REGIME_DOUBLE_SIDED);
 }
 
+/* ---- issue 13: numbers ---- */
+
+/* x of order 1e300: (x - mean)^2 overflows, so the rms would be inf. A
+ * statistic that is not finite is a failed analysis (before: TD_OK, rms inf). */
+static void statistics_that_are_not_finite_are_an_error(void **state)
+{
+    (void)state;
+    td_record rec;
+    memset(&rec, 0, sizeof rec);
+    double t[17], x[17], vv[17], a[17], k[17], px[5], pv[5];
+    int crossings[8] = {0};
+    rec.samples = 17;
+    rec.t = t;
+    rec.x = x;
+    rec.v = vv;
+    rec.a = a;
+    rec.k = k;
+    rec.poincare = 5;
+    rec.px = px;
+    rec.pv = pv;
+    rec.crossings = crossings;
+    for (int i = 0; i < 17; i++) {
+        t[i] = i;
+        x[i] = 1e300 * (3.0 + sin(M_PI * i / 2.0));
+        vv[i] = a[i] = k[i] = 0.0;
+    }
+    for (int i = 0; i < 5; i++) {
+        px[i] = x[4 * i];
+        pv[i] = 0.0;
+    }
+    td_steady s;
+    td_error err;
+    assert_int_equal(td_analyse(&rec, 2, &s, &err), TD_ERR_SOLVER);
+    assert_non_null(strstr(err.msg, "not finite"));
+    for (int i = 0; i < 17; i++)
+        x[i] *= 1e-300; /* the same motion at a scale that fits */
+    for (int i = 0; i < 5; i++)
+        px[i] = x[4 * i];
+    assert_int_equal(td_analyse(&rec, 2, &s, &err), TD_OK);
+    assert_true(fabs(s.rms_x - 1.0 / sqrt(2.0)) < 1e-12);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -395,6 +437,7 @@ int main(void)
         cmocka_unit_test(settling_and_overshoot_of_the_linear_oscillator),
         cmocka_unit_test(chaos_never_settles),
         cmocka_unit_test(regime_from_a_record),
+        cmocka_unit_test(statistics_that_are_not_finite_are_an_error),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -517,6 +517,35 @@ static const cat_case cases[] = {
 
     /* ---- no command ---- */
     {"unknown_command", NULL, 0, 2, {"frobnicate"}, {"unknown command 'frobnicate'"}},
+
+    /* ---- issue 13: numbers ---- */
+    /* a result that is not finite is a failed computation naming the key (before: rms inf, exit 0) */
+    {"num_backlash_overflow", NULL, 0, 1, {"run", "--set", "operating.backlash_um=1e-300"},
+     {"not finite", "operating.backlash_um = 1e-300"}},
+    {"num_backlash_overflow_json", NULL, 0, 1, {"run", "--set", "operating.backlash_um=1e-300", "--json"},
+     {"not finite", "operating.backlash_um"}},
+    /* records refused by count before allocating (before: "out of memory for 0 samples"; 600: 25 GB allocated) */
+    {"num_records_2000", NULL, 0, 1, {"run", "--periods", "1000000", "--set", "solver.samples_per_period=2000"},
+     {"2e+09 samples", "82 GB", "fewer samples per period"}},
+    {"num_records_600", NULL, 0, 1, {"run", "--periods", "1000000", "--set", "solver.samples_per_period=600",
+     "--json"}, {"6e+08 samples", "24.6 GB", "integrate fewer periods"}},
+    /* floors where the derived numbers underflowed (before: "the load is -nan", "w_e = -nan") */
+    {"num_face_width_tiny", NULL, 0, 1, {"ehl", "--set", "gear.face_width_mm=1e-320"},
+     {"face_width_mm", "[0.001, 5000]"}},
+    {"num_modulus_tiny", NULL, 0, 1, {"film", "--set", "gear.reduced_modulus_gpa=1e-320", "--json"},
+     {"reduced_modulus_gpa", "[0.1, 2000]"}},
+    {"num_density_tiny", NULL, 0, 1, {"run", "--set", "gear.density_kg_m3=1e-320"}, {"density_kg_m3", "[100, 50000]"}},
+    {"num_torque_tiny", NULL, 0, 1, {"run", "--set", "operating.torque_pinion_nm=1e-300"},
+     {"torque_pinion_nm", "[0.001, 10000000]"}},
+    {"num_speed_underflow_ehl", NULL, 0, 1, {"ehl", "--set", "operating.speed_pinion_rpm=1e-320"},
+     {"underflows", "operating.speed_pinion_rpm"}},
+    {"num_speed_underflow_run", NULL, 0, 1, {"run", "--set", "operating.speed_pinion_rpm=1e-320"},
+     {"cannot be formed", "operating.speed_pinion_rpm"}},
+    {"num_eta0_underflow", NULL, 0, 1, {"ehl", "--set", "lubricant.eta0_pa_s=1e-320"},
+     {"underflows", "lubricant.eta0_pa_s"}},
+    /* advice the user can follow (before: "root_radius_coefficient ... at most -0.1778") */
+    {"num_dedendum_deep", NULL, 0, 1, {"run", "--set", "gear.dedendum_coefficient=2.5"},
+     {"dedendum_coefficient = 2.5", "below 2.158"}},
 };
 
 #define NCASES ((int)(sizeof cases / sizeof cases[0]))
@@ -594,6 +623,20 @@ static int expand(const cat_case *c, const char **argv, char store[][512], char 
     return n;
 }
 
+/* "nan" or "inf" as a word of their own (as printf writes them), not in "infinite" or "information" */
+static bool shows_non_finite(const char *text)
+{
+    static const char *const words[] = {"nan", "inf"};
+    for (int w = 0; w < 2; w++)
+        for (const char *s = strstr(text, words[w]); s; s = strstr(s + 1, words[w])) {
+            bool before = s > text && ((s[-1] >= 'a' && s[-1] <= 'z') || (s[-1] >= 'A' && s[-1] <= 'Z'));
+            bool after = (s[3] >= 'a' && s[3] <= 'z') || (s[3] >= 'A' && s[3] <= 'Z');
+            if (!before && !after)
+                return true;
+        }
+    return false;
+}
+
 static void check_case(const cat_case *c, const proc *p, const char *before, int *failures)
 {
     char why[4096] = "";
@@ -612,6 +655,12 @@ static void check_case(const cat_case *c, const proc *p, const char *before, int
     for (int k = 0; k < 3 && c->expect[k]; k++)
         if (!strstr(p->text[1], c->expect[k]))
             WHY("the message lacks \"%s\"; ", c->expect[k]);
+    /* a message may quote what the user wrote ("--x0 inf"), never compute it */
+    bool quoted = c->text && shows_non_finite(c->text);
+    for (int k = 0; k < MAX_ARGS && c->args[k]; k++)
+        quoted = quoted || shows_non_finite(c->args[k]);
+    if (!quoted && shows_non_finite(p->text[1]))
+        WHY("the message shows nan or inf; ");
     if (before) {
         char *after = snapshot();
         if (strcmp(before, after) != 0)

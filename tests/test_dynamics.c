@@ -4,6 +4,7 @@
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -426,6 +427,95 @@ static void dp45_free_flight_and_linear_limit(void **state)
     td_cycle_free(&cy);
 }
 
+/* ---- issue 13: numbers ---- */
+
+/* 41 bytes a sample (t, x, v, a, k and the mode byte): 1e6 periods of 2000
+ * samples are 2e9 samples, 82 GB, far over the 2 GiB limit; 200 x 64 (the
+ * defaults) are 0.5 MB. Refused by count, before anything is allocated
+ * (before, the int count overflowed and the message said "0 samples"). */
+static void records_that_cannot_be_held_are_refused(void **state)
+{
+    (void)state;
+    td_error err;
+    assert_int_equal(td_dynamics_check_memory(200, 64, "periods", "samples", &err), TD_OK);
+    assert_int_equal(td_dynamics_check_memory(1000000, 0, "periods", "samples", &err), TD_OK);
+    assert_int_equal(td_dynamics_check_memory(1000000, 2000, "solver.periods", "solver.samples_per_period", &err),
+                     TD_ERR_INVALID);
+    assert_non_null(strstr(err.msg, "2e+09 samples"));
+    assert_non_null(strstr(err.msg, "82 GB"));
+    assert_non_null(strstr(err.msg, "solver.samples_per_period"));
+    assert_string_equal(err.key, "solver.periods");
+    /* 600 samples: 6e8 samples, 24.6 GB (before: allocated, and the run went on) */
+    assert_int_equal(td_dynamics_check_memory(1000000, 600, "p", "s", &err), TD_ERR_INVALID);
+    assert_non_null(strstr(err.msg, "24.6 GB"));
+    /* the integrator itself refuses it */
+    td_cycle cy;
+    assert_int_equal(td_cycle_constant(&cy, 1.0, 0.1, &err), TD_OK);
+    td_scaling sc = plain_scaling(0.5, 0.0, 0.5);
+    td_run_opts o = opts(1000000, 4096, 0.0, 0.0);
+    td_record rec;
+    assert_int_equal(td_dynamics_run(&cy, &sc, &o, &rec, NULL, &err), TD_ERR_INVALID);
+    assert_non_null(strstr(err.msg, "4.096e+09 samples"));
+    assert_null(rec.t);
+    td_cycle_free(&cy);
+}
+
+static bool prints_non_finite(const char *msg)
+{
+    return strstr(msg, "nan") || strstr(msg, "inf ") || strstr(msg, "inf,") || strstr(msg, "inf)") ||
+           strstr(msg, "= inf") || strstr(msg, "-inf");
+}
+
+/* A backlash of 1e-300 um: F_m / (b k) = 2.8e300 and x, in units of b,
+ * overflows its squares (before: rms inf printed, exit 0). A failed run,
+ * naming operating.backlash_um, the key that divides both groups. */
+static void a_response_that_overflows_names_the_key(void **state)
+{
+    (void)state;
+    td_params p;
+    td_params_default(&p);
+    p.backlash_um = 1e-300;
+    td_model m;
+    td_error err;
+    assert_int_equal(td_model_build(&m, &p, NULL, NULL, &err), TD_OK);
+    td_run_result r;
+    assert_int_equal(td_model_run(&m, &r, NULL, &err), TD_ERR_SOLVER);
+    assert_string_equal(err.key, "operating.backlash_um");
+    assert_non_null(strstr(err.msg, "not finite"));
+    assert_non_null(strstr(err.msg, "operating.backlash_um = 1e-300"));
+    assert_false(prints_non_finite(err.msg));
+    td_model_free(&m);
+}
+
+/* The reference quantities checked before they reach the integrator or a
+ * message: an equivalent mass of 0 (a density that underflows the disk
+ * inertias) and a NaN frequency ratio (before: "w_e = -nan") name a key. */
+static void a_scaling_that_cannot_be_formed_names_a_key(void **state)
+{
+    (void)state;
+    td_params p;
+    td_params_default(&p);
+    td_scaling sc = plain_scaling(0.14, 1.5, 0.24);
+    sc.m_e_kg = 1.8;
+    sc.k_ref_n_per_m = 1.2e9;
+    sc.omega_n_rad_s = 26000.0;
+    td_error err;
+    assert_int_equal(td_scaling_check(&sc, &p, &err), TD_OK);
+    sc.m_e_kg = 0.0;
+    assert_int_equal(td_scaling_check(&sc, &p, &err), TD_ERR_INVALID);
+    assert_string_equal(err.key, "gear.density_kg_m3");
+    sc.m_e_kg = 1.8;
+    sc.omega_e = NAN;
+    assert_int_equal(td_scaling_check(&sc, &p, &err), TD_ERR_INVALID);
+    assert_string_equal(err.key, "operating.speed_pinion_rpm");
+    assert_false(prints_non_finite(err.msg));
+    sc.omega_e = 0.24;
+    sc.f_m = HUGE_VAL;
+    assert_int_equal(td_scaling_check(&sc, &p, &err), TD_ERR_INVALID);
+    assert_string_equal(err.key, "operating.torque_pinion_nm");
+    assert_false(prints_non_finite(err.msg));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -439,6 +529,9 @@ int main(void)
         cmocka_unit_test(dp45_matches_arkode),
         cmocka_unit_test(dp45_cancellation_and_bad_input),
         cmocka_unit_test(dp45_free_flight_and_linear_limit),
+        cmocka_unit_test(records_that_cannot_be_held_are_refused),
+        cmocka_unit_test(a_response_that_overflows_names_the_key),
+        cmocka_unit_test(a_scaling_that_cannot_be_formed_names_a_key),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -772,9 +772,33 @@ static void bad_input(void **state)
     td_ehl_free(s);
 }
 
+/* ---- issue 13: numbers ---- */
+
+/* Every input positive and finite, and yet eta0 = 1e-320 Pa s makes the
+ * dimensionless speed U underflow and M = W / sqrt(2U) infinite: refused
+ * before the solve, naming keys, no inf in the message (before: "EHL solver
+ * diverged ... M = inf, L = 0"). A NaN load says so in words (before: "the
+ * load is -nan"). */
+static void cases_whose_numbers_cannot_be_formed_are_refused(void **state)
+{
+    (void)state;
+    td_ehl_case c = moes_case(10.0, 10.0);
+    td_error err;
+    assert_int_equal(td_ehl_check_case(&c, &err), TD_OK);
+    c.eta0_pa_s = 1e-320;
+    assert_int_equal(td_ehl_check_case(&c, &err), TD_ERR_INVALID);
+    assert_non_null(strstr(err.msg, "lubricant.eta0_pa_s"));
+    assert_null(strstr(err.msg, "inf"));
+    c = moes_case(10.0, 10.0);
+    c.load_n_per_m = NAN;
+    assert_int_equal(td_ehl_check_case(&c, &err), TD_ERR_INVALID);
+    assert_null(strstr(err.msg, "nan"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(cases_whose_numbers_cannot_be_formed_are_refused),
         cmocka_unit_test(formulas_sample_values),
         cmocka_unit_test(table1_points_converge_with_load_balance),
         cmocka_unit_test(hertz_pressure_deforms_flat),

@@ -5,6 +5,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include <cmocka.h>
 
@@ -176,6 +177,32 @@ static void root_fillet(void **state)
     }
 }
 
+/* ---- issue 13: numbers ---- */
+
+/* A dedendum of 2.5 at 20 deg: h_fP tan(alpha) = 0.91 > pi/4, the rack's
+ * tooth is pointed before its tip and no root radius fits (rho_max < 0).
+ * The advice names the key that did it and a bound the user can set:
+ * pi / (4 tan 20 deg) = 2.158 (before: "root_radius_coefficient at most
+ * -0.1778", a negative bound for a key left at its default). */
+static void advice_the_user_can_follow(void **state)
+{
+    (void)state;
+    td_params p;
+    td_params_default(&p);
+    p.dedendum_coefficient = 2.5;
+    td_gear g;
+    td_error err;
+    assert_int_equal(td_gear_init(&g, &p, &err), TD_ERR_GEOMETRY);
+    assert_string_equal(err.key, "gear.dedendum_coefficient");
+    assert_non_null(strstr(err.msg, "below 2.158"));
+    assert_null(strstr(err.msg, "-0."));
+    /* a root radius that is too large for a possible rack keeps its own message */
+    td_params_default(&p);
+    p.root_radius_coefficient = 0.9;
+    assert_int_equal(td_gear_init(&g, &p, &err), TD_ERR_GEOMETRY);
+    assert_string_equal(err.key, "gear.root_radius_coefficient");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -183,6 +210,7 @@ int main(void)
         cmocka_unit_test(kinematics),          cmocka_unit_test(inertia_and_mass),
         cmocka_unit_test(pairs_in_contact),    cmocka_unit_test(tooth_thickness),
         cmocka_unit_test(root_fillet),
+        cmocka_unit_test(advice_the_user_can_follow),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

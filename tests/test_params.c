@@ -5,6 +5,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <string.h>
 
 #include <cmocka.h>
@@ -102,9 +103,8 @@ static void ranges_and_types(void **state)
     double v;
     td_error err;
     /* zero and negative sizes, loads, speeds, viscosity */
-    const char *positive[][2] = {{"gear", "module_mm"},          {"gear", "face_width_mm"},
-                                 {"operating", "torque_pinion_nm"}, {"operating", "speed_pinion_rpm"},
-                                 {"lubricant", "eta0_pa_s"},       {"operating", "backlash_um"}};
+    const char *positive[][2] = {{"gear", "module_mm"}, {"operating", "speed_pinion_rpm"},
+                                 {"lubricant", "eta0_pa_s"}, {"operating", "backlash_um"}};
     for (size_t i = 0; i < sizeof positive / sizeof positive[0]; i++) {
         assert_int_equal(parse(positive[i][0], positive[i][1], "0", &v, &err), TD_ERR_INVALID);
         assert_non_null(strstr(err.msg, "in (0, "));
@@ -157,6 +157,35 @@ static void relations(void **state)
     assert_int_equal(td_params_check_relations(&p, &err), TD_ERR_INVALID);
 }
 
+/* ---- issue 13: numbers ---- */
+
+/* Keys whose small values made the derived quantities underflow (a face
+ * width, modulus or density of 1e-320 gave "the load is -nan" and "w_e =
+ * -nan"; a torque of 1e-300 an ISO 6336 stiffness of 1e-67 N/m) have a
+ * physical floor, closed, said in the range. */
+static void sizes_and_loads_have_a_floor(void **state)
+{
+    (void)state;
+    const struct {
+        const char *section, *key, *floor, *below;
+    } keys[] = {{"gear", "face_width_mm", "[0.001, ", "0.0009"},
+                {"gear", "reduced_modulus_gpa", "[0.1, ", "0.09"},
+                {"gear", "density_kg_m3", "[100, ", "99"},
+                {"operating", "torque_pinion_nm", "[0.001, ", "0.0009"}};
+    for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
+        double v;
+        td_error err;
+        assert_int_equal(parse(keys[i].section, keys[i].key, "1e-320", &v, &err), TD_ERR_INVALID);
+        assert_non_null(strstr(err.msg, keys[i].floor));
+        assert_int_equal(parse(keys[i].section, keys[i].key, keys[i].below, &v, &err), TD_ERR_INVALID);
+        assert_int_equal(parse(keys[i].section, keys[i].key, "0", &v, &err), TD_ERR_INVALID);
+        /* the floor itself is allowed */
+        char text[32];
+        snprintf(text, sizeof text, "%.*s", (int)(strlen(keys[i].floor) - 3), keys[i].floor + 1);
+        assert_int_equal(parse(keys[i].section, keys[i].key, text, &v, &err), TD_OK);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -165,6 +194,7 @@ int main(void)
         cmocka_unit_test(strict_numbers),
         cmocka_unit_test(ranges_and_types),
         cmocka_unit_test(relations),
+        cmocka_unit_test(sizes_and_loads_have_a_floor),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
