@@ -113,6 +113,9 @@ static void json_run_fields(td_json *j, const td_model *m, const td_run_result *
     json_kv_number(j, "steady_min_x", s->min_x);
     json_kv_number(j, "steady_max_x", s->max_x);
     json_kv_string(j, "regime", td_regime_name(s->regime));
+    /* physically possible (docs/model.md, Validity); validity: why not, "" when valid */
+    json_kv_bool(j, "valid", r->valid);
+    json_kv_string(j, "validity", r->validity);
     json_kv_int(j, "period", s->period);
     /* null when not settled (json_number writes NaN as null) */
     json_kv_number(j, "settling_periods", s->settling_periods);
@@ -193,6 +196,8 @@ static void print_summary(const td_model *m, const td_run_result *r, const char 
            sc->m_e_kg, sc->omega_n_rad_s, sc->omega_e, sc->f_m, sc->f_e);
     printf("  steady state    last %d periods: mean x %.5f, rms %.5f, p-p %.5f (min %.4f, max %.4f)\n",
            s->steady_periods, s->mean_x, s->rms_x, s->pp_x, s->min_x, s->max_x);
+    if (!r->valid)
+        printf("  WARNING         not physical: %s\n", r->validity);
     if (s->period > 0)
         printf("  motion          period-%d, %s\n", s->period, td_regime_name(s->regime));
     else
@@ -259,6 +264,9 @@ static void print_comparison(const td_model *m, const td_run_result *r, int coun
         printf("  %-13s %6s %8s %8s %7s %9.5f %9.5f %9.5f %9.5f %-13s %8.1f\n", td_model_name(&m[i].params), period,
                settled, peak, at, s->mean_x, s->rms_x, s->pp_x, s->min_x, td_regime_name(s->regime), r[i].rec.run_ms);
     }
+    for (int i = 0; i < count; i++)
+        if (!r[i].valid)
+            printf("  WARNING %s: not physical: %s\n", td_model_name(&m[i].params), r[i].validity);
     printf("  (settled: mesh periods from rest after which |x(t) - x(t - pT)| < %g b to the end, p the period;\n"
            "   1st peak: the first maximum of x and its time in mesh periods; last %d of %d periods analysed)\n",
            TD_SETTLING_TOL, r[0].steady.steady_periods, r[0].rec.poincare - 1);

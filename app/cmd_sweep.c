@@ -142,6 +142,17 @@ static void json_branch_fields(td_json *j, const td_sweep_result *r, const td_sw
         json_int(j, b->steps[i]);
     json_end_array(j);
     json_settling(j, "settling_periods", b->settling, r->n);
+    /* per value: false when not physical or failed (its numbers then null), with the reason; "" when valid */
+    json_key(j, "valid");
+    json_begin_array(j);
+    for (int i = 0; i < r->n; i++)
+        json_bool(j, b->valid[i] > 0);
+    json_end_array(j);
+    json_key(j, "validity");
+    json_begin_array(j);
+    for (int i = 0; i < r->n; i++)
+        json_string(j, b->validity[i]);
+    json_end_array(j);
 }
 
 static void json_branch(td_json *j, const td_sweep_result *r, const td_sweep_branch *b, const td_sweep_branch *c,
@@ -216,6 +227,12 @@ static void print_json(const td_sweep_result *r, const char *label)
 
 static void print_cell(const td_sweep_branch *b, int i, bool lyapunov)
 {
+    if (b->valid[i] < 0) {
+        printf("  %6s %-12s %9s %9s", "failed", "-", "-", "-");
+        if (lyapunov)
+            printf(" %9s", "-");
+        return;
+    }
     char period[16];
     if (b->period[i] > 0)
         snprintf(period, sizeof period, "%d", b->period[i]);
@@ -224,6 +241,30 @@ static void print_cell(const td_sweep_branch *b, int i, bool lyapunov)
     printf("  %6s %-12s %9.5f %9.5f", period, td_regime_name(b->regime[i]), b->rms_x[i], b->amplitude[i]);
     if (lyapunov)
         printf(" %9.5f", b->lyapunov[i]);
+}
+
+/* One WARNING line per value that is not valid, at most 12 per direction and model. */
+static void print_validity(const td_sweep_result *r)
+{
+    for (int k = 0; k < 4; k++) {
+        const bool has = (k % 2 == 0 ? r->has_up : r->has_down) && (k < 2 || r->has_compare);
+        const td_sweep_branch *b = k == 0 ? &r->up : k == 1 ? &r->down : k == 2 ? &r->compare_up : &r->compare_down;
+        if (!has)
+            continue;
+        int bad = 0;
+        for (int i = 0; i < r->n; i++) {
+            if (b->valid[i] > 0)
+                continue;
+            if (bad++ < 12)
+                printf("  WARNING %s%s, %s = %.8g: %s%s\n", k % 2 == 0 ? "up" : "down",
+                       k < 2 ? "" : " (conventional)", r->param.name, r->values[i],
+                       b->valid[i] < 0 ? "" : "not physical: ", b->validity[i]);
+        }
+        if (bad > 12)
+            printf("  WARNING and %d more values of this direction are not valid (see valid and validity in --json, "
+                   "--csv)\n",
+                   bad - 12);
+    }
 }
 
 static void print_table(const td_sweep_result *r, const char *label)
@@ -259,6 +300,7 @@ static void print_table(const td_sweep_result *r, const char *label)
         printf("  hysteresis: up and down differ (first-harmonic amplitude > 5 %%) from %.8g to %.8g\n", lo, hi);
     else if (r->has_up && r->has_down)
         printf("  no hysteresis: up and down agree within 5 %%\n");
+    print_validity(r);
 }
 
 static void period_text(int period, char *buf, size_t size)
@@ -333,6 +375,7 @@ static void print_compare_table(const td_sweep_result *r, const char *label)
                 printf(" %.6g", r->values[i]);
         printf("%s\n", changed > 12 ? " ..." : "");
     }
+    print_validity(r);
 }
 
 int cmd_sweep(int argc, char **argv)
@@ -454,6 +497,23 @@ int cmd_sweep(int argc, char **argv)
             print_compare_table(&r, label);
         else
             print_table(&r, label);
+    }
+    /* values whose computation failed: the outputs hold them, flagged, and the sweep fails */
+    int failed = td_sweep_failed(&r);
+    if (failed && rc == TD_EXIT_OK) {
+        const td_sweep_branch *bs[4] = {&r.up, &r.down, &r.compare_up, &r.compare_down};
+        for (int k = 0, shown = 0; k < 4; k++) {
+            if (!(k % 2 == 0 ? r.has_up : r.has_down) || (k >= 2 && !r.has_compare))
+                continue;
+            for (int i = 0; i < r.n; i++)
+                if (bs[k]->valid[i] < 0 && shown++ < 12)
+                    cli_error(&cli, "warning: %s sweep%s, %s = %.10g: %s", k % 2 == 0 ? "up" : "down",
+                              k < 2 ? "" : " (conventional)", r.param.name, r.values[i], bs[k]->validity[i]);
+        }
+        cli_error(&cli, "%d of the values swept failed (valid false, their numbers null in --json and empty in "
+                        "--csv); the others are complete",
+                  failed);
+        rc = TD_EXIT_FAIL;
     }
     td_sweep_free(&r);
     return rc;

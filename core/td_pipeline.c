@@ -1,5 +1,6 @@
 #include "td_pipeline.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -105,6 +106,40 @@ td_status td_model_build(td_model *m, const td_params *p, td_film_cache *cache, 
     return TD_OK;
 }
 
+bool td_model_validity(const td_model *m, double min_x, double max_x, char *why, size_t size)
+{
+    if (size)
+        why[0] = '\0';
+    if (m->params.osc_enabled)
+        return true;
+    const td_gear *g = &m->gear;
+    const double b = m->scaling.backlash_m;
+    /* the thinner tooth at its pitch circle: the one that gives first */
+    double s0 = td_gear_tooth_thickness(g, 0, g->r_pitch_m[0]), s1 = td_gear_tooth_thickness(g, 1, g->r_pitch_m[1]);
+    const double s = s0 < s1 ? s0 : s1;
+    /* the teeth deflect by x - 1 (drive side) or -1 - x (back side) half backlashes */
+    const double drive = (max_x - 1.0) * b, back = (-1.0 - min_x) * b;
+    const double defl = drive > back ? drive : back;
+    if (defl > TD_DEFLECTION_MAX_FRACTION * s) {
+        snprintf(why, size,
+                 "the teeth would deflect by %.4g um on the %s side (x = %.4g b), %.3g %% of the tooth thickness "
+                 "at the pitch circle (%.4g mm); beyond %.0f %% no gear material stays elastic and the linear mesh "
+                 "stiffness of Eq. (7) does not hold",
+                 defl * 1e6, drive > back ? "drive" : "back", drive > back ? max_x : min_x, 100.0 * defl / s, s * 1e3,
+                 100.0 * TD_DEFLECTION_MAX_FRACTION);
+        return false;
+    }
+    const double dte = fmax(fabs(min_x), fabs(max_x)) * b;
+    if (dte > s) {
+        snprintf(why, size,
+                 "the DTE reaches %.4g um (x = %.4g b), more than the tooth thickness at the pitch circle (%.4g mm): "
+                 "the backlash (operating.backlash_um = %g) is wider than a tooth",
+                 dte * 1e6, fabs(min_x) > fabs(max_x) ? min_x : max_x, s * 1e3, m->params.backlash_um);
+        return false;
+    }
+    return true;
+}
+
 void td_model_blame(const td_model *m, td_error *err)
 {
     if (!err || (err->code != TD_ERR_SOLVER && err->code != TD_ERR_NOCONV))
@@ -126,6 +161,8 @@ td_status td_model_run(const td_model *m, td_run_result *r, const td_progress *p
         td_record_free(&r->rec);
     if (st != TD_OK)
         td_model_blame(m, err);
+    else
+        r->valid = td_model_validity(m, r->steady.min_x, r->steady.max_x, r->validity, sizeof r->validity);
     return st;
 }
 

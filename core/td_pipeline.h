@@ -29,9 +29,19 @@ typedef struct {
     double build_ms;
 } td_model;
 
+/* Physically possible, as far as the gear pair can tell (docs/model.md,
+ * "Validity"): the teeth deflect by at most TD_DEFLECTION_MAX_FRACTION of
+ * the thinner tooth's thickness at its pitch circle (beyond it no gear
+ * material is elastic, and Eq. (7)'s linear mesh stiffness describes
+ * nothing), and the DTE is no larger than that thickness. */
+#define TD_DEFLECTION_MAX_FRACTION 0.05
+#define TD_VALIDITY_MAX 384
+
 typedef struct {
     td_record rec;
     td_steady steady;
+    bool valid;                       /* td_model_validity of the steady window */
+    char validity[TD_VALIDITY_MAX];   /* why not, when !valid; else empty */
 } td_run_result;
 
 /* Name of the model the three switches select: conventional, stiffness,
@@ -50,6 +60,12 @@ td_status td_model_select(td_params *p, const char *name, td_error *err);
 td_status td_model_build(td_model *m, const td_params *p, td_film_cache *cache, const td_progress *progress,
                          td_error *err);
 void td_model_free(td_model *m);
+
+/* Whether a response whose x (the DTE over b) spans [min_x, max_x] is
+ * physically possible for the gear pair of m; when not, why (with the
+ * numbers, in um and mm) in `why`. Always true for the oscillator, which has
+ * no teeth. */
+bool td_model_validity(const td_model *m, double min_x, double max_x, char *why, size_t size);
 
 /* Adds to the message of a failed integration or analysis (a solver
  * error, a response that is not finite) the preset key most likely

@@ -166,7 +166,30 @@ static td_status run_point(const td_model *m, const td_sweep_opts *o, double *x,
         sweep_add_done(sh, rp.units);
     }
     b->steps[i] = steps;
+    b->valid[i] = td_model_validity(m, b->min_x[i], b->max_x[i], b->validity[i], TD_VALIDITY_MAX) ? 1 : 0;
     return TD_OK;
+}
+
+/* A value whose computation failed: no numbers, the reason kept. */
+static void mark_failed(td_sweep_branch *b, int i, int points, const char *why)
+{
+    double *f[] = {b->mean_x, b->rms_x, b->pp_x, b->min_x, b->max_x, b->amplitude, b->dynamic_factor,
+                   b->separation_fraction, b->back_contact_fraction, b->lyapunov};
+    for (size_t q = 0; q < sizeof f / sizeof f[0]; q++)
+        f[q][i] = NAN;
+    for (int j = 0; j < points; j++)
+        b->poincare_x[(size_t)i * points + j] = b->poincare_v[(size_t)i * points + j] = NAN;
+    b->period[i] = 0;
+    b->settling[i] = -1;
+    b->valid[i] = -1;
+    snprintf(b->validity[i], TD_VALIDITY_MAX, "failed: %s", why);
+}
+
+/* A failure that belongs to one value (the integrator, a result that is not
+ * finite) rather than to the sweep (cancelled, out of memory). */
+static bool fails_one_value(td_status st)
+{
+    return st == TD_ERR_SOLVER || st == TD_ERR_NOCONV;
 }
 
 /* ---- results ---- */
@@ -179,6 +202,10 @@ static void branch_free(td_sweep_branch *b)
     free(b->poincare_x);
     free(b->steps);
     free(b->settling);
+    free(b->valid);
+    free(b->validity);
+    b->valid = NULL;
+    b->validity = NULL;
     b->settling = NULL;
     b->period = NULL;
     b->regime = NULL;
@@ -197,7 +224,10 @@ static bool branch_alloc(td_sweep_branch *b, int n, int points)
     b->settling = calloc((size_t)n, sizeof *b->settling);
     b->mean_x = calloc((size_t)n * 12, sizeof *b->mean_x);
     b->poincare_x = calloc((size_t)n * points * 2, sizeof *b->poincare_x);
-    if (!b->period || !b->regime || !b->steps || !b->settling || !b->mean_x || !b->poincare_x) {
+    b->valid = calloc((size_t)n, sizeof *b->valid);
+    b->validity = calloc((size_t)n, sizeof *b->validity);
+    if (!b->period || !b->regime || !b->steps || !b->settling || !b->mean_x || !b->poincare_x || !b->valid ||
+        !b->validity) {
         branch_free(b);
         return false;
     }
@@ -225,6 +255,20 @@ static void branch_copy(td_sweep_branch *dst, const td_sweep_branch *src, int n,
     memcpy(dst->settling, src->settling, (size_t)n * sizeof *dst->settling);
     memcpy(dst->mean_x, src->mean_x, (size_t)n * 12 * sizeof *dst->mean_x);
     memcpy(dst->poincare_x, src->poincare_x, (size_t)n * points * 2 * sizeof *dst->poincare_x);
+    memcpy(dst->valid, src->valid, (size_t)n * sizeof *dst->valid);
+    memcpy(dst->validity, src->validity, (size_t)n * sizeof *dst->validity);
+}
+
+int td_sweep_failed(const td_sweep_result *r)
+{
+    const td_sweep_branch *b[4] = {r->has_up ? &r->up : NULL, r->has_down ? &r->down : NULL,
+                                   r->has_compare && r->has_up ? &r->compare_up : NULL,
+                                   r->has_compare && r->has_down ? &r->compare_down : NULL};
+    int failed = 0;
+    for (int k = 0; k < 4; k++)
+        for (int i = 0; b[k] && i < r->n; i++)
+            failed += b[k]->valid[i] < 0;
+    return failed;
 }
 
 void td_sweep_free(td_sweep_result *r)
@@ -421,12 +465,27 @@ static td_status run_tasks(const td_model *models, int nsets, long build_units, 
             for (int q = 0; q < n && s == TD_OK; q++) {
                 int i = is_down ? n - 1 - q : q;
                 s = run_point(&ms[i], o, &x, &v, b, i, r->points, &sh, &e);
+                if (fails_one_value(s)) {
+                    /* flagged on the value; the branch goes on from the start state, its end state lost */
+                    td_model_blame(&ms[i], &e);
+                    mark_failed(b, i, r->points, e.msg);
+                    x = o->x0;
+                    v = o->v0;
+                    s = TD_OK;
+                    td_error_clear(&e);
+                }
                 if (s != TD_OK)
                     td_error_prefix(&e, "%s sweep%s, %s = %.10g", is_down ? "down" : "up", which, param,
                                     r->values[i]);
             }
         } else {
-            s = run_point(&ms[t], o, &x, &v, r->has_up ? up : down, t, r->points, &sh, &e);
+            td_sweep_branch *b = r->has_up ? up : down;
+            s = run_point(&ms[t], o, &x, &v, b, t, r->points, &sh, &e);
+            if (fails_one_value(s)) {
+                td_model_blame(&ms[t], &e);
+                mark_failed(b, t, r->points, e.msg);
+                s = TD_OK;
+            }
             if (s != TD_OK)
                 td_error_prefix(&e, "%s = %.10g%s", param, r->values[t], which);
         }

@@ -82,6 +82,11 @@ typedef struct {
     int *settling;               /* td_settling_poincare of the value's Poincare points (transient and
                                   * sampled), lag its period (1 if none): mesh periods from the value's
                                   * start state; -1 = not settled */
+    /* per value: 1 valid; 0 computed but not physical (td_model_validity); -1 the computation failed (an
+     * integrator failure or a result that is not finite: its numbers are NaN, its period 0, and with
+     * continuation the next value starts from (x0, v0) again). validity[i]: why, "" when valid */
+    signed char *valid;
+    char (*validity)[TD_VALIDITY_MAX];
 } td_sweep_branch;
 
 /* The film's effect at each value of a compared sweep: the model minus the
@@ -142,6 +147,9 @@ td_status td_sweep_run(const td_params *p, const char *param, double from, doubl
                        const td_progress *progress, td_error *err);
 void td_sweep_free(td_sweep_result *r);
 
+/* Values whose computation failed (valid -1) in any branch of r. */
+int td_sweep_failed(const td_sweep_result *r);
+
 /* The differences of model branch m against conventional branch c over n
  * values (d's arrays allocated here; td_sweep_delta_free). false: out of
  * memory. */
@@ -168,7 +176,9 @@ bool td_sweep_hysteresis(const td_sweep_result *r, double rel_tol, double *lo, d
  * mean_x, rms_x, pp_x, min_x, max_x, amplitude_1, settling_periods as
  * <quantity>_conventional and delta_pp_x_percent_<model>,
  * delta_mean_x_<model>, delta_settling_periods_<model>,
- * regime_changed_<model> (1 or 0)); and the
+ * regime_changed_<model> (1 or 0); last valid (1, 0 not physical, -1
+ * failed) and validity (quoted), and compared valid_conventional and
+ * validity_conventional); and the
  * Poincare points, one row each (direction, index, value, point, x, v). */
 td_status td_sweep_write_csv(const char *path, const td_sweep_result *r, const char *title, td_error *err);
 td_status td_sweep_write_poincare_csv(const char *path, const td_sweep_result *r, const char *title,

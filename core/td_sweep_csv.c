@@ -25,6 +25,18 @@ static void put(FILE *f, double v)
         fputs(",", f);
 }
 
+/* valid (1, 0 not physical, -1 failed) and the reason, quoted (it holds commas) */
+static void put_validity(FILE *f, const td_sweep_branch *b, int i)
+{
+    fprintf(f, ",%d,\"", b->valid[i]);
+    for (const char *c = b->validity[i]; *c; c++) {
+        if (*c == '"')
+            fputc('"', f);
+        fputc(*c, f);
+    }
+    fputc('"', f);
+}
+
 static void put_settling(FILE *f, int k)
 {
     if (k >= 0)
@@ -43,7 +55,8 @@ td_status td_sweep_write_csv(const char *path, const td_sweep_result *r, const c
     csv_header(f, r, "summary", title);
     fprintf(f, "# columns: x = DTE / b; amplitude_1 = first harmonic of x at the mesh frequency; lyapunov per unit "
                "dimensionless time (empty unless asked); settling_periods: mesh periods from the value's start "
-               "state until |x_k - x_{k-p}| < %g at every later Poincare point (empty: not settled)\n",
+               "state until |x_k - x_{k-p}| < %g at every later Poincare point (empty: not settled); valid: 1, 0 "
+               "computed but not physical, -1 the computation failed (its numbers empty), validity the reason\n",
             TD_SETTLING_TOL);
     const char *m = r->model;
     if (r->has_compare)
@@ -62,6 +75,9 @@ td_status td_sweep_write_csv(const char *path, const td_sweep_result *r, const c
             fprintf(f, ",%s_%s", cq[k], r->compare_model);
         fprintf(f, ",delta_pp_x_percent_%s,delta_mean_x_%s,delta_settling_periods_%s,regime_changed_%s", m, m, m, m);
     }
+    fprintf(f, ",valid,validity");
+    if (r->has_compare)
+        fprintf(f, ",valid_%s,validity_%s", r->compare_model, r->compare_model);
     fputc('\n', f);
     for (int d = 0; d < 2; d++) {
         const td_sweep_branch *b = d == 0 ? &r->up : &r->down;
@@ -104,6 +120,9 @@ td_status td_sweep_write_csv(const char *path, const td_sweep_result *r, const c
                 put(f, dl->settling_periods[i]);
                 fprintf(f, ",%d", dl->regime_changed[i] ? 1 : 0);
             }
+            put_validity(f, b, i);
+            if (r->has_compare)
+                put_validity(f, c, i);
             fputc('\n', f);
         }
     }

@@ -797,6 +797,23 @@ static const physics_case physics[] = {
      NULL, "film_table.invalid"},
     {"heavy load (run, text)", {"run", "--model", "normal", SMALL, "--set", "operating.torque_pinion_nm=1e4"}, NULL,
      "non-positive film term"},
+
+    /* ---- issue 13: numbers ---- */
+    /* computed, finite and not physical: valid false with the reason (before: 87 mm of tooth deflection, unflagged) */
+    {"teeth deflect beyond elastic: face width 1 um", {"run", "--set", "gear.face_width_mm=0.001", "--json"}, NULL,
+     "valid"},
+    {"teeth deflect beyond elastic: face width 1 um (text)", {"run", "--set", "gear.face_width_mm=0.001"}, NULL,
+     "not physical"},
+    {"teeth deflect beyond elastic: STE 10 mm", {"run", "--set", "operating.ste_amplitude_um=1e4", "--json"}, NULL,
+     "valid"},
+    {"DTE wider than a tooth: backlash 5 mm", {"run", "--set", "operating.backlash_um=5000", "--json"}, NULL, "valid"},
+    {"back-side contact beyond elastic (sweep)", {"sweep", "--param", "omega_e", "--from", "0.93", "--to", "0.97",
+     "--steps", "3", "--direction", "up", "--json"}, NULL, "up.valid"},
+    {"back-side contact beyond elastic (sweep, text)", {"sweep", "--param", "omega_e", "--from", "0.93", "--to", "0.97",
+     "--steps", "3", "--direction", "up"}, NULL, "not physical"},
+    /* a value whose result is not finite: flagged in the output, named on stderr, exit 1 (before: null, exit 0) */
+    {"a value fails (sweep)", {"sweep", "--param", "operating.backlash_um", "--from", "1e-300", "--to", "20", "--steps",
+     "3", "--transient", "50", "--sampled", "20", "--json"}, "values swept failed", NULL},
 };
 
 /* Every null in the JSON (the writer's NaN and infinity), by path. */
@@ -831,6 +848,31 @@ static const mj_value *json_path(const mj_value *j, const char *path)
     return v;
 }
 
+/* An array holding false (a per-value "valid"). */
+static bool any_false(const mj_value *a)
+{
+    for (size_t i = 0; i < a->count; i++)
+        if (a->items[i].type == MJ_BOOL && a->items[i].number == 0)
+            return true;
+    return false;
+}
+
+/* A "valid" key anywhere in the JSON that is false or holds false. */
+static bool any_invalid(const mj_value *v)
+{
+    if (v->type == MJ_OBJECT) {
+        for (size_t i = 0; i < v->count; i++) {
+            const mj_value *it = &v->items[i];
+            if (strcmp(v->keys[i], "valid") == 0 &&
+                ((it->type == MJ_BOOL && it->number == 0) || (it->type == MJ_ARRAY && any_false(it))))
+                return true;
+            if (any_invalid(it))
+                return true;
+        }
+    }
+    return false;
+}
+
 /* An empty string when the outcome of c is right, else why not. */
 static void judge_physics(const physics_case *c, bool json, const proc *p, char *why, size_t size)
 {
@@ -844,9 +886,12 @@ static void judge_physics(const physics_case *c, bool json, const proc *p, char 
             snprintf(why, size, "exit %d, expected 1", p->status);
         else if (!strstr(p->text[1], c->error))
             snprintf(why, size, "the message lacks \"%s\"", c->error);
-        else if (p->text[0][0] && !(json && (j = mj_parse(p->text[0], &at)) && mj_get(j, "converged") &&
-                                     mj_get(j, "converged")->type == MJ_BOOL && !mj_get(j, "converged")->number))
-            /* after a failure stdout is empty, or a whole result marked converged = false */
+        else if (p->text[0][0] && !(json && (j = mj_parse(p->text[0], &at)) &&
+                                     ((mj_get(j, "converged") && mj_get(j, "converged")->type == MJ_BOOL &&
+                                       !mj_get(j, "converged")->number) ||
+                                      any_invalid(j))))
+            /* after a failure stdout is empty, or a whole result marked converged = false, or results with
+             * the failed values marked valid = false */
             snprintf(why, size, "stdout holds output that is not flagged: %.200s", p->text[0]);
         mj_free(j);
     } else if (p->status != 0) {
@@ -859,7 +904,8 @@ static void judge_physics(const physics_case *c, bool json, const proc *p, char 
         } else {
             const mj_value *flag = json_path(j, c->flag);
             bool flagged = flag && ((flag->type == MJ_NUMBER && flag->number > 0) ||
-                                    (flag->type == MJ_BOOL && flag->number == 0));
+                                    (flag->type == MJ_BOOL && flag->number == 0) ||
+                                    (flag->type == MJ_ARRAY && any_false(flag)));
             char nulls[1024] = "";
             find_nulls(j, "", nulls, sizeof nulls);
             if (!flagged)
@@ -873,7 +919,7 @@ static void judge_physics(const physics_case *c, bool json, const proc *p, char 
                     snprintf(why, size, "null at %s without a warning", t);
             mj_free(j);
         }
-    } else if (!strstr(p->text[0], c->flag) || !strstr(p->text[0], "warning")) {
+    } else if (!strstr(p->text[0], c->flag) || !strcasestr(p->text[0], "warning")) {
         snprintf(why, size, "the output lacks the warning \"%s\"", c->flag);
     }
     if (!json && (strstr(p->text[0], " nan") || strstr(p->text[0], "-nan") || strstr(p->text[0], " inf") ||

@@ -516,6 +516,48 @@ static void a_scaling_that_cannot_be_formed_names_a_key(void **state)
     assert_false(prints_non_finite(err.msg));
 }
 
+/* The validity of a response, by hand for Table 1: the tooth thickness at
+ * the pitch circle of standard gears is pi m / 2 = 3.927 mm, 5 % of it
+ * 196.3 um, 9.82 half backlashes of 20 um beyond contact; a DTE above
+ * 3.927 mm needs a backlash wider than a tooth. */
+static void validity_of_a_response(void **state)
+{
+    (void)state;
+    td_model m = table1_model(64, 200);
+    char why[TD_VALIDITY_MAX];
+    const double s = M_PI * 2.5 / 2.0 * 1e-3, lim = 0.05 * s / 20e-6;
+    assert_true(td_model_validity(&m, -0.5, 1.3, why, sizeof why));
+    assert_string_equal(why, "");
+    assert_true(td_model_validity(&m, -1.0 - 0.99 * lim, 1.0 + 0.99 * lim, why, sizeof why));
+    assert_false(td_model_validity(&m, 0.0, 1.0 + 1.01 * lim, why, sizeof why));
+    assert_non_null(strstr(why, "drive side"));
+    assert_false(td_model_validity(&m, -1.0 - 1.01 * lim, 0.0, why, sizeof why));
+    assert_non_null(strstr(why, "back side"));
+    td_model_free(&m);
+    /* a half backlash of 5 mm: free flight at x = 0.9 is a DTE of 4.5 mm */
+    td_params p;
+    td_params_default(&p);
+    p.backlash_um = 5000.0;
+    td_error err;
+    assert_int_equal(td_model_build(&m, &p, NULL, NULL, &err), TD_OK);
+    assert_true(td_model_validity(&m, -0.7, 0.7, why, sizeof why));
+    assert_false(td_model_validity(&m, -0.5, 0.9, why, sizeof why));
+    assert_non_null(strstr(why, "wider than a tooth"));
+    td_model_free(&m);
+    /* a run carries it: a face width of 1 um deflects the teeth by some 160 mm */
+    td_params_default(&p);
+    p.face_width_mm = 0.001;
+    p.periods = 50;
+    p.steady_periods = 10;
+    assert_int_equal(td_model_build(&m, &p, NULL, NULL, &err), TD_OK);
+    td_run_result r;
+    assert_int_equal(td_model_run(&m, &r, NULL, &err), TD_OK);
+    assert_false(r.valid);
+    assert_non_null(strstr(r.validity, "deflect"));
+    td_run_result_free(&r);
+    td_model_free(&m);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -532,6 +574,7 @@ int main(void)
         cmocka_unit_test(records_that_cannot_be_held_are_refused),
         cmocka_unit_test(a_response_that_overflows_names_the_key),
         cmocka_unit_test(a_scaling_that_cannot_be_formed_names_a_key),
+        cmocka_unit_test(validity_of_a_response),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1205,6 +1205,52 @@ static void sweep_command_errors(void **state)
     }
 }
 
+/* ---- issue 13: numbers ---- */
+
+/* A value whose result is not finite (a backlash of 1e-300 um: x in half
+ * backlashes overflows) is flagged on its own and the sweep goes on: the
+ * next value starts from rest again, its numbers whole (before: rms_x inf,
+ * written as null, nothing flagged). Near omega_e 0.95 the conventional
+ * Table 1 pair hits the back side by some 14 b (280 um, 7 % of the 3.93 mm
+ * tooth): computed, finite and not physical, flagged valid 0. */
+static void values_that_fail_or_are_not_physical_are_flagged(void **state)
+{
+    (void)state;
+    td_params p;
+    td_params_default(&p);
+    td_sweep_opts o;
+    td_sweep_opts_default(&o);
+    o.direction = TD_SWEEP_UP;
+    o.transient_periods = 100;
+    o.sampled_periods = 20;
+    td_sweep_result r;
+    td_error err;
+    if (td_sweep_run(&p, "operating.backlash_um", 1e-300, 20.0, 3, &o, NULL, &r, NULL, &err) != TD_OK)
+        fail_msg("%s", err.msg);
+    assert_int_equal(r.up.valid[0], -1);
+    assert_non_null(strstr(r.up.validity[0], "operating.backlash_um"));
+    assert_true(isnan(r.up.rms_x[0]));
+    assert_int_equal(td_sweep_failed(&r), 1);
+    for (int i = 1; i < 3; i++) {
+        assert_int_equal(r.up.valid[i], 1);
+        assert_string_equal(r.up.validity[i], "");
+        assert_true(isfinite(r.up.rms_x[i]));
+    }
+    assert_true(r.up.x_start[1] == 0.0 && r.up.v_start[1] == 0.0); /* from rest, not from the lost state */
+    td_sweep_free(&r);
+
+    if (td_sweep_run(&p, "omega_e", 0.94, 0.96, 2, &o, NULL, &r, NULL, &err) != TD_OK)
+        fail_msg("%s", err.msg);
+    for (int i = 0; i < 2; i++) {
+        /* 5 % of the pitch thickness pi m / 2 = 3.927 mm is 196 um, 9.8 b beyond the back-side contact */
+        assert_true(r.up.min_x[i] < -1.0 - 9.82);
+        assert_int_equal(r.up.valid[i], 0);
+        assert_non_null(strstr(r.up.validity[i], "back side"));
+    }
+    assert_int_equal(td_sweep_failed(&r), 0);
+    td_sweep_free(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1227,6 +1273,7 @@ int main(void)
         cmocka_unit_test(kahraman_singh_preset),
         cmocka_unit_test(sweep_command_json_and_csv),
         cmocka_unit_test(sweep_command_errors),
+        cmocka_unit_test(values_that_fail_or_are_not_physical_are_flagged),
     };
     return cmocka_run_group_tests(tests, make_tmpdir, remove_tmpdir);
 }
