@@ -423,7 +423,7 @@ int cmd_sweep(int argc, char **argv)
     if ((continuation && !parse_switch(&cli, "--continuation", continuation, &o.continuation)) ||
         (transient && !cli_parse_int(&cli, "--transient", transient, 0, 1000000, &o.transient_periods)) ||
         (sampled && !cli_parse_int(&cli, "--sampled", sampled, 1, 1000000, &o.sampled_periods)) ||
-        (samples && !cli_parse_int(&cli, "--samples", samples, 4, 4096, &o.samples_per_period)) ||
+        (samples && !cli_parse_int(&cli, "--samples", samples, 16, 4096, &o.samples_per_period)) ||
         (threads && !cli_parse_int(&cli, "--threads", threads, 1, 1024, &o.threads)) ||
         (x0 && !parse_number(&cli, "--x0", x0, &o.x0)) || (v0 && !parse_number(&cli, "--v0", v0, &o.v0)))
         return TD_EXIT_USAGE;

@@ -99,9 +99,9 @@ static const td_param_key keys[] = {
      "oil film tangential damping (Eq. 28)"},
     {"model", "mesh_phase_start", TD_KEY_REAL, OFF(mesh_phase_start), 0, 1, TD_KEY_MAX_OPEN, NULL,
      "cycles", "mesh-cycle phase at t = 0 (0 = a tooth pair enters contact at A)"},
-    {"model", "film_increment", TD_KEY_REAL, OFF(film_increment), 0, 0.5, 0, NULL, "",
+    {"model", "film_increment", TD_KEY_REAL, OFF(film_increment), 0, 0.02, 0, NULL, "",
      "oil film stiffness and damping (Eqs. 23-25): 0 for load derivatives (the small-increment limit), or "
-     "a relative load increment of at least 0.001"},
+     "a relative load increment from 0.001 to 0.02 (the paper's 2 %; larger ones move k_o by more than 2 %)"},
     {"model", "film_displacement", TD_KEY_ENUM, OFF(film_displacement), 0, 1, 0, displacement_choices, "",
      "the film's normal displacement in Eqs. (23)-(24): hertz_mean = the mean film change over the Hertz zone "
      "(MODEL-NOTES item 22); load_weighted = weighted by the load each node carries (the load's work-conjugate "
@@ -113,8 +113,9 @@ static const td_param_key keys[] = {
      "absolute tolerance (dimensionless x and v)"},
     {"solver", "periods", TD_KEY_INT, OFF(periods), 1, 1000000, 0, NULL, "mesh periods",
      "mesh periods integrated from rest"},
-    {"solver", "samples_per_period", TD_KEY_INT, OFF(samples_per_period), 4, 4096, 0, NULL,
-     "samples", "output samples per mesh period, taken from the dense output"},
+    {"solver", "samples_per_period", TD_KEY_INT, OFF(samples_per_period), 16, 4096, 0, NULL,
+     "samples", "output samples per mesh period, taken from the dense output; at least 16: the steady statistics "
+     "are taken from them, and 8 or 4 put the rms 10-17 % off"},
     {"solver", "steady_periods", TD_KEY_INT, OFF(steady_periods), 1, 1000000, 0, NULL,
      "mesh periods", "trailing mesh periods used for steady statistics and period detection"},
     {"solver", "path_positions", TD_KEY_INT, OFF(path_positions), 16, 100000, 0, NULL, "positions",
@@ -471,12 +472,13 @@ td_status td_params_check_relations(const td_params *p, td_error *err)
         td_error_blame(err, "oscillator.stiffness_phases_deg");
         return TD_ERR_INVALID;
     }
-    if (p->film_increment > 0.0 && p->film_increment < 1e-3) {
+    if (p->film_increment > 0.0 && p->film_increment < TD_FILM_INCREMENT_MIN) {
+        const td_param_key *k = td_param_find("model", "film_increment");
         td_fail(err, TD_ERR_INVALID,
-                "[model] film_increment = %g: an increment below 0.001 is lost in the EHL solver's tolerance "
+                "[model] film_increment = %g: an increment below %g is lost in the EHL solver's tolerance "
                 "(relative residual 1e-8) and gives noise; use 0 for the load derivatives, the limit of a "
-                "small increment, or an increment of at least 0.001",
-                p->film_increment);
+                "small increment, or an increment from %g to %g",
+                p->film_increment, TD_FILM_INCREMENT_MIN, TD_FILM_INCREMENT_MIN, k->max);
         td_error_blame(err, "model.film_increment");
         return TD_ERR_INVALID;
     }

@@ -174,6 +174,14 @@ int td_param_list_get(const td_params *p, const td_param_list_key *k, const doub
 /* "a, b, c" as it would appear in a preset (round-trips exactly). */
 void td_param_list_format(const td_params *p, const td_param_list_key *k, char *buf, size_t size);
 
+/* [model] film_increment: 0 (the load derivatives) or a relative load
+ * increment in [TD_FILM_INCREMENT_MIN, the key's maximum]. Below the
+ * minimum the increment is lost in the EHL solver's tolerance; the maximum
+ * (0.02, the paper's 2 %) is where the first-order error of the increment
+ * still keeps k_o within 2 % of the derivatives' (Table 1, 961 nodes: 1.9 %
+ * at worst; 0.03 gives 5 %, 0.5 gives 48 %). docs/model.md, section 5. */
+#define TD_FILM_INCREMENT_MIN 1e-3
+
 /* The key table, in preset order; *count receives its length. */
 const td_param_key *td_param_keys(size_t *count);
 

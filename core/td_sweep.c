@@ -293,8 +293,9 @@ static td_status check_opts(const td_sweep_opts *o, td_error *err)
         return td_fail(err, TD_ERR_INVALID, "%d transient periods: expected 0 to 1000000", o->transient_periods);
     if (o->sampled_periods < 1 || o->sampled_periods > 1000000)
         return td_fail(err, TD_ERR_INVALID, "%d sampled periods: expected 1 to 1000000", o->sampled_periods);
-    if (o->samples_per_period != 0 && (o->samples_per_period < 4 || o->samples_per_period > 4096))
-        return td_fail(err, TD_ERR_INVALID, "%d samples per period: expected 4 to 4096", o->samples_per_period);
+    /* at least 16, as [solver] samples_per_period: the statistics are taken from the samples */
+    if (o->samples_per_period != 0 && (o->samples_per_period < 16 || o->samples_per_period > 4096))
+        return td_fail(err, TD_ERR_INVALID, "%d samples per period: expected 16 to 4096", o->samples_per_period);
     if (o->threads < 0 || o->threads > 1024)
         return td_fail(err, TD_ERR_INVALID, "%d threads: expected 0 (all cores) to 1024", o->threads);
     if (!isfinite(o->x0) || !isfinite(o->v0))

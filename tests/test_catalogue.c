@@ -454,7 +454,7 @@ static const cat_case cases[] = {
     {"film_increment_tiny", NULL, 0, 1, {"film", "--set", "model.film_increment=1e-5", "--json"},
      {"film_increment", "lost in the EHL solver's tolerance", "use 0 for the load derivatives"}},
     {"film_increment_negative", NULL, 0, 1, {"film", "--set", "model.film_increment=-0.01", "--json"},
-     {"film_increment", "[0, 0.5]"}},
+     {"film_increment", "[0, 0.02]"}},
     {"film_set_unknown", NULL, 0, 1, {"film", "--set", "solver.ehl_node=121"}, {"did you mean 'solver.ehl_nodes'"}},
 
     /* ---- figures ---- */
@@ -546,6 +546,15 @@ static const cat_case cases[] = {
     /* advice the user can follow (before: "root_radius_coefficient ... at most -0.1778") */
     {"num_dedendum_deep", NULL, 0, 1, {"run", "--set", "gear.dedendum_coefficient=2.5"},
      {"dedendum_coefficient = 2.5", "below 2.158"}},
+    /* settings the results must not depend on: refused outside the range where they do not (before: 0.5 accepted,
+     * k_o 48 % off the derivatives') */
+    {"num_film_increment_large", NULL, 0, 1, {"film", "--set", "model.film_increment=0.5", "--json"},
+     {"film_increment", "[0, 0.02]"}},
+    {"num_samples_few", NULL, 0, 1, {"run", "--set", "solver.samples_per_period=8"},
+     {"samples_per_period", "[16, 4096]"}},
+    {"num_sweep_samples_few", NULL, 0, 2, {"sweep", SWEEP_ARGS, "--samples", "8"}, {"--samples 8", "[16, 4096]"}},
+    {"num_film_increment_tiny", NULL, 0, 1, {"run", "--model", "enhanced", "--set", "model.film_increment=1e-12"},
+     {"film_increment = 1e-12", "from 0.001 to 0.02"}},
 };
 
 #define NCASES ((int)(sizeof cases / sizeof cases[0]))
@@ -1121,7 +1130,7 @@ static void output_faults(void **state)
     /* a good CSV, then a second write that fails part-way (file-size limit):
      * the first file stays as it was, byte for byte, and no temporary is left */
     path_in(csv, sizeof csv, "good.csv");
-    const char *first[] = {"tribodyn", "run", "--periods", "2", "--set", "solver.samples_per_period=8", "--csv", csv,
+    const char *first[] = {"tribodyn", "run", "--periods", "2", "--set", "solver.samples_per_period=16", "--csv", csv,
                            NULL};
     proc p = run(first);
     assert_int_equal(p.status, 0);

@@ -560,7 +560,7 @@ static void sweep_compare(void **state)
             const char *cols[] = {",settling_periods,", ",pp_x_conventional,", ",mean_x_conventional,",
                                   ",regime_conventional,", ",period_conventional,", ",delta_pp_x_percent_enhanced,",
                                   ",delta_mean_x_enhanced,", ",delta_settling_periods_enhanced,",
-                                  ",regime_changed_enhanced\n"};
+                                  ",regime_changed_enhanced,", ",valid,validity,valid_conventional,validity_conventional\n"};
             for (size_t k = 0; k < sizeof cols / sizeof cols[0]; k++)
                 ASSERT_HAS(line, cols[k]);
             header = true;

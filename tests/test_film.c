@@ -752,9 +752,63 @@ static int remove_tmpdir(void **state)
     return system(cmd) == 0 ? 0 : -1;
 }
 
+/* ---- issue 13: numbers ---- */
+
+/* film_increment is a numerical setting: within its range k_o must not
+ * depend on it. At the range's ends and its middle (geometric), k_o stays
+ * within 2 % of the load derivatives' (film_increment 0) at every position,
+ * on the paper's grid (961 nodes; 40 positions keep it to about 2 s). The
+ * first-order error of the increment grows with it: before, 0.5 was
+ * accepted and moved k_o by 48 %. */
+static void film_increment_range_leaves_k_o_flat(void **state)
+{
+    (void)state;
+    const td_param_key *k = td_param_find("model", "film_increment");
+    assert_non_null(k);
+    const double lo = TD_FILM_INCREMENT_MIN, hi = k->max, inc[3] = {lo, sqrt(lo * hi), hi};
+    fixture ref;
+    td_params_default(&ref.p);
+    ref.p.path_positions = 40;
+    build_or_fail(&ref);
+    double worst = 0.0;
+    for (int q = 0; q < 3; q++) {
+        fixture f;
+        f.p = ref.p;
+        f.p.film_increment = inc[q];
+        td_error err;
+        assert_int_equal(td_params_check_relations(&f.p, &err), TD_OK);
+        assert_int_equal(td_param_check(k, inc[q], &err), TD_OK);
+        build_or_fail(&f);
+        assert_int_equal(f.t.positions, ref.t.positions);
+        double dev = 0.0;
+        for (int i = 0; i < f.t.positions; i++)
+            if (ref.t.k_o[i] > 0.0 && f.t.k_o[i] > 0.0)
+                dev = fmax(dev, fabs(f.t.k_o[i] / ref.t.k_o[i] - 1.0));
+        print_message("# film_increment %.4g: k_o at most %.2f %% from the derivatives'\n", inc[q], 100 * dev);
+        assert_true(dev < 0.02);
+        worst = fmax(worst, dev);
+        td_film_table_free(&f.t);
+        td_path_free(&f.path);
+    }
+    assert_true(worst > 0.0); /* an increment is not the derivative: the comparison compares something */
+    td_film_table_free(&ref.t);
+    td_path_free(&ref.path);
+    /* outside the range: refused, with the range */
+    double v;
+    td_error err;
+    assert_int_equal(td_param_parse(k, "0.03", &v, &err), TD_ERR_INVALID);
+    assert_non_null(strstr(err.msg, "[0, 0.02]"));
+    td_params p;
+    td_params_default(&p);
+    p.film_increment = 1e-12;
+    assert_int_equal(td_params_check_relations(&p, &err), TD_ERR_INVALID);
+    assert_non_null(strstr(err.msg, "from 0.001 to 0.02"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(film_increment_range_leaves_k_o_flat),
         cmocka_unit_test(the_papers_checklist),
         cmocka_unit_test(the_derivatives_are_the_small_increment_limit),
         cmocka_unit_test(the_table_matches_the_previous_method),

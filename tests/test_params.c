@@ -186,6 +186,19 @@ static void sizes_and_loads_have_a_floor(void **state)
     }
 }
 
+/* The steady statistics are taken from the samples: with 8 per mesh period
+ * Table 1's rms is 6 % off (conventional; 10 % enhanced), with 4 17 %; from
+ * 16 on it is within 0.1 % of 4096's. Before, 4 was accepted. */
+static void samples_per_period_floor(void **state)
+{
+    (void)state;
+    double v;
+    td_error err;
+    assert_int_equal(parse("solver", "samples_per_period", "8", &v, &err), TD_ERR_INVALID);
+    assert_non_null(strstr(err.msg, "[16, 4096]"));
+    assert_int_equal(parse("solver", "samples_per_period", "16", &v, &err), TD_OK);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -195,6 +208,7 @@ int main(void)
         cmocka_unit_test(ranges_and_types),
         cmocka_unit_test(relations),
         cmocka_unit_test(sizes_and_loads_have_a_floor),
+        cmocka_unit_test(samples_per_period_floor),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
