@@ -170,8 +170,11 @@ td_status td_gear_init(td_gear *g, const td_params *p, td_error *err)
     static const char *const bore_key[2] = {"gear.bore_radius_pinion_mm", "gear.bore_radius_gear_mm"};
     for (int i = 0; i < 2; i++)
         if (bore[i] >= g->r_root_m[i]) {
-            td_fail(err, TD_ERR_GEOMETRY, "the %s bore radius %.4g mm reaches the root circle (%.4g mm): "
-                    "it must be smaller", name[i], bore[i] * 1e3, g->r_root_m[i] * 1e3);
+            /* both ways out: the bore is often left at its default while the module or teeth shrank */
+            td_fail(err, TD_ERR_GEOMETRY,
+                    "the %s bore radius %.4g mm reaches the root circle (%.4g mm): set %s below %.4g mm, or make "
+                    "the %s larger (gear.module_mm, its number of teeth)",
+                    name[i], bore[i] * 1e3, g->r_root_m[i] * 1e3, bore_key[i], g->r_root_m[i] * 1e3, name[i]);
             td_error_blame(err, bore_key[i]);
             return TD_ERR_GEOMETRY;
         }

@@ -546,6 +546,8 @@ static const cat_case cases[] = {
     /* advice the user can follow (before: "root_radius_coefficient ... at most -0.1778") */
     {"num_dedendum_deep", NULL, 0, 1, {"run", "--set", "gear.dedendum_coefficient=2.5"},
      {"dedendum_coefficient = 2.5", "below 2.158"}},
+    {"num_module_tiny", NULL, 0, 1, {"film", "--set", "gear.module_mm=0.001"},
+     {"bore_radius_pinion_mm below 0.02925 mm", "gear.module_mm"}},
     /* settings the results must not depend on: refused outside the range where they do not (before: 0.5 accepted,
      * k_o 48 % off the derivatives') */
     {"num_film_increment_large", NULL, 0, 1, {"film", "--set", "model.film_increment=0.5", "--json"},

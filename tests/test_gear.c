@@ -201,6 +201,13 @@ static void advice_the_user_can_follow(void **state)
     p.root_radius_coefficient = 0.9;
     assert_int_equal(td_gear_init(&g, &p, &err), TD_ERR_GEOMETRY);
     assert_string_equal(err.key, "gear.root_radius_coefficient");
+    /* a module of 1 um puts the root circle at 61 / 2 - 1.25 um = 29.25 um, inside the default 25 mm bore: the
+     * bore key the user never set gets a bound, and the module is named as the other way out */
+    td_params_default(&p);
+    p.module_mm = 0.001;
+    assert_int_equal(td_gear_init(&g, &p, &err), TD_ERR_GEOMETRY);
+    assert_non_null(strstr(err.msg, "gear.bore_radius_pinion_mm below 0.02925 mm"));
+    assert_non_null(strstr(err.msg, "gear.module_mm"));
 }
 
 int main(void)
