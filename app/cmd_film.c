@@ -119,6 +119,17 @@ static range ratio_range(const double *a, const double *b, int n)
     return r;
 }
 
+/* "lo..hi" of a ratio, or why there is none: a zero denominator (c_g with
+ * model.mesh_damping_ratio = 0) would print inf */
+static const char *ratio_text(range r, int decimals, const char *none, char *buf, size_t size)
+{
+    if (isfinite(r.lo) && isfinite(r.hi))
+        snprintf(buf, size, "%.*f..%.*f", decimals, r.lo, decimals, r.hi);
+    else
+        snprintf(buf, size, "%s", none);
+    return buf;
+}
+
 static td_status write_csv(const char *path, const columns *c, const td_model *m, const char *label, td_error *err)
 {
     td_atomic_file af;
@@ -221,14 +232,20 @@ static void print_summary(const columns *c, const td_model *m, const char *label
     double kg_mean = m->path.k_mean_n_per_m, km_mean = m->cycle.k_mean * m->scaling.k_ref_n_per_m;
     printf("  k_m/k_g    %.4f..%.4f per pair; mesh cycle mean %.4g N/m vs k_g %.4g N/m (%.2f %%)\n", kmg.lo, kmg.hi,
            km_mean, kg_mean, 100.0 * km_mean / kg_mean);
+    const char *no_cg = "none (c_g = 0: model.mesh_damping_ratio is 0)";
+    char t1[64], t2[64];
     range cno = range_of(c->c_no, n), cnog = ratio_range(c->c_no, c->c_g, n), dt = range_of(c->dt_s, n);
-    printf("  c_no       %.4g..%.4g N s/m with dt %.3f..%.3f us; c_no/c_g %.1f..%.1f\n", cno.lo, cno.hi, dt.lo * 1e6,
-           dt.hi * 1e6, cnog.lo, cnog.hi);
+    printf("  c_no       %.4g..%.4g N s/m with dt %.3f..%.3f us; c_no/c_g %s\n", cno.lo, cno.hi, dt.lo * 1e6,
+           dt.hi * 1e6, ratio_text(cnog, 1, no_cg, t1, sizeof t1));
     range cmg = ratio_range(c->c_m, c->c_g, n);
-    printf("  c_m/c_g    %.4f..%.4f\n", cmg.lo, cmg.hi);
+    printf("  c_m/c_g    %s\n", ratio_text(cmg, 4, no_cg, t1, sizeof t1));
     range cto = range_of(c->c_to, n), ctom = ratio_range(c->c_to, c->c_m, n);
-    printf("  c_to       %.4g..%.4g N s/m, smallest at s = %.3f mm (pitch point %.3f mm); c_to/c_m <= %.3g\n", cto.lo,
-           cto.hi, c->s_mm[cto.at_lo], m->gear.s_p_m * 1e3, ctom.hi);
+    if (isfinite(ctom.hi))
+        snprintf(t2, sizeof t2, "<= %.3g", ctom.hi);
+    else
+        snprintf(t2, sizeof t2, "none (c_m = 0 somewhere)");
+    printf("  c_to       %.4g..%.4g N s/m, smallest at s = %.3f mm (pitch point %.3f mm); c_to/c_m %s\n", cto.lo,
+           cto.hi, c->s_mm[cto.at_lo], m->gear.s_p_m * 1e3, t2);
     int bad = td_film_unconverged(t), invalid = td_film_invalid(t);
     if (bad)
         printf("  warning    %d positions did not converge (the converged column marks them)\n", bad);

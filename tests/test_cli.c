@@ -664,6 +664,34 @@ static void bench_json(void **state)
     td_spawn_free(&r);
 }
 
+/* ---- issue 13: numbers ---- */
+
+/* Without mesh damping (model.mesh_damping_ratio = 0, a legal value) c_g is
+ * 0 and the film summary's ratios to it have no value: said in words
+ * (before: "c_no/c_g -inf..inf", "c_m/c_g inf..-inf"). And run's JSON carries
+ * valid and validity, true and "" for Table 1. */
+static void no_inf_in_a_summary_and_valid_in_json(void **state)
+{
+    (void)state;
+    const char *a[] = {"tribodyn", "film", "--set", "solver.ehl_nodes=121", "--set", "solver.path_positions=40",
+                       "--set", "model.mesh_damping_ratio=0", NULL};
+    td_spawn_result r = run(a);
+    assert_int_equal(r.status, 0);
+    ASSERT_HAS(r.out, "c_no/c_g none (c_g = 0: model.mesh_damping_ratio is 0)");
+    assert_null(strstr(r.out, "inf"));
+    assert_null(strstr(r.out, "nan"));
+    td_spawn_free(&r);
+    const char *b[] = {"tribodyn", "run", "--json", NULL};
+    r = run(b);
+    assert_int_equal(r.status, 0);
+    mj_value *j = parse_or_fail(r.out);
+    assert_non_null(mj_get(j, "valid"));
+    assert_true(mj_get(j, "valid")->type == MJ_BOOL && mj_get(j, "valid")->number == 1);
+    assert_string_equal(mj_str(j, "validity"), "");
+    mj_free(j);
+    td_spawn_free(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -678,6 +706,7 @@ int main(void)
         cmocka_unit_test(teaching_presets),
         cmocka_unit_test_setup_teardown(output_section_sets_the_figure_defaults, make_tmpdir, remove_tmpdir),
         cmocka_unit_test(bench_json),
+        cmocka_unit_test(no_inf_in_a_summary_and_valid_in_json),
     };
     return cmocka_run_group_tests(tests, make_tmpdir, remove_tmpdir);
 }
