@@ -533,6 +533,18 @@ td_status td_sweep_run(const td_params *p, const char *param, double from, doubl
     if (r->opts.threads == 0)
         r->opts.threads = sweep_cores();
     r->points = o->sampled_periods;
+    /* what the sweep would hold, refused by count before any model is built: a value's record, and the
+     * Poincare points of every value in up to four branches */
+    if ((st = td_dynamics_check_memory(o->sampled_periods, r->opts.samples_per_period, "--sampled",
+                                       "--samples or [solver] samples_per_period", err)) != TD_OK)
+        return st;
+    const double branches = (o->direction == TD_SWEEP_BOTH ? 2.0 : 1.0) * (o->compare ? 2.0 : 1.0);
+    const double poincare_bytes = branches * n * (double)r->points * 2.0 * sizeof(double);
+    if (poincare_bytes > TD_RECORD_MAX_BYTES)
+        return td_fail(err, TD_ERR_INVALID,
+                       "%d values of %d sampled periods keep %.4g Poincare points, %.3g GB, more than the limit of "
+                       "%.3g GB: sweep fewer values (--steps) or fewer sampled periods (--sampled)",
+                       n, o->sampled_periods, poincare_bytes / 16.0, poincare_bytes / 1e9, TD_RECORD_MAX_BYTES / 1e9);
     td_params *ps = NULL;
     if ((st = sweep_values(p, param, from, to, n, r, &ps, err)) != TD_OK) {
         free(ps);

@@ -1251,6 +1251,30 @@ static void values_that_fail_or_are_not_physical_are_flagged(void **state)
     td_sweep_free(&r);
 }
 
+/* What a sweep would hold is refused by count before any model is built:
+ * 1e6 sampled periods of 4096 samples are a 168 GB record per value; 100000
+ * values of 1e6 Poincare points in two directions 3.2 TB (before: built every
+ * model, then "out of memory for the sweep results"). */
+static void sweeps_that_cannot_be_held_are_refused(void **state)
+{
+    (void)state;
+    td_params p;
+    td_params_default(&p);
+    td_sweep_opts o;
+    td_sweep_opts_default(&o);
+    o.sampled_periods = 1000000;
+    o.samples_per_period = 4096;
+    td_sweep_result r;
+    td_error err;
+    assert_int_equal(td_sweep_run(&p, "omega_e", 0.5, 1.0, 3, &o, NULL, &r, NULL, &err), TD_ERR_INVALID);
+    assert_non_null(strstr(err.msg, "--sampled"));
+    assert_non_null(strstr(err.msg, "168 GB"));
+    o.samples_per_period = 16;
+    o.transient_periods = 0;
+    assert_int_equal(td_sweep_run(&p, "omega_e", 0.5, 1.0, 100000, &o, NULL, &r, NULL, &err), TD_ERR_INVALID);
+    assert_non_null(strstr(err.msg, "3.2e+03 GB"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1274,6 +1298,7 @@ int main(void)
         cmocka_unit_test(sweep_command_json_and_csv),
         cmocka_unit_test(sweep_command_errors),
         cmocka_unit_test(values_that_fail_or_are_not_physical_are_flagged),
+        cmocka_unit_test(sweeps_that_cannot_be_held_are_refused),
     };
     return cmocka_run_group_tests(tests, make_tmpdir, remove_tmpdir);
 }
