@@ -302,7 +302,9 @@ bool tui_poll_worker(tui *t)
             if (td_film_table_copy(&copy, &t->cur.model.film, NULL) == TD_OK)
                 take_film(t, &copy, &t->cur.params);
         }
-        if (t->cur.model.film_note[0])
+        if (!t->cur.run.valid) /* a result that is not physical is said, as the batch commands say it */
+            tui_set_message(t, true, "WARNING not physical: %s", t->cur.run.validity);
+        else if (t->cur.model.film_note[0])
             tui_set_message(t, false, "note: %s", t->cur.model.film_note);
         else if (strncmp(t->message, "computing", 9) == 0)
             tui_set_message(t, false, "s, n, t toggle the oil film terms; 1-9 views; ? shows every key");
@@ -325,6 +327,12 @@ bool tui_poll_worker(tui *t)
         t->have_sweep = true;
         t->sweep_params = w->params;
         t->sweep_stopped = false;
+        int bad = 0, failed = td_sweep_failed(&t->sweep);
+        for (int i = 0; i < t->sweep.n; i++)
+            bad += (t->sweep.has_up && t->sweep.up.valid[i] == 0) + (t->sweep.has_down && t->sweep.down.valid[i] == 0);
+        if (bad || failed)
+            tui_set_message(t, true, "WARNING sweep: %d values not physical, %d failed (tribodyn sweep --json: valid, "
+                            "validity)", bad, failed);
     } else if (w->status == TD_OK && w->kind == JOB_SURFACE) {
         drop_surface(t);
         t->surface_img = w->image;

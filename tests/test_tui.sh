@@ -330,6 +330,14 @@ case " $modes " in
 *) fail "after a killed explorer and a clean start/quit the terminal does not echo: $modes" ;;
 esac
 
+# ---- issue 13: numbers: a result that is not physical is said on the message line ----
+TUI_ARGS="--set gear.face_width_mm=0.001"
+start xterm-256color C.UTF-8
+expect "WARNING not physical" "a run whose teeth would deflect by 160 mm is flagged"
+keys q
+expect "EXITED-0" "quits after the warning"
+TUI_ARGS=""
+
 if [ $FAILED -ne 0 ]; then
     echo "test_tui: FAILED"
     exit 1
