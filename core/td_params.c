@@ -45,14 +45,15 @@ static const td_param_key keys[] = {
      "pinion profile shift coefficient x1 (Table 1: standard gears, 0)"},
     {"gear", "profile_shift_gear", TD_KEY_REAL, OFF(profile_shift_gear), -1.5, 1.5, 0, NULL, "",
      "gear profile shift coefficient x2 (Table 1: standard gears, 0)"},
-    {"gear", "face_width_mm", TD_KEY_REAL, OFF(face_width_mm), 0, 5000, TD_KEY_MIN_OPEN, NULL, "mm",
-     "face width B (Table 1: 30 mm)"},
-    {"gear", "reduced_modulus_gpa", TD_KEY_REAL, OFF(reduced_modulus_gpa), 0, 2000, TD_KEY_MIN_OPEN,
-     NULL, "GPa", "equivalent modulus E' = E/(1 - nu^2) (Table 1: 228 GPa)"},
+    {"gear", "face_width_mm", TD_KEY_REAL, OFF(face_width_mm), 1e-3, 5000, 0, NULL, "mm",
+     "face width B (Table 1: 30 mm); at least 1 um, so that the stiffness and the mass it scales stay numbers"},
+    {"gear", "reduced_modulus_gpa", TD_KEY_REAL, OFF(reduced_modulus_gpa), 0.1, 2000, 0,
+     NULL, "GPa", "equivalent modulus E' = E/(1 - nu^2) (Table 1: 228 GPa); at least 0.1 GPa, softer than any "
+     "polymer gear"},
     {"gear", "poisson_ratio", TD_KEY_REAL, OFF(poisson_ratio), 0, 0.5, TD_KEY_MAX_OPEN, NULL, "",
      "Poisson ratio nu of the tooth material (not in Table 1: steel, 0.3)"},
-    {"gear", "density_kg_m3", TD_KEY_REAL, OFF(gear_density_kg_m3), 0, 50000, TD_KEY_MIN_OPEN, NULL,
-     "kg/m^3", "density of the gear material (Table 1: 7850)"},
+    {"gear", "density_kg_m3", TD_KEY_REAL, OFF(gear_density_kg_m3), 100, 50000, 0, NULL,
+     "kg/m^3", "density of the gear material (Table 1: 7850); at least 100, lighter than any gear material"},
     {"gear", "inertia_pinion_kg_m2", TD_KEY_REAL, OFF(inertia_pinion_kg_m2), 0, INF,
      TD_KEY_MIN_OPEN | TD_KEY_AUTO, NULL, "kg m^2",
      "pinion polar inertia I_p; auto = solid disk of width B at the pitch radius"},
@@ -64,8 +65,8 @@ static const td_param_key keys[] = {
     {"gear", "bore_radius_gear_mm", TD_KEY_REAL, OFF(bore_radius_gear_mm), 0, 10000, TD_KEY_MIN_OPEN,
      NULL, "mm", "gear rim inner (bore) radius, used by the potential-energy fillet foundation (not in Table 1)"},
 
-    {"operating", "torque_pinion_nm", TD_KEY_REAL, OFF(torque_pinion_nm), 0, 1e7, TD_KEY_MIN_OPEN,
-     NULL, "N m", "pinion torque T_p (Table 1: 250 N m)"},
+    {"operating", "torque_pinion_nm", TD_KEY_REAL, OFF(torque_pinion_nm), 1e-3, 1e7, 0,
+     NULL, "N m", "pinion torque T_p (Table 1: 250 N m); at least 1 mN m, below which the teeth are unloaded"},
     {"operating", "speed_pinion_rpm", TD_KEY_REAL, OFF(speed_pinion_rpm), 0, 1e6, TD_KEY_MIN_OPEN,
      NULL, "rpm", "pinion speed n_p (Table 1: 1000 rpm)"},
     {"operating", "backlash_um", TD_KEY_REAL, OFF(backlash_um), 0, 1e4, TD_KEY_MIN_OPEN, NULL, "um",
@@ -98,9 +99,9 @@ static const td_param_key keys[] = {
      "oil film tangential damping (Eq. 28)"},
     {"model", "mesh_phase_start", TD_KEY_REAL, OFF(mesh_phase_start), 0, 1, TD_KEY_MAX_OPEN, NULL,
      "cycles", "mesh-cycle phase at t = 0 (0 = a tooth pair enters contact at A)"},
-    {"model", "film_increment", TD_KEY_REAL, OFF(film_increment), 0, 0.5, 0, NULL, "",
+    {"model", "film_increment", TD_KEY_REAL, OFF(film_increment), 0, 0.02, 0, NULL, "",
      "oil film stiffness and damping (Eqs. 23-25): 0 for load derivatives (the small-increment limit), or "
-     "a relative load increment of at least 0.001"},
+     "a relative load increment from 0.001 to 0.02 (the paper's 2 %; larger ones move k_o by more than 2 %)"},
     {"model", "film_displacement", TD_KEY_ENUM, OFF(film_displacement), 0, 1, 0, displacement_choices, "",
      "the film's normal displacement in Eqs. (23)-(24): hertz_mean = the mean film change over the Hertz zone "
      "(MODEL-NOTES item 22); load_weighted = weighted by the load each node carries (the load's work-conjugate "
@@ -112,8 +113,9 @@ static const td_param_key keys[] = {
      "absolute tolerance (dimensionless x and v)"},
     {"solver", "periods", TD_KEY_INT, OFF(periods), 1, 1000000, 0, NULL, "mesh periods",
      "mesh periods integrated from rest"},
-    {"solver", "samples_per_period", TD_KEY_INT, OFF(samples_per_period), 4, 4096, 0, NULL,
-     "samples", "output samples per mesh period, taken from the dense output"},
+    {"solver", "samples_per_period", TD_KEY_INT, OFF(samples_per_period), 16, 4096, 0, NULL,
+     "samples", "output samples per mesh period, taken from the dense output; at least 16: the steady statistics "
+     "are taken from them, and 8 or 4 put the rms 10-17 % off"},
     {"solver", "steady_periods", TD_KEY_INT, OFF(steady_periods), 1, 1000000, 0, NULL,
      "mesh periods", "trailing mesh periods used for steady statistics and period detection"},
     {"solver", "path_positions", TD_KEY_INT, OFF(path_positions), 16, 100000, 0, NULL, "positions",
@@ -508,12 +510,13 @@ td_status td_params_check_relations(const td_params *p, td_error *err)
         td_error_blame(err, "oscillator.stiffness_phases_deg");
         return TD_ERR_INVALID;
     }
-    if (p->film_increment > 0.0 && p->film_increment < 1e-3) {
+    if (p->film_increment > 0.0 && p->film_increment < TD_FILM_INCREMENT_MIN) {
+        const td_param_key *k = td_param_find("model", "film_increment");
         td_fail(err, TD_ERR_INVALID,
-                "[model] film_increment = %g: an increment below 0.001 is lost in the EHL solver's tolerance "
+                "[model] film_increment = %g: an increment below %g is lost in the EHL solver's tolerance "
                 "(relative residual 1e-8) and gives noise; use 0 for the load derivatives, the limit of a "
-                "small increment, or an increment of at least 0.001",
-                p->film_increment);
+                "small increment, or an increment from %g to %g",
+                p->film_increment, TD_FILM_INCREMENT_MIN, TD_FILM_INCREMENT_MIN, k->max);
         td_error_blame(err, "model.film_increment");
         return TD_ERR_INVALID;
     }

@@ -1,5 +1,7 @@
 #include "td_pipeline.h"
 
+#include <math.h>
+#include <stdio.h>
 #include <string.h>
 #include <time.h>
 
@@ -75,6 +77,10 @@ td_status td_model_build(td_model *m, const td_params *p, td_film_cache *cache, 
         return TD_OK;
     }
     td_scaling_init(&m->scaling, &m->gear, &m->path, p);
+    if ((st = td_scaling_check(&m->scaling, p, err)) != TD_OK) {
+        td_model_free(m);
+        return st;
+    }
     if (p->film_stiffness || p->normal_damping || p->tangential_damping) {
         if (cache)
             st = td_film_cache_get(cache, &m->gear, &m->path, p, progress, &m->film, &m->film_origin, m->film_note,
@@ -100,17 +106,63 @@ td_status td_model_build(td_model *m, const td_params *p, td_film_cache *cache, 
     return TD_OK;
 }
 
+bool td_model_validity(const td_model *m, double min_x, double max_x, char *why, size_t size)
+{
+    if (size)
+        why[0] = '\0';
+    if (m->params.osc_enabled)
+        return true;
+    const td_gear *g = &m->gear;
+    const double b = m->scaling.backlash_m;
+    /* the thinner tooth at its pitch circle: the one that gives first */
+    double s0 = td_gear_tooth_thickness(g, 0, g->r_pitch_m[0]), s1 = td_gear_tooth_thickness(g, 1, g->r_pitch_m[1]);
+    const double s = s0 < s1 ? s0 : s1;
+    /* the teeth deflect by x - 1 (drive side) or -1 - x (back side) half backlashes */
+    const double drive = (max_x - 1.0) * b, back = (-1.0 - min_x) * b;
+    const double defl = drive > back ? drive : back;
+    if (defl > TD_DEFLECTION_MAX_FRACTION * s) {
+        snprintf(why, size,
+                 "the teeth would deflect by %.4g um on the %s side (x = %.4g b), %.3g %% of the tooth thickness "
+                 "at the pitch circle (%.4g mm); beyond %.0f %% no gear material stays elastic and the linear mesh "
+                 "stiffness of Eq. (7) does not hold",
+                 defl * 1e6, drive > back ? "drive" : "back", drive > back ? max_x : min_x, 100.0 * defl / s, s * 1e3,
+                 100.0 * TD_DEFLECTION_MAX_FRACTION);
+        return false;
+    }
+    const double dte = fmax(fabs(min_x), fabs(max_x)) * b;
+    if (dte > s) {
+        snprintf(why, size,
+                 "the DTE reaches %.4g um (x = %.4g b), more than the tooth thickness at the pitch circle (%.4g mm): "
+                 "the backlash (operating.backlash_um = %g) is wider than a tooth",
+                 dte * 1e6, fabs(min_x) > fabs(max_x) ? min_x : max_x, s * 1e3, m->params.backlash_um);
+        return false;
+    }
+    return true;
+}
+
+void td_model_blame(const td_model *m, td_error *err)
+{
+    if (!err || (err->code != TD_ERR_SOLVER && err->code != TD_ERR_NOCONV))
+        return;
+    char why[256];
+    const char *key = td_scaling_suspect(&m->scaling, &m->params, why, sizeof why);
+    size_t n = strlen(err->msg);
+    snprintf(err->msg + n, sizeof err->msg - n, "; the likeliest cause: %s", why);
+    td_error_blame(err, key);
+}
+
 td_status td_model_run(const td_model *m, td_run_result *r, const td_progress *progress, td_error *err)
 {
     memset(r, 0, sizeof *r);
     td_run_opts o;
     td_run_opts_default(&o, &m->params);
     td_status st = td_dynamics_run(&m->cycle, &m->scaling, &o, &r->rec, progress, err);
-    if (st != TD_OK)
-        return st;
-    st = td_analyse(&r->rec, m->params.steady_periods, &r->steady, err);
-    if (st != TD_OK)
+    if (st == TD_OK && (st = td_analyse(&r->rec, m->params.steady_periods, &r->steady, err)) != TD_OK)
         td_record_free(&r->rec);
+    if (st != TD_OK)
+        td_model_blame(m, err);
+    else
+        r->valid = td_model_validity(m, r->steady.min_x, r->steady.max_x, r->validity, sizeof r->validity);
     return st;
 }
 

@@ -564,7 +564,7 @@ static const cat_case cases[] = {
     {"film_increment_tiny", NULL, 0, 1, {"film", "--set", "model.film_increment=1e-5", "--json"},
      {"film_increment", "lost in the EHL solver's tolerance", "use 0 for the load derivatives"}},
     {"film_increment_negative", NULL, 0, 1, {"film", "--set", "model.film_increment=-0.01", "--json"},
-     {"film_increment", "[0, 0.5]"}},
+     {"film_increment", "[0, 0.02]"}},
     {"film_set_unknown", NULL, 0, 1, {"film", "--set", "solver.ehl_node=121"}, {"did you mean 'solver.ehl_nodes'"}},
 
     /* ---- figures ---- */
@@ -627,6 +627,46 @@ static const cat_case cases[] = {
 
     /* ---- no command ---- */
     {"unknown_command", NULL, 0, 2, {"frobnicate"}, {"unknown command 'frobnicate'"}},
+
+    /* ---- issue 13: numbers ---- */
+    /* a result that is not finite is a failed computation naming the key (before: rms inf, exit 0) */
+    {"num_backlash_overflow", NULL, 0, 1, {"run", "--set", "operating.backlash_um=1e-300"},
+     {"not finite", "operating.backlash_um = 1e-300"}},
+    {"num_backlash_overflow_json", NULL, 0, 1, {"run", "--set", "operating.backlash_um=1e-300", "--json"},
+     {"not finite", "operating.backlash_um"}},
+    /* records refused by count before allocating (before: "out of memory for 0 samples"; 600: 25 GB allocated) */
+    {"num_records_2000", NULL, 0, 1, {"run", "--periods", "1000000", "--set", "solver.samples_per_period=2000"},
+     {"2e+09 samples", "82 GB", "fewer samples per period"}},
+    {"num_records_600", NULL, 0, 1, {"run", "--periods", "1000000", "--set", "solver.samples_per_period=600",
+     "--json"}, {"6e+08 samples", "24.6 GB", "integrate fewer periods"}},
+    /* floors where the derived numbers underflowed (before: "the load is -nan", "w_e = -nan") */
+    {"num_face_width_tiny", NULL, 0, 1, {"ehl", "--set", "gear.face_width_mm=1e-320"},
+     {"face_width_mm", "[0.001, 5000]"}},
+    {"num_modulus_tiny", NULL, 0, 1, {"film", "--set", "gear.reduced_modulus_gpa=1e-320", "--json"},
+     {"reduced_modulus_gpa", "[0.1, 2000]"}},
+    {"num_density_tiny", NULL, 0, 1, {"run", "--set", "gear.density_kg_m3=1e-320"}, {"density_kg_m3", "[100, 50000]"}},
+    {"num_torque_tiny", NULL, 0, 1, {"run", "--set", "operating.torque_pinion_nm=1e-300"},
+     {"torque_pinion_nm", "[0.001, 10000000]"}},
+    {"num_speed_underflow_ehl", NULL, 0, 1, {"ehl", "--set", "operating.speed_pinion_rpm=1e-320"},
+     {"underflows", "operating.speed_pinion_rpm"}},
+    {"num_speed_underflow_run", NULL, 0, 1, {"run", "--set", "operating.speed_pinion_rpm=1e-320"},
+     {"cannot be formed", "operating.speed_pinion_rpm"}},
+    {"num_eta0_underflow", NULL, 0, 1, {"ehl", "--set", "lubricant.eta0_pa_s=1e-320"},
+     {"underflows", "lubricant.eta0_pa_s"}},
+    /* advice the user can follow (before: "root_radius_coefficient ... at most -0.1778") */
+    {"num_dedendum_deep", NULL, 0, 1, {"run", "--set", "gear.dedendum_coefficient=2.5"},
+     {"dedendum_coefficient = 2.5", "below 2.158"}},
+    {"num_module_tiny", NULL, 0, 1, {"film", "--set", "gear.module_mm=0.001"},
+     {"bore_radius_pinion_mm below 0.02925 mm", "gear.module_mm"}},
+    /* settings the results must not depend on: refused outside the range where they do not (before: 0.5 accepted,
+     * k_o 48 % off the derivatives') */
+    {"num_film_increment_large", NULL, 0, 1, {"film", "--set", "model.film_increment=0.5", "--json"},
+     {"film_increment", "[0, 0.02]"}},
+    {"num_samples_few", NULL, 0, 1, {"run", "--set", "solver.samples_per_period=8"},
+     {"samples_per_period", "[16, 4096]"}},
+    {"num_sweep_samples_few", NULL, 0, 2, {"sweep", SWEEP_ARGS, "--samples", "8"}, {"--samples 8", "[16, 4096]"}},
+    {"num_film_increment_tiny", NULL, 0, 1, {"run", "--model", "enhanced", "--set", "model.film_increment=1e-12"},
+     {"film_increment = 1e-12", "from 0.001 to 0.02"}},
 };
 
 #define NCASES ((int)(sizeof cases / sizeof cases[0]))
@@ -704,6 +744,20 @@ static int expand(const cat_case *c, const char **argv, char store[][512], char 
     return n;
 }
 
+/* "nan" or "inf" as a word of their own (as printf writes them), not in "infinite" or "information" */
+static bool shows_non_finite(const char *text)
+{
+    static const char *const words[] = {"nan", "inf"};
+    for (int w = 0; w < 2; w++)
+        for (const char *s = strstr(text, words[w]); s; s = strstr(s + 1, words[w])) {
+            bool before = s > text && ((s[-1] >= 'a' && s[-1] <= 'z') || (s[-1] >= 'A' && s[-1] <= 'Z'));
+            bool after = (s[3] >= 'a' && s[3] <= 'z') || (s[3] >= 'A' && s[3] <= 'Z');
+            if (!before && !after)
+                return true;
+        }
+    return false;
+}
+
 static void check_case(const cat_case *c, const proc *p, const char *before, int *failures)
 {
     char why[4096] = "";
@@ -727,6 +781,12 @@ static void check_case(const cat_case *c, const proc *p, const char *before, int
     for (int k = 0; k < 3 && c->expect[k]; k++)
         if (!strstr(words, c->expect[k]))
             WHY("the %s lacks \"%s\"; ", c->status == 0 ? "output" : "message", c->expect[k]);
+    /* a message may quote what the user wrote ("--x0 inf"), never compute it */
+    bool quoted = c->text && shows_non_finite(c->text);
+    for (int k = 0; k < MAX_ARGS && c->args[k]; k++)
+        quoted = quoted || shows_non_finite(c->args[k]);
+    if (!quoted && shows_non_finite(p->text[1]))
+        WHY("the message shows nan or inf; ");
     if (before) {
         char *after = snapshot();
         if (strcmp(before, after) != 0)
@@ -863,6 +923,23 @@ static const physics_case physics[] = {
      NULL, "film_table.invalid"},
     {"heavy load (run, text)", {"run", "--model", "normal", SMALL, "--set", "operating.torque_pinion_nm=1e4"}, NULL,
      "non-positive film term"},
+
+    /* ---- issue 13: numbers ---- */
+    /* computed, finite and not physical: valid false with the reason (before: 87 mm of tooth deflection, unflagged) */
+    {"teeth deflect beyond elastic: face width 1 um", {"run", "--set", "gear.face_width_mm=0.001", "--json"}, NULL,
+     "valid"},
+    {"teeth deflect beyond elastic: face width 1 um (text)", {"run", "--set", "gear.face_width_mm=0.001"}, NULL,
+     "not physical"},
+    {"teeth deflect beyond elastic: STE 10 mm", {"run", "--set", "operating.ste_amplitude_um=1e4", "--json"}, NULL,
+     "valid"},
+    {"DTE wider than a tooth: backlash 5 mm", {"run", "--set", "operating.backlash_um=5000", "--json"}, NULL, "valid"},
+    {"back-side contact beyond elastic (sweep)", {"sweep", "--param", "omega_e", "--from", "0.93", "--to", "0.97",
+     "--steps", "3", "--direction", "up", "--json"}, NULL, "up.valid"},
+    {"back-side contact beyond elastic (sweep, text)", {"sweep", "--param", "omega_e", "--from", "0.93", "--to", "0.97",
+     "--steps", "3", "--direction", "up"}, NULL, "not physical"},
+    /* a value whose result is not finite: flagged in the output, named on stderr, exit 1 (before: null, exit 0) */
+    {"a value fails (sweep)", {"sweep", "--param", "operating.backlash_um", "--from", "1e-300", "--to", "20", "--steps",
+     "3", "--transient", "50", "--sampled", "20", "--json"}, "values swept failed", NULL},
 };
 
 /* Every null in the JSON (the writer's NaN and infinity), by path. */
@@ -897,6 +974,31 @@ static const mj_value *json_path(const mj_value *j, const char *path)
     return v;
 }
 
+/* An array holding false (a per-value "valid"). */
+static bool any_false(const mj_value *a)
+{
+    for (size_t i = 0; i < a->count; i++)
+        if (a->items[i].type == MJ_BOOL && a->items[i].number == 0)
+            return true;
+    return false;
+}
+
+/* A "valid" key anywhere in the JSON that is false or holds false. */
+static bool any_invalid(const mj_value *v)
+{
+    if (v->type == MJ_OBJECT) {
+        for (size_t i = 0; i < v->count; i++) {
+            const mj_value *it = &v->items[i];
+            if (strcmp(v->keys[i], "valid") == 0 &&
+                ((it->type == MJ_BOOL && it->number == 0) || (it->type == MJ_ARRAY && any_false(it))))
+                return true;
+            if (any_invalid(it))
+                return true;
+        }
+    }
+    return false;
+}
+
 /* An empty string when the outcome of c is right, else why not. */
 static void judge_physics(const physics_case *c, bool json, const proc *p, char *why, size_t size)
 {
@@ -910,9 +1012,12 @@ static void judge_physics(const physics_case *c, bool json, const proc *p, char 
             snprintf(why, size, "exit %d, expected 1", p->status);
         else if (!strstr(p->text[1], c->error))
             snprintf(why, size, "the message lacks \"%s\"", c->error);
-        else if (p->text[0][0] && !(json && (j = mj_parse(p->text[0], &at)) && mj_get(j, "converged") &&
-                                     mj_get(j, "converged")->type == MJ_BOOL && !mj_get(j, "converged")->number))
-            /* after a failure stdout is empty, or a whole result marked converged = false */
+        else if (p->text[0][0] && !(json && (j = mj_parse(p->text[0], &at)) &&
+                                     ((mj_get(j, "converged") && mj_get(j, "converged")->type == MJ_BOOL &&
+                                       !mj_get(j, "converged")->number) ||
+                                      any_invalid(j))))
+            /* after a failure stdout is empty, or a whole result marked converged = false, or results with
+             * the failed values marked valid = false */
             snprintf(why, size, "stdout holds output that is not flagged: %.200s", p->text[0]);
         mj_free(j);
     } else if (p->status != 0) {
@@ -925,7 +1030,8 @@ static void judge_physics(const physics_case *c, bool json, const proc *p, char 
         } else {
             const mj_value *flag = json_path(j, c->flag);
             bool flagged = flag && ((flag->type == MJ_NUMBER && flag->number > 0) ||
-                                    (flag->type == MJ_BOOL && flag->number == 0));
+                                    (flag->type == MJ_BOOL && flag->number == 0) ||
+                                    (flag->type == MJ_ARRAY && any_false(flag)));
             char nulls[1024] = "";
             find_nulls(j, "", nulls, sizeof nulls);
             if (!flagged)
@@ -939,7 +1045,7 @@ static void judge_physics(const physics_case *c, bool json, const proc *p, char 
                     snprintf(why, size, "null at %s without a warning", t);
             mj_free(j);
         }
-    } else if (!strstr(p->text[0], c->flag) || !strstr(p->text[0], "warning")) {
+    } else if (!strstr(p->text[0], c->flag) || !strcasestr(p->text[0], "warning")) {
         snprintf(why, size, "the output lacks the warning \"%s\"", c->flag);
     }
     if (!json && (strstr(p->text[0], " nan") || strstr(p->text[0], "-nan") || strstr(p->text[0], " inf") ||
@@ -1140,7 +1246,7 @@ static void output_faults(void **state)
     /* a good CSV, then a second write that fails part-way (file-size limit):
      * the first file stays as it was, byte for byte, and no temporary is left */
     path_in(csv, sizeof csv, "good.csv");
-    const char *first[] = {"tribodyn", "run", "--periods", "2", "--set", "solver.samples_per_period=8", "--csv", csv,
+    const char *first[] = {"tribodyn", "run", "--periods", "2", "--set", "solver.samples_per_period=16", "--csv", csv,
                            NULL};
     proc p = run(first);
     assert_int_equal(p.status, 0);
@@ -1304,7 +1410,7 @@ static void destinations(void **state)
      * short wait when nobody does, and a FIFO still */
     path_in(fifo, sizeof fifo, "out.fifo");
     assert_int_equal(mkfifo(fifo, 0644), 0);
-    const char *to_fifo[] = {"tribodyn", "run", "--periods", "2", "--set", "solver.samples_per_period=8", "--csv",
+    const char *to_fifo[] = {"tribodyn", "run", "--periods", "2", "--set", "solver.samples_per_period=16", "--csv",
                              fifo, NULL};
     expect_fail(to_fifo, 0, "run --csv FIFO without a reader", "nothing read from it");
     int rd = open(fifo, O_RDONLY | O_NONBLOCK);
@@ -1334,7 +1440,7 @@ static void destinations(void **state)
     assert_true(ls >= 0 && strlen(csv) < sizeof sa.sun_path);
     strcpy(sa.sun_path, csv);
     assert_int_equal(bind(ls, (const struct sockaddr *)&sa, sizeof sa), 0);
-    const char *to_socket[] = {"tribodyn", "run", "--periods", "2", "--set", "solver.samples_per_period=8", "--csv",
+    const char *to_socket[] = {"tribodyn", "run", "--periods", "2", "--set", "solver.samples_per_period=16", "--csv",
                                csv, NULL};
     expect_fail(to_socket, 0, "run --csv SOCKET nobody listens on", "nothing listens on it");
     assert_int_equal(listen(ls, 1), 0);
