@@ -437,7 +437,8 @@ static void evict(const td_film_cache *c, const char *keep)
         total += list[n].bytes;
         n++;
     }
-    qsort(list, n, sizeof *list, by_age);
+    if (list)
+        qsort(list, n, sizeof *list, by_age);
     for (size_t i = 0; i < n && (total > c->max_bytes || list[i].when < 0.0); i++) {
         if (strcmp(list[i].name, keep_name) == 0)
             continue;

@@ -84,9 +84,7 @@ void td_error_prefix(td_error *err, const char *fmt, ...)
     char *whole = malloc(n + 2 + m + 1);
     if (!whole)
         return;
-    memcpy(whole, prefix, n);
-    memcpy(whole + n, ": ", 2);
-    memcpy(whole + n + 2, err->msg, m + 1);
+    snprintf(whole, n + 2 + m + 1, "%s: %s", prefix, err->msg);
     fit_middle(err->msg, sizeof err->msg, whole, n + 2 + m);
     free(whole);
 }
