@@ -128,7 +128,8 @@ td_status td_basin_run(const td_model *m, const td_basin_opts *o, td_basin *b, c
         b->x0[i] = o->x_min + (o->x_max - o->x_min) * i / (nx - 1);
     for (int j = 0; j < nv; j++)
         b->v0[j] = o->v_min + (o->v_max - o->v_min) * j / (nv - 1);
-    shared_progress sh = {progress, (long)cells * (o->transient_periods + o->sampled_periods), 0, 0, "basin", 0.0};
+    shared_progress sh = {progress, (long)cells * (o->transient_periods + o->sampled_periods), 0, 0, "basin", 0.0,
+                          PTHREAD_MUTEX_INITIALIZER};
     /* NOLINTNEXTLINE(clang-analyzer-deadcode.DeadStores): read by the omp pragma, which the analyzer skips */
     int nthreads = o->threads > 0 ? o->threads : sweep_cores();
     td_status first = TD_OK;
@@ -144,18 +145,18 @@ td_status td_basin_run(const td_model *m, const td_basin_opts *o, td_basin *b, c
         td_error e;
         td_status s = basin_cell(m, o, b->x0[c % nx], b->v0[c / nx], &orbit[c], &sh, &e);
         if (s != TD_OK) {
-#pragma omp critical(td_basin_error)
-            {
-                if (first == TD_OK || (first == TD_ERR_CANCELLED && s != TD_ERR_CANCELLED)) {
-                    first = s;
-                    first_err = e;
-                    td_error_prefix(&first_err, "basin cell x0 = %g, v0 = %g", b->x0[c % nx], b->v0[c / nx]);
-                }
+            pthread_mutex_lock(&sh.lock);
+            if (first == TD_OK || (first == TD_ERR_CANCELLED && s != TD_ERR_CANCELLED)) {
+                first = s;
+                first_err = e;
+                td_error_prefix(&first_err, "basin cell x0 = %g, v0 = %g", b->x0[c % nx], b->v0[c / nx]);
             }
+            pthread_mutex_unlock(&sh.lock);
 #pragma omp atomic write
             sh.cancel = 1;
         }
     }
+    pthread_mutex_destroy(&sh.lock);
     if (first == TD_OK && sh.cancel)
         first = td_fail(&first_err, TD_ERR_CANCELLED, "basin cancelled");
     if (first != TD_OK) {

@@ -397,7 +397,7 @@ static td_status run_tasks(const td_model *models, int nsets, long build_units, 
     const int ntasks = per_set * nsets;
     const char *param = r->param.name;
     /* the runs take the progress on from where the builds left it */
-    shared_progress sh = {progress, build_units + run_units, build_units, 0, "sweep", 0.0};
+    shared_progress sh = {progress, build_units + run_units, build_units, 0, "sweep", 0.0, PTHREAD_MUTEX_INITIALIZER};
     /* NOLINTNEXTLINE(clang-analyzer-deadcode.DeadStores): read by the omp pragma, which the analyzer skips */
     int nthreads = o->threads < ntasks ? o->threads : ntasks;
     td_status first = TD_OK;
@@ -431,18 +431,18 @@ static td_status run_tasks(const td_model *models, int nsets, long build_units, 
                 td_error_prefix(&e, "%s = %.10g%s", param, r->values[t], which);
         }
         if (s != TD_OK) {
-#pragma omp critical(td_sweep_error)
-            {
-                /* the first real failure wins over the cancellations it causes */
-                if (first == TD_OK || (first == TD_ERR_CANCELLED && s != TD_ERR_CANCELLED)) {
-                    first = s;
-                    first_err = e;
-                }
+            pthread_mutex_lock(&sh.lock);
+            /* the first real failure wins over the cancellations it causes */
+            if (first == TD_OK || (first == TD_ERR_CANCELLED && s != TD_ERR_CANCELLED)) {
+                first = s;
+                first_err = e;
             }
+            pthread_mutex_unlock(&sh.lock);
 #pragma omp atomic write
             sh.cancel = 1;
         }
     }
+    pthread_mutex_destroy(&sh.lock);
     if (first != TD_OK && err)
         *err = first_err;
     return first;
@@ -602,11 +602,10 @@ int sweep_on_run_progress(void *user, double fraction, const char *what)
     int stop;
     /* each thread adds its own run's part to what is done: the fractions
      * of two threads interleave, and a progress bar must not step back */
-#pragma omp critical(td_sweep_progress)
-    {
-        sh->shown = fmax(sh->shown, f > 1.0 ? 1.0 : f);
-        stop = td_progress_report(sh->user, sh->shown, sh->what);
-    }
+    pthread_mutex_lock(&sh->lock);
+    sh->shown = fmax(sh->shown, f > 1.0 ? 1.0 : f);
+    stop = td_progress_report(sh->user, sh->shown, sh->what);
+    pthread_mutex_unlock(&sh->lock);
     if (stop) {
 #pragma omp atomic write
         sh->cancel = 1;

@@ -4,6 +4,8 @@
 #ifndef TD_SWEEP_INTERNAL_H
 #define TD_SWEEP_INTERNAL_H
 
+#include <pthread.h>
+
 #include "td_params.h"
 #include "td_status.h"
 
@@ -12,7 +14,13 @@ typedef struct {
     long total, done;        /* in mesh periods; done is updated atomically */
     int cancel;              /* atomically */
     const char *what;
-    double shown;            /* the largest fraction reported (in the critical section) */
+    double shown;            /* the largest fraction reported (under lock) */
+    /* the user's callback and the first error, one thread at a time: a
+     * pthread mutex, not an omp critical, because the explorer runs sweeps
+     * on its worker thread, and an omp critical in a parallel region that
+     * thread starts crashes LLVM's libomp under ThreadSanitizer (Archer;
+     * the tsan preset); libgomp's critical is a mutex just the same */
+    pthread_mutex_t lock;
 } shared_progress;
 
 typedef struct {
