@@ -42,7 +42,7 @@ typedef struct {
     atomic_int cancel;
     atomic_int done;
     _Atomic double fraction;
-    char what[64];           /* progress text, written by the worker (read after done or racy-but-harmless) */
+    char what[64];           /* progress text: written by the worker, read by tui_worker_what (under a lock) */
     /* the outcome, valid once done */
     td_status status;
     td_error err;
@@ -70,6 +70,8 @@ typedef struct {
  * JOB_SURFACE reads surface_of and surface_pressure, JOB_PNG the png_
  * fields, set before. */
 bool tui_worker_start(tui_worker *w, tui_job_kind kind, const td_params *p, bool want_conv);
+/* A copy of the progress text (the worker may be writing it). */
+void tui_worker_what(const tui_worker *w, char *buf, size_t size);
 /* Joins a finished (or cancelled) job; true if there was one. */
 bool tui_worker_join(tui_worker *w);
 /* The values of omega_e the sweep of the model p selects takes. */

@@ -142,7 +142,9 @@ static void draw_status(const tui *t, int y, int cols)
         for (int i = 0; i < barw && i < (int)sizeof bar - 1; i++)
             bar[i] = i < filled ? '#' : '.';
         bar[barw < (int)sizeof bar - 1 ? barw : (int)sizeof bar - 1] = '\0';
-        snprintf(buf, sizeof buf, " running: %s [%s] %3.0f%%  %.1f s  (Esc cancels)", t->worker.what, bar,
+        char what[sizeof t->worker.what];
+        tui_worker_what(&t->worker, what, sizeof what);
+        snprintf(buf, sizeof buf, " running: %s [%s] %3.0f%%  %.1f s  (Esc cancels)", what, bar,
                  100.0 * f, (td_now_ms() - t->worker.started_ms) / 1e3);
     } else if (t->have_cur) {
         /* the most useful first: what ran and what it did; the rest as far

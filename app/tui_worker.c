@@ -20,14 +20,33 @@ void tui_result_free(tui_result *r)
     memset(r, 0, sizeof *r);
 }
 
+/* The progress text is written by the worker (and, from a sweep, by any
+ * of its OpenMP threads, one at a time) while the input loop draws it: a
+ * copy under a lock, since an unsynchronised read of a string being
+ * written is a data race (undefined behaviour), not a harmless glitch.
+ * One lock for the process: the explorer has one worker. */
+static pthread_mutex_t what_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static void set_what(tui_worker *w, const char *what)
+{
+    pthread_mutex_lock(&what_lock);
+    snprintf(w->what, sizeof w->what, "%s", what);
+    pthread_mutex_unlock(&what_lock);
+}
+
+void tui_worker_what(const tui_worker *w, char *buf, size_t size)
+{
+    pthread_mutex_lock(&what_lock);
+    snprintf(buf, size, "%s", w->what);
+    pthread_mutex_unlock(&what_lock);
+}
+
 static int progress(void *user, double fraction, const char *what)
 {
     tui_worker *w = user;
     atomic_store(&w->fraction, fraction);
-    if (what) {
-        /* a torn read of this text only garbles one progress line */
-        strncpy(w->what, what, sizeof w->what - 1);
-    }
+    if (what)
+        set_what(w, what);
     return atomic_load(&w->cancel);
 }
 
@@ -113,7 +132,7 @@ static td_status figures_job(tui_worker *w)
         td_study_free(&s);
         return st;
     }
-    snprintf(w->what, sizeof w->what, "figures");
+    set_what(w, "figures");
     int n = td_figures_count();
     bool *want = calloc((size_t)n, sizeof *want);
     td_figure_done *done = calloc((size_t)n, sizeof *done);
@@ -210,7 +229,7 @@ bool tui_worker_start(tui_worker *w, tui_job_kind kind, const td_params *p, bool
     atomic_store(&w->done, 0);
     atomic_store(&w->fraction, 0.0);
     static const char *const what[] = {"running", "oil film table", "3-D view", "the five models", "sweep", "PNG"};
-    snprintf(w->what, sizeof w->what, "%s", what[kind]);
+    set_what(w, what[kind]);
     w->started_ms = td_now_ms();
     if (pthread_create(&w->thread, NULL, worker_main, w) != 0)
         return false;
