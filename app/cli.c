@@ -163,11 +163,17 @@ bool cli_parse_int(const td_cli *cli, const char *opt, const char *text, int lo,
     return true;
 }
 
-static volatile sig_atomic_t interrupted = 0;
+/* Set by the signal handler, read by the work on every thread (the progress
+ * callback on the sweeps' OpenMP threads, the figure set's two threads): a
+ * lock-free atomic, which a handler may store to (C11 7.14.1.1) and other
+ * threads may read; a volatile sig_atomic_t is safe for the handler's own
+ * thread only. */
+_Static_assert(ATOMIC_INT_LOCK_FREE == 2, "atomic_int is lock-free");
+static atomic_int interrupted;
 
 static void on_interrupt(int sig)
 {
-    interrupted = 1;
+    atomic_store(&interrupted, 1);
     signal(sig, SIG_DFL); /* a second one ends the program at once */
 }
 
@@ -181,22 +187,21 @@ void cli_install_interrupt(void)
     signal(SIGHUP, on_interrupt);
 }
 
-const volatile int *cli_interrupt_flag(void)
+const atomic_int *cli_interrupt_flag(void)
 {
-    _Static_assert(sizeof(sig_atomic_t) == sizeof(int), "sig_atomic_t is an int here");
-    return (const volatile int *)&interrupted;
+    return &interrupted;
 }
 
 bool cli_interrupted(void)
 {
-    return interrupted != 0;
+    return atomic_load(&interrupted) != 0;
 }
 
 
 int cli_progress(void *user, double fraction, const char *what)
 {
     cli_progress_state *s = user;
-    if (interrupted)
+    if (atomic_load(&interrupted))
         return 1;
     if (!s || !isatty(STDERR_FILENO))
         return 0;

@@ -3,6 +3,7 @@
 #ifndef TD_CLI_H
 #define TD_CLI_H
 
+#include <stdatomic.h>
 #include <stdbool.h>
 
 #include "td_params.h"
@@ -74,7 +75,7 @@ typedef struct {
 void cli_install_interrupt(void);
 bool cli_interrupted(void);
 /* The flag itself, for work on other threads to poll. */
-const volatile int *cli_interrupt_flag(void);
+const atomic_int *cli_interrupt_flag(void);
 int cli_progress(void *user, double fraction, const char *what);
 void cli_progress_done(cli_progress_state *s);
 

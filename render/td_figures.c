@@ -625,7 +625,7 @@ typedef struct {
     const char *dir;
     td_format fmt;
     double dpi;
-    const volatile int *cancel;
+    const atomic_int *cancel; /* set by another thread (Esc) or a signal handler */
     td_figure_done *done;
     atomic_int next, failed;
 } set_work;
@@ -636,7 +636,7 @@ static void *set_thread(void *arg)
     for (int i; (i = atomic_fetch_add(&w->next, 1)) < NFIG;) {
         if (w->want && !w->want[i])
             continue;
-        if (atomic_load(&w->failed) || (w->cancel && *w->cancel))
+        if (atomic_load(&w->failed) || (w->cancel && atomic_load(w->cancel)))
             break;
         td_figure_done *d = &w->done[i];
         double t0 = td_now_ms();
@@ -650,7 +650,7 @@ static void *set_thread(void *arg)
 }
 
 td_status td_figures_write_set(const td_study *s, const bool *want, const char *dir, td_format fmt, double dpi,
-                               int threads, const volatile int *cancel, td_figure_done *done, td_error *err)
+                               int threads, const atomic_int *cancel, td_figure_done *done, td_error *err)
 {
     set_work w = {.s = s, .want = want, .dir = dir, .fmt = fmt, .dpi = dpi, .cancel = cancel, .done = done};
     atomic_init(&w.next, 0);

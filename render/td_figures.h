@@ -4,6 +4,7 @@
 #ifndef TD_FIGURES_H
 #define TD_FIGURES_H
 
+#include <stdatomic.h>
 #include <stddef.h>
 
 #include "td_plot.h"
@@ -42,7 +43,7 @@ typedef struct {
 } td_figure_done;
 
 td_status td_figures_write_set(const td_study *s, const bool *want, const char *dir, td_format fmt, double dpi,
-                               int threads, const volatile int *cancel, td_figure_done *done, td_error *err);
+                               int threads, const atomic_int *cancel, td_figure_done *done, td_error *err);
 
 /* Figures of data the caller holds (the explorer's current run and its
  * sweep), drawn like the set's spectrum and sweep figures, their titles
