@@ -33,7 +33,8 @@ add_library(tdcore STATIC
   td_lyapunov.c
 )
 target_include_directories(tdcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# sweeps and basins run their independent integrations on all cores (gcc's libgomp)
+# sweeps and basins run their independent integrations on all cores (gcc's
+# libgomp; LLVM's libomp in the tsan preset, which ThreadSanitizer can follow)
 find_package(OpenMP REQUIRED COMPONENTS C)
 # fftw_make_planner_thread_safe (td_spectrum plans on any thread)
 find_library(FFTW_THREADS fftw3_threads REQUIRED)

@@ -22,6 +22,10 @@ td_test(test_rheology)
 td_test(test_ehl)
 td_test(test_film)
 td_test(test_sweep)
+# the tests of code that runs on several threads (the film table's two, the
+# sweeps' and basins' OpenMP threads; test_tui: the explorer's worker): the
+# tsan preset runs these, the rest have one thread
+set_tests_properties(test_film test_sweep PROPERTIES LABELS threads)
 # tests of render/ link the drawing library too
 function(td_render_test name)
   td_test(${name})
@@ -45,5 +49,6 @@ td_test(test_guide)
 find_program(TMUX tmux)
 if(TMUX)
   add_test(NAME test_tui COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_tui.sh)
-  set_tests_properties(test_tui PROPERTIES ENVIRONMENT "TD_BINARY=$<TARGET_FILE:tribodyn>" TIMEOUT 600)
+  set_tests_properties(test_tui PROPERTIES ENVIRONMENT "TD_BINARY=$<TARGET_FILE:tribodyn>" TIMEOUT 600
+                       LABELS threads)
 endif()

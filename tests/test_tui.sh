@@ -11,6 +11,12 @@ STARTS=0
 export TRIBODYN_CACHE_DIR="$WORK/cache"
 TIMEOUT=${TD_TUI_TIMEOUT:-60}
 FAILED=0
+# Under ThreadSanitizer (the tsan preset) the explorer's reports would go to
+# its stderr, which it sends to a log file it unlinks: to files here,
+# printed at the end (a report fails the test)
+if [ -n "${TSAN_OPTIONS:-}" ]; then
+    export TSAN_OPTIONS="$TSAN_OPTIONS:log_path=$WORK/tsan"
+fi
 
 cleanup() {
     tmux -L "$SOCK" kill-server 2>/dev/null
@@ -33,6 +39,8 @@ fail() {
 wait_for() {
     i=0
     while [ $i -lt $((TIMEOUT * 20)) ]; do
+        # a ThreadSanitizer report ends every wait: the explorer will not exit 0
+        ls "$WORK"/tsan.* >/dev/null 2>&1 && return 1
         if screen | grep -F -q -- "$1"; then
             [ "${2:-}" != absent ] && return 0
         else
@@ -329,6 +337,13 @@ case " $modes " in
 *" echo "*) ;;
 *) fail "after a killed explorer and a clean start/quit the terminal does not echo: $modes" ;;
 esac
+
+for f in "$WORK"/tsan.*; do
+    [ -e "$f" ] || continue
+    echo "FAIL: ThreadSanitizer report ($f):"
+    cat "$f"
+    FAILED=1
+done
 
 if [ $FAILED -ne 0 ]; then
     echo "test_tui: FAILED"
