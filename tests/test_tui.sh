@@ -1,7 +1,10 @@
 #!/bin/sh
 # End-to-end test of the explorer in a real terminal: tmux runs it, sends
-# keys and reads the screen. Waits poll the screen for a text (no fixed
-# sleeps), with a generous timeout for slow (sanitizer) builds.
+# keys and reads the screen. Every wait is for a state of the screen (a
+# text there or gone), polled, never a fixed sleep; TD_TUI_TIMEOUT (60 s)
+# bounds each, generous for slow (sanitizer) builds and a loaded machine.
+# A wait after a key waits for a text that key brings, not for one that a
+# screen drawn before the key arrived would show as well.
 set -u
 
 BIN=${TD_BINARY:?TD_BINARY must name the tribodyn binary}
@@ -35,28 +38,47 @@ fail() {
     FAILED=1
 }
 
-# wait_for TEXT [absent]: until TEXT is on the screen (or, with "absent", gone)
-wait_for() {
+# wait_until CMD...: until CMD succeeds, polled; TIMEOUT bounds the wait (a
+# ThreadSanitizer report ends every wait: the explorer will not exit 0)
+wait_until() {
     i=0
     while [ $i -lt $((TIMEOUT * 20)) ]; do
-        # a ThreadSanitizer report ends every wait: the explorer will not exit 0
-        ls "$WORK"/tsan.* >/dev/null 2>&1 && return 1
-        if screen | grep -F -q -- "$1"; then
-            [ "${2:-}" != absent ] && return 0
-        else
-            [ "${2:-}" = absent ] && return 0
-        fi
+        "$@" && return 0
+        tsan_reported && return 1
         sleep 0.05
         i=$((i + 1))
     done
     return 1
 }
+tsan_reported() {
+    for f in "$WORK"/tsan.*; do
+        [ -e "$f" ] && return 0
+    done
+    return 1
+}
+on_screen() { screen | grep -F -q -- "$1"; }
+off_screen() { ! on_screen "$1"; }
+# wait_for TEXT [absent]: until TEXT is on the screen (or, with "absent", gone)
+wait_for() {
+    if [ "${2:-}" = absent ]; then
+        wait_until off_screen "$1"
+    else
+        wait_until on_screen "$1"
+    fi
+}
+# the status bar shows the regime only when it is wider than 80 columns
+wide_status() { screen | grep -E -q -- '\| (no_impact|single_sided|double_sided) \|'; }
+narrow_status() { ! wide_status; }
 
 expect() { wait_for "$1" || fail "expected '$1' on the screen ($2)"; }
 keys() { tmux -L "$SOCK" send-keys -t tui "$@"; }
 
 # start TERM LANG EXTRA...: a fresh explorer in an 80x24 window, in $WORK
-# (EXTRA: environment settings; TUI_ARGS: more options of tribodyn tui)
+# (EXTRA: environment settings; TUI_ARGS: more options of tribodyn tui).
+# The pane outlives the explorer until the next start or the clean-up kills
+# its server, so that the test can read what it left; the sleep only bounds
+# how long an orphan lingers if the test itself is killed (it was 30 s: a
+# loaded or sanitizer run could find the pane gone before reading it)
 TUI_ARGS=""
 start() {
     term=$1
@@ -67,7 +89,7 @@ start() {
     SOCK="tribodyn-test-$$-$STARTS"
     tmux -L "$SOCK" -f /dev/null new-session -d -s tui -x 80 -y 24 \
         "cd '$WORK' && env TERM=$term LANG=$lang LC_ALL=$lang TRIBODYN_CACHE_DIR='$TRIBODYN_CACHE_DIR' $* \
-         '$BIN' tui --set solver.ehl_nodes=241 $TUI_ARGS; echo EXITED-\$?; sleep 30"
+         '$BIN' tui --set solver.ehl_nodes=241 $TUI_ARGS; echo EXITED-\$?; sleep $((TIMEOUT + 60))"
     expect "ready" "start-up under TERM=$term LANG=$lang"
 }
 
@@ -124,10 +146,13 @@ expect "toggle the oil film stiffness" "the help lists the bindings"
 keys Escape
 wait_for "tribodyn explorer: keys" absent || fail "Esc closes the help"
 
-# resize, bigger and smaller
+# resize, bigger and smaller: the status bar drawn at the new width ("ready"
+# alone was on the screen before the resize too)
 tmux -L "$SOCK" resize-window -t tui -x 120 -y 40
+wait_until wide_status || fail "after growing the window, the status bar shows the regime"
 expect "ready" "after growing the window"
 tmux -L "$SOCK" resize-window -t tui -x 80 -y 24
+wait_until narrow_status || fail "after shrinking it back, the status bar is cut at 80 columns"
 expect "ready" "after shrinking it back"
 
 # edit: invalid (refused, old value kept), then valid
@@ -298,23 +323,26 @@ tmux -L "$SOCK" -f /dev/null new-session -d -s tui -x 80 -y 24 \
      while [ ! -e '$WORK/next-start' ]; do sleep 0.05; done; \
      '$BIN' tui --set solver.ehl_nodes=241; echo EXITED-\$?; \
      stty -a | tr ';' '\n' | tr ' ' '\n' | grep -x -e icanon -e -icanon -e echo -e -echo | tr '\n' ' '; \
-     echo MODES-END; sleep 30"
+     echo MODES-END; sleep $((TIMEOUT + 60))"
 expect "period-1" "the explorer computes the paper's case (fault tests)"
 wait_for "ready"
 keys s
-expect "running:" "s starts the film table job"
+expect "running: oil film table" "s starts the film table job"
 keys Escape
 expect "the previous results stay" "Esc cancels the film table job"
 wait_for "running:" absent || fail "the cancelled job ends"
 expect "period-1" "the conventional result is still on the screen after the cancel"
 expect "x = DTE/b" "the displacement view is still drawn after the cancel"
 screen | grep -q "S:off N:off T:off" || fail "after the cancel the toggles show the model on the screen (S:off)"
-# kill it in the middle of the film table job: the switch stayed on (the
-# cancel kept the previous results, not the previous switches), so r reruns
-# the stiffness model and its table (s would switch it off: a run of
-# milliseconds)
+# kill it in the middle of the film table job. Esc kept the previous
+# results, not the previous switches: film_stiffness is still on (the
+# parameter pane says so; the status bar shows the switches of the result on
+# screen, S:off). s would switch it off and start a conventional run of
+# about 10 ms, whose "running:" line stays up only until the input loop's
+# next 50 ms poll: a poll of the screen can miss it (it did once on a busy
+# machine). r reruns the stiffness model, whose table takes seconds
 keys r
-expect "running:" "r starts the film table job again"
+expect "running: oil film table" "r starts the film table job again"
 kill -KILL "$(cat "$WORK/tui.pid")"
 expect "KILLED-137" "the explorer was killed mid-run"
 touch "$WORK/next-start"
