@@ -23,7 +23,14 @@
 
 /* ---- the terminal, restored whatever happens ---- */
 
-static volatile sig_atomic_t screen_active, stop_requested;
+static volatile sig_atomic_t screen_active;
+/* SIGINT, SIGTERM, SIGHUP: the handler runs on whichever thread the signal
+ * lands on (the worker's, a sweep's OpenMP threads, chafa's pool), the input
+ * loop reads it: a lock-free atomic, which a handler may store to (C11
+ * 7.14.1.1) and another thread may read, where a volatile sig_atomic_t is
+ * safe for the handler's own thread only */
+_Static_assert(ATOMIC_INT_LOCK_FREE == 2, "atomic_int is lock-free");
+static atomic_int stop_requested;
 static int saved_stderr = -1;
 static SCREEN *screen;
 
@@ -47,7 +54,7 @@ static void restore_terminal(void)
 static void on_stop(int sig)
 {
     (void)sig;
-    stop_requested = 1;
+    atomic_store(&stop_requested, 1);
 }
 
 /* A crash must not leave the terminal in raw mode: endwin() is not
@@ -716,7 +723,7 @@ int cmd_tui(int argc, char **argv)
     tui_request_run(&t);
     t.dirty_screen = true;
     bool had_result = false;
-    while (!t.quit && !stop_requested) {
+    while (!t.quit && !atomic_load(&stop_requested)) {
         bool busy = tui_poll_worker(&t);
         if (t.have_cur && !had_result) {
             had_result = true;
