@@ -277,19 +277,25 @@ bool cli_parse_int(const td_cli *cli, const char *opt, const char *text, int lo,
     return true;
 }
 
-/* the first signal's number; 0 until one came */
-static volatile sig_atomic_t interrupted = 0;
+/* The first signal's number, 0 until one came. Set by the signal handler,
+ * read by the work on every thread (the progress callback on the sweeps'
+ * OpenMP threads, the figure set's two threads, the writer): a lock-free
+ * atomic, which a handler may store to (C11 7.14.1.1) and other threads may
+ * read; a volatile sig_atomic_t is safe for the handler's own thread only. */
+_Static_assert(ATOMIC_INT_LOCK_FREE == 2, "atomic_int is lock-free");
+static atomic_int interrupted;
 
 /* The first signal asks the work to stop: it winds down, keeps the old
  * files and exits 128 + signal. A second one ends the program at once,
  * removing the temporary files first so that nothing half-written stays. */
 static void on_interrupt(int sig)
 {
-    if (interrupted) {
+    int first = atomic_load(&interrupted);
+    if (first) {
         td_atomic_remove_temporaries();
-        _exit(128 + interrupted);
+        _exit(128 + first);
     }
-    interrupted = sig;
+    atomic_store(&interrupted, sig);
 }
 
 /* A reader that went away (| head) ends the program quietly, as it does
@@ -321,25 +327,24 @@ void cli_install_interrupt(void)
 
 int cli_interrupt_signal(void)
 {
-    return interrupted;
+    return atomic_load(&interrupted);
 }
 
-const volatile int *cli_interrupt_flag(void)
+const atomic_int *cli_interrupt_flag(void)
 {
-    _Static_assert(sizeof(sig_atomic_t) == sizeof(int), "sig_atomic_t is an int here");
-    return (const volatile int *)&interrupted;
+    return &interrupted;
 }
 
 bool cli_interrupted(void)
 {
-    return interrupted != 0;
+    return atomic_load(&interrupted) != 0;
 }
 
 
 int cli_progress(void *user, double fraction, const char *what)
 {
     cli_progress_state *s = user;
-    if (interrupted)
+    if (atomic_load(&interrupted))
         return 1;
     if (!s || !isatty(STDERR_FILENO))
         return 0;

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <limits.h>
 #include <pthread.h>
+#include <signal.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -24,16 +25,16 @@ enum {
 static char slot_path[SLOTS][PATH_MAX];
 static int slot_used[SLOTS];
 static pthread_mutex_t slot_lock = PTHREAD_MUTEX_INITIALIZER;
-static const volatile sig_atomic_t *interrupt_flag;
+static const atomic_int *interrupt_flag;
 
-void td_atomic_set_interrupt(const volatile sig_atomic_t *flag)
+void td_atomic_set_interrupt(const atomic_int *flag)
 {
     interrupt_flag = flag;
 }
 
 static bool interrupted(void)
 {
-    return interrupt_flag && *interrupt_flag;
+    return interrupt_flag && atomic_load(interrupt_flag);
 }
 
 void td_atomic_remove_temporaries(void)

@@ -18,7 +18,7 @@
 #ifndef TD_ATOMIC_H
 #define TD_ATOMIC_H
 
-#include <signal.h>
+#include <stdatomic.h>
 #include <stdbool.h>
 #include <stdio.h>
 #include <sys/types.h>
@@ -52,7 +52,7 @@ void td_atomic_abort(td_atomic_file *af);
 
 /* The process's interrupt flag (set by its signal handler): a commit after
  * it was raised keeps the old file, and the wait for a FIFO's reader ends. */
-void td_atomic_set_interrupt(const volatile sig_atomic_t *flag);
+void td_atomic_set_interrupt(const atomic_int *flag);
 
 /* Removes every temporary file still open. Async-signal-safe: for a signal
  * handler that ends the process. */
