@@ -25,6 +25,7 @@ add_library(tdcore STATIC
   td_pipeline.c
   td_study.c
   td_sweep.c
+  td_map.c
   td_sweep_param.c
   td_sweep_csv.c
   td_sweep_compare.c
