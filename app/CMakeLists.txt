@@ -15,6 +15,8 @@ add_executable(tribodyn
   tui_worker.c
   tui_raster.c
   cmd_sweep.c
+  cmd_map.c
+  map_job.c
 )
 pkg_check_modules(NCURSESW REQUIRED IMPORTED_TARGET ncursesw)
 pkg_check_modules(CHAFA REQUIRED IMPORTED_TARGET chafa)

@@ -25,6 +25,7 @@ static void usage(FILE *f)
           "  film       oil film stiffness and damping along the path of contact\n"
           "  figures    the paper's figure set and more (PNG, SVG, PDF with CSV data)\n"
           "  sweep      frequency-response and bifurcation sweeps of any preset key\n"
+          "  map        2-D parameter maps: period, impact regime, amplitude over two keys\n"
           "  tui        the explorer: toggles, views, edits (the default on a terminal)\n"
           "  bench      timings of the hot paths\n"
           "  help       this list; help COMMAND (or COMMAND --help): the options of one\n"
@@ -63,6 +64,7 @@ static const struct {
     {"ehl", cmd_ehl},
     {"film", cmd_film},
     {"sweep", cmd_sweep},
+    {"map", cmd_map},
     {"figures", cmd_figures},
     {"tui", cmd_tui},
 };

@@ -348,7 +348,7 @@ td_status td_map_write_csv(const char *path, const td_map_result *m, const char 
         for (int j = 0; j < s->ny; j++)
             for (int i = 0; i < s->nx; i++) {
                 const td_sweep_branch *b = td_map_branch(m, j, dirs[d]);
-                fprintf(f, "%s,%d,%d,%.10g,%.10g", s->sweep.continuation ? td_sweep_direction_name(dirs[d]) : "off", i,
+                fprintf(f, "%s,%d,%d,%.10g,%.10g", s->sweep.continuation ? td_sweep_direction_name(dirs[d]) : "single", i,
                         j, m->xs[i], m->ys[j]);
                 for (int q = 0; q < TD_MAP_QUANTITIES; q++) {
                     double v = td_map_cell(m, (td_map_quantity)q, dirs[d], j, i);
