@@ -3,6 +3,7 @@
 #include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -18,6 +19,10 @@ const char *td_study_model_name(int i)
 
 void td_study_free(td_study *s)
 {
+    if (s->has_map) {
+        td_map_free(&s->map);
+        s->has_map = false;
+    }
     if (s->has_compare) {
         td_sweep_free(&s->compare);
         s->has_compare = false;
@@ -160,10 +165,48 @@ static td_status compare_part(td_study *s, const td_params *p, td_film_cache *ca
     return st;
 }
 
+/* The value of a map axis (omega_e, f_m, f_e or a key) at p. */
+static td_status axis_value_at(const td_params *p, const char *name, double *v, td_error *err)
+{
+    td_sweep_param sp;
+    td_status st = td_sweep_resolve(p, name, &sp, err);
+    if (st == TD_OK)
+        *v = td_param_get(p, sp.key) / sp.per_unit;
+    return st;
+}
+
+/* A coarse map of the conventional model around the operating point. */
+static td_status map_part(td_study *s, const td_params *p, const td_progress *progress, td_error *err)
+{
+    td_params q = *p;
+    td_model_select(&q, "conventional", NULL);
+    td_status st = axis_value_at(&q, "omega_e", &s->map_x, err);
+    if (st == TD_OK)
+        st = axis_value_at(&q, "f_m", &s->map_y, err);
+    if (st != TD_OK)
+        return st;
+    td_map_spec ms;
+    td_map_spec_default(&ms);
+    snprintf(ms.x_name, sizeof ms.x_name, "omega_e");
+    snprintf(ms.y_name, sizeof ms.y_name, "f_m");
+    ms.x_from = TD_STUDY_SWEEP_FROM;
+    ms.x_to = TD_STUDY_SWEEP_TO;
+    ms.y_from = TD_STUDY_MAP_FM_LO * s->map_y;
+    ms.y_to = TD_STUDY_MAP_FM_HI * s->map_y;
+    ms.nx = TD_STUDY_MAP_NX;
+    ms.ny = TD_STUDY_MAP_NY;
+    td_study_sweep_opts(&ms.sweep, p);
+    ms.sweep.direction = TD_SWEEP_BOTH;
+    ms.sweep.continuation = true;
+    if ((st = td_map_run(&q, &ms, NULL, &s->map, progress, err)) == TD_OK)
+        s->has_map = true;
+    return st;
+}
+
 td_status td_study_run(td_study *s, const td_params *p, td_film_cache *cache, bool with_analysis,
                        const td_progress *progress, td_error *err)
 {
-    td_study_parts parts = {with_analysis, with_analysis, 0};
+    td_study_parts parts = {with_analysis, with_analysis, 0, with_analysis};
     return td_study_run_parts(s, p, cache, &parts, progress, err);
 }
 
@@ -248,6 +291,14 @@ td_status td_study_run_parts(td_study *s, const td_params *p, td_film_cache *cac
         td_film_cache_free(own);
         td_study_free(s);
         return st;
+    }
+    if (parts->map) {
+        td_progress_report(progress, 0.95, "map");
+        if ((st = map_part(s, p, progress, err)) != TD_OK) {
+            td_film_cache_free(own);
+            td_study_free(s);
+            return st;
+        }
     }
     td_film_cache_free(own);
     td_progress_report(progress, 1.0, "the study");

@@ -6,6 +6,7 @@
 #ifndef TD_STUDY_H
 #define TD_STUDY_H
 
+#include "td_map.h"
 #include "td_pipeline.h"
 #include "td_spectrum.h"
 #include "td_sweep.h"
@@ -31,6 +32,13 @@ typedef struct {
      * (td_sweep compare), for the film's effect on the frequency response */
     bool has_compare;
     td_sweep_result compare;
+    /* beyond the paper (with the map part): a coarse 2-D map of the
+     * conventional model over omega_e and f_m around the operating point,
+     * continuation up and down along omega_e (regimes, amplitude,
+     * hysteresis); map_x, map_y: the operating point's omega_e and f_m */
+    bool has_map;
+    td_map_result map;
+    double map_x, map_y;
     double study_ms;
 } td_study;
 
@@ -55,7 +63,18 @@ typedef struct {
     bool analysis;       /* the conventional sweep, the spectrum, the basin */
     bool compare;        /* the enhanced model's sweep against the conventional */
     int compare_steps;   /* values of it; 0: TD_STUDY_COMPARE_STEPS */
+    bool map;            /* the map over omega_e and f_m (TD_STUDY_MAP_*) */
 } td_study_parts;
+
+/* The map part: omega_e over the sweep's range in TD_STUDY_MAP_NX values,
+ * f_m from TD_STUDY_MAP_FM_LO to TD_STUDY_MAP_FM_HI times the operating
+ * point's in TD_STUDY_MAP_NY rows, the conventional model, continuation
+ * up and down, 150 + 50 periods a cell: 480 cells in each direction,
+ * about 3.7 s of CPU (under 2 s on two idle cores). */
+#define TD_STUDY_MAP_NX 40
+#define TD_STUDY_MAP_NY 12
+#define TD_STUDY_MAP_FM_LO 0.25
+#define TD_STUDY_MAP_FM_HI 2.5
 
 /* The model names, in the order of td_study.model. */
 const char *td_study_model_name(int i);
@@ -67,7 +86,7 @@ const char *td_study_model_name(int i);
 td_status td_study_run(td_study *s, const td_params *p, td_film_cache *cache, bool with_analysis,
                        const td_progress *progress, td_error *err);
 /* The same with the parts chosen one by one (td_study_run: with_analysis
- * computes both parts). */
+ * computes all three parts). */
 td_status td_study_run_parts(td_study *s, const td_params *p, td_film_cache *cache, const td_study_parts *parts,
                              const td_progress *progress, td_error *err);
 void td_study_free(td_study *s);

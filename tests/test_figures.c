@@ -32,7 +32,7 @@ static int setup(void **state)
     p.steady_periods = 20;
     td_error err;
     /* the compare part at 6 values: each costs a film table */
-    td_study_parts parts = {true, true, 6};
+    td_study_parts parts = {true, true, 6, true};
     if (td_study_run_parts(&S, &p, NULL, &parts, NULL, &err) != TD_OK) {
         fprintf(stderr, "study: %s\n", err.msg);
         return -1;
