@@ -176,11 +176,12 @@ int cmd_figures(int argc, char **argv)
     }
     /* each part of the study only when a figure wanted needs it: the
      * compare part costs a film table per value */
-    td_study_parts parts = {false, false, 0};
+    td_study_parts parts = {false, false, 0, false};
     for (int i = 0; i < nfig; i++) {
         const td_figure_entry *e = td_figures_entry(i);
         parts.compare = parts.compare || (want[i] && e->compare);
-        parts.analysis = parts.analysis || (want[i] && e->analysis && !e->compare);
+        parts.map = parts.map || (want[i] && e->map);
+        parts.analysis = parts.analysis || (want[i] && e->analysis && !e->compare && !e->map);
     }
     td_params p;
     char label[PATH_MAX + 64];

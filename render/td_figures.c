@@ -412,65 +412,70 @@ typedef struct {
 } figure_def;
 
 static const figure_def defs[] = {
-    {{"conventional-displacement", "conventional model: dynamic transmission error from rest (Fig. 6a)", false, false},
+    {{"conventional-displacement", "conventional model: dynamic transmission error from rest (Fig. 6a)", false, false, false},
      fig_conventional_x},
-    {{"conventional-velocity", "conventional model: velocity (Fig. 6b)", false, false}, fig_conventional_v},
-    {{"conventional-acceleration", "conventional model: acceleration (Fig. 6c)", false, false}, fig_conventional_a},
-    {{"conventional-phase-plane", "conventional model: phase plane, transient and steady orbit (Fig. 6d)", false, false},
+    {{"conventional-velocity", "conventional model: velocity (Fig. 6b)", false, false, false}, fig_conventional_v},
+    {{"conventional-acceleration", "conventional model: acceleration (Fig. 6c)", false, false, false}, fig_conventional_a},
+    {{"conventional-phase-plane", "conventional model: phase plane, transient and steady orbit (Fig. 6d)", false, false, false},
      fig_conventional_phase},
-    {{"conventional-poincare", "conventional model: Poincare map (Fig. 6e)", false, false}, fig_conventional_poincare},
-    {{"pressure-film-profiles", "pressure and film thickness at approach, pitch and recession (Fig. 7)", false, false},
+    {{"conventional-poincare", "conventional model: Poincare map (Fig. 6e)", false, false, false}, fig_conventional_poincare},
+    {{"pressure-film-profiles", "pressure and film thickness at approach, pitch and recession (Fig. 7)", false, false, false},
      fig_profiles},
-    {{"oil-film-stiffness-along-loa", "oil film normal stiffness along the line of action (Fig. 8a)", false, false},
+    {{"oil-film-stiffness-along-loa", "oil film normal stiffness along the line of action (Fig. 8a)", false, false, false},
      fig_film_stiffness},
-    {{"oil-film-normal-damping-along-loa", "oil film normal damping along the line of action (Fig. 8b)", false, false},
+    {{"oil-film-normal-damping-along-loa", "oil film normal damping along the line of action (Fig. 8b)", false, false, false},
      fig_film_normal_damping},
-    {{"stiffness-along-loa", "mesh, oil film and combined stiffness along the line of action (Fig. 9a)", false, false},
+    {{"stiffness-along-loa", "mesh, oil film and combined stiffness along the line of action (Fig. 9a)", false, false, false},
      fig_stiffness_loa},
-    {{"normal-damping-along-loa", "mesh, oil film and combined normal damping (Fig. 9b)", false, false}, fig_damping_loa},
-    {{"tangential-damping-along-loa", "oil film tangential damping along the line of action (Fig. 9c)", false, false},
+    {{"normal-damping-along-loa", "mesh, oil film and combined normal damping (Fig. 9b)", false, false, false}, fig_damping_loa},
+    {{"tangential-damping-along-loa", "oil film tangential damping along the line of action (Fig. 9c)", false, false, false},
      fig_tangential_loa},
-    {{"stiffness-vs-conventional-histories", "film stiffness vs conventional: x, v and a histories (Fig. 10a-c)", false, false},
+    {{"stiffness-vs-conventional-histories", "film stiffness vs conventional: x, v and a histories (Fig. 10a-c)", false, false, false},
      fig_stiffness_histories},
-    {{"stiffness-vs-conventional-phase-plane", "film stiffness vs conventional: steady orbits (Fig. 10)", false, false},
+    {{"stiffness-vs-conventional-phase-plane", "film stiffness vs conventional: steady orbits (Fig. 10)", false, false, false},
      fig_stiffness_phase},
-    {{"stiffness-vs-conventional-poincare", "film stiffness vs conventional: Poincare maps (Fig. 10)", false, false},
+    {{"stiffness-vs-conventional-poincare", "film stiffness vs conventional: Poincare maps (Fig. 10)", false, false, false},
      fig_stiffness_poincare},
-    {{"normal-damping-vs-conventional-histories", "normal damping vs conventional: x, v and a histories (Fig. 11a-c)", false, false},
+    {{"normal-damping-vs-conventional-histories", "normal damping vs conventional: x, v and a histories (Fig. 11a-c)", false, false, false},
      fig_normal_histories},
-    {{"normal-damping-vs-conventional-phase-plane", "normal damping vs conventional: steady orbits (Fig. 11)", false, false},
+    {{"normal-damping-vs-conventional-phase-plane", "normal damping vs conventional: steady orbits (Fig. 11)", false, false, false},
      fig_normal_phase},
-    {{"normal-damping-vs-conventional-poincare", "normal damping vs conventional: Poincare maps (Fig. 11)", false, false},
+    {{"normal-damping-vs-conventional-poincare", "normal damping vs conventional: Poincare maps (Fig. 11)", false, false, false},
      fig_normal_poincare},
-    {{"tangential-damping-vs-conventional-histories", "tangential damping vs conventional: x, v and a histories (Fig. 12a-c)", false, false},
+    {{"tangential-damping-vs-conventional-histories", "tangential damping vs conventional: x, v and a histories (Fig. 12a-c)", false, false, false},
      fig_tangential_histories},
     {{"tangential-damping-vs-conventional-phase-plane",
-      "tangential damping vs conventional: steady orbits (Fig. 12)", false, false},
+      "tangential damping vs conventional: steady orbits (Fig. 12)", false, false, false},
      fig_tangential_phase},
-    {{"tangential-damping-vs-conventional-poincare", "tangential damping vs conventional: Poincare maps (Fig. 12)", false, false},
+    {{"tangential-damping-vs-conventional-poincare", "tangential damping vs conventional: Poincare maps (Fig. 12)", false, false, false},
      fig_tangential_poincare},
-    {{"enhanced-vs-conventional-histories", "enhanced (all three terms) vs conventional: x, v and a histories (Fig. 13a-c)", false, false},
+    {{"enhanced-vs-conventional-histories", "enhanced (all three terms) vs conventional: x, v and a histories (Fig. 13a-c)", false, false, false},
      fig_enhanced_histories},
-    {{"enhanced-vs-conventional-phase-plane", "enhanced vs conventional: steady orbits (Fig. 13)", false, false},
+    {{"enhanced-vs-conventional-phase-plane", "enhanced vs conventional: steady orbits (Fig. 13)", false, false, false},
      fig_enhanced_phase},
-    {{"enhanced-vs-conventional-poincare", "enhanced vs conventional: Poincare maps (Fig. 13)", false, false},
+    {{"enhanced-vs-conventional-poincare", "enhanced vs conventional: Poincare maps (Fig. 13)", false, false, false},
      fig_enhanced_poincare},
-    {{"mesh-stiffness-models", "mesh stiffness over one cycle: Ishikawa, ISO 6336, potential energy", false, false},
+    {{"mesh-stiffness-models", "mesh stiffness over one cycle: Ishikawa, ISO 6336, potential energy", false, false, false},
      fig_stiffness_models},
-    {{"pressure-surface", "3-D: pressure over the contact and the mesh position", false, false}, fig_pressure_surface},
-    {{"film-surface", "3-D: film thickness over the contact and the mesh position", false, false}, fig_film_surface},
-    {{"bifurcation-omega-e", "beyond the paper: Poincare points sweeping the speed up and down", true, false},
+    {{"pressure-surface", "3-D: pressure over the contact and the mesh position", false, false, false}, fig_pressure_surface},
+    {{"film-surface", "3-D: film thickness over the contact and the mesh position", false, false, false}, fig_film_surface},
+    {{"bifurcation-omega-e", "beyond the paper: Poincare points sweeping the speed up and down", true, false, false},
      fig_bifurcation},
-    {{"frequency-response-omega-e", "beyond the paper: first-harmonic amplitude, up and down sweeps", true, false},
+    {{"frequency-response-omega-e", "beyond the paper: first-harmonic amplitude, up and down sweeps", true, false, false},
      fig_frequency_response},
     {{"frequency-response-vs-conventional",
       "beyond the paper: enhanced vs conventional frequency response (p-p of x), up and down, and the difference "
       "in %",
-      true, true},
+      true, true, false},
      fig_compare},
-    {{"spectrum-conventional", "beyond the paper: spectrum of the steady DTE in mesh orders", true, false}, fig_spectrum},
-    {{"basin-of-attraction", "beyond the paper: basins of attraction where up and down sweeps differ", true, false},
+    {{"spectrum-conventional", "beyond the paper: spectrum of the steady DTE in mesh orders", true, false, false}, fig_spectrum},
+    {{"basin-of-attraction", "beyond the paper: basins of attraction where up and down sweeps differ", true, false, false},
      fig_basin},
+    {{"map-omega-e-f-m",
+      "beyond the paper: impact regime and amplitude over omega_e and f_m (conventional model), the operating point "
+      "marked, hysteresis hatched",
+      true, false, true},
+     fig_map},
 };
 
 #define NFIG ((int)(sizeof defs / sizeof defs[0]))
@@ -508,6 +513,10 @@ static td_status build_and_save(builder *b, td_status (*build)(builder *), const
         st = TD_ERR_NOMEM;
     if (st != TD_OK) {
         scratch_free(&b->sc);
+        if (b->image)
+            cairo_surface_destroy(b->image);
+        if (b->image2)
+            cairo_surface_destroy(b->image2);
         return td_fail(err, st, "figure %s: %s", name, st == TD_ERR_NOMEM ? "out of memory" : "no data to draw");
     }
     if (b->is_surface) {
@@ -518,18 +527,21 @@ static td_status build_and_save(builder *b, td_status (*build)(builder *), const
             b->fig.rows = b->fig.npanels;
             b->fig.cols = 1;
         }
-        st = td_plot_save(&b->fig, path, fmt, dpi, !b->basin_csv, err);
-        if (st == TD_OK && b->basin_csv) {
+        st = td_plot_save(&b->fig, path, fmt, dpi, !b->basin_csv && !b->map, err);
+        if (st == TD_OK && (b->basin_csv || b->map)) {
             char csv[4300];
             const char *dot = strrchr(path, '.');
             snprintf(csv, sizeof csv, "%.*s.csv", dot ? (int)(dot - path) : (int)strlen(path), path);
-            st = td_basin_write_csv(csv, &b->s->basin, "basins of attraction (tribodyn figures)", err);
+            st = b->map ? map_write_csv(b, csv, err)
+                        : td_basin_write_csv(csv, &b->s->basin, "basins of attraction (tribodyn figures)", err);
         }
     }
     scratch_free(&b->sc);
     td_film_surface_free(&b->fsurf);
     if (b->image)
         cairo_surface_destroy(b->image);
+    if (b->image2)
+        cairo_surface_destroy(b->image2);
     return st;
 }
 
@@ -553,6 +565,22 @@ static td_status write_figure(const builder *fill, td_status (*build)(builder *)
     return st;
 }
 
+/* The paper's Table 1 operating point on two axes (omega_e, f_m, f_e or
+ * keys); false when an axis has no value there (an oscillator key). */
+static bool table1_point(const char *x_name, const char *y_name, double v[2])
+{
+    td_params t1;
+    td_params_default(&t1);
+    const char *axes[2] = {x_name, y_name};
+    for (int a = 0; a < 2; a++) {
+        td_sweep_param sp;
+        if (td_sweep_resolve(&t1, axes[a], &sp, NULL) != TD_OK || sp.per_unit == 0.0)
+            return false;
+        v[a] = td_param_get(&t1, sp.key) / sp.per_unit;
+    }
+    return true;
+}
+
 td_status td_figures_write(const td_study *s, int i, const char *dir, td_format fmt, double dpi, char *path,
                            size_t path_size, td_error *err)
 {
@@ -565,10 +593,19 @@ td_status td_figures_write(const td_study *s, int i, const char *dir, td_format 
         return td_fail(err, TD_ERR_INVALID,
                        "figure %s needs the study's compare part (the enhanced sweep against the conventional)",
                        defs[i].e.name);
-    if (defs[i].e.analysis && !defs[i].e.compare && !s->has_analysis)
+    if (defs[i].e.map && !s->has_map)
+        return td_fail(err, TD_ERR_INVALID, "figure %s needs the study's map part (omega_e x f_m)", defs[i].e.name);
+    if (defs[i].e.analysis && !defs[i].e.compare && !defs[i].e.map && !s->has_analysis)
         return td_fail(err, TD_ERR_INVALID, "figure %s needs the study's sweep and basin (with_analysis)",
                        defs[i].e.name);
-    const builder fill = {.s = s, .sweep = &s->sweep, .spectrum = &s->spectrum};
+    /* the map's operating point is the paper's when the study's is */
+    const char *mark = "operating point";
+    double t1[2];
+    if (defs[i].e.map && table1_point(s->map.spec.x_name, s->map.spec.y_name, t1) &&
+        fabs(s->map_x - t1[0]) <= 1e-9 * fabs(t1[0]) && fabs(s->map_y - t1[1]) <= 1e-9 * fabs(t1[1]))
+        mark = "Table 1 operating point";
+    const builder fill = {.s = s, .sweep = &s->sweep, .spectrum = &s->spectrum, .map = defs[i].e.map ? &s->map : NULL,
+                          .mark_x = s->map_x, .mark_y = s->map_y, .mark_label = mark};
     return write_figure(&fill, defs[i].build, defs[i].e.name, dir, fmt, dpi, path, path_size, err);
 }
 
@@ -620,6 +657,23 @@ td_status td_figures_write_sweep(const td_sweep_result *r, const char *model, co
     snprintf(name, sizeof name, "sweep-omega-e-%s", tag);
     const builder fill = {.sweep = r, .model = model, .tag = tag};
     return write_figure(&fill, fig_sweep_pair, name, dir, fmt, dpi, path, path_size, err);
+}
+
+td_status td_figures_write_map(const td_map_result *m, const char *tag, const char *dir, td_format fmt, double dpi,
+                               char *path, size_t path_size, td_error *err)
+{
+    if (!plain_tag(tag))
+        return td_fail(err, TD_ERR_INVALID, "map figure: a tag must be letters, digits and '-'");
+    if (!m || m->rows_done != m->spec.ny)
+        return td_fail(err, TD_ERR_INVALID, "map figure: the map is not complete");
+    char name[256];
+    snprintf(name, sizeof name, "map-%s", tag);
+    /* the paper's Table 1 point on the map's axes, where they have one there */
+    double mark[2];
+    if (!table1_point(m->spec.x_name, m->spec.y_name, mark))
+        mark[0] = mark[1] = NAN;
+    const builder fill = {.map = m, .mark_x = mark[0], .mark_y = mark[1], .mark_label = "Table 1 operating point"};
+    return write_figure(&fill, fig_map, name, dir, fmt, dpi, path, path_size, err);
 }
 
 typedef struct {

@@ -16,6 +16,7 @@ typedef struct {
     const char *caption;  /* what it shows, and the paper's figure it matches */
     bool analysis;        /* beyond the paper: needs the study's analysis part (sweep, spectrum, basin) */
     bool compare;         /* needs the study's compare part instead (the enhanced sweep against the conventional) */
+    bool map;             /* needs the study's map part instead (omega_e x f_m, td_study_parts.map) */
 } td_figure_entry;
 
 int td_figures_count(void);
@@ -59,6 +60,17 @@ td_status td_figures_write_spectrum(const td_spectrum *sp, const char *model, co
                                     double dpi, char *path, size_t path_size, td_error *err);
 td_status td_figures_write_sweep(const td_sweep_result *r, const char *model, const char *tag, const char *dir,
                                  td_format fmt, double dpi, char *path, size_t path_size, td_error *err);
+
+/* A 2-D map (td_map_run) as a figure, to dir/map-<tag>.<ext>: (a) the
+ * impact regime of each cell in discrete colours with a legend, (b) the
+ * first-harmonic amplitude of x in a sequential colour map with a colour
+ * bar; the speed-up branch (or the only one), the cells where the up and
+ * down branches differ (td_map_hysteresis) hatched, the paper's Table 1
+ * operating point marked where it lies inside the map. The CSV beside it
+ * holds the cells: ix, iy, x, y, period, regime, amplitude of each
+ * branch, hysteresis, hatched (1 where the figure hatched the cell). */
+td_status td_figures_write_map(const td_map_result *m, const char *tag, const char *dir, td_format fmt, double dpi,
+                               char *path, size_t path_size, td_error *err);
 
 /* The pressure (GPa) or the film (um) of a film table as a surface over
  * (x / b_H, s mm), the contact zone |x/b_H| <= 1.5, about 240 columns; the

@@ -56,6 +56,16 @@ typedef struct {
     td_film_surface fsurf;
     cairo_surface_t *image; /* a map drawn in a panel (destroyed after saving) */
     bool basin_csv;          /* the data beside it is the basin grid, not the plotted series */
+    /* a 2-D map (fig_map): the map, its marked point (NaN: none) and
+     * label, the cells hatched (nx * ny, from scratch); the data beside it
+     * is the map's cells */
+    const td_map_result *map;
+    double mark_x, mark_y;
+    const char *mark_label;
+    unsigned char *hatched;
+    cairo_surface_t *image2;      /* the map's second panel (destroyed after saving) */
+    char hatch_label[96];
+    char axis_label[2][200];     /* the map's axes as markup */
     /* the sweep and the spectrum drawn: the study's, or the caller's
      * (td_figures_write_spectrum, td_figures_write_sweep), whose model the
      * titles and the CSV columns then name */
@@ -118,5 +128,7 @@ td_status fig_frequency_response(builder *b);
 td_status fig_compare(builder *b);
 td_status fig_spectrum(builder *b);
 td_status fig_basin(builder *b);
+td_status fig_map(builder *b);
+td_status map_write_csv(const builder *b, const char *path, td_error *err);
 
 #endif
