@@ -31,7 +31,8 @@ static void usage(void)
          "  --only NAME,...          just these figures (see --list)\n"
          "  --group paper|beyond|all the paper's figures, those beyond it (sweep, spectrum,\n"
          "                           basin, the enhanced model's frequency response against the\n"
-         "                           conventional one: a film table per value, cached), or both (default)\n"
+         "                           conventional one: a film table per value, cached; a map over\n"
+         "                           omega_e and f_m), or both (default)\n"
          "  --list                   list the figures and exit\n"
          "  --json                   print one JSON object listing the files\n"
          "  --no-cache               neither read nor write the film table on disk\n"
@@ -176,11 +177,12 @@ int cmd_figures(int argc, char **argv)
     }
     /* each part of the study only when a figure wanted needs it: the
      * compare part costs a film table per value */
-    td_study_parts parts = {false, false, 0};
+    td_study_parts parts = {false, false, 0, false};
     for (int i = 0; i < nfig; i++) {
         const td_figure_entry *e = td_figures_entry(i);
         parts.compare = parts.compare || (want[i] && e->compare);
-        parts.analysis = parts.analysis || (want[i] && e->analysis && !e->compare);
+        parts.map = parts.map || (want[i] && e->map);
+        parts.analysis = parts.analysis || (want[i] && e->analysis && !e->compare && !e->map);
     }
     td_params p;
     char label[PATH_MAX + 64];
