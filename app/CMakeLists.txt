@@ -14,6 +14,7 @@ add_executable(tribodyn
   tui_params.c
   tui_worker.c
   tui_raster.c
+  tui_map.c
   cmd_sweep.c
 )
 pkg_check_modules(NCURSESW REQUIRED IMPORTED_TARGET ncursesw)

@@ -12,6 +12,7 @@
 #include <stdio.h>
 
 #include "td_film_cache.h"
+#include "td_map.h"
 #include "td_pipeline.h"
 #include "td_spectrum.h"
 #include "td_sweep.h"
@@ -30,7 +31,7 @@ typedef struct {
 
 void tui_result_free(tui_result *r);
 
-typedef enum { JOB_RUN, JOB_FILM, JOB_SURFACE, JOB_FIGURES, JOB_SWEEP, JOB_PNG } tui_job_kind;
+typedef enum { JOB_RUN, JOB_FILM, JOB_SURFACE, JOB_FIGURES, JOB_SWEEP, JOB_PNG, JOB_MAP } tui_job_kind;
 
 typedef struct {
     pthread_t thread;
@@ -54,6 +55,10 @@ typedef struct {
     /* cairo's own tag for cairo_surface_t, so that this header needs no cairo.h */
     struct _cairo_surface *image;    /* NOLINT(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp) */
     td_sweep_result sweep;   /* JOB_SWEEP: the model params select, over omega_e */
+    td_map_spec map_spec;    /* JOB_MAP: the map to compute (set before the start) */
+    int map_choice;          /* JOB_MAP: its y axis (tui_map_y_name) */
+    td_map_result map;       /* JOB_MAP: the outcome */
+    double map_estimate_s;   /* JOB_MAP: td_map_estimate_s of it */
     int figure;              /* JOB_FIGURES: the figure to write, -1 for the whole set */
     int figures_written;
     char figure_path[4200];  /* JOB_FIGURES, JOB_PNG: the file written */
@@ -92,6 +97,7 @@ typedef enum {
     VIEW_SURFACE,
     VIEW_SPECTRUM,
     VIEW_SWEEP,
+    VIEW_MAP,
     VIEW_COUNT
 } tui_view;
 
@@ -148,6 +154,18 @@ typedef struct {
      * not started again by itself, only by B or other parameters */
     bool sweep_stopped, sweep_stop_failed;
     td_params sweep_stop_params;
+    /* the map view (M): the map of map_params, whose y axis is map_choice;
+     * the y axis asked for (m cycles it); the cursor's cell; a map that was
+     * cancelled or failed at map_stop_params is not started by itself */
+    td_map_result map;
+    bool have_map;
+    td_params map_params;
+    int map_choice, map_want;
+    int map_cx, map_cy;
+    double map_job_ms;       /* the map job's wall time (film tables included) */
+    bool map_stopped, map_stop_failed;
+    td_params map_stop_params;
+    int map_stop_choice;
     short raster_pair[256 * 256]; /* colour pairs of the raster view, by fg * 256 + bg */
     int raster_next;
     tui_images images;       /* raster views as inline images (off by default) */
@@ -227,6 +245,26 @@ void tui_request_surface(tui *t);
 /* asked: by the B key (starts again a sweep that was cancelled or failed);
  * else on the way (a new result in the sweep view) */
 void tui_request_sweep(tui *t, bool asked);
+/* The map view (tui_map.c). A map takes TUI_MAP_TRANSIENT + TUI_MAP_SAMPLED
+ * mesh periods per cell; a film model's map is refused when it would take
+ * more than TUI_MAP_MAX_S seconds (td_map_estimate_s). */
+#define TUI_MAP_TRANSIENT 100
+#define TUI_MAP_SAMPLED 50
+#define TUI_MAP_MAX_S 20.0
+void tui_request_map(tui *t, bool asked);
+/* The y axes the map view cycles through (choice modulo their count). */
+const char *tui_map_y_name(int choice);
+int tui_map_y_count(void);
+/* The map of p over omega_e and y axis `choice`, sized to the plot pane of
+ * a rows x cols screen, 0.5 to 1.5 times the current values. */
+td_status tui_map_spec(const td_params *p, int choice, int rows, int cols, td_map_spec *s, td_error *err);
+/* The map on screen is of the parameters on screen (but for its two axes) and the y axis asked for. */
+bool tui_map_current(const tui *t);
+/* A new map was taken: the cursor to the current point. */
+void tui_map_taken(tui *t);
+/* Arrows and Enter in the map view; false for other keys. */
+bool tui_map_key(tui *t, int key);
+void tui_map_draw(tui *t, int y0, int x0, int rows, int cols);
 /* Do two parameter sets hold the same values of every key? */
 bool tui_same_params(const td_params *a, const td_params *b);
 /* The model the switches select, for the screen ("enhanced", "custom S+N")

@@ -102,6 +102,22 @@ static void view_sweep(tui *t)
     tui_request_sweep(t, true);
 }
 
+static void view_map(tui *t)
+{
+    set_view(t, VIEW_MAP);
+    tui_request_map(t, true);
+}
+
+static void map_next_y(tui *t)
+{
+    t->map_want = (t->map_want + 1) % tui_map_y_count();
+    tui_set_message(t, false, "map: omega_e x %s", tui_map_y_name(t->map_want));
+    set_view(t, VIEW_MAP);
+    tui_request_map(t, true);
+}
+
+static void map_keys(tui *t) { (void)t; } /* the help's line for the map view's arrows and Enter */
+
 static void surface_kind(tui *t)
 {
     t->surface_pressure = !t->surface_pressure;
@@ -260,6 +276,12 @@ static void cancel(tui *t)
         t->pending_run = t->pending_film = false;
         /* so is a sweep the sweep view waits to start (B during a run):
          * B asks for it again */
+        if (t->view == VIEW_MAP && !tui_map_current(t)) {
+            t->map_stopped = true;
+            t->map_stop_failed = false;
+            t->map_stop_params = t->params;
+            t->map_stop_choice = t->map_want;
+        }
         if (t->view == VIEW_SWEEP && !(t->have_sweep && tui_same_params(&t->sweep_params, &t->params))) {
             t->sweep_stopped = true;
             t->sweep_stop_failed = false;
@@ -300,6 +322,9 @@ static const binding bindings[] = {
      cycle_images},
     {'S', 0, "S", "view: spectrum of the steady DTE in mesh orders (the model on screen)", view_spectrum},
     {'B', 0, "B", "view: the model on screen swept over omega_e up and down (Esc cancels)", view_sweep},
+    {'M', 0, "M", "view: regime map of the model on screen over omega_e and a y axis (Esc cancels)", view_map},
+    {'m', 0, "m", "map view: the next y axis (f_m, backlash_um, mesh_damping_ratio, f_e)", map_next_y},
+    {-2, 0, "Arrows", "map view: move the cursor; Enter sets its cell's two parameters and reruns", map_keys},
     {'\t', 0, "Tab", "next view", next_view},
     {'+', '=', "+", "zoom in on the time axis", zoom_in},
     {'-', '_', "-", "zoom out on the time axis", zoom_out},
@@ -353,6 +378,8 @@ bool tui_handle_key(tui *t, int key)
         t->help = false;
         return true;
     }
+    if (t->view == VIEW_MAP && tui_map_key(t, key))
+        return true;
     for (int i = 0; i < NBIND; i++)
         if (key == bindings[i].key || (bindings[i].key2 && key == bindings[i].key2)) {
             bindings[i].fn(t);

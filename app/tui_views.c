@@ -23,6 +23,7 @@ static const tui_view_info views[VIEW_COUNT] = {
      * model on screen, not from a figure of the set (tui_render_png) */
     [VIEW_SPECTRUM] = {"S", "spectrum", NULL, false},
     [VIEW_SWEEP] = {"B", "sweep", NULL, false},
+    [VIEW_MAP] = {"M", "map", NULL, false},
 };
 
 const tui_view_info *tui_view_get(tui_view v)
@@ -444,6 +445,7 @@ void tui_view_draw(tui *t, int y0, int x0, int rows, int cols)
         break;
     case VIEW_SPECTRUM: draw_spectrum(t, y0, x0, rows, cols); break;
     case VIEW_SWEEP: draw_sweep(t, y0, x0, rows, cols); break;
+    case VIEW_MAP: tui_map_draw(t, y0, x0, rows, cols); break;
     case VIEW_COUNT: break;
     }
 }

@@ -183,6 +183,86 @@ static td_status sweep_job(tui_worker *w)
                         &o, w->cache, &w->sweep, &pr, &w->err);
 }
 
+/* The map view's map: refused before any work when a film model would
+ * need more than TUI_MAP_MAX_S seconds (a film table per operating point:
+ * per column when y keeps the load, per cell when it moves it). */
+/* The map's progress: the film tables' warm-up (below) as the first share
+ * of the bar, the map as the rest; the text set with the estimate stays. */
+typedef struct {
+    tui_worker *w;
+    double from, share;
+} map_stage;
+
+static int map_progress(void *user, double fraction, const char *what)
+{
+    (void)what;
+    map_stage *ms = user;
+    return progress(ms->w, ms->from + ms->share * fraction, NULL);
+}
+
+/* A film model's map whose x axis moves the operating point needs a table
+ * per column (when y keeps it, else per cell). td_map_run gives each row
+ * to one thread, so the first row on each thread would build every table
+ * of the columns, the same tables twice at once: a short sweep along x at
+ * the first row's y (2 + 2 periods a value) builds them once, spread over
+ * the cores, and the rows find them in the cache. */
+static td_status map_warm_tables(tui_worker *w, const td_map_result *m, const td_progress *pr)
+{
+    td_params row;
+    td_status st = td_sweep_params_at(&w->params, &m->y, m->ys[0], &row, &w->err);
+    if (st != TD_OK)
+        return st;
+    td_sweep_opts o;
+    td_sweep_opts_default(&o);
+    o.direction = TD_SWEEP_UP;
+    o.continuation = false;
+    o.transient_periods = 2;
+    o.sampled_periods = 2;
+    o.threads = 0;
+    td_sweep_result r;
+    st = td_sweep_run(&row, m->spec.x_name, m->spec.x_from, m->spec.x_to, m->spec.nx, &o, w->cache, &r, pr, &w->err);
+    if (st == TD_OK)
+        td_sweep_free(&r);
+    return st;
+}
+
+static td_status map_job(tui_worker *w)
+{
+    td_map_result m;
+    td_status st = td_map_prepare(&w->params, &w->map_spec, &m, &w->err);
+    if (st != TD_OK)
+        return st;
+    double tables = 0.0;
+    w->map_estimate_s = td_map_estimate_s(&w->params, &m, m.spec.sweep.threads, w->cache, &tables);
+    if (w->map_estimate_s > TUI_MAP_MAX_S) {
+        td_map_free(&m);
+        char model[64];
+        tui_model_label(&w->params, model, sizeof model);
+        return td_fail(&w->err, TD_ERR_INVALID,
+                       "map of the %s model refused: about %.0f s (film tables %.0f s), over %.0f s; e: the "
+                       "conventional model, m: a y axis that keeps the load (backlash_um, mesh_damping_ratio)",
+                       model, w->map_estimate_s, tables, TUI_MAP_MAX_S);
+    }
+    char what[64];
+    snprintf(what, sizeof what, "map (about %.0f s)", w->map_estimate_s);
+    set_what(w, what);
+    map_stage ms = {w, 0.0, 0.0};
+    td_progress pr = {map_progress, &ms};
+    if (tables > 0.1) {
+        ms.share = tables / w->map_estimate_s;
+        st = map_warm_tables(w, &m, &pr);
+        set_what(w, what);
+        ms.from = ms.share;
+        ms.share = 1.0 - ms.share;
+    } else {
+        ms.share = 1.0;
+    }
+    td_map_free(&m);
+    if (st != TD_OK)
+        return st;
+    return td_map_run(&w->params, &w->map_spec, w->cache, &w->map, &pr, &w->err);
+}
+
 /* A view's figure from the explorer's own data: nothing to compute, the
  * drawing and the files off the input loop all the same. */
 static td_status png_job(tui_worker *w)
@@ -210,6 +290,7 @@ static void *worker_main(void *arg)
     case JOB_FIGURES: w->status = figures_job(w); break;
     case JOB_SWEEP: w->status = sweep_job(w); break;
     case JOB_PNG: w->status = png_job(w); break;
+    case JOB_MAP: w->status = map_job(w); break;
     }
     w->result.ms = td_now_ms() - t0;
     atomic_store(&w->done, 1);
@@ -228,7 +309,7 @@ bool tui_worker_start(tui_worker *w, tui_job_kind kind, const td_params *p, bool
     atomic_store(&w->cancel, 0);
     atomic_store(&w->done, 0);
     atomic_store(&w->fraction, 0.0);
-    static const char *const what[] = {"running", "oil film table", "3-D view", "the five models", "sweep", "PNG"};
+    static const char *const what[] = {"running", "oil film table", "3-D view", "the five models", "sweep", "PNG", "map"};
     set_what(w, what[kind]);
     w->started_ms = td_now_ms();
     if (pthread_create(&w->thread, NULL, worker_main, w) != 0)

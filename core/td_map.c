@@ -174,12 +174,30 @@ typedef struct {
     int row;
 } row_progress;
 
+/* A row's progress (its sweep's builds and runs) goes on to the caller's
+ * callback, one thread at a time and never stepping back, so that a row of
+ * film tables (seconds each) shows progress and stops at a cancel within
+ * the row, not only at its end. */
 static int on_row_progress(void *user, double fraction, const char *what)
 {
-    (void)fraction;
     (void)what;
     row_progress *rp = user;
-    return __atomic_load_n(&rp->sh->cancel, __ATOMIC_RELAXED);
+    shared_progress *sh = rp->sh;
+    if (__atomic_load_n(&sh->cancel, __ATOMIC_RELAXED))
+        return 1;
+    if (!sh->user || !sh->user->fn)
+        return 0;
+    pthread_mutex_lock(&sh->lock);
+    double f = ((double)sh->done + fraction) / (double)sh->total;
+    if (f > 1.0)
+        f = 1.0;
+    if (f > sh->shown)
+        sh->shown = f;
+    int stop = td_progress_report(sh->user, sh->shown, "map");
+    if (stop)
+        __atomic_store_n(&sh->cancel, 1, __ATOMIC_RELAXED);
+    pthread_mutex_unlock(&sh->lock);
+    return stop;
 }
 
 td_status td_map_row(const td_params *p, td_map_result *m, int j, td_film_cache *cache, const td_progress *progress,
@@ -214,7 +232,6 @@ td_status td_map_run(const td_params *p, const td_map_spec *s, td_film_cache *ca
     td_error first_err;
     td_error_clear(&first_err);
     const int ny = m->spec.ny;
-    int done = 0;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(m->spec.sweep.threads)
     for (int j = 0; j < ny; j++) {
         if (__atomic_load_n(&sh.cancel, __ATOMIC_RELAXED))
@@ -231,8 +248,10 @@ td_status td_map_run(const td_params *p, const td_map_spec *s, td_film_cache *ca
         }
         if (rs != TD_OK)
             __atomic_store_n(&sh.cancel, 1, __ATOMIC_RELAXED);
-        done++;
-        if (rs == TD_OK && td_progress_report(progress, (double)done / ny, "map"))
+        sh.done++;
+        if ((double)sh.done / ny > sh.shown)
+            sh.shown = (double)sh.done / ny;
+        if (rs == TD_OK && td_progress_report(progress, sh.shown, "map"))
             __atomic_store_n(&sh.cancel, 1, __ATOMIC_RELAXED);
         pthread_mutex_unlock(&sh.lock);
     }

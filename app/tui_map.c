@@ -1,0 +1,347 @@
+/* The explorer's map view (M): a coarse regime map of the model on screen
+ * over two parameters around the current operating point, computed by the
+ * worker (td_map_run), with the current point marked and a cursor whose
+ * cell Enter makes the operating point. */
+#include <math.h>
+#include <ncurses.h>
+#include <string.h>
+
+#include "tui.h"
+
+/* The y axes m cycles through; x is omega_e. */
+static const char *const y_axes[] = {"f_m", "operating.backlash_um", "model.mesh_damping_ratio", "f_e"};
+#define N_Y_AXES ((int)(sizeof y_axes / sizeof y_axes[0]))
+
+const char *tui_map_y_name(int choice)
+{
+    return y_axes[(choice % N_Y_AXES + N_Y_AXES) % N_Y_AXES];
+}
+
+int tui_map_y_count(void)
+{
+    return N_Y_AXES;
+}
+
+/* The value of the axis at p, in the axis's own unit (omega_e, f_m, f_e:
+ * the key's value over its value per unit, as td_sweep_resolve found it). */
+static double axis_now(const td_params *p, const td_sweep_param *a)
+{
+    double v = td_param_get(p, a->key);
+    return a->per_unit != 0.0 ? v / a->per_unit : v;
+}
+
+/* 0.5x to 1.5x the current value, inside the key's range (in its own unit). */
+static void axis_range(const td_params *p, const td_sweep_param *a, double *from, double *to)
+{
+    double v = axis_now(p, a);
+    double lo = 0.5 * v, hi = 1.5 * v;
+    if (!(v > 0.0)) {
+        lo = 0.0;
+        hi = a->key->max < 1.0 ? a->key->max : 1.0;
+    }
+    double kmin = a->key->min / (a->per_unit > 0.0 ? a->per_unit : 1.0);
+    double kmax = a->key->max / (a->per_unit > 0.0 ? a->per_unit : 1.0);
+    /* an open end of the range is not a value; stay a hair inside */
+    if (lo < kmin || ((a->key->flags & TD_KEY_MIN_OPEN) && lo <= kmin))
+        lo = kmin + 1e-9 * (hi - kmin);
+    if (hi > kmax || ((a->key->flags & TD_KEY_MAX_OPEN) && hi >= kmax))
+        hi = kmax - 1e-9 * (kmax - lo);
+    *from = lo;
+    *to = hi;
+}
+
+/* The cells that fit the plot pane of a rows x cols screen (as tui_draw
+ * lays it out): at most 41 x 21, odd on both axes so that the current
+ * point, in the middle, is a cell. */
+static void grid_size(int rows, int cols, int *nx, int *ny)
+{
+    int pane_w = cols / 3 + 6 < 38 ? cols / 3 + 6 : 38;
+    int pc = cols - pane_w - 1, pr = rows - 5;
+    int x = pc - 9, y = pr - 4;
+    if (x > 41)
+        x = 41;
+    if (y > 21)
+        y = 21;
+    if (x < 5)
+        x = 5;
+    if (y < 3)
+        y = 3;
+    *nx = x % 2 ? x : x - 1;
+    *ny = y % 2 ? y : y - 1;
+}
+
+td_status tui_map_spec(const td_params *p, int choice, int rows, int cols, td_map_spec *s, td_error *err)
+{
+    td_map_spec_default(s);
+    snprintf(s->x_name, sizeof s->x_name, "omega_e");
+    snprintf(s->y_name, sizeof s->y_name, "%s", tui_map_y_name(choice));
+    grid_size(rows, cols, &s->nx, &s->ny);
+    /* a film model needs a film table per omega_e: half the columns */
+    if (!p->osc_enabled && (p->film_stiffness || p->normal_damping || p->tangential_damping) && s->nx > 21)
+        s->nx = 21;
+    /* short: the regime, not the last digit of the amplitude */
+    s->sweep.transient_periods = TUI_MAP_TRANSIENT;
+    s->sweep.sampled_periods = TUI_MAP_SAMPLED;
+    s->sweep.direction = TD_SWEEP_UP;
+    s->sweep.continuation = true;
+    s->sweep.threads = 0;
+    td_sweep_param x, y;
+    td_status st = td_sweep_resolve(p, s->x_name, &x, err);
+    if (st == TD_OK)
+        st = td_sweep_resolve(p, s->y_name, &y, err);
+    if (st != TD_OK)
+        return st;
+    axis_range(p, &x, &s->x_from, &s->x_to);
+    axis_range(p, &y, &s->y_from, &s->y_to);
+    return TD_OK;
+}
+
+/* p and the map's parameters differ at most in the two axes' keys. */
+static bool map_matches(const tui *t, const td_params *p)
+{
+    if (!t->have_map)
+        return false;
+    td_params q = *p;
+    const td_map_result *m = &t->map;
+    td_param_set(&q, m->x.key, td_param_get(&t->map_params, m->x.key));
+    td_param_set(&q, m->y.key, td_param_get(&t->map_params, m->y.key));
+    return tui_same_params(&q, &t->map_params);
+}
+
+bool tui_map_current(const tui *t)
+{
+    return t->have_map && t->map_choice == t->map_want && map_matches(t, &t->params);
+}
+
+static int nearest(const double *v, int n, double x)
+{
+    int best = 0;
+    for (int i = 1; i < n; i++)
+        if (fabs(v[i] - x) < fabs(v[best] - x))
+            best = i;
+    return best;
+}
+
+/* The cell of p on the map; false if p lies outside it (by more than half a step). */
+static bool cell_of(const tui *t, const td_params *p, int *ix, int *iy)
+{
+    const td_map_result *m = &t->map;
+    int nx = m->spec.nx, ny = m->spec.ny;
+    double yv = axis_now(p, &m->y);
+    *iy = nearest(m->ys, ny, yv);
+    double xv = axis_now(p, &m->rows[*iy].param);
+    *ix = nearest(m->xs, nx, xv);
+    double dx = (m->xs[nx - 1] - m->xs[0]) / (nx - 1), dy = (m->ys[ny - 1] - m->ys[0]) / (ny - 1);
+    return fabs(xv - m->xs[*ix]) <= 0.5 * dx * (1 + 1e-9) && fabs(yv - m->ys[*iy]) <= 0.5 * dy * (1 + 1e-9);
+}
+
+/* The parameters of cell (ix, iy), as the map computed it: the row's y,
+ * then x resolved at the row (td_map_row sweeps x from the row's parameters). */
+static td_status cell_params(const tui *t, int ix, int iy, td_params *out, td_error *err)
+{
+    const td_map_result *m = &t->map;
+    td_params row;
+    td_status st = td_sweep_params_at(&t->map_params, &m->y, m->ys[iy], &row, err);
+    if (st == TD_OK)
+        st = td_sweep_params_at(&row, &m->rows[iy].param, m->xs[ix], out, err);
+    return st;
+}
+
+void tui_map_taken(tui *t)
+{
+    int ix, iy;
+    if (cell_of(t, &t->params, &ix, &iy)) {
+        t->map_cx = ix;
+        t->map_cy = iy;
+    } else {
+        t->map_cx = t->map.spec.nx / 2;
+        t->map_cy = t->map.spec.ny / 2;
+    }
+}
+
+bool tui_map_key(tui *t, int key)
+{
+    if (!t->have_map)
+        return false;
+    int nx = t->map.spec.nx, ny = t->map.spec.ny;
+    switch (key) {
+    case KEY_LEFT: t->map_cx = t->map_cx > 0 ? t->map_cx - 1 : 0; return true;
+    case KEY_RIGHT: t->map_cx = t->map_cx < nx - 1 ? t->map_cx + 1 : nx - 1; return true;
+    case KEY_DOWN: t->map_cy = t->map_cy > 0 ? t->map_cy - 1 : 0; return true;
+    case KEY_UP: t->map_cy = t->map_cy < ny - 1 ? t->map_cy + 1 : ny - 1; return true;
+    case '\n':
+    case '\r':
+    case KEY_ENTER: break;
+    default: return false;
+    }
+    if (!map_matches(t, &t->params)) {
+        tui_set_message(t, true, "the map is of other parameters: M maps the ones on screen first");
+        return true;
+    }
+    td_params cell;
+    td_error err;
+    td_error_clear(&err);
+    if (cell_params(t, t->map_cx, t->map_cy, &cell, &err) != TD_OK) {
+        tui_set_message(t, true, "%s", err.msg);
+        return true;
+    }
+    const td_map_result *m = &t->map;
+    char xv[32], yv[32];
+    td_param_format(&cell, m->x.key, xv, sizeof xv);
+    td_param_format(&cell, m->y.key, yv, sizeof yv);
+    t->params = cell;
+    tui_set_message(t, false, "map: %s = %.4g, %s = %.4g: %s = %s, %s = %s; rerunning", m->spec.x_name,
+                    m->xs[t->map_cx], m->spec.y_name, m->ys[t->map_cy], m->x.key->key, xv, m->y.key->key, yv);
+    tui_request_run(t);
+    return true;
+}
+
+/* ---- drawing ---- */
+
+enum { CELL_NONE = 0, CELL_SINGLE, CELL_DOUBLE, CELL_INVALID, CELL_FAILED, CELL_KINDS };
+
+static int cell_kind(const td_map_result *m, int iy, int ix)
+{
+    double valid = td_map_cell(m, TD_MAP_VALID, TD_SWEEP_UP, iy, ix);
+    if (!(valid >= 0.0))
+        return CELL_FAILED;
+    if (valid == 0.0)
+        return CELL_INVALID;
+    double r = td_map_cell(m, TD_MAP_REGIME, TD_SWEEP_UP, iy, ix);
+    return r == TD_REGIME_DOUBLE_SIDED ? CELL_DOUBLE : r == TD_REGIME_SINGLE_SIDED ? CELL_SINGLE : CELL_NONE;
+}
+
+static const char *const glyph_utf8[CELL_KINDS] = {"\xe2\x96\x91", "\xe2\x96\x92", "\xe2\x96\x88", "!", "?"};
+static const char *const glyph_ascii[CELL_KINDS] = {".", "+", "#", "!", "?"};
+static const short cell_color[CELL_KINDS] = {3, 2, 5, 4, 4}; /* green, yellow, red, magenta */
+static const char *const kind_name[CELL_KINDS] = {"no impact", "1-sided", "2-sided", "not physical", "failed"};
+
+static void put_glyph(const tui *t, int kind, bool reverse, bool bold)
+{
+    attr_t a = (reverse ? A_REVERSE : 0) | (bold ? A_BOLD : 0);
+    if (t->colors)
+        a |= COLOR_PAIR(cell_color[kind]);
+    attron(a);
+    addstr(t->utf8 ? glyph_utf8[kind] : glyph_ascii[kind]);
+    attroff(a);
+}
+
+static void map_state(const tui *t, char *buf, size_t size)
+{
+    const char *y = tui_map_y_name(t->map_want);
+    char want[64];
+    tui_model_label(&t->params, want, sizeof want);
+    if (t->worker.running && t->worker.kind == JOB_MAP)
+        snprintf(buf, size, "mapping the %s model over omega_e x %s...", want, y);
+    else if (t->map_stopped && tui_same_params(&t->map_stop_params, &t->params) && t->map_stop_choice == t->map_want)
+        snprintf(buf, size, t->map_stop_failed ? "%s map failed (message line); M retries"
+                                               : "%s map cancelled; M maps again",
+                 want);
+    else if (t->worker.running)
+        snprintf(buf, size, "%s map: after the running job", want);
+    else
+        snprintf(buf, size, "M maps the %s model over omega_e x %s", want, y);
+}
+
+void tui_map_draw(tui *t, int y0, int x0, int rows, int cols)
+{
+    char state[192];
+    map_state(t, state, sizeof state);
+    if (!t->have_map) {
+        int len = (int)strlen(state), x = x0 + (cols - len) / 2;
+        mvaddnstr(y0 + rows / 2, x < x0 ? x0 : x, state, cols);
+        if (rows > 4)
+            mvaddnstr(y0 + rows / 2 + 2, x0 + 1, "m: the next y axis (f_m, backlash, damping, f_e)", cols - 1);
+        return;
+    }
+    const td_map_result *m = &t->map;
+    bool current = tui_map_current(t);
+    char shown[64], head[256];
+    tui_model_label(&t->map_params, shown, sizeof shown);
+    if (current)
+        snprintf(head, sizeof head, "%s: regime map %d x %d, %.1f s", shown, m->spec.nx, m->spec.ny,
+                 t->map_job_ms / 1e3);
+    else if (t->map_choice != t->map_want && map_matches(t, &t->params))
+        snprintf(head, sizeof head, "previous map: omega_e x %s", m->spec.y_name);
+    else
+        snprintf(head, sizeof head, "previous map: %s model, other parameters", shown);
+    attron(current ? A_BOLD : A_REVERSE | A_BOLD);
+    mvaddnstr(y0, x0, head, cols);
+    attroff(current ? A_BOLD : A_REVERSE | A_BOLD);
+    int line = 1;
+    if (!current)
+        mvaddnstr(y0 + line++, x0, state, cols);
+    int nx = m->spec.nx, ny = m->spec.ny;
+    const int lw = 9; /* y labels */
+    if (line + ny + 3 > rows || lw + nx > cols) {
+        mvaddnstr(y0 + line, x0, "(the window is too small for this map; M maps it anew)", cols);
+        return;
+    }
+    int cx = -1, cy = -1;
+    bool inside = current && cell_of(t, &t->params, &cx, &cy);
+    for (int r = 0; r < ny; r++) {
+        int iy = ny - 1 - r; /* y up */
+        char label[32];
+        if (r == 0 || r == ny - 1)
+            snprintf(label, sizeof label, "%8.4g ", m->ys[iy]);
+        else if (r == ny / 2)
+            snprintf(label, sizeof label, "%8.8s ", m->spec.y_name[0] && strchr(m->spec.y_name, '.')
+                                                         ? strchr(m->spec.y_name, '.') + 1
+                                                         : m->spec.y_name);
+        else
+            snprintf(label, sizeof label, "%8s ", "");
+        mvaddnstr(y0 + line + r, x0, label, lw);
+        move(y0 + line + r, x0 + lw);
+        for (int ix = 0; ix < nx; ix++) {
+            bool here = inside && ix == cx && iy == cy;
+            bool cursor = ix == t->map_cx && iy == t->map_cy;
+            if (here) {
+                attr_t a = A_BOLD | (cursor ? A_REVERSE : 0);
+                attron(a);
+                addstr("@");
+                attroff(a);
+            } else {
+                put_glyph(t, cell_kind(m, iy, ix), cursor, false);
+            }
+        }
+    }
+    line += ny;
+    char xl[64], xr[64], axis[256];
+    snprintf(xl, sizeof xl, "%.4g", m->xs[0]);
+    snprintf(xr, sizeof xr, "%.4g", m->xs[nx - 1]);
+    int mid = nx - (int)strlen(xl) - (int)strlen(xr);
+    snprintf(axis, sizeof axis, "%*s%s%*s%s", lw, "", xl, mid > 0 ? mid : 1, "", xr);
+    mvaddnstr(y0 + line, x0, axis, cols);
+    const char *xname = " omega_e ";
+    if (mid > (int)strlen(xname))
+        mvaddnstr(y0 + line, x0 + lw + (int)strlen(xl) + (mid - (int)strlen(xname)) / 2, xname, cols);
+    line++;
+    /* the legend */
+    move(y0 + line, x0);
+    for (int k = 0; k < CELL_KINDS && k < 3; k++) {
+        put_glyph(t, k, false, false);
+        addch(' ');
+        addstr(kind_name[k]);
+        addstr("  ");
+    }
+    attron(A_BOLD);
+    addstr("@");
+    attroff(A_BOLD);
+    addstr(inside ? " current" : current ? " current: off the map" : "");
+    line++;
+    /* the cursor's cell */
+    if (line < rows) {
+        int ix = t->map_cx, iy = t->map_cy;
+        int kind = cell_kind(m, iy, ix);
+        double per = td_map_cell(m, TD_MAP_PERIOD, TD_SWEEP_UP, iy, ix);
+        char period[32], buf[256];
+        if (per > 0)
+            snprintf(period, sizeof period, "period-%d", (int)per);
+        else
+            snprintf(period, sizeof period, "%s", kind == CELL_FAILED ? "failed" : "no period");
+        snprintf(buf, sizeof buf, "cursor %s %.4g %s %.4g: %s %s", m->spec.x_name, m->xs[ix],
+                 m->spec.y_name[0] && strchr(m->spec.y_name, '.') ? strchr(m->spec.y_name, '.') + 1 : m->spec.y_name,
+                 m->ys[iy], period, kind_name[kind]);
+        mvaddnstr(y0 + line, x0, buf, cols);
+    }
+}
