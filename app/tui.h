@@ -56,7 +56,6 @@ typedef struct {
     struct _cairo_surface *image;    /* NOLINT(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp) */
     td_sweep_result sweep;   /* JOB_SWEEP: the model params select, over omega_e */
     td_map_spec map_spec;    /* JOB_MAP: the map to compute (set before the start) */
-    int map_choice;          /* JOB_MAP: its y axis (tui_map_y_name) */
     td_map_result map;       /* JOB_MAP: the outcome */
     double map_estimate_s;   /* JOB_MAP: td_map_estimate_s of it */
     int figure;              /* JOB_FIGURES: the figure to write, -1 for the whole set */
@@ -125,6 +124,10 @@ typedef struct {
 /* ---- the state ---- */
 
 typedef struct {
+    char x[96], y[96];       /* omega_e, f_m, f_e or section.key, as td_map_spec names them */
+} tui_map_axes;
+
+typedef struct {
     td_params params;        /* as edited */
     td_params saved;         /* as last loaded or saved */
     char preset_path[1024];  /* file to save to; empty: built-in defaults */
@@ -154,18 +157,19 @@ typedef struct {
      * not started again by itself, only by B or other parameters */
     bool sweep_stopped, sweep_stop_failed;
     td_params sweep_stop_params;
-    /* the map view (M): the map of map_params, whose y axis is map_choice;
-     * the y axis asked for (m cycles it); the cursor's cell; a map that was
-     * cancelled or failed at map_stop_params is not started by itself */
+    /* the map view (M): the map of map_params (its axes in map.spec); the
+     * axes asked for (m cycles y, x prompts for both); the cursor's cell; a
+     * map that was cancelled or failed at map_stop_params and map_stop_axes
+     * is not started by itself */
     td_map_result map;
     bool have_map;
     td_params map_params;
-    int map_choice, map_want;
+    tui_map_axes map_want;
     int map_cx, map_cy;
     double map_job_ms;       /* the map job's wall time (film tables included) */
     bool map_stopped, map_stop_failed;
     td_params map_stop_params;
-    int map_stop_choice;
+    tui_map_axes map_stop_axes;
     short raster_pair[256 * 256]; /* colour pairs of the raster view, by fg * 256 + bg */
     int raster_next;
     tui_images images;       /* raster views as inline images (off by default) */
@@ -191,7 +195,7 @@ typedef struct {
     bool help;
     int help_scroll;
     /* the one-line prompt (edit a value, a file name, a question) */
-    enum { PROMPT_NONE, PROMPT_EDIT, PROMPT_SAVE, PROMPT_LOAD, PROMPT_QUIT, PROMPT_SEARCH } prompt;
+    enum { PROMPT_NONE, PROMPT_EDIT, PROMPT_SAVE, PROMPT_LOAD, PROMPT_QUIT, PROMPT_SEARCH, PROMPT_MAP } prompt;
     char input[1100];
     int input_len;
 
@@ -252,13 +256,18 @@ void tui_request_sweep(tui *t, bool asked);
 #define TUI_MAP_SAMPLED 50
 #define TUI_MAP_MAX_S 20.0
 void tui_request_map(tui *t, bool asked);
-/* The y axes the map view cycles through (choice modulo their count). */
-const char *tui_map_y_name(int choice);
-int tui_map_y_count(void);
-/* The map of p over omega_e and y axis `choice`, sized to the plot pane of
- * a rows x cols screen, 0.5 to 1.5 times the current values. */
-td_status tui_map_spec(const td_params *p, int choice, int rows, int cols, td_map_spec *s, td_error *err);
-/* The map on screen is of the parameters on screen (but for its two axes) and the y axis asked for. */
+/* The default axes (omega_e, f_m); m: the next y axis of a few (f_m,
+ * backlash_um, mesh_damping_ratio, f_e); x: the prompt for both, and its
+ * text accepted (two names; refused with the reason, the axes kept). */
+void tui_map_axes_default(tui_map_axes *a);
+void tui_map_next_y(tui *t);
+void tui_map_prompt(tui *t);
+void tui_map_accept(tui *t);
+bool tui_map_same_axes(const tui_map_axes *a, const tui_map_axes *b);
+/* The map of p over the axes, sized to the plot pane of a rows x cols
+ * screen, 0.5 to 1.5 times the current values. */
+td_status tui_map_spec(const td_params *p, const tui_map_axes *a, int rows, int cols, td_map_spec *s, td_error *err);
+/* The map on screen is of the parameters on screen (but for its two axes) and of the axes asked for. */
 bool tui_map_current(const tui *t);
 /* A new map was taken: the cursor to the current point. */
 void tui_map_taken(tui *t);

@@ -177,7 +177,7 @@ static void draw_message(const tui *t, int y, int cols)
     clrtoeol();
     static const char *const prompts[] = {"", "value: ", "save preset as: ", "load preset: ",
                                           "unsaved edits: save them first? (y)es, (n)o: quit anyway, (c)ancel ",
-                                          "find key: "};
+                                          "find key: ", "map axes (x y): "};
     if (t->prompt != PROMPT_NONE) {
         char buf[1400];
         if (t->prompt == PROMPT_EDIT) {

@@ -110,10 +110,14 @@ static void view_map(tui *t)
 
 static void map_next_y(tui *t)
 {
-    t->map_want = (t->map_want + 1) % tui_map_y_count();
-    tui_set_message(t, false, "map: omega_e x %s", tui_map_y_name(t->map_want));
     set_view(t, VIEW_MAP);
-    tui_request_map(t, true);
+    tui_map_next_y(t);
+}
+
+static void map_axes(tui *t)
+{
+    set_view(t, VIEW_MAP);
+    tui_map_prompt(t);
 }
 
 static void map_keys(tui *t) { (void)t; } /* the help's line for the map view's arrows and Enter */
@@ -280,7 +284,7 @@ static void cancel(tui *t)
             t->map_stopped = true;
             t->map_stop_failed = false;
             t->map_stop_params = t->params;
-            t->map_stop_choice = t->map_want;
+            t->map_stop_axes = t->map_want;
         }
         if (t->view == VIEW_SWEEP && !(t->have_sweep && tui_same_params(&t->sweep_params, &t->params))) {
             t->sweep_stopped = true;
@@ -324,6 +328,7 @@ static const binding bindings[] = {
     {'B', 0, "B", "view: the model on screen swept over omega_e up and down (Esc cancels)", view_sweep},
     {'M', 0, "M", "view: regime map of the model on screen over omega_e and a y axis (Esc cancels)", view_map},
     {'m', 0, "m", "map view: the next y axis (f_m, backlash_um, mesh_damping_ratio, f_e)", map_next_y},
+    {'x', 0, "x", "map view: type both axes (x y: omega_e, f_m, f_e or section.key)", map_axes},
     {-2, 0, "Arrows", "map view: move the cursor; Enter sets its cell's two parameters and reruns", map_keys},
     {'\t', 0, "Tab", "next view", next_view},
     {'+', '=', "+", "zoom in on the time axis", zoom_in},

@@ -205,7 +205,8 @@ void tui_request_map(tui *t, bool asked)
         return;
     if (asked)
         t->map_stopped = false;
-    if (t->map_stopped && t->map_stop_choice == t->map_want && tui_same_params(&t->map_stop_params, &t->params))
+    if (t->map_stopped && tui_map_same_axes(&t->map_stop_axes, &t->map_want) &&
+        tui_same_params(&t->map_stop_params, &t->params))
         return;
     if (t->worker.running)
         return; /* asked again when the worker is done */
@@ -213,14 +214,13 @@ void tui_request_map(tui *t, bool asked)
     getmaxyx(stdscr, rows, cols);
     td_error err;
     td_error_clear(&err);
-    if (tui_map_spec(&t->params, t->map_want, rows, cols, &t->worker.map_spec, &err) != TD_OK) {
+    if (tui_map_spec(&t->params, &t->map_want, rows, cols, &t->worker.map_spec, &err) != TD_OK) {
         tui_set_message(t, true, "map: %s", err.msg);
         t->map_stopped = t->map_stop_failed = true;
         t->map_stop_params = t->params;
-        t->map_stop_choice = t->map_want;
+        t->map_stop_axes = t->map_want;
         return;
     }
-    t->worker.map_choice = t->map_want;
     if (!tui_worker_start(&t->worker, JOB_MAP, &t->params, false))
         tui_set_message(t, true, "cannot start the computation (out of threads)");
 }
@@ -381,7 +381,6 @@ bool tui_poll_worker(tui *t)
         memset(&w->map, 0, sizeof w->map);
         t->have_map = true;
         t->map_params = w->params;
-        t->map_choice = w->map_choice;
         t->map_job_ms = w->result.ms;
         t->map_stopped = false;
         tui_map_taken(t);
@@ -398,7 +397,8 @@ bool tui_poll_worker(tui *t)
         t->map_stopped = true;
         t->map_stop_failed = false;
         t->map_stop_params = w->params;
-        t->map_stop_choice = w->map_choice;
+        snprintf(t->map_stop_axes.x, sizeof t->map_stop_axes.x, "%s", w->map_spec.x_name);
+        snprintf(t->map_stop_axes.y, sizeof t->map_stop_axes.y, "%s", w->map_spec.y_name);
         tui_set_message(t, false, "%s", t->have_map ? "map cancelled; the previous map stays, marked (M maps again)"
                                                     : "map cancelled; M maps again");
     } else if (w->status == TD_OK && w->kind == JOB_SURFACE) {
@@ -429,7 +429,8 @@ bool tui_poll_worker(tui *t)
         if (w->kind == JOB_MAP) {
             t->map_stopped = t->map_stop_failed = true;
             t->map_stop_params = w->params;
-            t->map_stop_choice = w->map_choice;
+            snprintf(t->map_stop_axes.x, sizeof t->map_stop_axes.x, "%s", w->map_spec.x_name);
+            snprintf(t->map_stop_axes.y, sizeof t->map_stop_axes.y, "%s", w->map_spec.y_name);
         }
         t->measuring = false;
     }
@@ -567,6 +568,8 @@ static void prompt_key(tui *t, int key)
             tui_preset_load(t, t->input);
         } else if (which == PROMPT_SEARCH) {
             tui_param_search(t, t->input);
+        } else if (which == PROMPT_MAP) {
+            tui_map_accept(t);
         }
     } else if (key == KEY_BACKSPACE || key == 127 || key == 8) {
         if (t->input_len > 0)
@@ -794,6 +797,7 @@ int cmd_tui(int argc, char **argv)
     t.t_lo = 0.0;
     t.t_hi = 10.0; /* the transient from rest and the first steady periods */
     t.focus_params = true;
+    tui_map_axes_default(&t.map_want);
     tui_set_message(&t, false, "computing the paper's case; ? shows the keys");
     tui_request_run(&t);
     t.dirty_screen = true;

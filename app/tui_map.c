@@ -8,18 +8,75 @@
 
 #include "tui.h"
 
-/* The y axes m cycles through; x is omega_e. */
+/* The y axes m cycles through. */
 static const char *const y_axes[] = {"f_m", "operating.backlash_um", "model.mesh_damping_ratio", "f_e"};
 #define N_Y_AXES ((int)(sizeof y_axes / sizeof y_axes[0]))
 
-const char *tui_map_y_name(int choice)
+void tui_map_axes_default(tui_map_axes *a)
 {
-    return y_axes[(choice % N_Y_AXES + N_Y_AXES) % N_Y_AXES];
+    snprintf(a->x, sizeof a->x, "omega_e");
+    snprintf(a->y, sizeof a->y, "%s", y_axes[0]);
 }
 
-int tui_map_y_count(void)
+bool tui_map_same_axes(const tui_map_axes *a, const tui_map_axes *b)
 {
-    return N_Y_AXES;
+    return strcmp(a->x, b->x) == 0 && strcmp(a->y, b->y) == 0;
+}
+
+/* the name without its section, for the narrow labels */
+static const char *short_name(const char *name)
+{
+    const char *dot = strchr(name, '.');
+    return dot && dot[1] ? dot + 1 : name;
+}
+
+void tui_map_next_y(tui *t)
+{
+    int k = 0;
+    for (int i = 0; i < N_Y_AXES; i++)
+        if (strcmp(t->map_want.y, y_axes[i]) == 0)
+            k = i + 1;
+    for (int i = 0; i < N_Y_AXES; i++, k++)
+        if (strcmp(y_axes[k % N_Y_AXES], t->map_want.x) != 0)
+            break;
+    snprintf(t->map_want.y, sizeof t->map_want.y, "%s", y_axes[k % N_Y_AXES]);
+    tui_set_message(t, false, "map: %s x %s", t->map_want.x, t->map_want.y);
+    tui_request_map(t, true);
+}
+
+void tui_map_prompt(tui *t)
+{
+    t->prompt = PROMPT_MAP;
+    snprintf(t->input, sizeof t->input, "%s %s", t->map_want.x, t->map_want.y);
+    t->input_len = (int)strlen(t->input);
+}
+
+void tui_map_accept(tui *t)
+{
+    char x[96], y[96], extra[8];
+    /* NOLINTNEXTLINE(cert-err34-c): strings, not numbers */
+    int n = sscanf(t->input, "%95s %95s %7s", x, y, extra);
+    if (n != 2) {
+        tui_set_message(t, true, "map axes: give two names, x then y (e.g. omega_e f_m, omega_e model.mesh_damping_ratio); "
+                                 "kept %s %s", t->map_want.x, t->map_want.y);
+        return;
+    }
+    td_sweep_param a, b;
+    td_error err;
+    td_error_clear(&err);
+    if (td_sweep_resolve(&t->params, x, &a, &err) != TD_OK || td_sweep_resolve(&t->params, y, &b, &err) != TD_OK) {
+        tui_set_message(t, true, "map axes: %s; kept %s %s", err.msg, t->map_want.x, t->map_want.y);
+        return;
+    }
+    if (a.key == b.key) {
+        tui_set_message(t, true, "map axes: %s and %s both set %s; kept %s %s", x, y, a.key->key, t->map_want.x,
+                        t->map_want.y);
+        return;
+    }
+    snprintf(t->map_want.x, sizeof t->map_want.x, "%s", x);
+    snprintf(t->map_want.y, sizeof t->map_want.y, "%s", y);
+    tui_set_message(t, false, "map: %s x %s", x, y);
+    tui_request_map(t, true);
 }
 
 /* The value of the axis at p, in the axis's own unit (omega_e, f_m, f_e:
@@ -70,11 +127,11 @@ static void grid_size(int rows, int cols, int *nx, int *ny)
     *ny = y % 2 ? y : y - 1;
 }
 
-td_status tui_map_spec(const td_params *p, int choice, int rows, int cols, td_map_spec *s, td_error *err)
+td_status tui_map_spec(const td_params *p, const tui_map_axes *a, int rows, int cols, td_map_spec *s, td_error *err)
 {
     td_map_spec_default(s);
-    snprintf(s->x_name, sizeof s->x_name, "omega_e");
-    snprintf(s->y_name, sizeof s->y_name, "%s", tui_map_y_name(choice));
+    snprintf(s->x_name, sizeof s->x_name, "%s", a->x);
+    snprintf(s->y_name, sizeof s->y_name, "%s", a->y);
     grid_size(rows, cols, &s->nx, &s->ny);
     /* a film model needs a film table per omega_e: half the columns */
     if (!p->osc_enabled && (p->film_stiffness || p->normal_damping || p->tangential_damping) && s->nx > 21)
@@ -110,7 +167,8 @@ static bool map_matches(const tui *t, const td_params *p)
 
 bool tui_map_current(const tui *t)
 {
-    return t->have_map && t->map_choice == t->map_want && map_matches(t, &t->params);
+    return t->have_map && map_matches(t, &t->params) && strcmp(t->map.spec.x_name, t->map_want.x) == 0 &&
+           strcmp(t->map.spec.y_name, t->map_want.y) == 0;
 }
 
 static int nearest(const double *v, int n, double x)
@@ -228,30 +286,31 @@ static void put_glyph(const tui *t, int kind, bool reverse, bool bold)
 
 static void map_state(const tui *t, char *buf, size_t size)
 {
-    const char *y = tui_map_y_name(t->map_want);
+    const char *x = t->map_want.x, *y = t->map_want.y;
     char want[64];
     tui_model_label(&t->params, want, sizeof want);
     if (t->worker.running && t->worker.kind == JOB_MAP)
-        snprintf(buf, size, "mapping the %s model over omega_e x %s...", want, y);
-    else if (t->map_stopped && tui_same_params(&t->map_stop_params, &t->params) && t->map_stop_choice == t->map_want)
+        snprintf(buf, size, "mapping the %s model over %s x %s...", want, x, y);
+    else if (t->map_stopped && tui_same_params(&t->map_stop_params, &t->params) &&
+             tui_map_same_axes(&t->map_stop_axes, &t->map_want))
         snprintf(buf, size, t->map_stop_failed ? "%s map failed (message line); M retries"
                                                : "%s map cancelled; M maps again",
                  want);
     else if (t->worker.running)
         snprintf(buf, size, "%s map: after the running job", want);
     else
-        snprintf(buf, size, "M maps the %s model over omega_e x %s", want, y);
+        snprintf(buf, size, "M maps the %s model over %s x %s", want, x, y);
 }
 
 void tui_map_draw(tui *t, int y0, int x0, int rows, int cols)
 {
-    char state[192];
+    char state[320];
     map_state(t, state, sizeof state);
     if (!t->have_map) {
         int len = (int)strlen(state), x = x0 + (cols - len) / 2;
         mvaddnstr(y0 + rows / 2, x < x0 ? x0 : x, state, cols);
         if (rows > 4)
-            mvaddnstr(y0 + rows / 2 + 2, x0 + 1, "m: the next y axis (f_m, backlash, damping, f_e)", cols - 1);
+            mvaddnstr(y0 + rows / 2 + 2, x0 + 1, "m: the next y axis; x: type both axes", cols - 1);
         return;
     }
     const td_map_result *m = &t->map;
@@ -261,8 +320,8 @@ void tui_map_draw(tui *t, int y0, int x0, int rows, int cols)
     if (current)
         snprintf(head, sizeof head, "%s: regime map %d x %d, %.1f s", shown, m->spec.nx, m->spec.ny,
                  t->map_job_ms / 1e3);
-    else if (t->map_choice != t->map_want && map_matches(t, &t->params))
-        snprintf(head, sizeof head, "previous map: omega_e x %s", m->spec.y_name);
+    else if (map_matches(t, &t->params))
+        snprintf(head, sizeof head, "previous map: %s x %s", m->spec.x_name, m->spec.y_name);
     else
         snprintf(head, sizeof head, "previous map: %s model, other parameters", shown);
     attron(current ? A_BOLD : A_REVERSE | A_BOLD);
@@ -285,9 +344,7 @@ void tui_map_draw(tui *t, int y0, int x0, int rows, int cols)
         if (r == 0 || r == ny - 1)
             snprintf(label, sizeof label, "%8.4g ", m->ys[iy]);
         else if (r == ny / 2)
-            snprintf(label, sizeof label, "%8.8s ", m->spec.y_name[0] && strchr(m->spec.y_name, '.')
-                                                         ? strchr(m->spec.y_name, '.') + 1
-                                                         : m->spec.y_name);
+            snprintf(label, sizeof label, "%8.8s ", short_name(m->spec.y_name));
         else
             snprintf(label, sizeof label, "%8s ", "");
         mvaddnstr(y0 + line + r, x0, label, lw);
@@ -312,7 +369,8 @@ void tui_map_draw(tui *t, int y0, int x0, int rows, int cols)
     int mid = nx - (int)strlen(xl) - (int)strlen(xr);
     snprintf(axis, sizeof axis, "%*s%s%*s%s", lw, "", xl, mid > 0 ? mid : 1, "", xr);
     mvaddnstr(y0 + line, x0, axis, cols);
-    const char *xname = " omega_e ";
+    char xname[100];
+    snprintf(xname, sizeof xname, " %s ", short_name(m->spec.x_name));
     if (mid > (int)strlen(xname))
         mvaddnstr(y0 + line, x0 + lw + (int)strlen(xl) + (mid - (int)strlen(xname)) / 2, xname, cols);
     line++;
@@ -339,9 +397,8 @@ void tui_map_draw(tui *t, int y0, int x0, int rows, int cols)
             snprintf(period, sizeof period, "period-%d", (int)per);
         else
             snprintf(period, sizeof period, "%s", kind == CELL_FAILED ? "failed" : "no period");
-        snprintf(buf, sizeof buf, "cursor %s %.4g %s %.4g: %s %s", m->spec.x_name, m->xs[ix],
-                 m->spec.y_name[0] && strchr(m->spec.y_name, '.') ? strchr(m->spec.y_name, '.') + 1 : m->spec.y_name,
-                 m->ys[iy], period, kind_name[kind]);
+        snprintf(buf, sizeof buf, "%s %s at %s %.4g, %s %.4g", period, kind_name[kind], short_name(m->spec.x_name),
+                 m->xs[ix], short_name(m->spec.y_name), m->ys[iy]);
         mvaddnstr(y0 + line, x0, buf, cols);
     }
 }
