@@ -248,8 +248,9 @@ bool tui_map_key(tui *t, int key)
     td_param_format(&cell, m->x.key, xv, sizeof xv);
     td_param_format(&cell, m->y.key, yv, sizeof yv);
     t->params = cell;
-    tui_set_message(t, false, "map: %s = %.4g, %s = %.4g: %s = %s, %s = %s; rerunning", m->spec.x_name,
-                    m->xs[t->map_cx], m->spec.y_name, m->ys[t->map_cy], m->x.key->key, xv, m->y.key->key, yv);
+    tui_set_message(t, false, "map cell: %s = %s, %s = %s (%s %.4g, %s %.4g); rerunning", m->x.key->key, xv,
+                    m->y.key->key, yv, short_name(m->spec.x_name), m->xs[t->map_cx], short_name(m->spec.y_name),
+                    m->ys[t->map_cy]);
     tui_request_run(t);
     return true;
 }

@@ -181,7 +181,9 @@ void tui_param_search(tui *t, const char *text)
             t->cursor = i;
             char value[64];
             td_param_format(&t->params, key, value, sizeof value);
-            tui_set_message(t, false, "[%s] %s = %s (Enter edits)", key->section, key->key, value);
+            /* (in the map view with a map, Enter runs the map's cell) */
+            tui_set_message(t, false, "[%s] %s = %s%s", key->section, key->key, value,
+                            t->view == VIEW_MAP && t->have_map ? "" : " (Enter edits)");
             return;
         }
     }

@@ -374,6 +374,69 @@ keys q
 expect "EXITED-0" "quits after the warning"
 TUI_ARGS=""
 
+# ---- issue 14: the map view, a regime map around the operating point ----
+# (the paper's case: 1000 rpm, 250 N m; the default axes omega_e and f_m run
+# from 0.5 to 1.5 times the current values, so cell (i, j) of an nx x ny map
+# is at 1000 (0.5 + i / (nx - 1)) rpm and 250 (0.5 + j / (ny - 1)) N m, and
+# the current point, odd sizes, is the middle cell)
+start xterm-256color C.UTF-8
+expect "period-1" "the paper's case (map view)"
+keys M
+expect "running: map" "M computes the map in the background"
+wait_for "running:" absent || fail "the map ends"
+expect "conventional: regime map " "the map view's heading names the model"
+expect "░ no impact  ▒ 1-sided  █ 2-sided  @ current" "the map's legend, with the current point on the map"
+screen | grep -q "│[ 0-9.a-z_]* [░▒█]*@[░▒█]*$" || fail "the current point @ is drawn in a row of the map"
+screen | grep -q "current: off the map" && fail "the current point is said to be off the map"
+size=$(screen | sed -n 's/.*regime map \([0-9]*\) x \([0-9]*\),.*/\1 \2/p' | head -n 1)
+nx=${size% *}
+ny=${size#* }
+[ -n "$size" ] && [ $((nx % 2)) -eq 1 ] && [ $((ny % 2)) -eq 1 ] || fail "the map's size (odd on both axes): '$size'"
+expect "period-1 no impact at omega_e" "the cursor starts on the current point (no impact at the paper's case)"
+# two cells right, one up, then Enter: the cell's speed and torque, run
+keys Right Right Up
+keys Enter
+expect "map cell: speed_pinion_rpm = " "Enter on a map cell sets its parameters and reruns"
+want_rpm=$(awk -v i=$(((nx - 1) / 2 + 2)) -v n="$nx" 'BEGIN { printf "%.15g", 1000 * (0.5 + i / (n - 1)) }')
+want_nm=$(awk -v j=$(((ny - 1) / 2 + 1)) -v n="$ny" 'BEGIN { printf "%.15g", 250 * (0.5 + j / (n - 1)) }')
+# near: VALUE TARGET, to 1e-9 relative (the map computes omega_e times rpm per omega_e)
+near() { awk -v a="$1" -v b="$2" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(a != "" && d <= 1e-9 * b) }'; }
+wait_for "running:" absent || fail "the run of the map cell ends"
+screen | grep -q "map cell: speed_pinion_rpm = .*, torque_pinion_nm = " ||
+    fail "the message line names the cell's values"
+# the pane shows the two keys (/ moves its cursor there, no value changes)
+keys / s p e e d Enter
+expect "[operating] speed_pinion_rpm" "/ in the map view finds the speed"
+got_rpm=$(screen | sed -n 's/^ speed_pini[a-z_~]*  *\([0-9.e+-]*\) .*/\1/p' | head -n 1)
+got_nm=$(screen | sed -n 's/^ torque_pin[a-z_~]*  *\([0-9.e+-]*\) .*/\1/p' | head -n 1)
+near "$got_rpm" "$want_rpm" || fail "the pane's speed after Enter: '$got_rpm', the cell's is $want_rpm rpm"
+near "$got_nm" "$want_nm" || fail "the pane's torque after Enter: '$got_nm', the cell's is $want_nm N m"
+expect "[modified]" "the cell's values are edits"
+expect "ready | conventional" "the status bar shows the run at the cell"
+expect "conventional: regime map " "the map stays current: only its two axes changed"
+screen | grep -q "│[ 0-9.a-z_]* [░▒█]*@[░▒█]*$" || fail "the current point @ is on the map at the cell"
+# m maps another y axis; Esc cancels it, the map on screen stays, marked
+keys m
+expect "running: map" "m maps omega_e x operating.backlash_um"
+keys Escape
+expect "map cancelled; the previous map stays" "Esc cancels a running map"
+wait_for "running:" absent || fail "the cancelled map ends"
+expect "previous map: omega_e x f_m" "the previous map stays, marked as such"
+expect "conventional map cancelled; M maps again" "the view says what became of the map asked for"
+# x: both axes typed; a name that is no key is refused, the axes kept
+keys x C-u
+tmux -L "$SOCK" send-keys -t tui -l "omega_e nonsense"
+keys Enter
+expect "map axes: --param nonsense is not a key" "x refuses an axis that is no key"
+keys q n
+expect "EXITED-0" "quits after the map"
+# scripted: wait waits for the map job too (the map is on the dump)
+printf '%s\n' wait "key M" wait "dump map.txt" "key q" > "$WORK/map.script"
+(cd "$WORK" && TERM=xterm-256color LANG=C.UTF-8 LC_ALL=C.UTF-8 "$BIN" tui --script map.script \
+    --set solver.ehl_nodes=241 > /dev/null 2> "$WORK/map.err") || fail "the scripted map failed ($(cat "$WORK/map.err"))"
+grep -q "conventional: regime map " "$WORK/map.txt" 2>/dev/null || fail "after key M and wait, the dump shows no map"
+grep -q "@ current" "$WORK/map.txt" 2>/dev/null || fail "the scripted map's legend"
+
 for f in "$WORK"/tsan.*; do
     [ -e "$f" ] || continue
     echo "FAIL: ThreadSanitizer report ($f):"
