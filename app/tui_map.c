@@ -377,7 +377,7 @@ void tui_map_draw(tui *t, int y0, int x0, int rows, int cols)
     line++;
     /* the legend */
     move(y0 + line, x0);
-    for (int k = 0; k < CELL_KINDS && k < 3; k++) {
+    for (int k = CELL_NONE; k <= CELL_DOUBLE; k++) { /* the regimes; ! and ? are rare */
         put_glyph(t, k, false, false);
         addch(' ');
         addstr(kind_name[k]);
