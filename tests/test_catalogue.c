@@ -625,6 +625,31 @@ static const cat_case cases[] = {
     {"tui_unknown_option", NULL, 0, 2, {"tui", SCRIPT, "--scrpt"}, {"unknown option '--scrpt'"}},
     {"tui_needs_terminal", NULL, 0, 2, {"tui"}, {"needs a terminal"}},
 
+    /* ---- command lines: map ---- */
+#define MAP_ARGS "--x", "omega_e", "--x-from", "0.5", "--x-to", "1.5", "--x-steps", "3"
+    {"map_same_key", NULL, 0, 1, {"map", MAP_ARGS, "--y", "operating.speed_pinion_rpm", "--y-from", "500", "--y-to",
+     "900", "--y-steps", "2"}, {"both axes set operating.speed_pinion_rpm", "two different parameters"}},
+    {"map_switch_key", NULL, 0, 1, {"map", MAP_ARGS, "--y", "model.film_stiffness", "--y-from", "0", "--y-to", "1",
+     "--y-steps", "2"}, {"--y model.film_stiffness"}},
+    {"map_unknown_key", NULL, 0, 1, {"map", MAP_ARGS, "--y", "operating.torque", "--y-from", "100", "--y-to", "200",
+     "--y-steps", "2"}, {"--y operating.torque", "torque_pinion_nm"}},
+    {"map_zero_steps", NULL, 0, 2, {"map", MAP_ARGS, "--y", "f_m", "--y-from", "0.1", "--y-to", "0.2", "--y-steps",
+     "0"}, {"--y-steps 0", "expected an integer in [2, 10000]"}},
+    {"map_negative_steps", NULL, 0, 2, {"map", "--x", "omega_e", "--x-from", "0.5", "--x-to", "1.5", "--x-steps",
+     "-4", "--y", "f_m", "--y-from", "0.1", "--y-to", "0.2", "--y-steps", "2"}, {"--x-steps -4"}},
+    {"map_reversed", NULL, 0, 1, {"map", MAP_ARGS, "--y", "f_m", "--y-from", "0.2", "--y-to", "0.1", "--y-steps",
+     "2"}, {"--y-from 0.2 --y-to 0.1", "from below to"}},
+    {"map_missing_axis", NULL, 0, 2, {"map", MAP_ARGS}, {"needs --x KEY", "--y KEY"}},
+    {"map_continuation", NULL, 0, 2, {"map", MAP_ARGS, "--y", "f_m", "--y-from", "0.1", "--y-to", "0.2",
+     "--y-steps", "2", "--continuation", "sideways"}, {"--continuation sideways", "up, down, both or off"}},
+    {"map_hours", NULL, 0, 1, {"map", "--x", "omega_e", "--x-from", "0.2", "--x-to", "1.6", "--x-steps", "1000",
+     "--y", "f_m", "--y-from", "0.05", "--y-to", "0.3", "--y-steps", "1000", "--sampled", "10"},
+     {"would take about", "hours", "tribodyn-mpi map"}},
+    {"map_compare_conventional", NULL, 0, 2, {"map", MAP_ARGS, "--y", "f_m", "--y-from", "0.1", "--y-to", "0.2",
+     "--y-steps", "2", "--compare", "conventional"}, {"no oil-film term to compare"}},
+    {"map_cell_refused", NULL, 0, 1, {"map", MAP_ARGS, "--y", "gear.teeth_pinion", "--y-from", "5", "--y-to", "30",
+     "--y-steps", "3"}, {"--y gear.teeth_pinion = 5"}},
+
     /* ---- no command ---- */
     {"unknown_command", NULL, 0, 2, {"frobnicate"}, {"unknown command 'frobnicate'"}},
 
@@ -805,8 +830,8 @@ static void catalogue(void **state)
     (void)state;
     make_fixtures();
     char *before = snapshot();
-    int failures = 0, counted[8] = {0};
-    static const char *const commands[8] = {"run", "ehl", "film", "figures", "sweep", "bench", "tui", "other"};
+    int failures = 0, counted[9] = {0};
+    static const char *const commands[9] = {"run", "ehl", "film", "figures", "sweep", "bench", "tui", "map", "other"};
     for (int start = 0; start < NCASES; start += PARALLEL) {
         int batch = NCASES - start < PARALLEL ? NCASES - start : PARALLEL;
         proc ps[PARALLEL] = {0};
@@ -816,8 +841,8 @@ static void catalogue(void **state)
         const cat_case *live_case[PARALLEL];
         for (int b = 0; b < batch; b++) {
             const cat_case *c = &cases[start + b];
-            int cmd = 7;
-            for (int k = 0; k < 7; k++)
+            int cmd = 8;
+            for (int k = 0; k < 8; k++)
                 if (strcmp(c->args[0], commands[k]) == 0)
                     cmd = k;
             counted[cmd]++;
@@ -864,9 +889,10 @@ static void catalogue(void **state)
         }
     }
     free(before);
-    print_message("catalogue: %d cases (run %d, ehl %d, film %d, figures %d, sweep %d, bench %d, tui %d, other %d)\n",
+    print_message("catalogue: %d cases (run %d, ehl %d, film %d, figures %d, sweep %d, bench %d, tui %d, map %d, "
+                  "other %d)\n",
                   NCASES, counted[0], counted[1], counted[2], counted[3], counted[4], counted[5], counted[6],
-                  counted[7]);
+                  counted[7], counted[8]);
     if (failures)
         fail_msg("%d catalogue cases failed (see above)", failures);
 }
