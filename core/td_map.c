@@ -216,6 +216,38 @@ td_status td_map_row(const td_params *p, td_map_result *m, int j, td_film_cache 
     return st;
 }
 
+typedef struct {
+    shared_progress sh;
+    td_status first;
+    td_error first_err;
+} map_state;
+
+static void run_one_row(const td_params *p, td_map_result *m, int j, td_film_cache *cache,
+                        const td_progress *progress, map_state *ms)
+{
+    if (__atomic_load_n(&ms->sh.cancel, __ATOMIC_RELAXED))
+        return;
+    const int ny = m->spec.ny;
+    row_progress rp = {&ms->sh, j};
+    td_progress pr = {on_row_progress, &rp};
+    td_error e;
+    td_error_clear(&e);
+    td_status rs = td_map_row(p, m, j, cache, &pr, &e);
+    pthread_mutex_lock(&ms->sh.lock);
+    if (rs != TD_OK && ms->first == TD_OK) {
+        ms->first = rs;
+        ms->first_err = e;
+    }
+    if (rs != TD_OK)
+        __atomic_store_n(&ms->sh.cancel, 1, __ATOMIC_RELAXED);
+    ms->sh.done++;
+    if ((double)ms->sh.done / ny > ms->sh.shown)
+        ms->sh.shown = (double)ms->sh.done / ny;
+    if (rs == TD_OK && td_progress_report(progress, ms->sh.shown, "map"))
+        __atomic_store_n(&ms->sh.cancel, 1, __ATOMIC_RELAXED);
+    pthread_mutex_unlock(&ms->sh.lock);
+}
+
 td_status td_map_run(const td_params *p, const td_map_spec *s, td_film_cache *cache, td_map_result *m,
                      const td_progress *progress, td_error *err)
 {
@@ -223,44 +255,31 @@ td_status td_map_run(const td_params *p, const td_map_spec *s, td_film_cache *ca
     td_status st = td_map_prepare(p, s, m, err);
     if (st != TD_OK)
         return st;
-    shared_progress sh;
-    memset(&sh, 0, sizeof sh);
-    sh.user = progress;
-    sh.total = m->spec.ny;
-    pthread_mutex_init(&sh.lock, NULL);
-    td_status first = TD_OK;
-    td_error first_err;
-    td_error_clear(&first_err);
+    map_state ms;
+    memset(&ms, 0, sizeof ms);
+    ms.sh.user = progress;
+    ms.sh.total = m->spec.ny;
+    ms.first = TD_OK;
+    td_error_clear(&ms.first_err);
+    pthread_mutex_init(&ms.sh.lock, NULL);
     const int ny = m->spec.ny;
+    /* With a film term, the first row goes alone: when the tables depend
+     * on x only (x the speed, y the backlash), every row needs the same nx
+     * tables, and rows started together would each build all of them at
+     * once; after the first row they come from the cache. */
+    const int first_parallel = has_film(p) ? 1 : 0;
+    if (first_parallel)
+        run_one_row(p, m, 0, cache, progress, &ms);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(m->spec.sweep.threads)
-    for (int j = 0; j < ny; j++) {
-        if (__atomic_load_n(&sh.cancel, __ATOMIC_RELAXED))
-            continue;
-        row_progress rp = {&sh, j};
-        td_progress pr = {on_row_progress, &rp};
-        td_error e;
-        td_error_clear(&e);
-        td_status rs = td_map_row(p, m, j, cache, &pr, &e);
-        pthread_mutex_lock(&sh.lock);
-        if (rs != TD_OK && first == TD_OK) {
-            first = rs;
-            first_err = e;
-        }
-        if (rs != TD_OK)
-            __atomic_store_n(&sh.cancel, 1, __ATOMIC_RELAXED);
-        sh.done++;
-        if ((double)sh.done / ny > sh.shown)
-            sh.shown = (double)sh.done / ny;
-        if (rs == TD_OK && td_progress_report(progress, sh.shown, "map"))
-            __atomic_store_n(&sh.cancel, 1, __ATOMIC_RELAXED);
-        pthread_mutex_unlock(&sh.lock);
-    }
-    pthread_mutex_destroy(&sh.lock);
-    if (first == TD_OK && __atomic_load_n(&sh.cancel, __ATOMIC_RELAXED))
-        first = td_fail(&first_err, TD_ERR_CANCELLED, "the map was cancelled");
+    for (int j = first_parallel; j < ny; j++)
+        run_one_row(p, m, j, cache, progress, &ms);
+    pthread_mutex_destroy(&ms.sh.lock);
+    td_status first = ms.first;
+    if (first == TD_OK && __atomic_load_n(&ms.sh.cancel, __ATOMIC_RELAXED))
+        first = td_fail(&ms.first_err, TD_ERR_CANCELLED, "the map was cancelled");
     if (first != TD_OK) {
         if (err)
-            *err = first_err;
+            *err = ms.first_err;
         td_map_free(m);
         return first;
     }

@@ -24,6 +24,7 @@
 #include "td_lyapunov.h"
 #include "td_preset.h"
 #include "td_spectrum.h"
+#include "td_map.h"
 #include "td_sweep.h"
 
 #define ASSERT_HAS(haystack, needle)                                                               \
@@ -1095,6 +1096,155 @@ static td_spawn_result spawn(const char *const *argv)
     return r;
 }
 
+/* ---- maps ---- */
+
+/* A map is its rows, each the sweep of x at its y value: computed here
+ * with td_sweep_run at that value, the same arrays bit for bit; and
+ * neither the threads nor the order of the rows changes them. */
+static void map_rows_are_sweeps(void **state)
+{
+    (void)state;
+    td_params p = oscillator(0.05, 0.1, 0.1, 1.0);
+    td_map_spec s;
+    td_map_spec_default(&s);
+    snprintf(s.x_name, sizeof s.x_name, "oscillator.omega");
+    snprintf(s.y_name, sizeof s.y_name, "oscillator.f_a");
+    s.x_from = 0.4;
+    s.x_to = 0.6;
+    s.nx = 5;
+    s.y_from = 0.05;
+    s.y_to = 0.15;
+    s.ny = 3;
+    s.sweep.direction = TD_SWEEP_BOTH;
+    s.sweep.transient_periods = 30;
+    s.sweep.sampled_periods = 8;
+    s.sweep.samples_per_period = 16;
+    s.sweep.threads = 1;
+    td_map_result a, b;
+    td_error err;
+    assert_int_equal(td_map_run(&p, &s, NULL, &a, NULL, &err), TD_OK);
+    s.sweep.threads = 2;
+    assert_int_equal(td_map_run(&p, &s, NULL, &b, NULL, &err), TD_OK);
+    for (int j = 0; j < 3; j++) {
+        /* the y values as the axis defines them, the last one exact */
+        double y = j == 2 ? 0.15 : 0.05 + 0.05 * j;
+        assert_true(fabs(a.ys[j] - y) < 1e-15);
+        td_params row = p;
+        row.osc_f_a = a.ys[j];
+        td_sweep_opts o = s.sweep;
+        o.threads = 1;
+        td_sweep_result r;
+        assert_int_equal(td_sweep_run(&row, "oscillator.omega", 0.4, 0.6, 5, &o, NULL, &r, NULL, &err), TD_OK);
+        assert_branches_equal(&a.rows[j].up, &r.up, 5, 8);
+        assert_branches_equal(&a.rows[j].down, &r.down, 5, 8);
+        assert_branches_equal(&b.rows[j].up, &r.up, 5, 8);
+        assert_branches_equal(&b.rows[j].down, &r.down, 5, 8);
+        for (int i = 0; i < 5; i++) {
+            assert_true(td_map_cell(&a, TD_MAP_RMS_X, TD_SWEEP_UP, j, i) == r.up.rms_x[i]);
+            assert_true(td_map_cell(&a, TD_MAP_PERIOD, TD_SWEEP_DOWN, j, i) == r.down.period[i]);
+            assert_true(isnan(td_map_cell(&a, TD_MAP_LYAPUNOV, TD_SWEEP_UP, j, i)));
+            assert_true(isnan(td_map_cell(&a, TD_MAP_DELTA_PP_PERCENT, TD_SWEEP_UP, j, i)));
+            /* hysteresis: both directions, and they differ as the definition says */
+            bool differ = r.up.period[i] != r.down.period[i] || r.up.regime[i] != r.down.regime[i] ||
+                          fabs(r.up.amplitude[i] - r.down.amplitude[i]) >
+                              0.05 * fmax(fabs(r.up.amplitude[i]), fabs(r.down.amplitude[i]));
+            assert_int_equal(td_map_hysteresis(&a, j, i), differ);
+        }
+        td_sweep_free(&r);
+    }
+    td_map_free(&a);
+    td_map_free(&b);
+}
+
+/* The dead-zone oscillator of the harmonic-balance test: a map over the
+ * frequency and the damping, continued both ways, has hysteresis cells
+ * exactly where the harmonic balance above has three amplitudes (to a grid
+ * step), and none in the row whose damping the balance finds single-valued
+ * over the whole range. */
+static void map_finds_the_hysteresis_band(void **state)
+{
+    (void)state;
+    const double fm = 0.1, fa = 0.015, zetas[2] = {0.05, 0.3};
+    td_params p = oscillator(zetas[0], fm, fa, 1.0);
+    td_map_spec s;
+    td_map_spec_default(&s);
+    snprintf(s.x_name, sizeof s.x_name, "oscillator.omega");
+    snprintf(s.y_name, sizeof s.y_name, "oscillator.zeta");
+    s.x_from = 0.80;
+    s.x_to = 1.10;
+    s.nx = 31;
+    s.y_from = zetas[0];
+    s.y_to = zetas[1];
+    s.ny = 2;
+    s.sweep.direction = TD_SWEEP_BOTH;
+    s.sweep.transient_periods = 200;
+    s.sweep.sampled_periods = 40;
+    s.sweep.samples_per_period = 32;
+    td_map_result m;
+    td_error err;
+    if (td_map_run(&p, &s, NULL, &m, NULL, &err) != TD_OK)
+        fail_msg("%s", err.msg);
+    double roots[8];
+    int cells[2] = {0, 0};
+    for (int j = 0; j < 2; j++)
+        for (int i = 0; i < 31; i++) {
+            double w = m.xs[i];
+            bool multi = false;
+            for (int k = -1; k <= 1; k++) /* within a grid step */
+                multi = multi || hb_roots(w + 0.01 * k, zetas[j], fm, fa, roots, 8) >= 3;
+            if (td_map_hysteresis(&m, j, i)) {
+                cells[j]++;
+                if (!multi)
+                    fail_msg("zeta %g, omega %g: hysteresis where the harmonic balance is single-valued", zetas[j], w);
+            }
+            if (j == 1)
+                assert_false(multi); /* the oracle: no band at the larger damping */
+        }
+    printf("# map hysteresis cells: zeta %g: %d, zeta %g: %d of 31\n", zetas[0], cells[0], zetas[1], cells[1]);
+    assert_true(cells[0] >= 1);
+    assert_int_equal(cells[1], 0);
+    assert_int_equal(td_map_hysteresis_cells(&m), cells[0]);
+    td_map_free(&m);
+}
+
+static void maps_that_make_no_sense_are_refused(void **state)
+{
+    (void)state;
+    td_params p;
+    td_params_default(&p);
+    td_map_spec s;
+    td_map_spec_default(&s);
+    snprintf(s.x_name, sizeof s.x_name, "omega_e");
+    snprintf(s.y_name, sizeof s.y_name, "operating.speed_pinion_rpm");
+    s.x_from = 0.5;
+    s.x_to = 1.0;
+    s.nx = 3;
+    s.y_from = 500;
+    s.y_to = 900;
+    s.ny = 3;
+    td_map_result m;
+    td_error err;
+    /* omega_e is the speed: the same key twice */
+    assert_int_equal(td_map_prepare(&p, &s, &m, &err), TD_ERR_INVALID);
+    ASSERT_HAS(err.msg, "both axes set operating.speed_pinion_rpm");
+    snprintf(s.y_name, sizeof s.y_name, "f_m");
+    s.y_from = 0.1;
+    s.y_to = 0.2;
+    s.ny = 1;
+    assert_int_equal(td_map_prepare(&p, &s, &m, &err), TD_ERR_INVALID);
+    ASSERT_HAS(err.msg, "2 to 10000 values");
+    s.ny = 3;
+    s.y_to = 0.1;
+    assert_int_equal(td_map_prepare(&p, &s, &m, &err), TD_ERR_INVALID);
+    ASSERT_HAS(err.msg, "from below to");
+    /* a good one: the estimate grows with the cells and falls with the threads */
+    s.y_to = 0.2;
+    assert_int_equal(td_map_prepare(&p, &s, &m, &err), TD_OK);
+    double one = td_map_estimate_s(&p, &m, 1, NULL, NULL), two = td_map_estimate_s(&p, &m, 2, NULL, NULL);
+    assert_true(one > 0.0 && fabs(two - one / 2) < 1e-12 * one);
+    td_map_free(&m);
+}
+
 static void sweep_command_json_and_csv(void **state)
 {
     (void)state;
@@ -1317,6 +1467,9 @@ int main(void)
         cmocka_unit_test(sweep_command_errors),
         cmocka_unit_test(values_that_fail_or_are_not_physical_are_flagged),
         cmocka_unit_test(sweeps_that_cannot_be_held_are_refused),
+        cmocka_unit_test(map_rows_are_sweeps),
+        cmocka_unit_test(map_finds_the_hysteresis_band),
+        cmocka_unit_test(maps_that_make_no_sense_are_refused),
     };
     return cmocka_run_group_tests(tests, make_tmpdir, remove_tmpdir);
 }
