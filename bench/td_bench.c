@@ -8,6 +8,7 @@
 #include "td_film.h"
 #include "td_film_cache.h"
 #include "td_pipeline.h"
+#include "td_map.h"
 #include "td_sweep.h"
 
 
@@ -242,6 +243,36 @@ static td_status run_sweep_enhanced(bench_state *s, td_error *err)
     return sweep_counting_steps(s, "omega_e", 0.2, 1.6, 50, 0, err);
 }
 
+/* The issue's map benchmarks: the conventional model over omega_e and
+ * f_m, continuation up, 300 + 100 mesh periods per cell. */
+static td_status map_counting_steps(bench_state *s, int nx, int ny, int threads, td_error *err)
+{
+    td_map_spec spec;
+    td_map_spec_default(&spec);
+    snprintf(spec.x_name, sizeof spec.x_name, "omega_e");
+    snprintf(spec.y_name, sizeof spec.y_name, "f_m");
+    spec.x_from = 0.2;
+    spec.x_to = 1.6;
+    spec.nx = nx;
+    spec.y_from = 0.05;
+    spec.y_to = 0.3;
+    spec.ny = ny;
+    spec.sweep.threads = threads;
+    td_map_result m;
+    td_status st = td_map_run(&s->p, &spec, NULL, &m, NULL, err);
+    if (st == TD_OK) {
+        s->steps = 0;
+        for (int j = 0; j < ny; j++)
+            for (int i = 0; i < nx; i++)
+                s->steps += m.rows[j].up.steps[i];
+        td_map_free(&m);
+    }
+    return st;
+}
+
+static td_status run_map_100(bench_state *s, td_error *err) { return map_counting_steps(s, 100, 100, 2, err); }
+static td_status run_map_4000_1(bench_state *s, td_error *err) { return map_counting_steps(s, 80, 50, 1, err); }
+
 static td_status run_sweep_2(bench_state *s, td_error *err) { return run_sweep(s, 2, err); }
 static td_status run_sweep_1(bench_state *s, td_error *err) { return run_sweep(s, 1, err); }
 
@@ -294,6 +325,10 @@ static const bench benches[] = {
     {"sweep-200-1thread", "the same sweep on one thread", setup_params, run_sweep_1, 3, false},
     {"sweep-enhanced-50", "enhanced model over omega_e 0.2-1.6, 50 values up and down, cold: 50 film tables",
      setup_enhanced, run_sweep_enhanced, 3, true},
+    {"map-100x100", "conventional map, omega_e 0.2-1.6 x f_m 0.05-0.3, 100 x 100 cells up, 300 + 100 periods, two "
+     "threads", setup_params, run_map_100, 3, true},
+    {"map-4000-1thread", "the same map at 80 x 50 cells on one thread (the one-rank reference of tribodyn-mpi)",
+     setup_params, run_map_4000_1, 3, true},
 };
 
 #define NBENCH (sizeof benches / sizeof benches[0])
