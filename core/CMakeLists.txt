@@ -26,6 +26,7 @@ add_library(tdcore STATIC
   td_study.c
   td_sweep.c
   td_map.c
+  td_map_pack.c
   td_sweep_param.c
   td_sweep_csv.c
   td_sweep_compare.c

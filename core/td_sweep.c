@@ -194,7 +194,7 @@ static bool fails_one_value(td_status st)
 
 /* ---- results ---- */
 
-static void branch_free(td_sweep_branch *b)
+void sweep_branch_free(td_sweep_branch *b)
 {
     free(b->period);
     free(b->regime);
@@ -215,7 +215,7 @@ static void branch_free(td_sweep_branch *b)
     b->x_start = b->v_start = b->poincare_x = b->poincare_v = NULL;
 }
 
-static bool branch_alloc(td_sweep_branch *b, int n, int points)
+bool sweep_branch_alloc(td_sweep_branch *b, int n, int points)
 {
     memset(b, 0, sizeof *b);
     b->period = calloc((size_t)n, sizeof *b->period);
@@ -228,7 +228,7 @@ static bool branch_alloc(td_sweep_branch *b, int n, int points)
     b->validity = calloc((size_t)n, sizeof *b->validity);
     if (!b->period || !b->regime || !b->steps || !b->settling || !b->mean_x || !b->poincare_x || !b->valid ||
         !b->validity) {
-        branch_free(b);
+        sweep_branch_free(b);
         return false;
     }
     double *f = b->mean_x;
@@ -273,10 +273,10 @@ int td_sweep_failed(const td_sweep_result *r)
 
 void td_sweep_free(td_sweep_result *r)
 {
-    branch_free(&r->up);
-    branch_free(&r->down);
-    branch_free(&r->compare_up);
-    branch_free(&r->compare_down);
+    sweep_branch_free(&r->up);
+    sweep_branch_free(&r->down);
+    sweep_branch_free(&r->compare_up);
+    sweep_branch_free(&r->compare_down);
     td_sweep_delta_free(&r->delta_up);
     td_sweep_delta_free(&r->delta_down);
     r->has_compare = false;
@@ -588,10 +588,10 @@ td_status td_sweep_run(const td_params *p, const char *param, double from, doubl
         snprintf(r->compare_model, sizeof r->compare_model, "%s", td_model_name(&models[n].params));
     r->has_up = o->direction != TD_SWEEP_DOWN;
     r->has_down = o->direction != TD_SWEEP_UP;
-    if ((r->has_up && !branch_alloc(&r->up, n, r->points)) ||
-        (r->has_down && !branch_alloc(&r->down, n, r->points)) ||
-        (r->has_compare && r->has_up && !branch_alloc(&r->compare_up, n, r->points)) ||
-        (r->has_compare && r->has_down && !branch_alloc(&r->compare_down, n, r->points))) {
+    if ((r->has_up && !sweep_branch_alloc(&r->up, n, r->points)) ||
+        (r->has_down && !sweep_branch_alloc(&r->down, n, r->points)) ||
+        (r->has_compare && r->has_up && !sweep_branch_alloc(&r->compare_up, n, r->points)) ||
+        (r->has_compare && r->has_down && !sweep_branch_alloc(&r->compare_down, n, r->points))) {
         free_models(models, built);
         td_sweep_free(r);
         return td_fail(err, TD_ERR_NOMEM, "out of memory for the sweep results");

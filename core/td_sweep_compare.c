@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "td_sweep.h"
+#include "td_sweep_internal.h"
 
 td_status td_sweep_compare_parse(const char *text, td_sweep_compare *c, td_error *err)
 {
@@ -24,7 +25,7 @@ void td_sweep_delta_free(td_sweep_delta *d)
     memset(d, 0, sizeof *d);
 }
 
-bool td_sweep_delta_make(const td_sweep_branch *m, const td_sweep_branch *c, int n, td_sweep_delta *d)
+bool sweep_delta_alloc(td_sweep_delta *d, int n)
 {
     memset(d, 0, sizeof *d);
     d->pp_x_percent = malloc((size_t)n * 3 * sizeof *d->pp_x_percent);
@@ -35,6 +36,13 @@ bool td_sweep_delta_make(const td_sweep_branch *m, const td_sweep_branch *c, int
     }
     d->mean_x = d->pp_x_percent + n;
     d->settling_periods = d->pp_x_percent + 2 * n;
+    return true;
+}
+
+bool td_sweep_delta_make(const td_sweep_branch *m, const td_sweep_branch *c, int n, td_sweep_delta *d)
+{
+    if (!sweep_delta_alloc(d, n))
+        return false;
     for (int i = 0; i < n; i++) {
         /* a conventional response without any fluctuation has no relative change */
         d->pp_x_percent[i] = c->pp_x[i] > 0.0 ? 100.0 * (m->pp_x[i] / c->pp_x[i] - 1.0) : NAN;

@@ -8,6 +8,7 @@
 
 #include "td_params.h"
 #include "td_status.h"
+#include "td_sweep.h"
 
 typedef struct {
     const td_progress *user;
@@ -38,5 +39,13 @@ void sweep_add_done(shared_progress *sh, long units);
 int sweep_cores(void);
 /* The integrator a run uses: ARKODE when asked for, else DP45. */
 td_integrator sweep_integrator(const td_params *p);
+
+/* A branch's arrays for n values of `points` Poincare points each, in
+ * the one block layout td_sweep_free frees (false: out of memory, b
+ * empty); and its release. */
+bool sweep_branch_alloc(td_sweep_branch *b, int n, int points);
+void sweep_branch_free(td_sweep_branch *b);
+/* A delta's arrays for n values (uninitialised; td_sweep_delta_free). */
+bool sweep_delta_alloc(td_sweep_delta *d, int n);
 
 #endif

@@ -22,6 +22,7 @@ td_test(test_rheology)
 td_test(test_ehl)
 td_test(test_film)
 td_test(test_sweep)
+td_test(test_map_pack)
 # the tests of code that runs on several threads (the film table's two, the
 # sweeps' and basins' OpenMP threads; test_tui: the explorer's worker): the
 # tsan preset runs these, the rest have one thread
