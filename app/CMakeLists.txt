@@ -25,3 +25,15 @@ target_link_libraries(tribodyn PRIVATE tdcore tdrender tdbench PkgConfig::NCURSE
 target_compile_definitions(tribodyn PRIVATE _XOPEN_SOURCE_EXTENDED)
 # the binary sits at the top of the build tree: build/<preset>/tribodyn
 set_target_properties(tribodyn PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# tribodyn-mpi: map and sweep over MPI ranks (Open MPI: libopenmpi-dev), built
+# only when MPI is found; the interactive tribodyn never links MPI (MPI_Init
+# alone costs about half a second)
+find_package(MPI COMPONENTS C)
+if(MPI_C_FOUND)
+  add_executable(tribodyn-mpi mpi_main.c cli.c json.c map_job.c cmd_sweep.c)
+  target_link_libraries(tribodyn-mpi PRIVATE tdcore MPI::MPI_C)
+  set_target_properties(tribodyn-mpi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+else()
+  message(STATUS "MPI not found: tribodyn-mpi is not built (scripts/setup-deps installs libopenmpi-dev)")
+endif()

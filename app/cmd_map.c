@@ -7,7 +7,7 @@ int cmd_map(int argc, char **argv)
 {
     map_job j;
     bool done;
-    int rc = map_job_setup(&j, argc, argv, "tribodyn", 0, &done);
+    int rc = map_job_setup(&j, argc, argv, "tribodyn", 1, &done);
     if (rc != TD_EXIT_OK || done)
         return rc;
     cli_progress_state ps = {0};

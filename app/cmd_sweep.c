@@ -8,6 +8,7 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "sweep_job.h"
 #include "json.h"
 #include "td_film_cache.h"
 #include "td_sweep.h"
@@ -368,6 +369,11 @@ static void print_compare_table(const td_sweep_result *r, const char *label)
 
 int cmd_sweep(int argc, char **argv)
 {
+    return sweep_command(argc, argv, NULL);
+}
+
+int sweep_command(int argc, char **argv, sweep_runner *runner)
+{
     td_cli cli = {.command = "sweep"};
     const char *param = NULL, *from_s = NULL, *to_s = NULL, *steps_s = NULL, *csv = NULL, *pcsv = NULL,
                *model = NULL, *compare = NULL;
@@ -396,7 +402,8 @@ int cmd_sweep(int argc, char **argv)
     if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
         return TD_EXIT_USAGE;
     if (cli.help) {
-        usage();
+        if (!runner || !runner->quiet)
+            usage();
         return TD_EXIT_OK;
     }
     td_error perr;
@@ -459,12 +466,19 @@ int cmd_sweep(int argc, char **argv)
     if (!cache)
         return TD_EXIT_FAIL;
     td_sweep_result r;
-    td_status st = td_sweep_run(&p, param, from, to, steps, &o, cache, &r, &progress, &err);
+    td_status st = runner ? runner->run(runner, &p, param, from, to, steps, &o, cache, &r, &progress, &err)
+                          : td_sweep_run(&p, param, from, to, steps, &o, cache, &r, &progress, &err);
     cli_progress_done(&ps);
     td_film_cache_free(cache);
     if (st != TD_OK) {
-        cli_error(&cli, "%s", err.msg);
-        return TD_EXIT_FAIL;
+        if (!runner || !runner->reported)
+            cli_error(&cli, "%s", err.msg);
+        return runner && runner->exit_status ? runner->exit_status : TD_EXIT_FAIL;
+    }
+    /* another rank's share of a distributed sweep: rank 0 writes the whole */
+    if (runner && runner->quiet) {
+        td_sweep_free(&r);
+        return TD_EXIT_OK;
     }
     rc = TD_EXIT_OK;
     if (csv && td_sweep_write_csv(csv, &r, label, &err) != TD_OK) {

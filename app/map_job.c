@@ -50,9 +50,10 @@ static bool parse_compare(const td_cli *cli, const char *text, td_sweep_opts *o)
     return false;
 }
 
-int map_job_setup(map_job *j, int argc, char **argv, const char *program, int workers, bool *done)
+int map_job_setup(map_job *j, int argc, char **argv, const char *program, int ranks, bool *done)
 {
     memset(j, 0, sizeof *j);
+    j->ranks = ranks < 1 ? 1 : ranks;
     *done = false;
     j->cli.command = "map";
     td_map_spec_default(&j->spec);
@@ -132,8 +133,7 @@ int map_job_setup(map_job *j, int argc, char **argv, const char *program, int wo
         cli_error(cli, "%s", e.msg);
         return TD_EXIT_FAIL;
     }
-    if (workers < 1)
-        workers = j->m.spec.sweep.threads;
+    const int workers = j->ranks * j->m.spec.sweep.threads;
     td_film_cache *probe = cli_film_cache(cli, 0, &j->p);
     j->estimate_s = td_map_estimate_s(&j->p, &j->m, workers, probe, &j->tables_s);
     td_film_cache_free(probe);
@@ -249,9 +249,15 @@ static void print_text(const map_job *j)
     printf("tribodyn map: %s model, %d x %d cells (%s)\n", m->model, m->spec.nx, m->spec.ny, j->label);
     printf("  x  %s from %.6g to %.6g\n  y  %s from %.6g to %.6g\n", m->x.label, m->spec.x_from, m->spec.x_to,
            m->y.label, m->spec.y_from, m->spec.y_to);
-    printf("  %d transient + %d sampled mesh periods per cell, continuation %s, %d threads, %.2f s (estimated %.2f s)\n",
+    char cores[64];
+    if (j->ranks > 1)
+        snprintf(cores, sizeof cores, "%d ranks x %d thread%s", j->ranks, m->spec.sweep.threads,
+                 m->spec.sweep.threads == 1 ? "" : "s");
+    else
+        snprintf(cores, sizeof cores, "%d threads", m->spec.sweep.threads);
+    printf("  %d transient + %d sampled mesh periods per cell, continuation %s, %s, %.2f s (estimated %.2f s)\n",
            m->spec.sweep.transient_periods, m->spec.sweep.sampled_periods, td_map_continuation_name(&m->spec.sweep),
-           m->spec.sweep.threads, m->map_ms / 1e3, j->estimate_s);
+           cores, m->map_ms / 1e3, j->estimate_s);
     int counts[3] = {0, 0, 0}, periodic = 0, failed = 0, invalid = 0;
     for (int iy = 0; iy < m->spec.ny; iy++)
         for (int ix = 0; ix < m->spec.nx; ix++) {

@@ -19,14 +19,15 @@ typedef struct {
     const char *csv;
     bool allow_long;
     double estimate_s, tables_s;
+    int ranks;              /* the processes the rows run on: 1 for tribodyn map, the MPI ranks of tribodyn-mpi */
 } map_job;
 
 /* Parses argv, loads the parameters, checks the map (td_map_prepare) and
- * refuses one that would take hours on `workers` cores (1 rank or the
- * threads of tribodyn map; the ranks x threads of tribodyn-mpi). Returns
+ * refuses one that would take hours on its cores: `ranks` processes (1 for
+ * tribodyn map, the MPI ranks of tribodyn-mpi) of the map's threads each. Returns
  * TD_EXIT_OK, or the exit status after reporting (help: TD_EXIT_OK with
  * *done set). */
-int map_job_setup(map_job *j, int argc, char **argv, const char *program, int workers, bool *done);
+int map_job_setup(map_job *j, int argc, char **argv, const char *program, int ranks, bool *done);
 
 /* Writes the CSV and prints the summary or the JSON of the finished map. */
 int map_job_output(map_job *j);
