@@ -53,3 +53,12 @@ if(TMUX)
   set_tests_properties(test_tui PROPERTIES ENVIRONMENT "TD_BINARY=$<TARGET_FILE:tribodyn>" TIMEOUT 600
                        LABELS threads)
 endif()
+
+# tribodyn-mpi against tribodyn (built when MPI is found): the CSVs byte for
+# byte, a rank failing alone, signals (label mpi)
+if(TARGET tribodyn-mpi)
+  add_test(NAME test_mpi COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi.sh)
+  set_tests_properties(test_mpi PROPERTIES ENVIRONMENT
+    "TD_BINARY=$<TARGET_FILE:tribodyn>;TD_MPI_BINARY=$<TARGET_FILE:tribodyn-mpi>;MPIEXEC=${MPIEXEC_EXECUTABLE}"
+    TIMEOUT 600 LABELS mpi)
+endif()
