@@ -44,12 +44,13 @@
 #include "td_ehl.h"
 #include "td_film_cache.h"
 #include "td_map_pack.h"
+#include "td_pipeline.h"
 
 #define POLL_MS 50.0
 /* a row's bytes travel in pieces MPI's int counts can hold */
 #define CHUNK_BYTES ((size_t)1 << 30)
 
-enum { SLOT_NEXT, SLOT_STOP, SLOT_DONE, SLOTS };
+enum { SLOT_NEXT, SLOT_STOP, SLOT_DONE, SLOT_TABLE, SLOTS };
 enum { STOP_NONE = 0, STOP_CANCEL = 1, STOP_FAIL = 2 };
 enum { TAG_HEAD = 1, TAG_DATA = 2 };
 
@@ -65,10 +66,27 @@ typedef struct {
     cli_progress_state ps;
 } dist;
 
+/* The ranks that share this rank's node (MPI_COMM_TYPE_SHARED), counted
+ * once by every rank after MPI_Init. */
+static int node_ranks = 1;
+
+/* The threads of a rank when --threads is not given: OMP_NUM_THREADS if
+ * set; else the cores the rank is bound to (srun: its --cpus-per-task;
+ * mpirun: one core each up to 2 ranks, a socket beyond), but no more than
+ * its share of the node's cores, so that ranks bound to a socket (mpirun's
+ * default above 2 ranks) do not run a socket's worth of threads each. */
 static int rank_threads(void)
 {
 #ifdef _OPENMP
-    return omp_get_max_threads();
+    const char *env = getenv("OMP_NUM_THREADS");
+    if (env && env[0])
+        return omp_get_max_threads();
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    int share = cores > 0 ? (int)(cores / node_ranks) : 1;
+    int bound = omp_get_num_procs();
+    if (share < 1)
+        share = 1;
+    return bound < share ? bound : share;
 #else
     return 1;
 #endif
@@ -308,8 +326,11 @@ static void map_rows(dist *d, map_job *j, td_film_cache *cache, unsigned char *m
             break;
         pthread_mutex_lock(&d->lock);
         int64_t row = slot_op(d, SLOT_NEXT, 1, MPI_SUM);
+        int64_t stop = slot_op(d, SLOT_STOP, 0, MPI_NO_OP);
         pthread_mutex_unlock(&d->lock);
-        if (row >= ny)
+        if (stop)
+            atomic_store(&d->stop, 1);
+        if (row >= ny || stop)
             break;
         td_progress pr = {on_progress, d};
         td_error e;
@@ -324,6 +345,55 @@ static void map_rows(dist *d, map_job *j, td_film_cache *cache, unsigned char *m
         pthread_mutex_lock(&d->lock);
         slot_op(d, SLOT_DONE, 1, MPI_SUM);
         pthread_mutex_unlock(&d->lock);
+    }
+}
+
+/* The film tables the rows share, built once before the rows start: when
+ * the y axis leaves the film as it is (the backlash, the STE, a damping
+ * ratio), every row needs the tables of row 0 (one per x value when x
+ * moves the film, one in all otherwise), and the first rows on every rank
+ * would build the same tables at once. They are handed out like rows,
+ * built into the disk cache (which every rank reads: TRIBODYN_CACHE_DIR on
+ * a shared file system), and read by the rows. When y moves the film, a
+ * row's tables are its own and its rank builds them. A table that fails
+ * here fails again in its row, which reports it as tribodyn map would. */
+static void map_tables(dist *d, const map_job *j, td_film_cache *cache)
+{
+    const td_params *p = &j->p;
+    if (j->cli.no_cache || p->osc_enabled || !(p->film_stiffness || p->normal_damping || p->tangential_damping))
+        return;
+    const td_map_result *m = &j->m;
+    td_params row0, row1, c00, c10, c01;
+    if (td_sweep_params_at(p, &m->y, m->ys[0], &row0, NULL) != TD_OK ||
+        td_sweep_params_at(p, &m->y, m->ys[1], &row1, NULL) != TD_OK ||
+        td_sweep_params_at(&row0, &m->x, m->xs[0], &c00, NULL) != TD_OK ||
+        td_sweep_params_at(&row0, &m->x, m->xs[1], &c10, NULL) != TD_OK ||
+        td_sweep_params_at(&row1, &m->x, m->xs[0], &c01, NULL) != TD_OK)
+        return;
+    char k00[2048], k10[2048], k01[2048];
+    td_film_key(&c00, k00, sizeof k00);
+    td_film_key(&c10, k10, sizeof k10);
+    td_film_key(&c01, k01, sizeof k01);
+    if (strcmp(k00, k01) != 0)
+        return;
+    const int tables = strcmp(k00, k10) != 0 ? m->spec.nx : 1;
+    const int threads = d->threaded ? m->spec.sweep.threads : 1;
+#pragma omp parallel num_threads(threads)
+    for (;;) {
+        if (atomic_load(&d->stop) || cli_interrupted())
+            break;
+        pthread_mutex_lock(&d->lock);
+        int64_t k = slot_op(d, SLOT_TABLE, 1, MPI_SUM);
+        pthread_mutex_unlock(&d->lock);
+        if (k >= tables)
+            break;
+        td_params cell;
+        if (td_sweep_params_at(&row0, &m->x, m->xs[k], &cell, NULL) != TD_OK || td_film_cache_holds(cache, &cell))
+            continue;
+        td_model model;
+        td_progress pr = {on_progress, d};
+        if (td_model_build(&model, &cell, cache, &pr, NULL) == TD_OK)
+            td_model_free(&model);
     }
 }
 
@@ -442,18 +512,23 @@ static int mpi_map(int argc, char **argv)
             fe.first = td_fail(&fe.err, TD_ERR_IO, "the film cache could not be opened (reported above)");
         raise_stop(&d, STOP_FAIL);
     } else {
-        map_rows(&d, &j, cache, mine, &fe);
+        map_tables(&d, &j, cache);
     }
-    td_film_cache_free(cache);
-    if (fe.first != TD_OK)
-        status = fe.first == TD_ERR_CANCELLED ? STOP_CANCEL : STOP_FAIL;
-    else if (cli_interrupted())
-        status = STOP_CANCEL;
+    /* every shared table in the cache before any row reads it (every rank
+     * takes part, a failed one too) */
     rank_status *all = malloc((size_t)d.size * sizeof *all);
     if (!all) {
         fprintf(stderr, "tribodyn-mpi map: out of memory on rank %d\n", d.rank);
         MPI_Abort(MPI_COMM_WORLD, TD_EXIT_FAIL);
     }
+    exchange(&d, fe.first != TD_OK ? STOP_FAIL : cli_interrupted() ? STOP_CANCEL : STOP_NONE, all);
+    if (fe.first == TD_OK && verdict(&d, all) == TD_EXIT_OK)
+        map_rows(&d, &j, cache, mine, &fe);
+    td_film_cache_free(cache);
+    if (fe.first != TD_OK)
+        status = fe.first == TD_ERR_CANCELLED ? STOP_CANCEL : STOP_FAIL;
+    else if (cli_interrupted())
+        status = STOP_CANCEL;
     exchange(&d, status, all);
     if (d.rank == 0)
         cli_progress_done(&d.ps);
@@ -665,6 +740,11 @@ int main(int argc, char **argv)
     MPI_Init_thread(&argc, &argv, MPI_THREAD_SERIALIZED, &provided);
     int rank;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm local;
+    if (MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &local) == MPI_SUCCESS) {
+        MPI_Comm_size(local, &node_ranks);
+        MPI_Comm_free(&local);
+    }
     /* rank 0 speaks for the job: the others' stdout goes nowhere */
     if (rank > 0 && !freopen("/dev/null", "w", stdout)) {
         fprintf(stderr, "tribodyn-mpi: rank %d cannot open /dev/null\n", rank);
