@@ -92,6 +92,18 @@ static int rank_threads(void)
 #endif
 }
 
+/* A rank that cannot go on (out of memory for its bookkeeping): the
+ * message, then the whole job ends (mpirun reports the rank). */
+static _Noreturn void die(const char *what)
+{
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    fprintf(stderr, "tribodyn-mpi: rank %d: %s: ending the job\n", rank, what);
+    fflush(stderr);
+    MPI_Abort(MPI_COMM_WORLD, TD_EXIT_FAIL);
+    abort(); /* MPI_Abort does not return */
+}
+
 /* ---- the stop flag, the counter ---- */
 
 static int64_t slot_op(dist *d, int slot, int64_t value, MPI_Op op)
@@ -203,6 +215,8 @@ static void exchange(dist *d, int status, rank_status *all)
         struct timespec ts = {0, 5 * 1000 * 1000};
         nanosleep(&ts, NULL);
     }
+    /* complete (MPI_REQUEST_NULL now): returns at once */
+    MPI_Wait(&req, MPI_STATUS_IGNORE);
 }
 
 /* What the ranks' statuses make of the job: 0 to go on, else the exit
@@ -283,10 +297,8 @@ static int setup_agree(int rc)
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     MPI_Comm_size(MPI_COMM_WORLD, &size);
     int *all = malloc((size_t)size * sizeof *all);
-    if (!all) {
-        fprintf(stderr, "tribodyn-mpi: out of memory\n");
-        MPI_Abort(MPI_COMM_WORLD, TD_EXIT_FAIL);
-    }
+    if (!all)
+        die("out of memory");
     MPI_Allgather(&rc, 1, MPI_INT, all, 1, MPI_INT, MPI_COMM_WORLD);
     int worst = 0;
     for (int k = 0; k < size; k++)
@@ -319,6 +331,7 @@ static void keep_error(first_error *fe, td_status st, const td_error *e)
 static void map_rows(dist *d, map_job *j, td_film_cache *cache, unsigned char *mine, first_error *fe)
 {
     const int ny = j->m.spec.ny;
+    /* NOLINTNEXTLINE(clang-analyzer-deadcode.DeadStores): read by the omp pragma, which the analyzer skips */
     const int threads = d->threaded ? j->m.spec.sweep.threads : 1;
 #pragma omp parallel num_threads(threads)
     for (;;) {
@@ -377,6 +390,7 @@ static void map_tables(dist *d, const map_job *j, td_film_cache *cache)
     if (strcmp(k00, k01) != 0)
         return;
     const int tables = strcmp(k00, k10) != 0 ? m->spec.nx : 1;
+    /* NOLINTNEXTLINE(clang-analyzer-deadcode.DeadStores): read by the omp pragma, which the analyzer skips */
     const int threads = d->threaded ? m->spec.sweep.threads : 1;
 #pragma omp parallel num_threads(threads)
     for (;;) {
@@ -453,9 +467,9 @@ static td_status receive_rows(map_job *j, const unsigned char *mine, td_error *e
         unsigned char *buf = size ? malloc(size) : NULL;
         if (size && !buf) {
             /* the row cannot be received, and its sender waits on it */
-            cli_error(&j->cli, "out of memory on rank 0 for row %lld (%zu bytes) from rank %d: aborting the job",
-                      (long long)row, size, ms.MPI_SOURCE);
-            MPI_Abort(MPI_COMM_WORLD, TD_EXIT_FAIL);
+            cli_error(&j->cli, "out of memory for row %lld (%zu bytes) from rank %d", (long long)row, size,
+                      ms.MPI_SOURCE);
+            die("out of memory for a row");
         }
         if (buf)
             recv_bytes(buf, size, ms.MPI_SOURCE, TAG_DATA);
@@ -504,23 +518,18 @@ static int mpi_map(int argc, char **argv)
     first_error fe = {PTHREAD_MUTEX_INITIALIZER, TD_OK, {0}};
     int status = STOP_NONE;
     unsigned char *mine = calloc((size_t)j.m.spec.ny, 1);
-    td_film_cache *cache = mine ? cli_film_cache(&j.cli, 0, &j.p) : NULL;
-    if (!mine || !cache) {
-        if (!mine)
-            fe.first = td_fail(&fe.err, TD_ERR_NOMEM, "out of memory for a map of %d rows", j.m.spec.ny);
-        else
-            fe.first = td_fail(&fe.err, TD_ERR_IO, "the film cache could not be opened (reported above)");
+    rank_status *all = malloc((size_t)d.size * sizeof *all);
+    if (!mine || !all)
+        die("out of memory");
+    td_film_cache *cache = cli_film_cache(&j.cli, 0, &j.p);
+    if (!cache) {
+        fe.first = td_fail(&fe.err, TD_ERR_IO, "the film cache could not be opened (reported above)");
         raise_stop(&d, STOP_FAIL);
     } else {
         map_tables(&d, &j, cache);
     }
     /* every shared table in the cache before any row reads it (every rank
      * takes part, a failed one too) */
-    rank_status *all = malloc((size_t)d.size * sizeof *all);
-    if (!all) {
-        fprintf(stderr, "tribodyn-mpi map: out of memory on rank %d\n", d.rank);
-        MPI_Abort(MPI_COMM_WORLD, TD_EXIT_FAIL);
-    }
     exchange(&d, fe.first != TD_OK ? STOP_FAIL : cli_interrupted() ? STOP_CANCEL : STOP_NONE, all);
     if (fe.first == TD_OK && verdict(&d, all) == TD_EXIT_OK)
         map_rows(&d, &j, cache, mine, &fe);
@@ -622,7 +631,7 @@ static td_status mpi_sweep_run(sweep_runner *self, const td_params *p, const cha
     rank_status all[2048];
     rank_status *allp = d->size <= 2048 ? all : malloc((size_t)d->size * sizeof *allp);
     if (!allp)
-        MPI_Abort(MPI_COMM_WORLD, TD_EXIT_FAIL);
+        die("out of memory");
     exchange(d, status, allp);
     if (d->rank == 0)
         cli_progress_done(&d->ps);
@@ -655,7 +664,7 @@ static td_status mpi_sweep_run(sweep_runner *self, const td_params *p, const cha
         MPI_Recv(head, 2, MPI_INT64_T, 1, TAG_HEAD, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
         unsigned char *buf = head[1] ? malloc((size_t)head[1]) : NULL;
         if (head[1] && !buf)
-            MPI_Abort(MPI_COMM_WORLD, TD_EXIT_FAIL);
+            die("out of memory for the down sweep");
         if (buf)
             recv_bytes(buf, (size_t)head[1], 1, TAG_DATA);
         td_sweep_result down;
@@ -746,10 +755,8 @@ int main(int argc, char **argv)
         MPI_Comm_free(&local);
     }
     /* rank 0 speaks for the job: the others' stdout goes nowhere */
-    if (rank > 0 && !freopen("/dev/null", "w", stdout)) {
-        fprintf(stderr, "tribodyn-mpi: rank %d cannot open /dev/null\n", rank);
-        MPI_Abort(MPI_COMM_WORLD, TD_EXIT_FAIL);
-    }
+    if (rank > 0 && !freopen("/dev/null", "w", stdout))
+        die("cannot open /dev/null for stdout");
     if (!isatty(STDOUT_FILENO))
         setvbuf(stdout, out_buffer, _IOFBF, sizeof out_buffer);
     setlocale(LC_ALL, "C");

@@ -18,7 +18,9 @@
 
 static void assert_bytes(const void *a, const void *b, size_t n, const char *what)
 {
-    if ((a == NULL) != (b == NULL) || (n && memcmp(a, b, n) != 0))
+    if ((a == NULL) != (b == NULL))
+        fail_msg("%s: one is missing", what);
+    if (a && b && n && memcmp(a, b, n) != 0)
         fail_msg("%s differ", what);
 }
 
@@ -91,7 +93,7 @@ static void round_trip(const td_sweep_result *r)
 {
     size_t size = td_sweep_pack_size(r);
     assert_true(size > 0);
-    unsigned char *buf = malloc(size), *again = malloc(size);
+    unsigned char *buf = malloc(size + 1), *again = malloc(size + 1);
     assert_non_null(buf);
     assert_non_null(again);
     td_error err;
