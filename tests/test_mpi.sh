@@ -22,6 +22,15 @@ if [ "$(id -u)" -eq 0 ]; then
     MPIRUN="$MPIRUN --allow-run-as-root"
 fi
 
+# under AddressSanitizer (the asan preset), no leak check: Open MPI's
+# components keep allocations past MPI_Finalize and are unloaded by then, so
+# LeakSanitizer sees them as <unknown module> and no suppression can name
+# them; the memory errors are still checked, and the leak check of the code
+# tribodyn-mpi shares with tribodyn runs in the other tests
+if [ -n "${ASAN_OPTIONS:-}" ]; then
+    export ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0"
+fi
+
 if ldd "$TD_BINARY" | grep -q 'libmpi'; then
     fail "tribodyn links MPI: $(ldd "$TD_BINARY" | grep libmpi)"
 fi
