@@ -50,7 +50,7 @@
 /* a row's bytes travel in pieces MPI's int counts can hold */
 #define CHUNK_BYTES ((size_t)1 << 30)
 
-enum { SLOT_NEXT, SLOT_STOP, SLOT_DONE, SLOT_TABLE, SLOTS };
+enum { SLOT_NEXT, SLOT_STOP, SLOT_DONE, SLOT_TABLE, SLOT_SIGNAL, SLOTS };
 enum { STOP_NONE = 0, STOP_CANCEL = 1, STOP_FAIL = 2 };
 enum { TAG_HEAD = 1, TAG_DATA = 2 };
 
@@ -63,6 +63,7 @@ typedef struct {
     atomic_int stop;          /* this rank has seen the stop flag */
     _Atomic double last_poll;
     long total;               /* rows (map) or 0 (sweep): rank 0's progress line */
+    int signal;               /* the signal some rank got, read from the window by exchange() */
     cli_progress_state ps;
 } dist;
 
@@ -143,11 +144,20 @@ static void dist_close(dist *d)
     pthread_mutex_destroy(&d->lock);
 }
 
-static void raise_stop(dist *d, int why)
+/* The stop flag (the signal first, if one came: a rank that stops for the
+ * flag reads the signal after it, and every rank then exits 128 + it). */
+static void raise_stop_locked(dist *d, int why)
 {
     atomic_store(&d->stop, 1);
-    pthread_mutex_lock(&d->lock);
+    if (cli_interrupt_signal())
+        slot_op(d, SLOT_SIGNAL, cli_interrupt_signal(), MPI_MAX);
     slot_op(d, SLOT_STOP, why, MPI_MAX);
+}
+
+static void raise_stop(dist *d, int why)
+{
+    pthread_mutex_lock(&d->lock);
+    raise_stop_locked(d, why);
     pthread_mutex_unlock(&d->lock);
 }
 
@@ -205,10 +215,8 @@ static void exchange(dist *d, int status, rank_status *all)
         int flag = 0;
         pthread_mutex_lock(&d->lock);
         MPI_Test(&req, &flag, MPI_STATUS_IGNORE);
-        if (!flag && cli_interrupted() && !atomic_load(&d->stop)) {
-            atomic_store(&d->stop, 1);
-            slot_op(d, SLOT_STOP, STOP_CANCEL, MPI_MAX);
-        }
+        if (!flag && cli_interrupted() && !atomic_load(&d->stop))
+            raise_stop_locked(d, STOP_CANCEL);
         pthread_mutex_unlock(&d->lock);
         if (flag)
             break;
@@ -217,6 +225,10 @@ static void exchange(dist *d, int status, rank_status *all)
     }
     /* complete (MPI_REQUEST_NULL now): returns at once */
     MPI_Wait(&req, MPI_STATUS_IGNORE);
+    /* a signal that came to a rank after it had joined: in the window */
+    pthread_mutex_lock(&d->lock);
+    d->signal = (int)slot_op(d, SLOT_SIGNAL, 0, MPI_NO_OP);
+    pthread_mutex_unlock(&d->lock);
 }
 
 /* What the ranks' statuses make of the job: 0 to go on, else the exit
@@ -230,6 +242,8 @@ static int verdict(const dist *d, const rank_status *all)
         if (all[k].signal && !sig)
             sig = all[k].signal;
     }
+    if (!sig)
+        sig = d->signal;
     if (sig)
         return 128 + sig;
     return fail || cancel ? TD_EXIT_FAIL : TD_EXIT_OK;

@@ -133,6 +133,29 @@ rc=$?
 [ -z "$(ranks)" ] || fail "ranks left running: $(ranks)"
 grep -q 'cancelled' "$T/sig1.err" || fail "no word of the cancellation: $(cat "$T/sig1.err")"
 echo "SIGTERM to one rank: every rank stopped, exit 143, nothing written"
+# an idle rank interrupted while it waits (a sweep both ways on 3 ranks:
+# rank 2 has nothing to do): the others stop too, and every rank exits 143
+SW="--param omega_e --from 0.3 --to 1.5 --steps 2000"
+sranks() { pgrep -f "^$TD_MPI_BINARY sweep $SW" 2>/dev/null; }
+# shellcheck disable=SC2086
+$MPIRUN -n 3 "$TD_MPI_BINARY" sweep $SW --csv "$T/out/s.csv" >"$T/sig3.out" 2>"$T/sig3.err" &
+job=$!
+n=0
+while [ "$(sranks | wc -l)" -lt 3 ] && [ $n -lt 100 ]; do sleep 0.1; n=$((n + 1)); done
+sleep 1
+idle=""
+for p in $(sranks); do
+    r=$(tr '\0' '\n' <"/proc/$p/environ" 2>/dev/null | sed -n 's/^OMPI_COMM_WORLD_RANK=//p')
+    [ "$r" = 2 ] && idle=$p
+done
+[ -n "$idle" ] || fail "no rank 2 to interrupt"
+kill -TERM "$idle"
+wait $job
+rc=$?
+[ "$rc" -eq 143 ] || fail "SIGTERM to the idle rank of a sweep: exit $rc, expected 143: $(cat "$T/sig3.err")"
+[ -z "$(ls -A "$T/out")" ] || fail "files left behind: $(ls -A "$T/out")"
+[ -z "$(sranks)" ] || fail "sweep ranks left running"
+echo "SIGTERM to an idle rank of a sweep: every rank stopped, exit 143, nothing written"
 # mpirun interrupted (Ctrl-C): it sends SIGTERM to the ranks, SIGKILL a second later
 # shellcheck disable=SC2086
 $MPIRUN -n 2 "$TD_MPI_BINARY" map $BIG --csv "$T/out/m.csv" >"$T/sig2.out" 2>"$T/sig2.err" &
