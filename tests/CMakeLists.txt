@@ -22,6 +22,7 @@ td_test(test_rheology)
 td_test(test_ehl)
 td_test(test_film)
 td_test(test_sweep)
+td_test(test_map_pack)
 # the tests of code that runs on several threads (the film table's two, the
 # sweeps' and basins' OpenMP threads; test_tui: the explorer's worker): the
 # tsan preset runs these, the rest have one thread
@@ -51,4 +52,13 @@ if(TMUX)
   add_test(NAME test_tui COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_tui.sh)
   set_tests_properties(test_tui PROPERTIES ENVIRONMENT "TD_BINARY=$<TARGET_FILE:tribodyn>" TIMEOUT 600
                        LABELS threads)
+endif()
+
+# tribodyn-mpi against tribodyn (built when MPI is found): the CSVs byte for
+# byte, a rank failing alone, signals (label mpi)
+if(TARGET tribodyn-mpi)
+  add_test(NAME test_mpi COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi.sh)
+  set_tests_properties(test_mpi PROPERTIES ENVIRONMENT
+    "TD_BINARY=$<TARGET_FILE:tribodyn>;TD_MPI_BINARY=$<TARGET_FILE:tribodyn-mpi>;MPIEXEC=${MPIEXEC_EXECUTABLE}"
+    TIMEOUT 600 LABELS mpi)
 endif()
