@@ -1,4 +1,5 @@
-/* Colours: the Okabe-Ito cycle for series and Green's cubehelix for maps. */
+/* Colours: the Okabe-Ito cycle for series, Green's cubehelix for maps and
+ * surfaces, viridis for the parameter map's amplitude. */
 #include "td_plot.h"
 
 #include <math.h>
@@ -68,4 +69,27 @@ void td_colormap(double t, double rgb[3])
                    lg + a * (1.97294 * c)};
     for (int i = 0; i < 3; i++)
         rgb[i] = v[i] < 0 ? 0 : v[i] > 1 ? 1 : v[i];
+}
+
+/* The ten steps of viridis as published with it (matplotlib's viridis at
+ * 0, 1/9, ..., 1; the same as R's viridis(10)). */
+static const unsigned char viridis_steps[10][3] = {
+    {0x44, 0x01, 0x54}, {0x48, 0x28, 0x78}, {0x3e, 0x4a, 0x89}, {0x31, 0x68, 0x8e}, {0x26, 0x82, 0x8e},
+    {0x1f, 0x9e, 0x89}, {0x35, 0xb7, 0x79}, {0x6d, 0xcd, 0x59}, {0xb4, 0xde, 0x2c}, {0xfd, 0xe7, 0x25},
+};
+
+void td_colormap_viridis(double t, double rgb[3])
+{
+    if (isnan(t)) {
+        rgb[0] = rgb[1] = rgb[2] = 0.5;
+        return;
+    }
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    double u = t * 9.0;
+    int i = (int)u;
+    if (i > 8)
+        i = 8;
+    double f = u - i;
+    for (int c = 0; c < 3; c++)
+        rgb[c] = ((1.0 - f) * viridis_steps[i][c] + f * viridis_steps[i + 1][c]) / 255.0;
 }

@@ -335,7 +335,7 @@ static cairo_surface_t *map_image(const td_map_result *m, int extra, bool regime
                     memcpy(rgb, grey, sizeof rgb);
             } else {
                 double a = td_map_cell(m, TD_MAP_AMPLITUDE, d, j, i);
-                td_colormap(isfinite(a) && hi > lo ? (a - lo) / (hi - lo) : NAN, rgb);
+                td_colormap_viridis(isfinite(a) && hi > lo ? (a - lo) / (hi - lo) : NAN, rgb);
             }
             put_px(data, stride, extra + ny - 1 - j, i, rgb, 1.0);
         }
@@ -493,6 +493,7 @@ td_status fig_map(builder *b)
     q->y.hi = m->ys[ny - 1] + 0.5 * dy;
     q->image = b->image2;
     q->colorbar_label = "amplitude of x (b)";
+    q->colorbar_map = td_colormap_viridis;
     q->colorbar_lo = lo;
     q->colorbar_hi = hi;
     q->legend = false;

@@ -416,7 +416,7 @@ static void draw_axes(cairo_t *cr, const pstate *s, const double *ylabel_rgb, co
 /* ---- colour bar ---- */
 
 double td_plot_colorbar(cairo_t *cr, double x, double y, double w, double h, double lo, double hi,
-                        const char *label, bool draw)
+                        const char *label, void (*map)(double t, double rgb[3]), bool draw)
 {
     if (!cr || !isfinite(x) || !isfinite(y) || !plot_finite_pos(w) || !plot_finite_pos(h))
         return 0;
@@ -447,7 +447,7 @@ double td_plot_colorbar(cairo_t *cr, double x, double y, double w, double h, dou
     cairo_pattern_t *g = cairo_pattern_create_linear(0, y + h, 0, y);
     for (int i = 0; i <= 64; i++) {
         double rgb[3];
-        td_colormap(i / 64.0, rgb);
+        (map ? map : td_colormap)(i / 64.0, rgb);
         cairo_pattern_add_color_stop_rgb(g, i / 64.0, rgb[0], rgb[1], rgb[2]);
     }
     cairo_rectangle(cr, x, y, w, h);
@@ -530,7 +530,8 @@ static void draw_panel(cairo_t *cr, const pstate *s)
         double x = s->rx + s->rw + CB_GAP;
         if (s->has_y2)
             x += s->mr - PAD - CB_GAP - s->cb_w;
-        td_plot_colorbar(cr, x, s->ry, CB_W, s->rh, p->colorbar_lo, p->colorbar_hi, p->colorbar_label, true);
+        td_plot_colorbar(cr, x, s->ry, CB_W, s->rh, p->colorbar_lo, p->colorbar_hi, p->colorbar_label,
+                         p->colorbar_map, true);
     }
 }
 

@@ -59,6 +59,7 @@ typedef struct {
      * surfaces): shown when colorbar_label is not NULL */
     const char *colorbar_label;
     double colorbar_lo, colorbar_hi;
+    void (*colorbar_map)(double t, double rgb[3]); /* NULL: td_colormap */
     /* an image drawn in the data rectangle (a map or a rendered 3-D view);
      * NULL: none. Not owned. */
     cairo_surface_t *image;
@@ -158,6 +159,11 @@ int td_plot_color_count(void);
  * Green's cubehelix (2011) with monotonic luminance. */
 void td_colormap(double t, double rgb[3]);
 
+/* Viridis (van der Walt and Smith, matplotlib 2.0, 2015), t in [0, 1]
+ * (clamped; NaN -> grey): linear in RGB between its ten published steps
+ * (#440154 ... #fde725), within a few 1/255 of the full table. */
+void td_colormap_viridis(double t, double rgb[3]);
+
 /* ---- markup text, for any Cairo drawing (td_surface's labels too) ----
  * DejaVu Sans through Cairo's toy text API; sizes in user units (points). */
 
@@ -188,11 +194,11 @@ void td_text_utf8(const char *markup, char *buf, size_t size);
  * "" when nothing is left. */
 void td_text_plain(const char *markup, char *buf, size_t size);
 
-/* A vertical colour bar for a map: td_colormap from lo (bottom) to hi (top)
+/* A vertical colour bar for a map: map (NULL: td_colormap) from lo (bottom) to hi (top)
  * filling the rectangle x, y, w, h, with ticks and tick labels on its right
  * and the label (markup; NULL: none) rotated beyond them. Returns the total
  * width from x (bar, ticks, labels, label); with draw false only measures. */
 double td_plot_colorbar(cairo_t *cr, double x, double y, double w, double h, double lo, double hi,
-                        const char *label, bool draw);
+                        const char *label, void (*map)(double t, double rgb[3]), bool draw);
 
 #endif

@@ -505,7 +505,8 @@ static void panel_margins(cairo_t *cr, const td_figure *f, pstate *s, double est
     s->cb_w = 0;
     if (p->colorbar_label) {
         s->cb_w =
-            td_plot_colorbar(cr, 0, 0, CB_W, est_h, p->colorbar_lo, p->colorbar_hi, p->colorbar_label, false);
+            td_plot_colorbar(cr, 0, 0, CB_W, est_h, p->colorbar_lo, p->colorbar_hi, p->colorbar_label,
+                             p->colorbar_map, false);
         s->mr = (s->has_y2 ? s->mr - PAD : 0) + CB_GAP + s->cb_w + PAD;
     }
     double half_label = (s->y.label_asc + s->y.label_desc) / 2 + 1;

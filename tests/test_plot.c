@@ -537,6 +537,37 @@ static void test_colormap(void **state)
     assert_true(rgb[0] == rgb[1] && rgb[1] == rgb[2] && fabs(rgb[0] - 0.5) < 0.1);
 }
 
+/* Viridis: its published ends (#440154, #fde725) and middle (#21918c at
+ * 0.5, between the steps #26828e and #1f9e89: within 4/255), luminance
+ * increasing throughout (the map's design goal), clamped, NaN grey. */
+static void test_colormap_viridis(void **state)
+{
+    (void)state;
+    double rgb[3], prev = -1;
+    td_colormap_viridis(0, rgb);
+    assert_true(fabs(rgb[0] - 0x44 / 255.0) < 1e-12 && fabs(rgb[1] - 0x01 / 255.0) < 1e-12 &&
+                fabs(rgb[2] - 0x54 / 255.0) < 1e-12);
+    td_colormap_viridis(1, rgb);
+    assert_true(fabs(rgb[0] - 0xfd / 255.0) < 1e-12 && fabs(rgb[1] - 0xe7 / 255.0) < 1e-12 &&
+                fabs(rgb[2] - 0x25 / 255.0) < 1e-12);
+    td_colormap_viridis(0.5, rgb);
+    assert_true(fabs(rgb[0] - 0x21 / 255.0) < 4 / 255.0 && fabs(rgb[1] - 0x91 / 255.0) < 4 / 255.0 &&
+                fabs(rgb[2] - 0x8c / 255.0) < 4 / 255.0);
+    for (int i = 0; i <= 512; i++) {
+        td_colormap_viridis(i / 512.0, rgb);
+        double y = luminance(rgb);
+        if (!(y > prev))
+            fail_msg("viridis luminance not increasing at t = %g (%g after %g)", i / 512.0, y, prev);
+        prev = y;
+    }
+    double lo[3];
+    td_colormap_viridis(-1, rgb);
+    td_colormap_viridis(0, lo);
+    assert_memory_equal(rgb, lo, sizeof rgb);
+    td_colormap_viridis(NAN, rgb);
+    assert_true(rgb[0] == rgb[1] && rgb[1] == rgb[2]);
+}
+
 /* ---- markup ---- */
 
 static void test_text_plain(void **state)
@@ -1683,6 +1714,7 @@ int main(void)
         cmocka_unit_test(test_legend_avoids_data),
         cmocka_unit_test(test_right_axis_and_colorbar),
         cmocka_unit_test(test_shared_x),
+        cmocka_unit_test(test_colormap_viridis),
         cmocka_unit_test(test_page_size),
     };
     int failed = cmocka_run_group_tests(tests, NULL, NULL);
