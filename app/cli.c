@@ -3,6 +3,8 @@
 #include "td_atomic.h"
 #include "td_film_cache.h"
 
+#include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <signal.h>
 #include <stdarg.h>
@@ -376,4 +378,32 @@ struct td_film_cache *cli_film_cache(const td_cli *cli, int tables, const td_par
     if (!c)
         cli_error(cli, "%s", err.msg);
     return c;
+}
+
+int cli_finish_stdout(const char *program, int rc)
+{
+    errno = 0;
+    bool failed = fflush(stdout) != 0 || ferror(stdout);
+    int e = errno;
+    if (fclose(stdout) != 0 && !failed) {
+        failed = true;
+        e = errno;
+    }
+    if (!failed || rc != TD_EXIT_OK)
+        return rc;
+    if (e != EPIPE)
+        fprintf(stderr, "%s: cannot write the output to stdout: %s\n", program, strerror(e ? e : EIO));
+    return TD_EXIT_FAIL;
+}
+
+void cli_hold_closed_stdio(void)
+{
+    for (int fd = 0; fd <= 2; fd++)
+        if (fcntl(fd, F_GETFD) < 0 && errno == EBADF) {
+            int held = open("/dev/null", O_RDONLY);
+            if (held >= 0 && held != fd) {
+                dup2(held, fd);
+                close(held);
+            }
+        }
 }

@@ -72,6 +72,17 @@ const char *cli_resolve_preset(const char *arg, char *buf, size_t size);
  * cache directory name too long to use). */
 struct td_film_cache *cli_film_cache(const td_cli *cli, int tables, const td_params *p);
 
+/* A command's stdout is its result: a write that failed there (a full
+ * disk, a closed descriptor) fails the command, however well it computed;
+ * a reader that went away (EPIPE) needs no message. Flushes and closes
+ * stdout; returns rc, or TD_EXIT_FAIL after "PROGRAM: cannot write ...". */
+int cli_finish_stdout(const char *program, int rc);
+
+/* A descriptor 0-2 that the caller closed is held by a read-only
+ * /dev/null: no file opened later can take it (the summary meant for
+ * stdout would land in a CSV), and writing to it fails as it should. */
+void cli_hold_closed_stdio(void);
+
 /* "tribodyn <command>: message" on stderr. */
 void cli_error(const td_cli *cli, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 

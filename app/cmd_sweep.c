@@ -372,6 +372,16 @@ int cmd_sweep(int argc, char **argv)
     return sweep_command(argc, argv, NULL);
 }
 
+bool sweep_run_texts_parse(const td_cli *cli, const sweep_run_texts *t, td_sweep_opts *o)
+{
+    return (!t->transient || cli_parse_int(cli, "--transient", t->transient, 0, 1000000, &o->transient_periods)) &&
+           (!t->sampled || cli_parse_int(cli, "--sampled", t->sampled, 1, 1000000, &o->sampled_periods)) &&
+           (!t->samples || cli_parse_int(cli, "--samples", t->samples, 16, 4096, &o->samples_per_period)) &&
+           (!t->threads || cli_parse_int(cli, "--threads", t->threads, 1, 1024, &o->threads)) &&
+           (!t->x0 || cli_parse_number(cli, "--x0", t->x0, &o->x0)) &&
+           (!t->v0 || cli_parse_number(cli, "--v0", t->v0, &o->v0));
+}
+
 int sweep_command(int argc, char **argv, sweep_runner *runner)
 {
     td_cli cli = {.command = "sweep"};
@@ -415,12 +425,9 @@ int sweep_command(int argc, char **argv, sweep_runner *runner)
         cli_error(&cli, "--compare %s", perr.msg);
         return TD_EXIT_USAGE;
     }
+    const sweep_run_texts run_texts = {transient, sampled, samples, threads, x0, v0};
     if ((continuation && !parse_switch(&cli, "--continuation", continuation, &o.continuation)) ||
-        (transient && !cli_parse_int(&cli, "--transient", transient, 0, 1000000, &o.transient_periods)) ||
-        (sampled && !cli_parse_int(&cli, "--sampled", sampled, 1, 1000000, &o.sampled_periods)) ||
-        (samples && !cli_parse_int(&cli, "--samples", samples, 16, 4096, &o.samples_per_period)) ||
-        (threads && !cli_parse_int(&cli, "--threads", threads, 1, 1024, &o.threads)) ||
-        (x0 && !cli_parse_number(&cli, "--x0", x0, &o.x0)) || (v0 && !cli_parse_number(&cli, "--v0", v0, &o.v0)))
+        !sweep_run_texts_parse(&cli, &run_texts, &o))
         return TD_EXIT_USAGE;
     if (!param || !from_s || !to_s || !steps_s) {
         cli_error(&cli, "needs --param KEY --from A --to B --steps N (see tribodyn sweep --help)");

@@ -36,25 +36,6 @@ static void usage(FILE *f)
           f);
 }
 
-/* A command's stdout is its result: a write that failed there (a full
- * disk, a closed descriptor) fails the command, however well it computed.
- * A reader that went away (EPIPE) needs no message. */
-static int finish_stdout(int rc)
-{
-    errno = 0;
-    bool failed = fflush(stdout) != 0 || ferror(stdout);
-    int e = errno;
-    if (fclose(stdout) != 0 && !failed) {
-        failed = true;
-        e = errno;
-    }
-    if (!failed || rc != TD_EXIT_OK)
-        return rc;
-    if (e != EPIPE)
-        fprintf(stderr, "tribodyn: cannot write the output to stdout: %s\n", strerror(e ? e : EIO));
-    return TD_EXIT_FAIL;
-}
-
 static const struct {
     const char *name;
     int (*fn)(int, char **);
@@ -69,24 +50,9 @@ static const struct {
     {"tui", cmd_tui},
 };
 
-/* A descriptor 0-2 that the caller closed is held by a read-only
- * /dev/null: no file opened later can take it (the summary meant for
- * stdout would land in a CSV), and writing to it fails as it should. */
-static void hold_closed_stdio(void)
-{
-    for (int fd = 0; fd <= 2; fd++)
-        if (fcntl(fd, F_GETFD) < 0 && errno == EBADF) {
-            int held = open("/dev/null", O_RDONLY);
-            if (held >= 0 && held != fd) {
-                dup2(held, fd);
-                close(held);
-            }
-        }
-}
-
 int main(int argc, char **argv)
 {
-    hold_closed_stdio();
+    cli_hold_closed_stdio();
     /* a command's result leaves in one write at the end where it fits: its
      * failure (a full disk) then reports its own errno, and a pipe's reader
      * gets whole lines */
@@ -122,12 +88,12 @@ int main(int argc, char **argv)
             return TD_EXIT_USAGE;
         }
         printf("tribodyn %s\n", TD_VERSION);
-        return finish_stdout(TD_EXIT_OK);
+        return cli_finish_stdout("tribodyn", TD_EXIT_OK);
     }
     bool help = strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0;
     if (help && (argc == 2 || strcmp(argv[2], "help") == 0)) {
         usage(stdout);
-        return finish_stdout(TD_EXIT_OK);
+        return cli_finish_stdout("tribodyn", TD_EXIT_OK);
     }
     if (help && argc > 3) {
         fprintf(stderr, "tribodyn: %s takes one command ('%s' after '%s')\n", cmd, argv[3], argv[2]);
@@ -144,7 +110,8 @@ int main(int argc, char **argv)
             if (commands[i].fn == cmd_tui && !help)
                 return cmd_tui(argc - 1, argv + 1);
             cli_install_interrupt();
-            int rc = finish_stdout(help ? commands[i].fn(2, help_argv) : commands[i].fn(argc - 1, argv + 1));
+            int rc = help ? commands[i].fn(2, help_argv) : commands[i].fn(argc - 1, argv + 1);
+            rc = cli_finish_stdout("tribodyn", rc);
             /* interrupted: 128 + the signal, as a shell reports a process it
              * ended, whatever the command made of the interruption */
             return cli_interrupt_signal() ? 128 + cli_interrupt_signal() : rc;

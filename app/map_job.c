@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "json.h"
+#include "sweep_job.h"
 
 static void usage(const char *program)
 {
@@ -96,6 +97,7 @@ int map_job_setup(map_job *j, int argc, char **argv, const char *program, int ra
                        "(see %s map --help)", program);
         return TD_EXIT_USAGE;
     }
+    const sweep_run_texts run_texts = {transient, sampled, samples, threads, x0, v0};
     if (continuation && td_map_continuation_parse(continuation, o, &e) != TD_OK) {
         cli_error(cli, "%s", e.msg);
         return TD_EXIT_USAGE;
@@ -104,12 +106,7 @@ int map_job_setup(map_job *j, int argc, char **argv, const char *program, int ra
         !cli_parse_number(cli, "--x-from", xf, &j->spec.x_from) || !cli_parse_number(cli, "--x-to", xt, &j->spec.x_to) ||
         !cli_parse_number(cli, "--y-from", yf, &j->spec.y_from) || !cli_parse_number(cli, "--y-to", yt, &j->spec.y_to) ||
         !cli_parse_int(cli, "--x-steps", xn, 2, 10000, &j->spec.nx) ||
-        !cli_parse_int(cli, "--y-steps", yn, 2, 10000, &j->spec.ny) ||
-        (transient && !cli_parse_int(cli, "--transient", transient, 0, 1000000, &o->transient_periods)) ||
-        (sampled && !cli_parse_int(cli, "--sampled", sampled, 1, 1000000, &o->sampled_periods)) ||
-        (samples && !cli_parse_int(cli, "--samples", samples, 16, 4096, &o->samples_per_period)) ||
-        (threads && !cli_parse_int(cli, "--threads", threads, 1, 1024, &o->threads)) ||
-        (x0 && !cli_parse_number(cli, "--x0", x0, &o->x0)) || (v0 && !cli_parse_number(cli, "--v0", v0, &o->v0)))
+        !cli_parse_int(cli, "--y-steps", yn, 2, 10000, &j->spec.ny) || !sweep_run_texts_parse(cli, &run_texts, o))
         return TD_EXIT_USAGE;
     snprintf(j->spec.x_name, sizeof j->spec.x_name, "%s", x);
     snprintf(j->spec.y_name, sizeof j->spec.y_name, "%s", y);

@@ -740,25 +740,10 @@ static void usage(FILE *f)
           f);
 }
 
-static int finish_stdout(int rc)
-{
-    errno = 0;
-    bool failed = fflush(stdout) != 0 || ferror(stdout);
-    int e = errno;
-    if (fclose(stdout) != 0 && !failed) {
-        failed = true;
-        e = errno;
-    }
-    if (!failed || rc != TD_EXIT_OK)
-        return rc;
-    if (e != EPIPE)
-        fprintf(stderr, "tribodyn-mpi: cannot write the output to stdout: %s\n", strerror(e ? e : EIO));
-    return TD_EXIT_FAIL;
-}
-
 int main(int argc, char **argv)
 {
     static char out_buffer[1 << 20];
+    cli_hold_closed_stdio();
     int provided = MPI_THREAD_SINGLE;
     MPI_Init_thread(&argc, &argv, MPI_THREAD_SERIALIZED, &provided);
     int rank;
@@ -780,17 +765,17 @@ int main(int argc, char **argv)
     if (strcmp(cmd, "map") == 0 || strcmp(cmd, "sweep") == 0) {
         cli_install_interrupt();
         rc = strcmp(cmd, "map") == 0 ? mpi_map(argc - 1, argv + 1) : mpi_sweep(argc - 1, argv + 1);
-        rc = finish_stdout(rc);
+        rc = cli_finish_stdout("tribodyn-mpi", rc);
         if (cli_interrupt_signal())
             rc = 128 + cli_interrupt_signal();
     } else if (strcmp(cmd, "--version") == 0 && argc == 2) {
         if (rank == 0)
             printf("tribodyn-mpi %s\n", TD_VERSION);
-        rc = finish_stdout(TD_EXIT_OK);
+        rc = cli_finish_stdout("tribodyn-mpi", TD_EXIT_OK);
     } else if ((strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) && argc == 2) {
         if (rank == 0)
             usage(stdout);
-        rc = finish_stdout(TD_EXIT_OK);
+        rc = cli_finish_stdout("tribodyn-mpi", TD_EXIT_OK);
     } else {
         if (rank == 0) {
             if (cmd[0])

@@ -7,6 +7,7 @@
 
 #include <stdbool.h>
 
+#include "cli.h"
 #include "td_sweep.h"
 
 typedef struct sweep_runner sweep_runner;
@@ -21,6 +22,15 @@ struct sweep_runner {
     bool reported;    /* set by run: its failure was reported already (or by another rank) */
     int exit_status;  /* set by run with a failure: the exit status, 0 for TD_EXIT_FAIL */
 };
+
+/* The texts of the options a sweep and a map share: --transient,
+ * --sampled, --samples, --threads, --x0, --v0 (NULL: not given). */
+typedef struct {
+    const char *transient, *sampled, *samples, *threads, *x0, *v0;
+} sweep_run_texts;
+
+/* Reads the texts given into o; false after reporting a usage error. */
+bool sweep_run_texts_parse(const td_cli *cli, const sweep_run_texts *t, td_sweep_opts *o);
 
 /* tribodyn sweep with argv (argv[0] the command name); runner NULL:
  * td_sweep_run on this machine's threads. Returns the exit status. */

@@ -269,8 +269,12 @@ bool tui_map_same_axes(const tui_map_axes *a, const tui_map_axes *b);
 td_status tui_map_spec(const td_params *p, const tui_map_axes *a, int rows, int cols, td_map_spec *s, td_error *err);
 /* The map on screen is of the parameters on screen (but for its two axes) and of the axes asked for. */
 bool tui_map_current(const tui *t);
-/* A new map was taken: the cursor to the current point. */
-void tui_map_taken(tui *t);
+/* The worker's finished map becomes the one on screen (the cursor on the
+ * current point, a warning for cells not physical or failed). */
+void tui_map_take(tui *t, tui_worker *w);
+/* The map job was cancelled (failed: it failed, its message already said):
+ * not started again at these parameters and axes until M asks. */
+void tui_map_stopped(tui *t, const tui_worker *w, bool failed);
 /* Arrows and Enter in the map view; false for other keys. */
 bool tui_map_key(tui *t, int key);
 void tui_map_draw(tui *t, int y0, int x0, int rows, int cols);

@@ -196,35 +196,6 @@ void tui_request_sweep(tui *t, bool asked)
         tui_set_message(t, true, "cannot start the computation (out of threads)");
 }
 
-/* The map view's map of the parameters on screen, as the sweep: asked by
- * M (starts again one that was cancelled or failed), else on the way. The
- * grid is sized to the plot pane of the screen as it is now. */
-void tui_request_map(tui *t, bool asked)
-{
-    if (tui_map_current(t))
-        return;
-    if (asked)
-        t->map_stopped = false;
-    if (t->map_stopped && tui_map_same_axes(&t->map_stop_axes, &t->map_want) &&
-        tui_same_params(&t->map_stop_params, &t->params))
-        return;
-    if (t->worker.running)
-        return; /* asked again when the worker is done */
-    int rows, cols;
-    getmaxyx(stdscr, rows, cols);
-    td_error err;
-    td_error_clear(&err);
-    if (tui_map_spec(&t->params, &t->map_want, rows, cols, &t->worker.map_spec, &err) != TD_OK) {
-        tui_set_message(t, true, "map: %s", err.msg);
-        t->map_stopped = t->map_stop_failed = true;
-        t->map_stop_params = t->params;
-        t->map_stop_axes = t->map_want;
-        return;
-    }
-    if (!tui_worker_start(&t->worker, JOB_MAP, &t->params, false))
-        tui_set_message(t, true, "cannot start the computation (out of threads)");
-}
-
 static bool steady_spectrum(const td_run_result *r, td_spectrum *out)
 {
     return r->rec.samples > 1 && td_spectrum_of_record(&r->rec, r->steady.steady_periods, out, NULL) == TD_OK;
@@ -375,32 +346,9 @@ bool tui_poll_worker(tui *t)
             tui_set_message(t, true, "WARNING sweep: %d values not physical, %d failed (tribodyn sweep --json: valid, "
                             "validity)", bad, failed);
     } else if (w->status == TD_OK && w->kind == JOB_MAP) {
-        if (t->have_map)
-            td_map_free(&t->map);
-        t->map = w->map;
-        memset(&w->map, 0, sizeof w->map);
-        t->have_map = true;
-        t->map_params = w->params;
-        t->map_job_ms = w->result.ms;
-        t->map_stopped = false;
-        tui_map_taken(t);
-        int bad = 0;
-        for (int j = 0; j < t->map.spec.ny; j++)
-            for (int i = 0; i < t->map.spec.nx; i++)
-                bad += !(td_map_cell(&t->map, TD_MAP_VALID, TD_SWEEP_UP, j, i) > 0.0);
-        if (bad)
-            tui_set_message(t, true, "WARNING map: %d cells not physical or failed (! and ?)", bad);
-        else
-            tui_set_message(t, false, "map done in %.1f s: arrows move the cursor, Enter runs its cell, m: next y axis",
-                            t->map_job_ms / 1e3);
+        tui_map_take(t, w);
     } else if (w->status == TD_ERR_CANCELLED && w->kind == JOB_MAP && !t->pending_run) {
-        t->map_stopped = true;
-        t->map_stop_failed = false;
-        t->map_stop_params = w->params;
-        snprintf(t->map_stop_axes.x, sizeof t->map_stop_axes.x, "%s", w->map_spec.x_name);
-        snprintf(t->map_stop_axes.y, sizeof t->map_stop_axes.y, "%s", w->map_spec.y_name);
-        tui_set_message(t, false, "%s", t->have_map ? "map cancelled; the previous map stays, marked (M maps again)"
-                                                    : "map cancelled; M maps again");
+        tui_map_stopped(t, w, false);
     } else if (w->status == TD_OK && w->kind == JOB_SURFACE) {
         drop_surface(t);
         t->surface_img = w->image;
@@ -426,12 +374,8 @@ bool tui_poll_worker(tui *t)
             t->sweep_stopped = t->sweep_stop_failed = true;
             t->sweep_stop_params = w->params;
         }
-        if (w->kind == JOB_MAP) {
-            t->map_stopped = t->map_stop_failed = true;
-            t->map_stop_params = w->params;
-            snprintf(t->map_stop_axes.x, sizeof t->map_stop_axes.x, "%s", w->map_spec.x_name);
-            snprintf(t->map_stop_axes.y, sizeof t->map_stop_axes.y, "%s", w->map_spec.y_name);
-        }
+        if (w->kind == JOB_MAP)
+            tui_map_stopped(t, w, true);
         t->measuring = false;
     }
     if (t->pending_run)

@@ -205,7 +205,8 @@ static td_status cell_params(const tui *t, int ix, int iy, td_params *out, td_er
     return st;
 }
 
-void tui_map_taken(tui *t)
+/* A new map was taken: the cursor to the current point. */
+static void map_taken(tui *t)
 {
     int ix, iy;
     if (cell_of(t, &t->params, &ix, &iy)) {
@@ -215,6 +216,74 @@ void tui_map_taken(tui *t)
         t->map_cx = t->map.spec.nx / 2;
         t->map_cy = t->map.spec.ny / 2;
     }
+}
+
+void tui_map_take(tui *t, tui_worker *w)
+{
+    if (t->have_map)
+        td_map_free(&t->map);
+    t->map = w->map;
+    memset(&w->map, 0, sizeof w->map);
+    t->have_map = true;
+    t->map_params = w->params;
+    t->map_job_ms = w->result.ms;
+    t->map_stopped = false;
+    map_taken(t);
+    int bad = 0;
+    for (int j = 0; j < t->map.spec.ny; j++)
+        for (int i = 0; i < t->map.spec.nx; i++)
+            bad += !(td_map_cell(&t->map, TD_MAP_VALID, TD_SWEEP_UP, j, i) > 0.0);
+    if (bad)
+        tui_set_message(t, true, "WARNING map: %d cells not physical or failed (! and ?)", bad);
+    else
+        tui_set_message(t, false, "map done in %.1f s: arrows move the cursor, Enter runs its cell, m: next y axis",
+                        t->map_job_ms / 1e3);
+}
+
+/* What stopped, so that the map is not started again at the same
+ * parameters and axes until M asks for it. */
+static void record_stop(tui *t, const td_params *p, const char *x, const char *y, bool failed)
+{
+    t->map_stopped = true;
+    t->map_stop_failed = failed;
+    t->map_stop_params = *p;
+    snprintf(t->map_stop_axes.x, sizeof t->map_stop_axes.x, "%s", x);
+    snprintf(t->map_stop_axes.y, sizeof t->map_stop_axes.y, "%s", y);
+}
+
+void tui_map_stopped(tui *t, const tui_worker *w, bool failed)
+{
+    record_stop(t, &w->params, w->map_spec.x_name, w->map_spec.y_name, failed);
+    if (!failed)
+        tui_set_message(t, false, "%s", t->have_map ? "map cancelled; the previous map stays, marked (M maps again)"
+                                                    : "map cancelled; M maps again");
+}
+
+/* The map view's map of the parameters on screen, as the sweep: asked by
+ * M (starts again one that was cancelled or failed), else on the way. The
+ * grid is sized to the plot pane of the screen as it is now. */
+void tui_request_map(tui *t, bool asked)
+{
+    if (tui_map_current(t))
+        return;
+    if (asked)
+        t->map_stopped = false;
+    if (t->map_stopped && tui_map_same_axes(&t->map_stop_axes, &t->map_want) &&
+        tui_same_params(&t->map_stop_params, &t->params))
+        return;
+    if (t->worker.running)
+        return; /* asked again when the worker is done */
+    int rows, cols;
+    getmaxyx(stdscr, rows, cols);
+    td_error err;
+    td_error_clear(&err);
+    if (tui_map_spec(&t->params, &t->map_want, rows, cols, &t->worker.map_spec, &err) != TD_OK) {
+        tui_set_message(t, true, "map: %s", err.msg);
+        record_stop(t, &t->params, t->map_want.x, t->map_want.y, true);
+        return;
+    }
+    if (!tui_worker_start(&t->worker, JOB_MAP, &t->params, false))
+        tui_set_message(t, true, "cannot start the computation (out of threads)");
 }
 
 bool tui_map_key(tui *t, int key)

@@ -169,11 +169,6 @@ double td_map_estimate_s(const td_params *p, const td_map_result *m, int threads
     return (run_s + table_s) / threads;
 }
 
-typedef struct {
-    shared_progress *sh;
-    int row;
-} row_progress;
-
 /* A row's progress (its sweep's builds and runs) goes on to the caller's
  * callback, one thread at a time and never stepping back, so that a row of
  * film tables (seconds each) shows progress and stops at a cancel within
@@ -181,8 +176,7 @@ typedef struct {
 static int on_row_progress(void *user, double fraction, const char *what)
 {
     (void)what;
-    row_progress *rp = user;
-    shared_progress *sh = rp->sh;
+    shared_progress *sh = user;
     if (__atomic_load_n(&sh->cancel, __ATOMIC_RELAXED))
         return 1;
     if (!sh->user || !sh->user->fn)
@@ -228,8 +222,7 @@ static void run_one_row(const td_params *p, td_map_result *m, int j, td_film_cac
     if (__atomic_load_n(&ms->sh.cancel, __ATOMIC_RELAXED))
         return;
     const int ny = m->spec.ny;
-    row_progress rp = {&ms->sh, j};
-    td_progress pr = {on_row_progress, &rp};
+    td_progress pr = {on_row_progress, &ms->sh};
     td_error e;
     td_error_clear(&e);
     td_status rs = td_map_row(p, m, j, cache, &pr, &e);

@@ -1,4 +1,4 @@
-/* 2-D parameter maps (docs/model.md section 10.5): a sweep of key x at
+/* 2-D parameter maps (docs/model.md section 10.3, Maps): a sweep of key x at
  * each of ny values of key y. A row (one y) is a td_sweep_run over the nx
  * values of x, with continuation along x when asked; it is the unit of
  * work, and it depends on nothing but the parameters and its y value, so

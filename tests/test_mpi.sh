@@ -113,10 +113,21 @@ echo "a rank failing alone: exit $rc, its message, no CSV"
 BIG="--x omega_e --x-from 0.6 --x-to 1.4 --x-steps 40 --y operating.backlash_um --y-from 40 --y-to 120 --y-steps 40"
 mkdir "$T/out"
 ranks() { pgrep -f "^$TD_MPI_BINARY map $BIG" 2>/dev/null; }
+# the state to wait for: every pid given catches SIGTERM (bit 15 of
+# /proc/PID/status SigCgt), so its handler is in place and the signal is
+# taken as the command's, not as the default death (a saturated machine
+# may take seconds from exec to there)
+catching() {
+    [ -n "$1" ] || return 1
+    for p in $1; do
+        mask=$(sed -n 's/^SigCgt:[[:space:]]*//p' "/proc/$p/status" 2>/dev/null)
+        [ -n "$mask" ] || return 1
+        [ $(( 0x$mask & 0x4000 )) -ne 0 ] || return 1
+    done
+}
 wait_ranks() {
     n=0
-    while [ -z "$(ranks)" ] && [ $n -lt 100 ]; do sleep 0.1; n=$((n + 1)); done
-    sleep 1
+    while ! catching "$(ranks)" && [ $n -lt 600 ]; do sleep 0.1; n=$((n + 1)); done
 }
 # one rank interrupted (as srun forwards Ctrl-C, or scancel signals every task)
 # shellcheck disable=SC2086
@@ -141,8 +152,7 @@ sranks() { pgrep -f "^$TD_MPI_BINARY sweep $SW" 2>/dev/null; }
 $MPIRUN -n 3 "$TD_MPI_BINARY" sweep $SW --csv "$T/out/s.csv" >"$T/sig3.out" 2>"$T/sig3.err" &
 job=$!
 n=0
-while [ "$(sranks | wc -l)" -lt 3 ] && [ $n -lt 100 ]; do sleep 0.1; n=$((n + 1)); done
-sleep 1
+while { [ "$(sranks | wc -l)" -lt 3 ] || ! catching "$(sranks)"; } && [ $n -lt 600 ]; do sleep 0.1; n=$((n + 1)); done
 idle=""
 for p in $(sranks); do
     r=$(tr '\0' '\n' <"/proc/$p/environ" 2>/dev/null | sed -n 's/^OMPI_COMM_WORLD_RANK=//p')
