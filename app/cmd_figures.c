@@ -33,6 +33,8 @@ static void usage(void)
          "                           basin, the enhanced model's frequency response against the\n"
          "                           conventional one: a film table per value, cached; a map over\n"
          "                           omega_e and f_m), or both (default)\n"
+         "  --titles                 draw the figure and panel titles (default: none, as a\n"
+         "                           journal wants: the caption says it; panel letters stay)\n"
          "  --list                   list the figures and exit\n"
          "  --json                   print one JSON object listing the files\n"
          "  --no-cache               neither read nor write the film table on disk\n"
@@ -127,10 +129,10 @@ int cmd_figures(int argc, char **argv)
 {
     td_cli cli = {.command = "figures"};
     const char *out = "figures", *format = NULL, *dpi_text = NULL, *only = NULL, *group = "all";
-    bool list = false;
+    bool list = false, titles = false;
     const cli_option opts[] = {{"out", &out, NULL, CLI_VALUE},       {"format", &format, NULL, CLI_VALUE}, {"dpi", &dpi_text, NULL, CLI_VALUE},
                                {"only", &only, NULL, CLI_VALUE},     {"group", &group, NULL, CLI_VALUE},   {"list", NULL, &list, CLI_VALUE},
-                               {0}};
+                               {"titles", NULL, &titles, CLI_VALUE},    {0}};
     if (cli_parse(&cli, argc, argv, opts) != TD_EXIT_OK)
         return TD_EXIT_USAGE;
     if (cli.help) {
@@ -236,7 +238,16 @@ int cmd_figures(int argc, char **argv)
         return TD_EXIT_FAIL;
     }
     /* both cores: the figures are independent */
-    st = td_figures_write_set(&study, want, out, fmt, dpi, p.threads, cli_interrupt_flag(), done, &err);
+    /* where the numbers came from, for the CSV headers */
+    char provenance[3072];
+    int np = snprintf(provenance, sizeof provenance, "preset: %s", label);
+    for (int k = 0; k < cli.nsets && np > 0 && (size_t)np < sizeof provenance; k++)
+        np += snprintf(provenance + np, sizeof provenance - (size_t)np, "%s%s", k == 0 ? "\noverrides: --set " : " --set ",
+                       cli.sets[k]);
+    if (cli.nsets == 0 && np > 0 && (size_t)np < sizeof provenance)
+        snprintf(provenance + np, sizeof provenance - (size_t)np, "\noverrides: none");
+    const td_figure_options opt = {fmt, dpi, titles, provenance};
+    st = td_figures_write_set(&study, want, out, &opt, p.threads, cli_interrupt_flag(), done, &err);
     if (st != TD_OK) {
         cli_error(&cli, "%s", st == TD_ERR_CANCELLED ? "interrupted: the figures written so far are complete"
                                                      : err.msg);

@@ -144,8 +144,8 @@ static td_status figures_job(tui_worker *w)
     }
     for (int i = 0; i < n; i++)
         want[i] = w->figure < 0 || i == w->figure;
-    st = td_figures_write_set(&s, want, "figures", TD_FORMAT_PNG, w->params.output_dpi, w->params.threads,
-                              &w->cancel, done, &w->err);
+    const td_figure_options opt = {TD_FORMAT_PNG, w->params.output_dpi, false, "parameters: the explorer's, as on screen"};
+    st = td_figures_write_set(&s, want, "figures", &opt, w->params.threads, &w->cancel, done, &w->err);
     w->figures_written = 0;
     for (int i = 0; i < n; i++)
         if (done[i].written) {

@@ -15,6 +15,9 @@ add_library(tdrender STATIC
   td_surface_scene.c
   td_surface_raster.c
   td_figures.c
+  td_figures_response.c
+  td_figures_contact.c
+  td_film_surface.c
   td_figures_beyond.c
   td_braille.c
 )

@@ -25,9 +25,18 @@ const td_figure_entry *td_figures_entry(int i);
 /* Index of the figure called name, -1 if none. */
 int td_figures_find(const char *name);
 
+/* How the set is drawn. */
+typedef struct {
+    td_format fmt;          /* AUTO: PNG */
+    double dpi;             /* PNG resolution, also written into the file; 0: 150 */
+    bool titles;            /* figure and panel titles drawn (journal style leaves them to the
+                             * caption: off); the panel letters and tags are drawn either way */
+    const char *provenance; /* lines for the CSV header block: the preset and its overrides; NULL: none */
+} td_figure_options;
+
 /* Writes figure i for study s to dir/<name>.<ext> (and .csv), atomically;
- * the path written goes to path. dpi applies to PNG. */
-td_status td_figures_write(const td_study *s, int i, const char *dir, td_format fmt, double dpi, char *path,
+ * the path written goes to path. */
+td_status td_figures_write(const td_study *s, int i, const char *dir, const td_figure_options *opt, char *path,
                            size_t path_size, td_error *err);
 
 /* Writes the figures with want[i] set (all when want is NULL) on up to
@@ -43,7 +52,7 @@ typedef struct {
     td_error err;
 } td_figure_done;
 
-td_status td_figures_write_set(const td_study *s, const bool *want, const char *dir, td_format fmt, double dpi,
+td_status td_figures_write_set(const td_study *s, const bool *want, const char *dir, const td_figure_options *opt,
                                int threads, const atomic_int *cancel, td_figure_done *done, td_error *err);
 
 /* Figures of data the caller holds (the explorer's current run and its

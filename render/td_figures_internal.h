@@ -43,11 +43,15 @@ static inline void scratch_free(scratch *sc)
     sc->used = 0;
 }
 
-/* What a figure builder fills in: up to 4 panels of up to 6 series. */
+/* What a figure builder fills in: up to BUILDER_PANELS panels of up to
+ * BUILDER_SERIES series. */
+#define BUILDER_PANELS 12
+#define BUILDER_SERIES 8
+
 typedef struct {
     td_figure fig;
-    td_panel panel[4];
-    td_series series[4][6];
+    td_panel panel[BUILDER_PANELS];
+    td_series series[BUILDER_PANELS][BUILDER_SERIES];
     scratch sc;
     const td_study *s;
     /* a 3-D figure instead */
@@ -73,8 +77,11 @@ typedef struct {
     const td_spectrum *spectrum, *spectrum_cmp;
     const char *model, *tag;     /* NULL: the set's (conventional) titles and columns */
     const char *cmp_label, *cmp_tag;
-    char title[4][256];
-    char column[4][6][96];
+    char title[BUILDER_PANELS][256];
+    char column[BUILDER_PANELS][BUILDER_SERIES][96];
+    td_figure_options opt;        /* the set's options (the explorer's figures: titles on) */
+    const char *name, *caption;   /* the figure's file name and caption, for the CSV header */
+    char csv_comment[2048];
 } builder;
 
 /* "x_up" for the set, "x_up_enhanced" for a caller's data of the enhanced model */
@@ -86,8 +93,14 @@ static inline const char *column_of(builder *b, int panel, int series, const cha
     return b->column[panel][series];
 }
 
+/* A figure with more panels or series than the builder holds is a bug of
+ * its builder: it fails (as out of memory) instead of writing past the arrays. */
 static inline td_panel *add_panel(builder *b, const char *title, const char *xlabel, const char *ylabel)
 {
+    if (b->fig.npanels == BUILDER_PANELS) {
+        b->sc.failed = true;
+        b->fig.npanels--;
+    }
     int k = b->fig.npanels++;
     td_panel *p = &b->panel[k];
     memset(p, 0, sizeof *p);
@@ -104,6 +117,8 @@ static inline td_panel *add_panel(builder *b, const char *title, const char *xla
 static inline td_series *add_series(td_panel *p, const char *label, const char *column, const double *x,
                                     const double *y, int n, td_series_kind kind)
 {
+    if (p->nseries == BUILDER_SERIES)
+        p->nseries--; /* overwritten: the figure is wrong, and the test of every figure's series count says so */
     td_series *s = &p->series[p->nseries++];
     memset(s, 0, sizeof *s);
     s->label = label;
@@ -121,6 +136,51 @@ enum { CONVENTIONAL = 0, STIFFNESS = 1, NORMAL = 2, TANGENTIAL = 3, ENHANCED = 4
 
 static const char *const model_label[] = {"conventional", "film stiffness", "film normal damping",
                                           "film tangential damping", "enhanced (all three)"};
+
+/* the film table the film models share */
+static inline const td_model *film_model(const td_study *s)
+{
+    return &s->model[ENHANCED];
+}
+
+/* td_figures_response.c: Fig. 6 and Figs 10-13 */
+td_status fig_conventional_x(builder *b);
+td_status fig_conventional_v(builder *b);
+td_status fig_conventional_a(builder *b);
+td_status fig_conventional_phase(builder *b);
+td_status fig_conventional_poincare(builder *b);
+td_status fig_stiffness_histories(builder *b);
+td_status fig_stiffness_phase(builder *b);
+td_status fig_stiffness_poincare(builder *b);
+td_status fig_normal_histories(builder *b);
+td_status fig_normal_phase(builder *b);
+td_status fig_normal_poincare(builder *b);
+td_status fig_tangential_histories(builder *b);
+td_status fig_tangential_phase(builder *b);
+td_status fig_tangential_poincare(builder *b);
+td_status fig_enhanced_histories(builder *b);
+td_status fig_enhanced_phase(builder *b);
+td_status fig_enhanced_poincare(builder *b);
+td_status fig_conventional_response(builder *b);
+td_status fig_stiffness_composite(builder *b);
+td_status fig_normal_composite(builder *b);
+td_status fig_tangential_composite(builder *b);
+td_status fig_enhanced_composite(builder *b);
+
+/* td_figures_contact.c: Figs 7-9 and the stiffness models */
+td_status fig_profiles(builder *b);
+td_status fig_film_stiffness(builder *b);
+td_status fig_film_normal_damping(builder *b);
+td_status fig_stiffness_loa(builder *b);
+td_status fig_damping_loa(builder *b);
+td_status fig_tangential_loa(builder *b);
+td_status fig_stiffness_models(builder *b);
+td_status fig_mesh_cycle(builder *b);
+td_status fig_load_sharing(builder *b);
+
+/* td_film_surface.c: the 3-D surfaces */
+td_status fig_pressure_surface(builder *b);
+td_status fig_film_surface(builder *b);
 
 /* td_figures_beyond.c: the figures beyond the paper */
 td_status fig_bifurcation(builder *b);

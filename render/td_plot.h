@@ -29,6 +29,27 @@
 
 typedef enum { TD_SERIES_LINE, TD_SERIES_SCATTER, TD_SERIES_STEM } td_series_kind;
 
+/* Springer's figure sizes (84 mm single column, 174 mm double column, at
+ * most 234 mm high), in points: the figure set is drawn at these sizes. */
+#define TD_JOURNAL_SINGLE_PT (84.0 / 25.4 * 72.0)
+#define TD_JOURNAL_DOUBLE_PT (174.0 / 25.4 * 72.0)
+#define TD_JOURNAL_MAX_HEIGHT_PT (234.0 / 25.4 * 72.0)
+
+/* How a series is told apart without colour (greyscale print): a line's
+ * dash pattern, a scatter's marker shape. AUTO: `dashed` decides for a
+ * line (DASHED or SOLID); a marker is a filled circle. */
+typedef enum { TD_DASH_AUTO = 0, TD_DASH_SOLID, TD_DASH_DASHED, TD_DASH_DOTTED, TD_DASH_DASHDOT } td_dash;
+typedef enum {
+    TD_MARKER_AUTO = 0,
+    TD_MARKER_CIRCLE,
+    TD_MARKER_SQUARE,
+    TD_MARKER_TRIANGLE,
+    TD_MARKER_DIAMOND,
+    TD_MARKER_CROSS,
+    TD_MARKER_PLUS,
+    TD_MARKER_RING /* an open circle: another model's points over a filled one's */
+} td_marker;
+
 typedef struct {
     const char *label;     /* legend entry (markup); NULL: not in the legend */
     const char *column;    /* CSV column name for y (plain text with units, e.g. "k_o_n_per_m");
@@ -40,6 +61,10 @@ typedef struct {
     int color;             /* index into the colour-blind-safe cycle; -1: next in the panel */
     double width;          /* line width or marker size in points; 0: default */
     bool dashed;
+    td_dash dash;          /* overrides dashed when not AUTO */
+    td_marker marker;      /* scatter: the marker's shape */
+    const char *unit;      /* the CSV header's description of the y column ("N/m",
+                            * "dimensionless"); NULL: the axis label's */
 } td_series;
 
 typedef struct {
@@ -65,6 +90,23 @@ typedef struct {
     cairo_surface_t *image;
     bool image_fills_panel; /* true: the image takes the whole panel, no axes (3-D views) */
     bool grid;             /* thin light-grey lines at the major ticks; default off */
+    /* the panel's letter and a short name, drawn at its top left above the
+     * frame whether titles are drawn or not: "(a)", "(a) approach (A)";
+     * NULL: the figure's `letters` decide */
+    const char *tag;
+    /* x ranges shaded light grey behind the data (the single-tooth zone) */
+    struct {
+        double lo, hi;
+        const char *label; /* markup drawn inside the band at the top; NULL: none */
+    } band[4];
+    int nbands;
+    /* vertical lines at x with a label above the frame (A, D, P, B, E) */
+    struct {
+        double x;
+        const char *label;
+    } mark[8];
+    int nmarks;
+    const char *note; /* a line of markup inside the panel at its top left ("period 1"); NULL: none */
 } td_panel;
 
 typedef struct {
@@ -74,6 +116,11 @@ typedef struct {
     int rows, cols;        /* panel grid, row-major; 0, 0: one column */
     bool share_x;          /* stacked panels share the x axis: labels and tick labels on the bottom row only */
     double width_pt, height_pt; /* page size; 0: 480 x 320 pt per default figure */
+    bool letters;          /* panels without a tag get (a), (b), ... in order */
+    /* lines (separated by '\n') for the comment block that opens the CSV
+     * beside the figure: what it is, the preset and its overrides. NULL:
+     * the title alone */
+    const char *csv_comment;
 } td_figure;
 
 /* The page size td_plot_save uses: width_pt / height_pt when set, else
@@ -104,6 +151,10 @@ td_status td_plot_save(const td_figure *f, const char *path, td_format fmt, doub
  * side by side (series of different length padded with empty fields).
  * Units in the column names. Written atomically. */
 td_status td_plot_write_csv(const td_figure *f, const char *path, td_error *err);
+
+/* Writes an image as PNG to write(closure, ...) with a pHYs chunk saying
+ * dpi (pixels per metre, rounded), which Cairo's own writer leaves out. */
+td_status td_png_write(cairo_surface_t *img, double dpi, cairo_write_func_t write, void *closure, td_error *err);
 
 /* ---- the tick algorithm (exposed for tests and the terminal plots) ---- */
 

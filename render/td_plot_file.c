@@ -6,6 +6,7 @@
 #include <cairo-svg.h>
 #include <locale.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -62,6 +63,84 @@ static cairo_status_t write_stream(void *closure, const unsigned char *data, uns
     return fwrite(data, 1, length, s->f) == length ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
 }
 
+/* ---- PNG with its resolution ---- */
+
+typedef struct {
+    unsigned char *data;
+    size_t n, cap;
+    bool failed;
+} png_buffer;
+
+static cairo_status_t png_collect(void *closure, const unsigned char *data, unsigned int length)
+{
+    png_buffer *b = closure;
+    if (b->n + length > b->cap) {
+        size_t cap = b->cap ? b->cap : 65536;
+        while (cap < b->n + length)
+            cap *= 2;
+        unsigned char *d = realloc(b->data, cap);
+        if (!d) {
+            b->failed = true;
+            return CAIRO_STATUS_NO_MEMORY;
+        }
+        b->data = d;
+        b->cap = cap;
+    }
+    memcpy(b->data + b->n, data, length);
+    b->n += length;
+    return CAIRO_STATUS_SUCCESS;
+}
+
+/* the CRC-32 of PNG chunks (ISO 3309, polynomial 0xedb88320) */
+static uint32_t png_crc(const unsigned char *p, size_t n)
+{
+    uint32_t c = 0xffffffffu;
+    for (size_t i = 0; i < n; i++) {
+        c ^= p[i];
+        for (int k = 0; k < 8; k++)
+            c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+    }
+    return c ^ 0xffffffffu;
+}
+
+static void put_be32(unsigned char *p, uint32_t v)
+{
+    p[0] = (unsigned char)(v >> 24);
+    p[1] = (unsigned char)(v >> 16);
+    p[2] = (unsigned char)(v >> 8);
+    p[3] = (unsigned char)v;
+}
+
+td_status td_png_write(cairo_surface_t *img, double dpi, cairo_write_func_t write, void *closure, td_error *err)
+{
+    if (!isfinite(dpi) || dpi < 1 || dpi > 100000)
+        return td_fail(err, TD_ERR_INVALID, "the PNG resolution is %g dpi; give 1 .. 100000", dpi);
+    png_buffer b = {0};
+    cairo_status_t cs = cairo_surface_write_to_png_stream(img, png_collect, &b);
+    /* the signature (8 bytes) and IHDR (length, type, 13 bytes, CRC) come first */
+    static const unsigned char ihdr[4] = {'I', 'H', 'D', 'R'};
+    if (cs == CAIRO_STATUS_SUCCESS && (b.n < 33 || memcmp(b.data + 12, ihdr, 4) != 0))
+        cs = CAIRO_STATUS_PNG_ERROR;
+    if (cs != CAIRO_STATUS_SUCCESS) {
+        free(b.data);
+        return plot_cairo_error(cs, err);
+    }
+    /* pHYs: pixels per metre in x and y, unit 1 (metre) */
+    unsigned char phys[21];
+    uint32_t ppm = (uint32_t)lround(dpi / 0.0254);
+    put_be32(phys, 9);
+    memcpy(phys + 4, "pHYs", 4);
+    put_be32(phys + 8, ppm);
+    put_be32(phys + 12, ppm);
+    phys[16] = 1;
+    put_be32(phys + 17, png_crc(phys + 4, 13));
+    if (write(closure, b.data, 33) != CAIRO_STATUS_SUCCESS || write(closure, phys, sizeof phys) != CAIRO_STATUS_SUCCESS ||
+        write(closure, b.data + 33, (unsigned int)(b.n - 33)) != CAIRO_STATUS_SUCCESS)
+        cs = CAIRO_STATUS_WRITE_ERROR;
+    free(b.data);
+    return cs == CAIRO_STATUS_SUCCESS ? TD_OK : plot_cairo_error(cs, err);
+}
+
 static td_status render_to(const td_figure *f, td_format fmt, double w, double h, double dpi, FILE *out,
                            td_error *err)
 {
@@ -98,9 +177,7 @@ static td_status render_to(const td_figure *f, td_format fmt, double w, double h
     if (st == TD_OK) {
         if (fmt == TD_FORMAT_PNG) {
             cairo_surface_flush(surf);
-            cairo_status_t cs = cairo_surface_write_to_png_stream(surf, write_stream, &s);
-            if (cs != CAIRO_STATUS_SUCCESS)
-                st = plot_cairo_error(cs, err);
+            st = td_png_write(surf, dpi, write_stream, &s, err);
         } else {
             cairo_surface_finish(surf); /* the SVG or PDF is written out here */
             if (cairo_surface_status(surf) != CAIRO_STATUS_SUCCESS)

@@ -99,7 +99,7 @@ static void every_figure_as_png(void **state)
     assert_true(n >= 30);
     td_figure_done *done = calloc((size_t)n, sizeof *done);
     td_error err;
-    assert_int_equal(td_figures_write_set(&S, NULL, dir, TD_FORMAT_PNG, 100, 2, NULL, done, &err), TD_OK);
+    assert_int_equal(td_figures_write_set(&S, NULL, dir, &(td_figure_options){TD_FORMAT_PNG, 100, false, NULL}, 2, NULL, done, &err), TD_OK);
     for (int i = 0; i < n; i++) {
         const char *name = td_figures_entry(i)->name;
         assert_true(done[i].written);
@@ -147,7 +147,7 @@ static void svg_and_pdf_headers(void **state)
             assert_true(i >= 0);
             char path[4200];
             td_error err;
-            assert_int_equal(td_figures_write(&S, i, dir, fmts[f], 100, path, sizeof path, &err), TD_OK);
+            assert_int_equal(td_figures_write(&S, i, dir, &(td_figure_options){fmts[f], 100, false, NULL}, path, sizeof path, &err), TD_OK);
             FILE *fp = fopen(path, "rb");
             assert_non_null(fp);
             char head[16] = {0};
@@ -174,7 +174,7 @@ static void compare_figure_data(void **state)
     assert_true(td_figures_entry(i)->analysis && td_figures_entry(i)->compare);
     char path[4200], csv[4300];
     td_error err;
-    assert_int_equal(td_figures_write(&S, i, dir, TD_FORMAT_PNG, 100, path, sizeof path, &err), TD_OK);
+    assert_int_equal(td_figures_write(&S, i, dir, &(td_figure_options){TD_FORMAT_PNG, 100, false, NULL}, path, sizeof path, &err), TD_OK);
     snprintf(csv, sizeof csv, "%.*s.csv", (int)(strlen(path) - 4), path);
     FILE *f = fopen(csv, "r");
     assert_non_null(f);
@@ -220,7 +220,7 @@ static void compare_figure_data(void **state)
     /* a study without the compare part refuses the figure, saying why */
     td_study bare = S;
     bare.has_compare = false;
-    assert_int_equal(td_figures_write(&bare, i, dir, TD_FORMAT_PNG, 100, path, sizeof path, &err), TD_ERR_INVALID);
+    assert_int_equal(td_figures_write(&bare, i, dir, &(td_figure_options){TD_FORMAT_PNG, 100, false, NULL}, path, sizeof path, &err), TD_ERR_INVALID);
     assert_non_null(strstr(err.msg, "compare part"));
 }
 
@@ -229,7 +229,7 @@ static void unwritable_directory(void **state)
     (void)state;
     char path[4200];
     td_error err;
-    td_status st = td_figures_write(&S, 0, "/nonexistent/figures", TD_FORMAT_PNG, 100, path, sizeof path, &err);
+    td_status st = td_figures_write(&S, 0, "/nonexistent/figures", &(td_figure_options){TD_FORMAT_PNG, 100, false, NULL}, path, sizeof path, &err);
     assert_int_equal(st, TD_ERR_IO);
     assert_non_null(strstr(err.msg, "/nonexistent/figures"));
     assert_int_equal(td_figures_find("no-such-figure"), -1);
@@ -505,7 +505,7 @@ static void map_figure_of_the_set(void **state)
     assert_true(n > 0);
     char path[4200], csv[4300];
     td_error err;
-    assert_int_equal(td_figures_write(&S, i, dir, TD_FORMAT_PNG, 100, path, sizeof path, &err), TD_OK);
+    assert_int_equal(td_figures_write(&S, i, dir, &(td_figure_options){TD_FORMAT_PNG, 100, false, NULL}, path, sizeof path, &err), TD_OK);
     snprintf(csv, sizeof csv, "%.*s.csv", (int)(strlen(path) - 4), path);
     map_csv *c = calloc(1, sizeof *c);
     assert_non_null(c);
@@ -526,7 +526,7 @@ static void map_figure_of_the_set(void **state)
     /* a study without the map part refuses the figure, saying why */
     td_study bare = S;
     bare.has_map = false;
-    assert_int_equal(td_figures_write(&bare, i, dir, TD_FORMAT_PNG, 100, path, sizeof path, &err), TD_ERR_INVALID);
+    assert_int_equal(td_figures_write(&bare, i, dir, &(td_figure_options){TD_FORMAT_PNG, 100, false, NULL}, path, sizeof path, &err), TD_ERR_INVALID);
     assert_non_null(strstr(err.msg, "map part"));
 }
 
