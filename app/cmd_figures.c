@@ -109,7 +109,7 @@ static int select_figures(const td_cli *cli, const char *only, bool *want)
 {
     int n = td_figures_count();
     for (int i = 0; i < n; i++)
-        want[i] = only == NULL;
+        want[i] = only == NULL && !td_figures_entry(i)->single;
     if (!only)
         return TD_EXIT_OK;
     char buf[4096];
@@ -142,7 +142,8 @@ int cmd_figures(int argc, char **argv)
     const int nfig = td_figures_count();
     if (list) {
         for (int i = 0; i < nfig; i++)
-            printf("%-46s %s\n", td_figures_entry(i)->name, td_figures_entry(i)->caption);
+            printf("%-46s %s%s\n", td_figures_entry(i)->name, td_figures_entry(i)->caption,
+                   td_figures_entry(i)->single ? " [with --only]" : "");
         return TD_EXIT_OK;
     }
     td_error err;

@@ -143,7 +143,7 @@ static td_status figures_job(tui_worker *w)
         return td_fail(&w->err, TD_ERR_NOMEM, "out of memory");
     }
     for (int i = 0; i < n; i++)
-        want[i] = w->figure < 0 || i == w->figure;
+        want[i] = w->figure < 0 ? !td_figures_entry(i)->single : i == w->figure;
     const td_figure_options opt = {TD_FORMAT_PNG, w->params.output_dpi, false, "parameters: the explorer's, as on screen"};
     st = td_figures_write_set(&s, want, "figures", &opt, w->params.threads, &w->cancel, done, &w->err);
     w->figures_written = 0;

@@ -17,6 +17,8 @@ typedef struct {
     bool analysis;        /* beyond the paper: needs the study's analysis part (sweep, spectrum, basin) */
     bool compare;         /* needs the study's compare part instead (the enhanced sweep against the conventional) */
     bool map;             /* needs the study's map part instead (omega_e x f_m, td_study_parts.map) */
+    bool single;          /* one panel of a composite: drawn when asked for by name (--only),
+                           * not in the default set */
 } td_figure_entry;
 
 int td_figures_count(void);
@@ -39,7 +41,8 @@ typedef struct {
 td_status td_figures_write(const td_study *s, int i, const char *dir, const td_figure_options *opt, char *path,
                            size_t path_size, td_error *err);
 
-/* Writes the figures with want[i] set (all when want is NULL) on up to
+/* Writes the figures with want[i] set (when want is NULL: all but the
+ * single panels) on up to
  * `threads` threads (0: one per core, at most 2); done[i] receives each
  * one's path, time and outcome (it has td_figures_count() entries). Stops
  * handing out figures after the first failure or when *cancel is set

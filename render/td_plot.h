@@ -107,6 +107,7 @@ typedef struct {
     } mark[8];
     int nmarks;
     const char *note; /* a line of markup inside the panel at its top left ("period 1"); NULL: none */
+    bool blank;       /* an empty cell of the grid: nothing drawn, no letter */
 } td_panel;
 
 typedef struct {
