@@ -99,7 +99,12 @@ static void every_figure_as_png(void **state)
     assert_true(n >= 30);
     td_figure_done *done = calloc((size_t)n, sizeof *done);
     td_error err;
-    assert_int_equal(td_figures_write_set(&S, NULL, dir, &(td_figure_options){TD_FORMAT_PNG, 100, false, NULL}, 2, NULL, done, &err), TD_OK);
+    /* every figure, the single panels of the composites too */
+    bool *all = calloc((size_t)n, sizeof *all);
+    for (int i = 0; i < n; i++)
+        all[i] = true;
+    assert_int_equal(td_figures_write_set(&S, all, dir, &(td_figure_options){TD_FORMAT_PNG, 100, false, NULL}, 2, NULL, done, &err), TD_OK);
+    free(all);
     for (int i = 0; i < n; i++) {
         const char *name = td_figures_entry(i)->name;
         assert_true(done[i].written);
