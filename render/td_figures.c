@@ -245,8 +245,8 @@ static bool table1_point(const char *x_name, const char *y_name, double v[2])
     return true;
 }
 
-td_status td_figures_write(const td_study *s, int i, const char *dir, const td_figure_options *opt, char *path,
-                           size_t path_size, td_error *err)
+/* The inputs of figure i of study s, after checking the study has them. */
+static td_status study_fill(const td_study *s, int i, const td_figure_options *opt, builder *fill, td_error *err)
 {
     if (i < 0 || i >= NFIG)
         return td_fail(err, TD_ERR_INVALID, "no figure number %d (there are %d)", i, NFIG);
@@ -268,10 +268,62 @@ td_status td_figures_write(const td_study *s, int i, const char *dir, const td_f
     if (defs[i].e.map && table1_point(s->map.spec.x_name, s->map.spec.y_name, t1) &&
         fabs(s->map_x - t1[0]) <= 1e-9 * fabs(t1[0]) && fabs(s->map_y - t1[1]) <= 1e-9 * fabs(t1[1]))
         mark = "Table 1 operating point";
-    const builder fill = {.s = s, .sweep = &s->sweep, .spectrum = &s->spectrum, .map = defs[i].e.map ? &s->map : NULL,
-                          .mark_x = s->map_x, .mark_y = s->map_y, .mark_label = mark, .opt = *opt,
-                          .caption = defs[i].e.caption};
-    return write_figure(&fill, defs[i].build, defs[i].e.name, dir, path, path_size, err);
+    *fill = (builder){.s = s, .sweep = &s->sweep, .spectrum = &s->spectrum, .map = defs[i].e.map ? &s->map : NULL,
+                      .mark_x = s->map_x, .mark_y = s->map_y, .mark_label = mark, .opt = *opt,
+                      .caption = defs[i].e.caption};
+    return TD_OK;
+}
+
+td_status td_figures_write(const td_study *s, int i, const char *dir, const td_figure_options *opt, char *path,
+                           size_t path_size, td_error *err)
+{
+    builder *fill = malloc(sizeof *fill);
+    if (!fill)
+        return td_fail(err, TD_ERR_NOMEM, "figure %d: out of memory", i);
+    td_status st = study_fill(s, i, opt, fill, err);
+    if (st == TD_OK)
+        st = write_figure(fill, defs[i].build, defs[i].e.name, dir, path, path_size, err);
+    free(fill);
+    return st;
+}
+
+td_status td_figures_inspect(const td_study *s, int i, const td_figure_options *opt,
+                             td_status (*check)(const td_figure *f, const char *name, void *closure), void *closure,
+                             td_error *err)
+{
+    builder *b = malloc(sizeof *b);
+    if (!b)
+        return td_fail(err, TD_ERR_NOMEM, "figure %d: out of memory", i);
+    td_status st = study_fill(s, i, opt, b, err);
+    if (st == TD_OK) {
+        st = defs[i].build(b);
+        b->name = defs[i].e.name;
+        csv_comment(b);
+        apply_style(b);
+        if (st == TD_OK && b->sc.failed)
+            st = TD_ERR_NOMEM;
+        if (st != TD_OK)
+            td_fail(err, st, "figure %s: %s", b->name, st == TD_ERR_NOMEM ? "out of memory" : "no data to draw");
+        else if (b->is_surface)
+            st = td_fail(err, TD_ERR_INVALID, "figure %s is a 3-D view, not a 2-D figure", b->name);
+        else {
+            if (!b->fig.rows) {
+                b->fig.rows = b->fig.npanels;
+                b->fig.cols = 1;
+            }
+            st = check(&b->fig, b->name, closure);
+            if (st != TD_OK)
+                td_fail(err, st, "figure %s: the check failed", b->name);
+        }
+        scratch_free(&b->sc);
+        td_film_surface_free(&b->fsurf);
+        if (b->image)
+            cairo_surface_destroy(b->image);
+        if (b->image2)
+            cairo_surface_destroy(b->image2);
+    }
+    free(b);
+    return st;
 }
 
 /* a tag as a file-name part: letters, digits and '-' */

@@ -41,6 +41,13 @@ typedef struct {
 td_status td_figures_write(const td_study *s, int i, const char *dir, const td_figure_options *opt, char *path,
                            size_t path_size, td_error *err);
 
+/* For tests: builds figure i as td_figures_write would draw it (style
+ * applied, nothing written) and hands it to check, whose status it returns.
+ * A 3-D figure is not a td_figure: TD_ERR_INVALID. */
+td_status td_figures_inspect(const td_study *s, int i, const td_figure_options *opt,
+                             td_status (*check)(const td_figure *f, const char *name, void *closure), void *closure,
+                             td_error *err);
+
 /* Writes the figures with want[i] set (when want is NULL: all but the
  * single panels) on up to
  * `threads` threads (0: one per core, at most 2); done[i] receives each
