@@ -244,6 +244,8 @@ bool tui_handle_key(tui *t, int key);
 
 /* Starts the computation the current state needs (or queues it). */
 void tui_request_run(tui *t);
+/* q, F10 and Ctrl-C: quit, or ask first when there are unsaved edits */
+void tui_quit_request(tui *t);
 void tui_request_film(tui *t);
 void tui_request_surface(tui *t);
 /* asked: by the B key (starts again a sweep that was cancelled or failed);

@@ -16,7 +16,7 @@ typedef struct {
     action_fn fn;
 } binding;
 
-static void quit(tui *t)
+void tui_quit_request(tui *t)
 {
     if (tui_params_dirty(t)) {
         t->prompt = PROMPT_QUIT;
@@ -303,7 +303,7 @@ static void redraw(tui *t)
 }
 
 static const binding bindings[] = {
-    {'q', KEY_F(10), "q F10", "quit (asks first if there are unsaved edits)", quit},
+    {'q', KEY_F(10), "q F10", "quit (asks first if there are unsaved edits)", tui_quit_request},
     {'?', KEY_F(1), "? F1", "this help (Esc closes it)", help},
     {'s', 0, "s", "toggle the oil film stiffness (Eq. 26)", toggle_stiffness},
     {'n', 0, "n", "toggle the oil film normal damping (Eq. 27)", toggle_normal},

@@ -55,8 +55,7 @@ static void restore_terminal(void)
 
 static void on_stop(int sig)
 {
-    (void)sig;
-    atomic_store(&stop_requested, 1);
+    atomic_store(&stop_requested, sig);
 }
 
 /* A crash must not leave the terminal in raw mode: endwin() is not
@@ -248,8 +247,12 @@ void tui_request_run(tui *t)
 
 void tui_request_film(tui *t)
 {
-    if (t->have_film)
+    /* a request made while another job ran may find the table there by now
+     * (that job built it): it is done, and a scripted wait must not wait for it */
+    if (t->have_film) {
+        t->pending_film = false;
         return;
+    }
     if (t->worker.running) {
         t->pending_film = true;
         return;
@@ -723,6 +726,13 @@ int cmd_tui(int argc, char **argv)
         cli_error(&cli, "the explorer needs a terminal; for scripts use tribodyn run, film, figures");
         return TD_EXIT_USAGE;
     }
+    /* keys come from the terminal: from /dev/null or a pipe getch() would
+     * return at once forever (a busy loop) */
+    if (!isatty(STDIN_FILENO) && !script) {
+        cli_error(&cli, "the explorer reads keys from a terminal, and standard input is not one; run it in a "
+                        "terminal, or give --script FILE");
+        return TD_EXIT_FAIL;
+    }
     if (!(t.cache = cli_film_cache(&cli, 2, NULL)))
         return TD_EXIT_FAIL;
     t.worker.cache = t.cache;
@@ -746,7 +756,23 @@ int cmd_tui(int argc, char **argv)
     tui_request_run(&t);
     t.dirty_screen = true;
     bool had_result = false;
-    while (!t.quit && !atomic_load(&stop_requested)) {
+    int killed_by = 0; /* SIGTERM or SIGHUP: the exit status says so */
+    while (!t.quit) {
+        int sig = atomic_exchange(&stop_requested, 0);
+        if (sig == SIGINT) {
+            /* Ctrl-C is q: it asks before unsaved edits are lost, and a
+             * second Ctrl-C at that question quits without saving */
+            if (t.prompt == PROMPT_QUIT)
+                break;
+            t.prompt = PROMPT_NONE;
+            tui_quit_request(&t);
+            t.dirty_screen = true;
+            if (t.quit)
+                break;
+        } else if (sig) {
+            killed_by = sig;
+            break;
+        }
         bool busy = tui_poll_worker(&t);
         if (t.have_cur && !had_result) {
             had_result = true;
@@ -821,5 +847,5 @@ int cmd_tui(int argc, char **argv)
     td_film_cache_free(t.cache);
     if (t.script)
         fclose(t.script);
-    return TD_EXIT_OK;
+    return killed_by ? 128 + killed_by : TD_EXIT_OK;
 }

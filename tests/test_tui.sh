@@ -437,6 +437,61 @@ printf '%s\n' wait "key M" wait "dump map.txt" "key q" > "$WORK/map.script"
 grep -q "conventional: regime map " "$WORK/map.txt" 2>/dev/null || fail "after key M and wait, the dump shows no map"
 grep -q "@ current" "$WORK/map.txt" 2>/dev/null || fail "the scripted map's legend"
 
+# ---- signals, standard input, a scripted wait ----
+# a scripted wait always returns: key 7 asks for the film table while the
+# job key 6 started builds it (no cache); that request used to stay pending
+# (timeout bounds a hang; it is not a wait for a state)
+printf '%s\n' wait "key 6" "key 7" wait "key q" > "$WORK/wait.script"
+(cd "$WORK" && TERM=xterm-256color timeout "$TIMEOUT" "$BIN" tui --script wait.script --no-cache \
+    --set solver.ehl_nodes=241 > /dev/null 2> "$WORK/wait.err")
+rc=$?
+[ $rc -eq 0 ] || fail "a scripted wait after a film request made while the film job ran: status $rc (124: it never returned)"
+
+# pane CMD: a fresh 80x24 window running CMD in $WORK, then its status
+# (EXITED-N) and whether the terminal is back in line mode with echo
+pane() {
+    tmux -L "$SOCK" kill-server 2>/dev/null
+    STARTS=$((STARTS + 1))
+    SOCK="tribodyn-test-$$-$STARTS"
+    tmux -L "$SOCK" -f /dev/null new-session -d -s tui -x 80 -y 24 \
+        "cd '$WORK' && export TERM=xterm-256color LANG=C.UTF-8 LC_ALL=C.UTF-8 TRIBODYN_CACHE_DIR='$TRIBODYN_CACHE_DIR'; \
+         $1; echo EXITED-\$?; \
+         stty -a | tr ';' '\n' | tr ' ' '\n' | grep -x -e icanon -e -icanon -e echo -e -echo | tr '\n' ' '; \
+         echo MODES-END; sleep $((TIMEOUT + 60))"
+}
+
+# keys from /dev/null: a message and status 1 (it used to spin at 100 % CPU)
+pane "'$BIN' tui < /dev/null"
+expect "EXITED-1" "stdin that is not a terminal: status 1"
+expect "and standard input is not" "stdin that is not a terminal: the message says why"
+
+# SIGTERM and SIGHUP restore the terminal and exit 128 + the signal
+for sig in TERM:143 HUP:129; do
+    rm -f "$WORK/tui.pid"
+    pane "sh -c 'echo \$\$ > \"$WORK/tui.pid\"; exec \"\$0\" tui --set solver.ehl_nodes=241' '$BIN'"
+    expect "ready" "the explorer runs (SIG${sig%%:*})"
+    kill -s "${sig%%:*}" "$(cat "$WORK/tui.pid")"
+    expect "EXITED-${sig#*:}" "SIG${sig%%:*}: status ${sig#*:}"
+    expect "MODES-END" "SIG${sig%%:*}: the terminal's modes are read"
+    screen | grep -q "icanon echo MODES-END" || fail "SIG${sig%%:*} left the terminal out of line mode with echo"
+done
+
+# Ctrl-C is q: with unsaved edits it asks; at the question a second Ctrl-C quits
+start xterm-256color C.UTF-8
+keys / t o r q u e Enter Enter C-u 3 0 0 Enter
+expect "torque_pinion_nm = 300" "an edit before Ctrl-C"
+keys C-c
+expect "unsaved edits" "Ctrl-C with unsaved edits asks"
+keys c
+expect "not quitting" "c cancels the Ctrl-C quit"
+keys C-c
+expect "unsaved edits" "Ctrl-C asks again"
+keys C-c
+expect "EXITED-0" "a second Ctrl-C at the question quits"
+start xterm-256color C.UTF-8
+keys C-c
+expect "EXITED-0" "Ctrl-C without unsaved edits quits at once"
+
 for f in "$WORK"/tsan.*; do
     [ -e "$f" ] || continue
     echo "FAIL: ThreadSanitizer report ($f):"
