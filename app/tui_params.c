@@ -2,6 +2,7 @@
  * same validation as a preset file, and presets loaded and saved. */
 #include <stdarg.h>
 #include <stdio.h>
+#include <sys/stat.h>
 #include <string.h>
 
 #include "td_preset.h"
@@ -152,6 +153,12 @@ void tui_preset_load(tui *t, const char *path)
     td_params q;
     td_error err;
     td_preset_origin origin;
+    /* td_preset_load waits a moment for a FIFO's writer: the screen would freeze meanwhile */
+    struct stat fst;
+    if (stat(path, &fst) == 0 && S_ISFIFO(fst.st_mode)) {
+        tui_set_message(t, true, "load: %s is a FIFO; the explorer loads preset files (nothing changed)", path);
+        return;
+    }
     if (td_preset_origin_init(&origin) != TD_OK) {
         tui_set_message(t, true, "load: out of memory");
         return;

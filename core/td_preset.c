@@ -2,6 +2,8 @@
 
 #include <ctype.h>
 #include <errno.h>
+#include <fcntl.h>
+#include <poll.h>
 #include <ini.h>
 #include <stdarg.h>
 #include <stdbool.h>
@@ -9,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "td_atomic.h"
 #include "td_gear.h"
@@ -411,22 +414,70 @@ static td_status load(reader_ctx *c)
     return TD_OK;
 }
 
+/* Opens a preset for reading: a regular file, or a pipe or FIFO that
+ * something writes to within PRESET_PIPE_WAIT_MS (`--preset <(sed ...)`);
+ * never a device or a FIFO without a writer, where a plain open or read
+ * would block for good (and a blocked open() outlives SIGTERM). */
+#define PRESET_PIPE_WAIT_MS 2000
+
+static td_status preset_open(const char *path, FILE **out, td_error *err)
+{
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0)
+        return td_fail(err, TD_ERR_IO, "cannot read preset '%s': %s", path, strerror(errno));
+    struct stat st;
+    if (fstat(fd, &st) != 0) {
+        int e = errno;
+        close(fd);
+        return td_fail(err, TD_ERR_IO, "cannot read preset '%s': %s", path, strerror(e));
+    }
+    const char *what = S_ISDIR(st.st_mode)                        ? "a directory"
+                       : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
+                       : S_ISSOCK(st.st_mode)                      ? "a socket"
+                                                                   : NULL;
+    if (what) {
+        close(fd);
+        return td_fail(err, TD_ERR_IO, "cannot read preset '%s': it is %s; give an .ini file", path, what);
+    }
+    if (S_ISFIFO(st.st_mode)) {
+        struct pollfd pf = {.fd = fd, .events = POLLIN};
+        int r;
+        while ((r = poll(&pf, 1, PRESET_PIPE_WAIT_MS)) < 0 && errno == EINTR)
+            ;
+        /* data, or a writer that came and went (POLLHUP: read what it left) */
+        if (r == 0) {
+            close(fd);
+            return td_fail(err, TD_ERR_IO,
+                           "cannot read preset '%s': it is a FIFO and nothing wrote to it for %d s; start its "
+                           "writer first, or give an .ini file",
+                           path, PRESET_PIPE_WAIT_MS / 1000);
+        }
+    }
+    int flags = fcntl(fd, F_GETFL);
+    if (flags >= 0)
+        fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
+    FILE *f = fdopen(fd, "rb");
+    if (!f) {
+        int e = errno;
+        close(fd);
+        return td_fail(err, TD_ERR_IO, "cannot read preset '%s': %s", path, strerror(e));
+    }
+    *out = f;
+    return TD_OK;
+}
+
 td_status td_preset_load(const char *path, td_params *p, td_preset_origin *origin, td_error *err)
 {
-    struct stat st;
-    if (stat(path, &st) != 0)
-        return td_fail(err, TD_ERR_IO, "cannot read preset '%s': %s", path, strerror(errno));
-    if (S_ISDIR(st.st_mode))
-        return td_fail(err, TD_ERR_IO, "cannot read preset '%s': it is a directory; give an .ini file", path);
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return td_fail(err, TD_ERR_IO, "cannot read preset '%s': %s", path, strerror(errno));
+    FILE *f = NULL;
+    td_status st = preset_open(path, &f, err);
+    if (st != TD_OK)
+        return st;
     reader_ctx c = {.file = f, .name = path, .p = p, .origin = origin, .err = err};
-    td_status st2 = load(&c);
-    if (st2 == TD_OK && ferror(f))
-        st2 = td_fail(err, TD_ERR_IO, "cannot read preset '%s': read error", path);
+    st = load(&c);
+    if (st == TD_OK && ferror(f))
+        st = td_fail(err, TD_ERR_IO, "cannot read preset '%s': read error", path);
     fclose(f);
-    return st2;
+    return st;
 }
 
 td_status td_preset_load_string(const char *text, const char *name, td_params *p,

@@ -400,7 +400,7 @@ static const cat_case cases[] = {
      {"relation.ini:4", "steady_periods = 20 is more than periods = 10"}},
     {"preset_directory", NULL, 0, 1, {"run", "--preset", "@T/adir", "--json"}, {"adir", "it is a directory"}},
     {"preset_missing", NULL, 0, 1, {"run", "--preset", "@T/nosuch.ini"}, {"nosuch.ini", "No such file"}},
-    {"preset_dev_zero", NULL, 0, 1, {"run", "--preset", "/dev/zero"}, {"/dev/zero:1", "NUL byte"}},
+    {"preset_dev_zero", NULL, 0, 1, {"run", "--preset", "/dev/zero"}, {"/dev/zero", "it is a device"}},
     {"unreadable", "version = 1\n", 0, 1, {"run", "--preset", "@P"}, {"unreadable.ini", "Permission denied"}},
 
     /* ---- issue 13: parsing ---- */
@@ -1458,6 +1458,29 @@ static void destinations(void **state)
     const char *fig_to_fifo[] = {"tribodyn", "figures", "--out", dir, "--only", "mesh-stiffness-models", NULL};
     expect_fail(fig_to_fifo, 0, "figures with a FIFO for a CSV", "it is a FIFO");
     assert_no_temporaries(dir);
+
+    /* a preset from a FIFO: read when something writes to it (as from
+     * `--preset <(sed ...)`), refused after a short wait when nothing does
+     * (a plain open() blocked for good, and swallowed SIGTERM); a device refused */
+    char in_fifo[512];
+    path_in(in_fifo, sizeof in_fifo, "in.fifo");
+    assert_int_equal(mkfifo(in_fifo, 0644), 0);
+    const char *from_fifo[] = {"tribodyn", "run", "--periods", "2", "--set", "solver.samples_per_period=16", "--preset",
+                               in_fifo, NULL};
+    expect_fail(from_fifo, 0, "run --preset FIFO without a writer", "nothing wrote to it");
+    pid_t writer = fork();
+    assert_true(writer >= 0);
+    if (writer == 0) {
+        int w = open(in_fifo, O_WRONLY);
+        static const char text[] = "version = 1\n[operating]\ntorque_pinion_nm = 300\n";
+        _exit(w >= 0 && write(w, text, sizeof text - 1) == (ssize_t)(sizeof text - 1) ? 0 : 1);
+    }
+    p = run(from_fifo);
+    int wstatus;
+    assert_int_equal(waitpid(writer, &wstatus, 0), writer);
+    if (p.status != 0 || !strstr(p.text[0], in_fifo))
+        fail_msg("run --preset FIFO with a writer: exit %d, stderr %s", p.status, p.text[1]);
+    proc_free(&p);
 
     /* a Unix socket: written to its listener; refused when nobody listens */
     path_in(csv, sizeof csv, "a.sock");

@@ -488,7 +488,17 @@ keys C-c
 expect "unsaved edits" "Ctrl-C asks again"
 keys C-c
 expect "EXITED-0" "a second Ctrl-C at the question quits"
+# l refuses a FIFO and a device at once, the screen alive, nothing changed
+mkfifo "$WORK/load.fifo"
 start xterm-256color C.UTF-8
+keys l C-u
+tmux -L "$SOCK" send-keys -t tui -l "$WORK/load.fifo"
+keys Enter
+expect "load.fifo is a FIFO" "l refuses a FIFO"
+keys l C-u
+tmux -L "$SOCK" send-keys -t tui -l "/dev/zero"
+keys Enter
+expect "it is a device" "l refuses a device"
 keys C-c
 expect "EXITED-0" "Ctrl-C without unsaved edits quits at once"
 
