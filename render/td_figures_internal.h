@@ -191,4 +191,12 @@ td_status fig_basin(builder *b);
 td_status fig_map(builder *b);
 td_status map_write_csv(const builder *b, const char *path, td_error *err);
 
+/* td_figures_response.c, for the tests of the composites: the samples of
+ * a model's steady orbit in its phase plane (period x samples per period
+ * + 1; the whole steady window when no period was found), and the limits
+ * a Poincare panel gets (shared by its models, a minimum span, room for
+ * markers of marker_pt) */
+int response_orbit_samples(const td_study *s, int model);
+void response_poincare_limits(builder *b, td_panel *p, const int *models, int nmodels, double marker_pt);
+
 #endif

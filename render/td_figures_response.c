@@ -1,6 +1,6 @@
 /* The response figures: the histories, phase planes and Poincare maps of
  * the conventional model (the paper's Fig. 6) and of each film case
- * against it (Figs 10-13). */
+ * against it (Figs 10-13), as composites and as single panels. */
 #include "td_figures_internal.h"
 
 /* ---- the data, converted ---- */
@@ -8,13 +8,20 @@
 /* Histories over the first periods of the run (the transient from rest and
  * the start of the steady state): that is what the paper's Fig. 6 shows. */
 #define HISTORY_PERIODS 20
+/* where the transients of two models part: the composites' close-up */
+#define START_PERIODS 5
+
+static int samples_per_period(const td_record *r)
+{
+    int periods = r->poincare - 1;
+    return periods > 0 && r->samples > 1 ? (r->samples - 1) / periods : 0;
+}
 
 static int history_samples(const td_record *r)
 {
-    int periods = r->poincare - 1;
-    if (periods < 1 || r->samples < 2)
+    int periods = r->poincare - 1, per = samples_per_period(r);
+    if (per < 1)
         return r->samples;
-    int per = (r->samples - 1) / periods;
     int keep = (periods < HISTORY_PERIODS ? periods : HISTORY_PERIODS) * per + 1;
     return keep < r->samples ? keep : r->samples;
 }
@@ -23,8 +30,8 @@ static int history_samples(const td_record *r)
 static int steady_first_sample(const td_study *s, int model)
 {
     const td_record *r = &s->run[model].rec;
-    int periods = r->poincare - 1, per = periods > 0 ? (r->samples - 1) / periods : 0;
-    return (periods - s->run[model].steady.steady_periods) * per;
+    int periods = r->poincare - 1;
+    return (periods - s->run[model].steady.steady_periods) * samples_per_period(r);
 }
 
 static int steady_first_point(const td_study *s, int model)
@@ -33,7 +40,35 @@ static int steady_first_point(const td_study *s, int model)
     return r->poincare - s->run[model].steady.steady_periods;
 }
 
-/* ---- the figures ---- */
+int response_orbit_samples(const td_study *s, int model)
+{
+    const td_record *r = &s->run[model].rec;
+    int first = steady_first_sample(s, model), left = r->samples - first;
+    int p = s->run[model].steady.period, n = p * samples_per_period(r) + 1;
+    /* no period found: the whole steady window, which is what there is */
+    return p > 0 && n <= left ? n : left;
+}
+
+/* ---- how each model is drawn: the same in every figure ---- */
+
+/* CSV names (x_<tag>); the conventional model is the reference */
+static const char *const model_tag[] = {"conventional", "stiffness", "normal_damping", "tangential_damping",
+                                        "enhanced"};
+/* Okabe-Ito indices: black for the reference, a colour of its own per film case */
+static const int model_color[] = {6, 0, 1, 2, 3};
+#define TRANSIENT_COLOR 5 /* sky blue: light in greyscale too */
+#define LINE_WIDTH 0.8
+
+/* The reference solid and black underneath, the film case dashed in
+ * colour on top: where the curves coincide the black shows through the
+ * gaps of the dashes, so neither hides the other (in greyscale too). */
+static void line_style(td_series *se, int model)
+{
+    se->color = model_color[model];
+    se->width = LINE_WIDTH;
+    se->dash = model == CONVENTIONAL ? TD_DASH_SOLID : TD_DASH_DASHED;
+    se->dashed = model != CONVENTIONAL;
+}
 
 typedef enum { HIST_X, HIST_V, HIST_A } history_kind;
 
@@ -43,112 +78,359 @@ static const double *history_field(const td_record *r, history_kind k)
 }
 
 static const char *const history_label[] = {"x = DTE / b", "v = dx/dt", "a = d^{2}x/dt^{2}"};
+static const char *const delta_label[] = {"\\Delta x", "\\Delta v", "\\Delta a"};
 static const char *const history_column[] = {"x", "v", "a"};
+static const char *const delta_column[] = {"delta_x", "delta_v", "delta_a"};
+static const char *const history_unit[] = {"dimensionless: x = DTE / b (b: half the backlash)",
+                                           "dimensionless: v = dx/dt (t = omega_n time)",
+                                           "dimensionless: a = d2x/dt2 (t = omega_n time)"};
+static const char *const delta_unit[] = {"dimensionless: x of the model minus x conventional, sample by sample",
+                                         "dimensionless: v of the model minus v conventional, sample by sample",
+                                         "dimensionless: a of the model minus a conventional, sample by sample"};
 static const char *const time_label = "t = \\omega_{n} time";
 
-/* the time axis ends where the shown history ends */
-static void history_axis(td_panel *p, const td_record *r)
+/* Where the two records' sample times agree (they do: the same periods and
+ * samples per period), the model's samples as they are; otherwise the
+ * model's field interpolated linearly onto the conventional model's times
+ * (NaN outside its run), and *interpolated says so. */
+static const double *on_reference_times(builder *b, int model, history_kind k, bool *interpolated)
 {
-    int n = history_samples(r);
+    const td_record *c = &b->s->run[CONVENTIONAL].rec, *r = &b->s->run[model].rec;
+    const double *y = history_field(r, k);
+    bool same = r->samples == c->samples;
+    for (int i = 0; same && i < c->samples; i++)
+        same = fabs(r->t[i] - c->t[i]) <= 1e-12 * (1.0 + fabs(c->t[i]));
+    if (same)
+        return y;
+    *interpolated = true;
+    double *out = scratch_alloc(&b->sc, c->samples);
+    if (!out)
+        return y;
+    int j = 0;
+    for (int i = 0; i < c->samples; i++) {
+        double t = c->t[i];
+        while (j + 1 < r->samples && r->t[j + 1] < t)
+            j++;
+        if (r->samples < 2 || t < r->t[0] || t > r->t[r->samples - 1])
+            out[i] = NAN;
+        else {
+            double h = r->t[j + 1] - r->t[j], u = h > 0 ? (t - r->t[j]) / h : 0.0;
+            out[i] = y[j] + u * (y[j + 1] - y[j]);
+        }
+    }
+    return out;
+}
+
+/* A number as markup, 3.2×10^{-3} rather than 3.2e-03. */
+static void number_markup(double v, char *buf, size_t size)
+{
+    if (v == 0.0 || !isfinite(v)) {
+        snprintf(buf, size, "0");
+        return;
+    }
+    int e = (int)floor(log10(fabs(v)));
+    double m = v / pow(10.0, e);
+    if (fabs(m) >= 9.95) { /* 9.96 rounds to 10.0 */
+        m /= 10;
+        e++;
+    }
+    if (e >= -2 && e <= 2)
+        snprintf(buf, size, "%.*f", e >= 1 ? 0 : 1 - e, v);
+    else
+        snprintf(buf, size, "%.1f\\times 10^{%d}", m, e);
+}
+
+/* ---- panels ---- */
+
+/* the time axis ends where the shown samples end */
+static void time_axis(td_panel *p, const td_record *r, int first, int n)
+{
     if (n > 1) {
-        p->x.lo = r->t[0];
-        p->x.hi = r->t[n - 1];
+        p->x.lo = r->t[first];
+        p->x.hi = r->t[first + n - 1];
     }
 }
 
-static td_status fig_history(builder *b, int model, history_kind k, const char *title)
+/* x, v or a of the models over samples [first, first + n) of the
+ * conventional model's times; quantity names the CSV columns */
+static void history_panel(builder *b, td_panel *p, const int *models, int nmodels, history_kind k, int first, int n,
+                          const char *quantity, bool *interpolated)
 {
-    const td_record *r = &b->s->run[model].rec;
+    const td_record *c = &b->s->run[CONVENTIONAL].rec;
+    time_axis(p, c, first, n);
+    int k_panel = (int)(p - b->panel);
+    for (int j = 0; j < nmodels; j++) {
+        int m = models[j];
+        const double *y = m == CONVENTIONAL ? history_field(c, k) : on_reference_times(b, m, k, interpolated);
+        /* the conventional model's t for every series: one time column in the CSV */
+        td_series *se = add_series(p, model_label[m], column_of(b, k_panel, p->nseries, quantity, model_tag[m]),
+                                   c->t + first, y + first, n, TD_SERIES_LINE);
+        line_style(se, m);
+        se->unit = history_unit[k];
+    }
+}
+
+/* model minus conventional, sample by sample, over the history window */
+static void delta_panel(builder *b, td_panel *p, int model, history_kind k, bool *interpolated)
+{
+    const td_record *c = &b->s->run[CONVENTIONAL].rec;
+    int n = history_samples(c);
+    time_axis(p, c, 0, n);
+    p->legend = false;
+    const double *y = on_reference_times(b, model, k, interpolated), *yc = history_field(c, k);
+    double *d = scratch_alloc(&b->sc, n);
+    if (!d)
+        return;
+    double big = 0;
+    for (int i = 0; i < n; i++) {
+        d[i] = y[i] - yc[i];
+        if (isfinite(d[i]) && fabs(d[i]) > big)
+            big = fabs(d[i]);
+    }
+    int k_panel = (int)(p - b->panel);
+    td_series *se = add_series(p, NULL, column_of(b, k_panel, 0, delta_column[k], model_tag[model]), c->t, d, n,
+                               TD_SERIES_LINE);
+    se->color = model_color[model];
+    se->width = LINE_WIDTH;
+    se->dash = TD_DASH_SOLID;
+    se->unit = delta_unit[k];
+    char num[64];
+    number_markup(big, num, sizeof num);
+    snprintf(b->title[k_panel], sizeof b->title[k_panel], "max |%s| = %s", delta_label[k], num);
+    p->note = b->title[k_panel];
+}
+
+/* One steady period per model (n mesh periods for a period-n orbit), thin
+ * and in the model's style, so that two orbits read apart; the transient
+ * from rest, when asked for, thin and light beneath, named as such. */
+static void phase_panel(builder *b, td_panel *p, const int *models, int nmodels, bool with_transient)
+{
+    int k_panel = (int)(p - b->panel);
+    for (int j = 0; j < nmodels && with_transient; j++) {
+        int m = models[j];
+        const td_record *r = &b->s->run[m].rec;
+        td_series *t = add_series(p, "transient from rest", column_of(b, k_panel, p->nseries, "v_transient",
+                                                                      model_tag[m]),
+                                  r->x, r->v, steady_first_sample(b->s, m) + 1, TD_SERIES_LINE);
+        t->width = 0.35;
+        t->color = TRANSIENT_COLOR;
+        t->dash = TD_DASH_SOLID;
+        t->unit = history_unit[HIST_V];
+    }
+    for (int j = 0; j < nmodels; j++) {
+        int m = models[j];
+        const td_record *r = &b->s->run[m].rec;
+        int first = steady_first_sample(b->s, m);
+        td_series *se = add_series(p, with_transient ? "steady orbit" : model_label[m],
+                                   column_of(b, k_panel, p->nseries, "v_orbit", model_tag[m]), r->x + first,
+                                   r->v + first, response_orbit_samples(b->s, m), TD_SERIES_LINE);
+        line_style(se, m);
+        se->width = with_transient ? 1.0 : LINE_WIDTH;
+        se->unit = history_unit[HIST_V];
+    }
+}
+
+/* the detected periods, "conventional: period 1, film stiffness: period 2" */
+static void period_note(builder *b, td_panel *p, const int *models, int nmodels)
+{
+    int k_panel = (int)(p - b->panel);
+    char *note = b->title[k_panel];
+    size_t size = sizeof b->title[k_panel], used = 0;
+    note[0] = 0;
+    for (int j = 0; j < nmodels && used < size; j++) {
+        int m = models[j], per = b->s->run[m].steady.period;
+        int w = per > 0 ? snprintf(note + used, size - used, "%s%s%s: period %d", j ? ", " : "",
+                                   nmodels > 1 ? model_label[m] : "", nmodels > 1 ? "" : "steady state", per)
+                        : snprintf(note + used, size - used, "%s%s: no period found", j ? ", " : "",
+                                   nmodels > 1 ? model_label[m] : "steady state");
+        if (w < 0)
+            break;
+        used += (size_t)w;
+    }
+    p->note = note;
+}
+
+/* The limits of a Poincare panel, the same for every model in it: the box
+ * of its points, but at least 2 % of the steady orbits' span (or 1e-3 of
+ * the values' size), so that a difference of 1e-4 between two models looks
+ * like 1e-4 against the motion and not like a spread; widened so that no
+ * marker of size up to marker_pt is cut by the frame. */
+#define POINCARE_MIN_SPAN 0.02
+void response_poincare_limits(builder *b, td_panel *p, const int *models, int nmodels, double marker_pt)
+{
+    double box[2][2] = {{INFINITY, -INFINITY}, {INFINITY, -INFINITY}};
+    double orbit[2][2] = {{INFINITY, -INFINITY}, {INFINITY, -INFINITY}};
+    for (int j = 0; j < p->nseries; j++)
+        for (int i = 0; i < p->series[j].n; i++) {
+            double q[2] = {p->series[j].x[i], p->series[j].y[i]};
+            for (int a = 0; a < 2; a++)
+                if (isfinite(q[a])) {
+                    box[a][0] = fmin(box[a][0], q[a]);
+                    box[a][1] = fmax(box[a][1], q[a]);
+                }
+        }
+    for (int j = 0; j < nmodels; j++) {
+        const td_record *r = &b->s->run[models[j]].rec;
+        for (int i = steady_first_sample(b->s, models[j]); i < r->samples; i++) {
+            double q[2] = {r->x[i], r->v[i]};
+            for (int a = 0; a < 2; a++)
+                if (isfinite(q[a])) {
+                    orbit[a][0] = fmin(orbit[a][0], q[a]);
+                    orbit[a][1] = fmax(orbit[a][1], q[a]);
+                }
+        }
+    }
+    /* the data area of a panel of this grid, roughly: the page cell less its axes */
+    double page_w, page_h;
+    td_plot_page_size(&b->fig, &page_w, &page_h);
+    int rows = b->fig.rows > 0 ? b->fig.rows : 1, cols = b->fig.cols > 0 ? b->fig.cols : 1;
+    double area[2] = {fmax(page_w / cols - 60.0, 40.0), fmax(page_h / rows - 45.0, 30.0)};
+    td_axis *axis[2] = {&p->x, &p->y};
+    for (int a = 0; a < 2; a++) {
+        if (!(box[a][0] <= box[a][1]))
+            continue; /* no points: the engine's "no data" */
+        double span = box[a][1] - box[a][0];
+        double orbit_span = orbit[a][0] <= orbit[a][1] ? orbit[a][1] - orbit[a][0] : 0.0;
+        double size = fmax(fabs(box[a][0]), fabs(box[a][1]));
+        double min_span = fmax(POINCARE_MIN_SPAN * orbit_span, 1e-3 * size);
+        if (!(min_span > 0))
+            min_span = 1e-3;
+        span = fmax(span, min_span);
+        /* the markers' half size plus a point of air, as a share of the data area */
+        double frac = fmin(0.3, (0.5 * marker_pt + 1.5) / area[a]);
+        double total = span / (1.0 - 2.0 * frac), mid = 0.5 * (box[a][0] + box[a][1]);
+        axis[a]->lo = mid - 0.5 * total;
+        axis[a]->hi = mid + 0.5 * total;
+    }
+}
+
+#define MARKER_REFERENCE 5.5
+#define MARKER_CASE 3.5
+#define MARKER_TRANSIENT 1.6
+
+/* The steady points of each model, the conventional larger and filled
+ * underneath, a film case's as rings on top; the transient points, when
+ * asked for, small and light. */
+static void poincare_panel(builder *b, td_panel *p, const int *models, int nmodels, bool with_transient)
+{
+    int k_panel = (int)(p - b->panel);
+    for (int j = 0; j < nmodels && with_transient; j++) {
+        int m = models[j];
+        const td_record *r = &b->s->run[m].rec;
+        int first = steady_first_point(b->s, m);
+        if (first > 1) {
+            td_series *t = add_series(p, "transient from rest", column_of(b, k_panel, p->nseries, "pv_transient",
+                                                                          model_tag[m]),
+                                      r->px + 1, r->pv + 1, first - 1, TD_SERIES_SCATTER);
+            t->width = MARKER_TRANSIENT;
+            t->color = TRANSIENT_COLOR;
+            t->marker = TD_MARKER_CIRCLE;
+            t->unit = history_unit[HIST_V];
+        }
+    }
+    for (int j = 0; j < nmodels; j++) {
+        int m = models[j];
+        const td_record *r = &b->s->run[m].rec;
+        int first = steady_first_point(b->s, m);
+        td_series *se = add_series(p, with_transient ? "steady state" : model_label[m],
+                                   column_of(b, k_panel, p->nseries, "pv", model_tag[m]), r->px + first,
+                                   r->pv + first, r->poincare - first, TD_SERIES_SCATTER);
+        se->color = model_color[m];
+        se->width = m == CONVENTIONAL ? MARKER_REFERENCE : MARKER_CASE;
+        se->marker = m == CONVENTIONAL ? TD_MARKER_CIRCLE : TD_MARKER_RING;
+        se->unit = history_unit[HIST_V];
+    }
+    period_note(b, p, models, nmodels);
+    response_poincare_limits(b, p, models, nmodels, MARKER_REFERENCE);
+}
+
+/* ---- Fig. 6: the conventional model ---- */
+
+static const int conventional_only[] = {CONVENTIONAL};
+
+static td_status fig_history(builder *b, history_kind k, const char *title)
+{
+    const td_record *r = &b->s->run[CONVENTIONAL].rec;
     td_panel *p = add_panel(b, title, time_label, history_label[k]);
     p->legend = false;
-    history_axis(p, r);
-    add_series(p, model_label[model], history_column[k], r->t, history_field(r, k), history_samples(r),
-               TD_SERIES_LINE)->width = 0.8;
+    bool interpolated = false;
+    history_panel(b, p, conventional_only, 1, k, 0, history_samples(r), history_column[k], &interpolated);
     return TD_OK;
 }
 
 td_status fig_conventional_x(builder *b)
 {
-    return fig_history(b, CONVENTIONAL, HIST_X, "Conventional model: dynamic transmission error");
+    return fig_history(b, HIST_X, "Conventional model: dynamic transmission error");
 }
 
 td_status fig_conventional_v(builder *b)
 {
-    return fig_history(b, CONVENTIONAL, HIST_V, "Conventional model: velocity");
+    return fig_history(b, HIST_V, "Conventional model: velocity");
 }
 
 td_status fig_conventional_a(builder *b)
 {
-    return fig_history(b, CONVENTIONAL, HIST_A, "Conventional model: acceleration");
-}
-
-/* the whole trajectory thin and light, the steady orbit bold */
-static void phase_series(builder *b, td_panel *p, int model, int color, bool with_transient)
-{
-    const td_record *r = &b->s->run[model].rec;
-    int first = steady_first_sample(b->s, model);
-    if (with_transient) {
-        td_series *t = add_series(p, "from rest", "v_transient", r->x, r->v, first + 1, TD_SERIES_LINE);
-        t->width = 0.4;
-        t->color = color;
-        t->dashed = true;
-    }
-    td_series *st = add_series(p, with_transient ? "steady state" : model_label[model], "v", r->x + first,
-                               r->v + first, r->samples - first, TD_SERIES_LINE);
-    st->width = 1.2;
-    st->color = color;
+    return fig_history(b, HIST_A, "Conventional model: acceleration");
 }
 
 td_status fig_conventional_phase(builder *b)
 {
     td_panel *p = add_panel(b, "Conventional model: phase plane", "x = DTE / b", "v = dx/dt");
-    phase_series(b, p, CONVENTIONAL, 0, true);
+    phase_panel(b, p, conventional_only, 1, true);
+    period_note(b, p, conventional_only, 1);
     return TD_OK;
-}
-
-static void poincare_series(builder *b, td_panel *p, int model, int color, bool with_transient, const char *label)
-{
-    const td_record *r = &b->s->run[model].rec;
-    int first = steady_first_point(b->s, model);
-    if (with_transient && first > 1) {
-        td_series *t = add_series(p, "transient", "v_transient", r->px + 1, r->pv + 1, first - 1,
-                                  TD_SERIES_SCATTER);
-        t->width = 1.5;
-        t->color = color + 1;
-    }
-    td_series *st = add_series(p, label, "v", r->px + first, r->pv + first, r->poincare - first,
-                               TD_SERIES_SCATTER);
-    st->width = 4.0;
-    st->color = color;
 }
 
 td_status fig_conventional_poincare(builder *b)
 {
     td_panel *p = add_panel(b, "Conventional model: Poincar\xc3\xa9 map (one point per mesh period)", "x = DTE / b",
                             "v = dx/dt");
-    poincare_series(b, p, CONVENTIONAL, 0, true, "steady state");
+    poincare_panel(b, p, conventional_only, 1, true);
     return TD_OK;
 }
 
-/* Figs 10-13: each oil-film case against the conventional model */
+/* As the paper's Fig. 6a-e: the histories from rest down the left, the
+ * phase plane and the Poincare map on the right, an empty cell below them. */
+td_status fig_conventional_response(builder *b)
+{
+    b->fig.rows = 3;
+    b->fig.cols = 2;
+    b->fig.width_pt = TD_JOURNAL_DOUBLE_PT;
+    b->fig.height_pt = 0.62 * TD_JOURNAL_MAX_HEIGHT_PT;
+    /* row-major cells: (a) (d) / (b) (e) / (c) - */
+    static const char *const tags[] = {"(a)", "(d)", "(b)", "(e)", "(c)", NULL};
+    for (int cell = 0; cell < 6; cell++) {
+        int row = cell / 2;
+        td_status st = cell % 2 == 0 ? fig_history(b, (history_kind)row, NULL)
+                       : row == 0    ? fig_conventional_phase(b)
+                       : row == 1    ? fig_conventional_poincare(b)
+                                     : TD_OK;
+        if (st != TD_OK)
+            return st;
+        if (cell == 5) {
+            td_panel *p = add_panel(b, NULL, NULL, NULL);
+            p->blank = true;
+            p->legend = false;
+        }
+        b->panel[cell].tag = tags[cell];
+    }
+    return TD_OK;
+}
+
+/* ---- Figs 10-13: each oil-film case against the conventional model ---- */
+
 static td_status fig_case_histories(builder *b, int model)
 {
     b->fig.share_x = true;
     b->fig.rows = 3; /* the paper's panels a, b, c */
     b->fig.cols = 1;
     b->fig.height_pt = 620;
+    const int models[] = {CONVENTIONAL, model};
+    const td_record *c = &b->s->run[CONVENTIONAL].rec;
+    bool interpolated = false;
     for (int k = 0; k < 3; k++) {
         td_panel *p = add_panel(b, k == 0 ? model_label[model] : NULL, time_label, history_label[k]);
-        history_axis(p, &b->s->run[CONVENTIONAL].rec);
-        for (int m = 0; m < 2; m++) {
-            int which = m == 0 ? CONVENTIONAL : model;
-            const td_record *r = &b->s->run[which].rec;
-            td_series *s = add_series(p, model_label[which], m == 0 ? history_column[k] : "film", r->t,
-                                      history_field(r, (history_kind)k), history_samples(r), TD_SERIES_LINE);
-            s->width = 0.8;
-            s->color = m;
-            s->dashed = m == 0;
-        }
+        history_panel(b, p, models, 2, (history_kind)k, 0, history_samples(c), history_column[k], &interpolated);
         p->legend = k == 0;
     }
     return TD_OK;
@@ -157,36 +439,87 @@ static td_status fig_case_histories(builder *b, int model)
 static td_status fig_case_phase(builder *b, int model)
 {
     td_panel *p = add_panel(b, model_label[model], "x = DTE / b", "v = dx/dt");
-    phase_series(b, p, CONVENTIONAL, 0, false);
-    p->series[0].dashed = true;
-    phase_series(b, p, model, 1, false);
-    p->series[0].column = "v_conventional";
+    const int models[] = {CONVENTIONAL, model};
+    phase_panel(b, p, models, 2, false);
+    period_note(b, p, models, 2);
     return TD_OK;
 }
 
 static td_status fig_case_poincare(builder *b, int model)
 {
     td_panel *p = add_panel(b, model_label[model], "x = DTE / b", "v = dx/dt");
-    poincare_series(b, p, CONVENTIONAL, 0, false, "conventional");
-    p->series[0].width = 7.0;
-    p->series[0].column = "v_conventional";
-    poincare_series(b, p, model, 1, false, model_label[model]);
+    const int models[] = {CONVENTIONAL, model};
+    poincare_panel(b, p, models, 2, false);
+    return TD_OK;
+}
+
+/* The paper's a-e down the left (x, v, a, phase plane, Poincare map), the
+ * issue's additions f-j down the right, each beside what it enlarges:
+ * Delta x, Delta v, Delta a beside x, v, a; the first mesh periods, where
+ * the transients part, and one steady period (both models). Letters go
+ * down the columns, so that a-e mean what they mean in the paper. */
+static td_status fig_case_composite(builder *b, int model)
+{
+    b->fig.rows = 5;
+    b->fig.cols = 2;
+    b->fig.width_pt = TD_JOURNAL_DOUBLE_PT;
+    b->fig.height_pt = TD_JOURNAL_MAX_HEIGHT_PT;
+    const int models[] = {CONVENTIONAL, model};
+    const td_record *c = &b->s->run[CONVENTIONAL].rec;
+    int per = samples_per_period(c);
+    bool interpolated = false;
+    for (int row = 0; row < 3; row++) {
+        history_kind k = (history_kind)row;
+        td_panel *p = add_panel(b, NULL, time_label, history_label[k]);
+        history_panel(b, p, models, 2, k, 0, history_samples(c), history_column[k], &interpolated);
+        p->legend = row == 0;
+        static const char *const left[] = {"(a)", "(b)", "(c)"};
+        p->tag = left[row];
+        td_panel *d = add_panel(b, NULL, time_label, delta_label[k]);
+        delta_panel(b, d, model, k, &interpolated);
+        static const char *const right[] = {NULL, "(g)", "(h)"};
+        d->tag = right[row];
+        if (row == 0) {
+            snprintf(b->title[BUILDER_PANELS - 2], sizeof b->title[BUILDER_PANELS - 2], "(f) %s \\minus conventional",
+                     model_label[model]);
+            d->tag = b->title[BUILDER_PANELS - 2];
+        }
+    }
+    td_panel *p = add_panel(b, NULL, "x = DTE / b", "v = dx/dt");
+    phase_panel(b, p, models, 2, false);
+    p->tag = "(d) steady orbits";
+    td_panel *q = add_panel(b, NULL, time_label, history_label[HIST_X]);
+    int n = START_PERIODS * per + 1;
+    history_panel(b, q, models, 2, HIST_X, 0, n < c->samples ? n : c->samples, "x_start", &interpolated);
+    q->legend = false;
+    q->tag = "(i) first 5 mesh periods";
+    td_panel *e = add_panel(b, NULL, "x = DTE / b", "v = dx/dt");
+    poincare_panel(b, e, models, 2, false);
+    e->tag = "(e)";
+    /* the steady window's first period(s): as many as the longer orbit has */
+    int first = steady_first_sample(b->s, CONVENTIONAL);
+    int orbit = response_orbit_samples(b->s, CONVENTIONAL), orbit_m = response_orbit_samples(b->s, model);
+    td_panel *st = add_panel(b, NULL, time_label, history_label[HIST_X]);
+    history_panel(b, st, models, 2, HIST_X, first, orbit > orbit_m ? orbit : orbit_m, "x_steady", &interpolated);
+    st->legend = false;
+    int pmax = b->s->run[CONVENTIONAL].steady.period > b->s->run[model].steady.period
+                   ? b->s->run[CONVENTIONAL].steady.period
+                   : b->s->run[model].steady.period;
+    snprintf(b->title[BUILDER_PANELS - 1], sizeof b->title[BUILDER_PANELS - 1], "(j) steady state, %d mesh period%s",
+             pmax > 0 ? pmax : b->s->run[CONVENTIONAL].steady.steady_periods, pmax == 1 ? "" : "s");
+    st->tag = b->title[BUILDER_PANELS - 1];
+    if (interpolated) /* never so far: the runs share their sample times */
+        q->note = "the model interpolated onto the conventional times";
     return TD_OK;
 }
 
 #define CASE_FIGURES(name, idx)                                                                                  \
     td_status fig_##name##_histories(builder *b) { return fig_case_histories(b, idx); }                 \
     td_status fig_##name##_phase(builder *b) { return fig_case_phase(b, idx); }                         \
-    td_status fig_##name##_poincare(builder *b) { return fig_case_poincare(b, idx); }
+    td_status fig_##name##_poincare(builder *b) { return fig_case_poincare(b, idx); }                   \
+    td_status fig_##name##_composite(builder *b) { return fig_case_composite(b, idx); }
 
 CASE_FIGURES(stiffness, STIFFNESS)
 CASE_FIGURES(normal, NORMAL)
 CASE_FIGURES(tangential, TANGENTIAL)
 CASE_FIGURES(enhanced, ENHANCED)
-
-/* TODO(issue 15): the composites; placeholders until they are built */
-td_status fig_conventional_response(builder *b) { return fig_conventional_x(b); }
-td_status fig_stiffness_composite(builder *b) { return fig_stiffness_histories(b); }
-td_status fig_normal_composite(builder *b) { return fig_normal_histories(b); }
-td_status fig_tangential_composite(builder *b) { return fig_tangential_histories(b); }
-td_status fig_enhanced_composite(builder *b) { return fig_enhanced_histories(b); }
