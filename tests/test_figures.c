@@ -570,6 +570,404 @@ static void map_figure_from_the_command(void **state)
     td_spawn_free(&r);
 }
 
+/* ---- issue 15: response figures (Fig 6, Figs 10-13 as composites) ---- */
+
+#include "td_figures_internal.h"
+
+static const char *const resp_case_figure[] = {"stiffness-vs-conventional", "normal-damping-vs-conventional",
+                                               "tangential-damping-vs-conventional", "enhanced-vs-conventional"};
+static const char *const resp_case_tag[] = {"stiffness", "normal_damping", "tangential_damping", "enhanced"};
+static td_status (*const resp_case_build[])(builder *) = {fig_stiffness_composite, fig_normal_composite,
+                                                          fig_tangential_composite, fig_enhanced_composite};
+
+/* A CSV beside a figure: its column names and values (NaN for the empty
+ * fields that pad the shorter series). */
+enum { RESP_COLS = 64 };
+typedef struct {
+    int ncols, nrows;
+    char name[RESP_COLS][128];
+    double *v[RESP_COLS];
+} resp_csv;
+
+static void resp_csv_read(const char *path, resp_csv *c)
+{
+    memset(c, 0, sizeof *c);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        fail_msg("%s: cannot open", path);
+    char *line = NULL;
+    size_t cap = 0;
+    int room = 0;
+    while (getline(&line, &cap, f) > 0) {
+        if (line[0] == '#')
+            continue;
+        if (c->ncols == 0) {
+            char *save = NULL;
+            for (char *t = strtok_r(line, ",\r\n", &save); t && c->ncols < RESP_COLS;
+                 t = strtok_r(NULL, ",\r\n", &save))
+                snprintf(c->name[c->ncols++], sizeof c->name[0], "%s", t);
+            continue;
+        }
+        if (c->nrows == room) {
+            room = room ? 2 * room : 1024;
+            for (int k = 0; k < c->ncols; k++) {
+                c->v[k] = realloc(c->v[k], (size_t)room * sizeof *c->v[k]);
+                assert_non_null(c->v[k]);
+            }
+        }
+        const char *q = line;
+        for (int k = 0; k < c->ncols; k++) {
+            c->v[k][c->nrows] = *q == ',' || *q == '\n' || *q == '\r' || !*q ? NAN : strtod(q, NULL);
+            q = strchr(q, ',');
+            q = q ? q + 1 : "";
+        }
+        c->nrows++;
+    }
+    free(line);
+    fclose(f);
+}
+
+static void resp_csv_free(resp_csv *c)
+{
+    for (int k = 0; k < c->ncols; k++)
+        free(c->v[k]);
+}
+
+static int resp_col(const resp_csv *c, const char *name)
+{
+    for (int k = 0; k < c->ncols; k++)
+        if (strcmp(c->name[k], name) == 0)
+            return k;
+    fail_msg("no column %s", name);
+    return -1;
+}
+
+static int resp_filled(const resp_csv *c, int col)
+{
+    int n = 0;
+    for (int i = 0; i < c->nrows; i++)
+        n += !isnan(c->v[col][i]);
+    return n;
+}
+
+/* writes figure `name` as PNG at 100 dpi into dir, reads its CSV and
+ * checks the page: the double column width, no higher than a page */
+static void resp_write(const char *name, resp_csv *c)
+{
+    int i = td_figures_find(name);
+    assert_true(i >= 0);
+    assert_false(td_figures_entry(i)->single);
+    char path[4200], csv[4300];
+    td_error err;
+    assert_int_equal(td_figures_write(&S, i, dir, &(td_figure_options){TD_FORMAT_PNG, 100, false, NULL}, path,
+                                      sizeof path, &err),
+                     TD_OK);
+    cairo_surface_t *img = cairo_image_surface_create_from_png(path);
+    assert_int_equal(cairo_surface_status(img), CAIRO_STATUS_SUCCESS);
+    /* 174 mm at 100 dpi, 234 mm at most */
+    assert_int_equal(cairo_image_surface_get_width(img), (int)lround(TD_JOURNAL_DOUBLE_PT * 100 / 72));
+    assert_true(cairo_image_surface_get_height(img) <= (int)lround(TD_JOURNAL_MAX_HEIGHT_PT * 100 / 72));
+    cairo_surface_destroy(img);
+    snprintf(csv, sizeof csv, "%.*s.csv", (int)(strlen(path) - 4), path);
+    resp_csv_read(csv, c);
+}
+
+static int resp_per_period(const td_record *r)
+{
+    return (r->samples - 1) / (r->poincare - 1);
+}
+
+/* %.10g: a printed value is within half a unit of its 10th digit */
+static double resp_printed(double v)
+{
+    return 5e-10 * fabs(v) + 1e-300;
+}
+
+/* Each composite's Delta columns are the model minus the conventional
+ * model at every row; no column is named film, film_2, ... */
+static void resp_case_differences(void **state)
+{
+    (void)state;
+    resp_csv *c = calloc(1, sizeof *c);
+    assert_non_null(c);
+    static const char *const q[] = {"x", "v", "a"};
+    const td_record *rc = &S.run[CONVENTIONAL_MODEL].rec;
+    for (int f = 0; f < 4; f++) {
+        /* the difference is taken sample by sample: the runs share their times */
+        const td_record *rm = &S.run[f + 1].rec;
+        assert_int_equal(rm->samples, rc->samples);
+        for (int i = 0; i < rc->samples; i++)
+            assert_true(rm->t[i] == rc->t[i]);
+        resp_write(resp_case_figure[f], c);
+        for (int k = 0; k < c->ncols; k++)
+            if (strstr(c->name[k], "film"))
+                fail_msg("%s: column %s", resp_case_figure[f], c->name[k]);
+        for (int k = 0; k < 3; k++) {
+            char name[96];
+            int xc = resp_col(c, (snprintf(name, sizeof name, "%s_conventional", q[k]), name));
+            int xm = resp_col(c, (snprintf(name, sizeof name, "%s_%s", q[k], resp_case_tag[f]), name));
+            int d = resp_col(c, (snprintf(name, sizeof name, "delta_%s_%s", q[k], resp_case_tag[f]), name));
+            int rows = resp_filled(c, d);
+            assert_true(rows > 2 * resp_per_period(rc));
+            assert_int_equal(resp_filled(c, xc), rows);
+            assert_int_equal(resp_filled(c, xm), rows);
+            double big = 0;
+            for (int i = 0; i < rows; i++) {
+                double want = c->v[xm][i] - c->v[xc][i], got = c->v[d][i];
+                double tol = resp_printed(c->v[xm][i]) + resp_printed(c->v[xc][i]) + resp_printed(got);
+                if (!(fabs(got - want) <= tol))
+                    fail_msg("%s: row %d: delta_%s %.12g, the columns' difference %.12g", resp_case_figure[f], i,
+                             q[k], got, want);
+                big = fmax(big, fabs(got));
+            }
+            if (k == 0)
+                print_message("# %-36s max |delta x| %.3g over %d samples\n", resp_case_figure[f], big, rows);
+        }
+        resp_csv_free(c);
+    }
+    free(c);
+}
+
+/* Through the builder, where the values are exact: Delta = model minus
+ * conventional in double, bit for bit, at every sample. */
+static void resp_case_differences_exact(void **state)
+{
+    (void)state;
+    for (int f = 0; f < 4; f++) {
+        builder *b = calloc(1, sizeof *b);
+        assert_non_null(b);
+        b->s = &S;
+        b->opt = (td_figure_options){TD_FORMAT_PNG, 100, false, NULL};
+        assert_int_equal(resp_case_build[f](b), TD_OK);
+        assert_false(b->sc.failed);
+        int found = 0;
+        for (int k = 0; k < b->fig.npanels; k++) {
+            const td_panel *p = &b->panel[k];
+            for (int j = 0; j < p->nseries; j++) {
+                const char *col = p->series[j].column;
+                if (!col || strncmp(col, "delta_", 6) != 0)
+                    continue;
+                const td_record *rc = &S.run[CONVENTIONAL_MODEL].rec, *rm = &S.run[f + 1].rec;
+                const double *yc = col[6] == 'x' ? rc->x : col[6] == 'v' ? rc->v : rc->a;
+                const double *ym = col[6] == 'x' ? rm->x : col[6] == 'v' ? rm->v : rm->a;
+                for (int i = 0; i < p->series[j].n; i++)
+                    assert_true(p->series[j].y[i] == ym[i] - yc[i]);
+                found++;
+            }
+        }
+        assert_int_equal(found, 3);
+        scratch_free(&b->sc);
+        free(b);
+    }
+}
+
+/* The phase planes draw one steady period per model: period x samples per
+ * period + 1 samples from the start of the steady window, an orbit that
+ * closes on itself. */
+static void resp_steady_orbits(void **state)
+{
+    (void)state;
+    resp_csv *c = calloc(1, sizeof *c);
+    assert_non_null(c);
+    for (int f = 0; f < 4; f++) {
+        resp_write(resp_case_figure[f], c);
+        const int models[2] = {CONVENTIONAL_MODEL, f + 1};
+        for (int j = 0; j < 2; j++) {
+            const td_run_result *run = &S.run[models[j]];
+            const td_record *r = &run->rec;
+            int per = resp_per_period(r), period = run->steady.period;
+            char name[96];
+            snprintf(name, sizeof name, "v_orbit_%s", j == 0 ? "conventional" : resp_case_tag[f]);
+            int col = resp_col(c, name);
+            int first = (r->poincare - 1 - run->steady.steady_periods) * per;
+            int want = period > 0 ? period * per + 1 : r->samples - first;
+            print_message("# %-36s %-14s period %d: %d samples\n", resp_case_figure[f], name + 8, period,
+                          resp_filled(c, col));
+            assert_int_equal(resp_filled(c, col), want);
+            assert_int_equal(response_orbit_samples(&S, models[j]), want);
+            /* the column holds v from the window's start, the x column before it x */
+            for (int i = 0; i < want; i++) {
+                assert_true(fabs(c->v[col][i] - r->v[first + i]) <= resp_printed(r->v[first + i]) + 1e-300);
+                assert_true(fabs(c->v[col - 1][i] - r->x[first + i]) <= resp_printed(r->x[first + i]));
+            }
+            if (period > 0) {
+                /* a period-p orbit ends where it began, to well within its size */
+                double lo = INFINITY, hi = -INFINITY;
+                for (int i = 0; i < want; i++) {
+                    lo = fmin(lo, c->v[col - 1][i]);
+                    hi = fmax(hi, c->v[col - 1][i]);
+                }
+                assert_true(fabs(c->v[col - 1][want - 1] - c->v[col - 1][0]) < 0.01 * (hi - lo));
+            }
+        }
+        resp_csv_free(c);
+    }
+    free(c);
+}
+
+/* span of the steady window of a model in x (axis 0) or v (axis 1) */
+static void resp_orbit_span(int model, int axis, double *lo, double *hi)
+{
+    const td_run_result *run = &S.run[model];
+    const td_record *r = &run->rec;
+    int first = (r->poincare - 1 - run->steady.steady_periods) * resp_per_period(r);
+    for (int i = first; i < r->samples; i++) {
+        double q = axis ? r->v[i] : r->x[i];
+        *lo = fmin(*lo, q);
+        *hi = fmax(*hi, q);
+    }
+}
+
+/* The Poincare panels: explicit limits the models share, holding every
+ * point with room for its marker, at least 2 % of the steady orbits' span
+ * wide; the periods stated; the conventional marker larger and filled, a
+ * film case's another shape. */
+static void resp_poincare_limits(void **state)
+{
+    (void)state;
+    for (int f = 0; f < 4; f++) {
+        builder *b = calloc(1, sizeof *b);
+        assert_non_null(b);
+        b->s = &S;
+        b->opt = (td_figure_options){TD_FORMAT_PNG, 100, false, NULL};
+        assert_int_equal(resp_case_build[f](b), TD_OK);
+        const td_panel *p = NULL;
+        for (int k = 0; k < b->fig.npanels; k++)
+            if (b->panel[k].nseries > 0 && b->panel[k].series[0].kind == TD_SERIES_SCATTER)
+                p = &b->panel[k];
+        assert_non_null(p);
+        assert_int_equal(p->nseries, 2);
+        const td_series *sc = &p->series[0], *sm = &p->series[1];
+        assert_true(sc->width > sm->width);
+        assert_int_not_equal(sc->marker, sm->marker);
+        double cell[2] = {b->fig.width_pt / b->fig.cols, b->fig.height_pt / b->fig.rows};
+        const td_axis *ax[2] = {&p->x, &p->y};
+        for (int a = 0; a < 2; a++) {
+            assert_true(isfinite(ax[a]->lo) && isfinite(ax[a]->hi) && ax[a]->hi > ax[a]->lo);
+            double span = ax[a]->hi - ax[a]->lo;
+            double lo = INFINITY, hi = -INFINITY;
+            resp_orbit_span(CONVENTIONAL_MODEL, a, &lo, &hi);
+            resp_orbit_span(f + 1, a, &lo, &hi);
+            assert_true(span >= 0.02 * (hi - lo));
+            /* every point inside, its marker's half size (in points of the
+             * panel's cell, which is larger than its data area) from the frame */
+            for (int j = 0; j < 2; j++) {
+                const td_series *se = &p->series[j];
+                double room = 0.5 * sc->width / cell[a] * span;
+                for (int i = 0; i < se->n; i++) {
+                    double v = a ? se->y[i] : se->x[i];
+                    if (!(v - ax[a]->lo >= room && ax[a]->hi - v >= room))
+                        fail_msg("%s: point %d of %s at %.9g, limits %.9g..%.9g", resp_case_figure[f], i,
+                                 se->column, v, ax[a]->lo, ax[a]->hi);
+                }
+            }
+        }
+        /* the periods, as detected */
+        assert_non_null(p->note);
+        char want[96];
+        snprintf(want, sizeof want, "conventional: period %d", S.run[CONVENTIONAL_MODEL].steady.period);
+        if (S.run[CONVENTIONAL_MODEL].steady.period > 0)
+            assert_non_null(strstr(p->note, want));
+        print_message("# %-36s %s\n", resp_case_figure[f], p->note);
+        scratch_free(&b->sc);
+        free(b);
+    }
+    /* two models 1e-4 apart: the limits keep 2 % of the orbits' span, so
+     * the difference takes the share of the axis it should */
+    builder *b = calloc(1, sizeof *b);
+    assert_non_null(b);
+    b->s = &S;
+    b->fig.width_pt = TD_JOURNAL_DOUBLE_PT;
+    b->fig.height_pt = TD_JOURNAL_MAX_HEIGHT_PT;
+    b->fig.rows = 5;
+    b->fig.cols = 2;
+    static const double px[2] = {1.1, 1.1001}, pv[2] = {0.02, 0.0201};
+    td_panel *p = add_panel(b, NULL, "x", "v");
+    add_series(p, "a", "a", px, pv, 1, TD_SERIES_SCATTER);
+    add_series(p, "b", "b", px + 1, pv + 1, 1, TD_SERIES_SCATTER);
+    const int models[2] = {CONVENTIONAL_MODEL, 4};
+    response_poincare_limits(b, p, models, 2, 5.0);
+    double lo = INFINITY, hi = -INFINITY;
+    resp_orbit_span(CONVENTIONAL_MODEL, 0, &lo, &hi);
+    resp_orbit_span(4, 0, &lo, &hi);
+    assert_true(p->x.hi - p->x.lo >= 0.02 * (hi - lo));
+    assert_true(p->x.lo < 1.1 && p->x.hi > 1.1001);
+    /* centred on the points */
+    assert_true(fabs(0.5 * (p->x.lo + p->x.hi) - 1.10005) < 1e-12);
+    free(b);
+}
+
+/* Fig 6 as one figure: panels (a)-(e) once each and an empty cell, the
+ * conventional model's histories as recorded, double column. */
+static void resp_conventional_response(void **state)
+{
+    (void)state;
+    resp_csv *c = calloc(1, sizeof *c);
+    assert_non_null(c);
+    resp_write("conventional-response", c);
+    const td_record *r = &S.run[CONVENTIONAL_MODEL].rec;
+    static const char *const q[] = {"x_conventional", "v_conventional", "a_conventional"};
+    for (int k = 0; k < 3; k++) {
+        int col = resp_col(c, q[k]);
+        const double *y = k == 0 ? r->x : k == 1 ? r->v : r->a;
+        int n = resp_filled(c, col);
+        /* the history window: 20 mesh periods from rest, or the whole run */
+        int periods = r->poincare - 1 < 20 ? r->poincare - 1 : 20;
+        assert_int_equal(n, periods * resp_per_period(r) + 1);
+        for (int i = 0; i < n; i++)
+            assert_true(fabs(c->v[col][i] - y[i]) <= resp_printed(y[i]));
+    }
+    assert_int_equal(resp_filled(c, resp_col(c, "v_orbit_conventional")),
+                     response_orbit_samples(&S, CONVENTIONAL_MODEL));
+    resp_csv_free(c);
+    free(c);
+    builder *b = calloc(1, sizeof *b);
+    assert_non_null(b);
+    b->s = &S;
+    assert_int_equal(fig_conventional_response(b), TD_OK);
+    assert_int_equal(b->fig.npanels, b->fig.rows * b->fig.cols);
+    int seen[5] = {0}, blank = 0;
+    for (int k = 0; k < b->fig.npanels; k++) {
+        const td_panel *p = &b->panel[k];
+        if (p->blank) {
+            blank++;
+            assert_int_equal(p->nseries, 0);
+            continue;
+        }
+        assert_non_null(p->tag);
+        assert_true(p->tag[0] == '(' && p->tag[1] >= 'a' && p->tag[1] <= 'e' && p->tag[2] == ')');
+        seen[p->tag[1] - 'a']++;
+    }
+    assert_int_equal(blank, 1);
+    for (int k = 0; k < 5; k++)
+        assert_int_equal(seen[k], 1);
+    scratch_free(&b->sc);
+    free(b);
+}
+
+/* Figs 10-13: every panel lettered, (a)-(j) once each. */
+static void resp_case_letters(void **state)
+{
+    (void)state;
+    for (int f = 0; f < 4; f++) {
+        builder *b = calloc(1, sizeof *b);
+        assert_non_null(b);
+        b->s = &S;
+        assert_int_equal(resp_case_build[f](b), TD_OK);
+        int seen[10] = {0};
+        for (int k = 0; k < b->fig.npanels; k++) {
+            const char *t = b->panel[k].tag;
+            assert_non_null(t);
+            assert_true(t[0] == '(' && t[1] >= 'a' && t[1] <= 'j' && t[2] == ')');
+            seen[t[1] - 'a']++;
+        }
+        for (int k = 0; k < 10; k++)
+            assert_int_equal(seen[k], 1);
+        scratch_free(&b->sc);
+        free(b);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -581,6 +979,13 @@ int main(void)
         cmocka_unit_test(map_figure_of_a_map),
         cmocka_unit_test(map_figure_of_the_set),
         cmocka_unit_test(map_figure_from_the_command),
+        /* issue 15: response figures */
+        cmocka_unit_test(resp_case_differences),
+        cmocka_unit_test(resp_case_differences_exact),
+        cmocka_unit_test(resp_steady_orbits),
+        cmocka_unit_test(resp_poincare_limits),
+        cmocka_unit_test(resp_conventional_response),
+        cmocka_unit_test(resp_case_letters),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
