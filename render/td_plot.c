@@ -9,6 +9,7 @@
 #include "td_plot_internal.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -60,13 +61,118 @@ double plot_series_width(const td_series *se)
     return se->kind == TD_SERIES_SCATTER ? MARKER_D : se->kind == TD_SERIES_STEM ? STEM_W : LINE_W;
 }
 
+td_dash plot_series_dash(const td_series *se)
+{
+    if (se->dash <= TD_DASH_AUTO || se->dash > TD_DASH_DASHDOT)
+        return se->dashed ? TD_DASH_DASHED : TD_DASH_SOLID;
+    return se->dash;
+}
+
+td_marker plot_series_marker(const td_series *se)
+{
+    if (se->marker <= TD_MARKER_AUTO || se->marker > TD_MARKER_RING)
+        return TD_MARKER_CIRCLE;
+    return se->marker;
+}
+
+/* the dash lengths for a line of width lw, scaled with it so that a thick
+ * line's dashes stay dashes; returns the period (0: solid) */
+double plot_dash_pattern(const td_series *se, double lw, double d[4], int *n)
+{
+    switch (plot_series_dash(se)) {
+    case TD_DASH_DASHED:
+        d[0] = 3.5 * lw + 1;
+        d[1] = 2.2 * lw + 0.8;
+        *n = 2;
+        break;
+    case TD_DASH_DOTTED:
+        d[0] = lw;
+        d[1] = 1.5 * lw + 0.9;
+        *n = 2;
+        break;
+    case TD_DASH_DASHDOT:
+        d[0] = 3.5 * lw + 1;
+        d[1] = 1.6 * lw + 0.8;
+        d[2] = lw;
+        d[3] = 1.6 * lw + 0.8;
+        *n = 4;
+        break;
+    case TD_DASH_AUTO:
+    case TD_DASH_SOLID:
+    default: *n = 0; return 0;
+    }
+    double period = 0;
+    for (int i = 0; i < *n; i++)
+        period += d[i];
+    return period;
+}
+
 void plot_set_dash(cairo_t *cr, const td_series *se, double lw)
 {
-    if (se->dashed) {
-        double d[2] = {3.5 * lw + 1, 2.2 * lw + 0.8};
-        cairo_set_dash(cr, d, 2, 0);
-    } else
+    double d[4];
+    int n;
+    plot_dash_pattern(se, lw, d, &n);
+    cairo_set_dash(cr, n > 0 ? d : NULL, n, 0);
+}
+
+bool plot_marker_stroked(td_marker m)
+{
+    return m == TD_MARKER_CROSS || m == TD_MARKER_PLUS || m == TD_MARKER_RING;
+}
+
+double plot_marker_line(double d)
+{
+    return fmax(0.4, 0.2 * d);
+}
+
+/* a marker of about the area of a circle of diameter d, centred on (x, y),
+ * added to the path (filled, or stroked when plot_marker_stroked) */
+void plot_marker_path(cairo_t *cr, td_marker m, double x, double y, double d)
+{
+    double r = d / 2;
+    cairo_new_sub_path(cr);
+    switch (m) {
+    case TD_MARKER_SQUARE: cairo_rectangle(cr, x - 0.886 * r, y - 0.886 * r, 1.772 * r, 1.772 * r); break;
+    case TD_MARKER_TRIANGLE: /* centroid on the point */
+        cairo_move_to(cr, x, y - 1.35 * r);
+        cairo_line_to(cr, x + 1.17 * r, y + 0.675 * r);
+        cairo_line_to(cr, x - 1.17 * r, y + 0.675 * r);
+        cairo_close_path(cr);
+        break;
+    case TD_MARKER_DIAMOND:
+        cairo_move_to(cr, x, y - 1.25 * r);
+        cairo_line_to(cr, x + 1.25 * r, y);
+        cairo_line_to(cr, x, y + 1.25 * r);
+        cairo_line_to(cr, x - 1.25 * r, y);
+        cairo_close_path(cr);
+        break;
+    case TD_MARKER_CROSS:
+        cairo_move_to(cr, x - r, y - r);
+        cairo_line_to(cr, x + r, y + r);
+        cairo_move_to(cr, x - r, y + r);
+        cairo_line_to(cr, x + r, y - r);
+        break;
+    case TD_MARKER_PLUS:
+        cairo_move_to(cr, x - 1.2 * r, y);
+        cairo_line_to(cr, x + 1.2 * r, y);
+        cairo_move_to(cr, x, y - 1.2 * r);
+        cairo_line_to(cr, x, y + 1.2 * r);
+        break;
+    case TD_MARKER_RING: cairo_arc(cr, x, y, r, 0, 2 * M_PI); break;
+    case TD_MARKER_AUTO:
+    case TD_MARKER_CIRCLE:
+    default: cairo_arc(cr, x, y, r, 0, 2 * M_PI); break;
+    }
+}
+
+static void marker_paint(cairo_t *cr, td_marker m, double d)
+{
+    if (plot_marker_stroked(m)) {
         cairo_set_dash(cr, NULL, 0, 0);
+        cairo_set_line_width(cr, plot_marker_line(d));
+        cairo_stroke(cr);
+    } else
+        cairo_fill(cr);
 }
 
 static void draw_line(cairo_t *cr, const pstate *s, const td_series *se, double lw)
@@ -120,25 +226,31 @@ static void draw_line(cairo_t *cr, const pstate *s, const td_series *se, double 
     cairo_fill(cr);
 }
 
-static void draw_scatter(cairo_t *cr, const pstate *s, const td_series *se, double d)
+/* markers at the points of a scatter, or at some points of a line that
+ * asks for them (every point up to 60, else about 12 along the series) */
+static void draw_markers(cairo_t *cr, const pstate *s, const td_series *se, double d, int every)
 {
     const axis *ya = plot_y_of(s, se);
-    double r = d / 2;
+    td_marker m = plot_series_marker(se);
     int pending = 0;
-    for (int i = 0; i < se->n; i++) {
+    for (int i = 0; i < se->n; i += every) {
         if (!plot_point_ok(s, se, i))
             continue;
         double u = plot_frac(&s->x, se->x[i]), w = plot_frac(ya, se->y[i]);
         if (u < -0.01 || u > 1.01 || w < -0.01 || w > 1.01)
             continue;
-        cairo_new_sub_path(cr);
-        cairo_arc(cr, X(s, u), Y(s, w), r, 0, 2 * M_PI);
+        plot_marker_path(cr, m, X(s, u), Y(s, w), d);
         if (++pending == 4096) { /* bounded path size for a Poincare section of a million points */
-            cairo_fill(cr);
+            marker_paint(cr, m, d);
             pending = 0;
         }
     }
-    cairo_fill(cr);
+    marker_paint(cr, m, d);
+}
+
+static void draw_scatter(cairo_t *cr, const pstate *s, const td_series *se, double d)
+{
+    draw_markers(cr, s, se, d, 1);
 }
 
 static void draw_stems(cairo_t *cr, const pstate *s, const td_series *se, double lw)
@@ -220,7 +332,11 @@ static void draw_series(cairo_t *cr, const pstate *s)
         case TD_SERIES_SCATTER: draw_scatter(cr, s, se, lw); break;
         case TD_SERIES_STEM: draw_stems(cr, s, se, lw); break;
         case TD_SERIES_LINE:
-        default: draw_line(cr, s, se, lw); break;
+        default:
+            draw_line(cr, s, se, lw);
+            if (se->marker != TD_MARKER_AUTO)
+                draw_markers(cr, s, se, fmax(3.2, 2.6 * lw), se->n <= 60 ? 1 : (se->n + 11) / 12);
+            break;
         }
     }
     cairo_restore(cr);
@@ -340,7 +456,6 @@ double plot_digit_mid(cairo_t *cr)
 
 static void draw_axes(cairo_t *cr, const pstate *s, const double *ylabel_rgb, const double *y2label_rgb)
 {
-    const td_panel *p = s->p;
     double bottom = s->ry + s->rh, right = s->rx + s->rw;
     cairo_save(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
@@ -408,8 +523,6 @@ static void draw_axes(cairo_t *cr, const pstate *s, const double *ylabel_rgb, co
             cairo_set_source_rgb(cr, 0, 0, 0);
         }
     }
-    if (plot_has_text(p->title))
-        td_text_draw(cr, p->title, FS_PANEL_TITLE, s->rx + s->rw / 2, s->ry - 7, 0, 0.5, TD_TEXT_BOTTOM);
     cairo_restore(cr);
 }
 
@@ -474,6 +587,178 @@ double td_plot_colorbar(cairo_t *cr, double x, double y, double w, double h, dou
     return total;
 }
 
+/* ---- bands, marks, notes, the header above a panel ---- */
+
+/* a band's ends as fractions of the x axis, ordered and clipped; false when
+ * it misses the axis */
+static bool band_span(const pstate *s, double lo, double hi, double *u0, double *u1)
+{
+    if (!plot_value_ok(lo, s->x.log) || !plot_value_ok(hi, s->x.log))
+        return false;
+    double a = plot_clampd(plot_frac(&s->x, lo), 0, 1), b = plot_clampd(plot_frac(&s->x, hi), 0, 1);
+    *u0 = fmin(a, b);
+    *u1 = fmax(a, b);
+    return *u1 > *u0;
+}
+
+static int band_count(const td_panel *p)
+{
+    return p->nbands < 0 ? 0 : p->nbands > 4 ? 4 : p->nbands;
+}
+
+static int mark_count(const td_panel *p)
+{
+    return p->nmarks < 0 ? 0 : p->nmarks > 8 ? 8 : p->nmarks;
+}
+
+/* behind the data: the shaded bands and the mark lines */
+static void draw_bands_and_marks(cairo_t *cr, const pstate *s)
+{
+    const td_panel *p = s->p;
+    cairo_save(cr);
+    cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
+    for (int b = 0; b < band_count(p); b++) {
+        double u0, u1;
+        if (band_span(s, p->band[b].lo, p->band[b].hi, &u0, &u1)) {
+            cairo_rectangle(cr, X(s, u0), s->ry, X(s, u1) - X(s, u0), s->rh);
+            cairo_fill(cr);
+        }
+    }
+    cairo_set_source_rgb(cr, 0.45, 0.45, 0.45);
+    cairo_set_line_width(cr, 0.5);
+    for (int m = 0; m < mark_count(p); m++) {
+        double x = p->mark[m].x;
+        if (!plot_value_ok(x, s->x.log) || !plot_axis_has(&s->x, x))
+            continue;
+        double xx = X(s, plot_frac(&s->x, x));
+        cairo_move_to(cr, xx, s->ry);
+        cairo_line_to(cr, xx, s->ry + s->rh);
+    }
+    cairo_stroke(cr);
+    cairo_restore(cr);
+}
+
+/* over the data: band labels, the note, mark labels */
+static void draw_panel_texts(cairo_t *cr, const pstate *s)
+{
+    const td_panel *p = s->p;
+    cairo_save(cr);
+    cairo_rectangle(cr, s->rx, s->ry, s->rw, s->rh);
+    cairo_clip(cr);
+    cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
+    for (int b = 0; b < band_count(p); b++) {
+        double u0, u1;
+        if (plot_has_text(p->band[b].label) && band_span(s, p->band[b].lo, p->band[b].hi, &u0, &u1))
+            td_text_draw(cr, p->band[b].label, FS_NOTE, X(s, (u0 + u1) / 2), s->ry + 2.5, 0, 0.5, TD_TEXT_TOP);
+    }
+    if (plot_has_text(p->note)) {
+        td_text_extent e;
+        td_text_measure(cr, p->note, FS_NOTE, &e);
+        double x = s->rx + NOTE_INSET, y = s->ry + NOTE_INSET;
+        cairo_rectangle(cr, x - 1.5, y - 1.5, e.width + 3, e.ascent + e.descent + 3);
+        cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
+        cairo_fill(cr);
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        td_text_draw(cr, p->note, FS_NOTE, x, y, 0, 0, TD_TEXT_TOP);
+    }
+    cairo_restore(cr);
+    cairo_save(cr);
+    cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+    double mh = plot_text_h(cr, "A", FS_MARK);
+    for (int m = 0; m < mark_count(p); m++) {
+        double x = p->mark[m].x;
+        if (!plot_has_text(p->mark[m].label) || s->mark_row[m] < -1 || !plot_value_ok(x, s->x.log) ||
+            !plot_axis_has(&s->x, x))
+            continue;
+        double xx = X(s, plot_frac(&s->x, x));
+        if (s->mark_row[m] < 0)
+            td_text_draw(cr, p->mark[m].label, FS_MARK, xx + 1.5, s->ry + 2, 0, 0, TD_TEXT_TOP);
+        else
+            td_text_draw(cr, p->mark[m].label, FS_MARK, xx, s->ry - HEAD_GAP - s->mark_row[m] * (mh + 1.5), 0,
+                         0.5, TD_TEXT_BOTTOM);
+    }
+    cairo_restore(cr);
+}
+
+int plot_inner_text_boxes(cairo_t *cr, const pstate *s, double boxes[][4], int max)
+{
+    const td_panel *p = s->p;
+    int n = 0;
+    td_text_extent e;
+    if (plot_has_text(p->note) && n < max) {
+        td_text_measure(cr, p->note, FS_NOTE, &e);
+        double b[4] = {s->rx + NOTE_INSET - 1.5, s->ry + NOTE_INSET - 1.5, e.width + 3, e.ascent + e.descent + 3};
+        memcpy(boxes[n++], b, sizeof b);
+    }
+    for (int k = 0; k < band_count(p) && n < max; k++) {
+        double u0, u1;
+        if (!plot_has_text(p->band[k].label) || !band_span(s, p->band[k].lo, p->band[k].hi, &u0, &u1))
+            continue;
+        td_text_measure(cr, p->band[k].label, FS_NOTE, &e);
+        double b[4] = {X(s, (u0 + u1) / 2) - e.width / 2, s->ry + 2.5, e.width, e.ascent + e.descent};
+        memcpy(boxes[n++], b, sizeof b);
+    }
+    for (int m = 0; m < mark_count(p) && n < max; m++) {
+        double x = p->mark[m].x;
+        if (s->mark_row[m] != -1 || !plot_has_text(p->mark[m].label) || !plot_value_ok(x, s->x.log) ||
+            !plot_axis_has(&s->x, x))
+            continue;
+        td_text_measure(cr, p->mark[m].label, FS_MARK, &e);
+        double b[4] = {X(s, plot_frac(&s->x, x)) + 1.5, s->ry + 2, e.width, e.ascent + e.descent};
+        memcpy(boxes[n++], b, sizeof b);
+    }
+    return n;
+}
+
+/* the tag at the left and the title, bottoms at y (the title between the
+ * tag's end and the cell's right edge, centred over the data if it can) */
+static void draw_header(cairo_t *cr, const pstate *s, double y)
+{
+    cairo_save(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    double left = s->cx + PAD / 2, right = s->cx + s->cw - PAD / 2;
+    if (s->tag[0]) {
+        plot_text_draw_bold(cr, s->tag, FS_TAG, left, y - 0.22 * FS_TAG, 0, TD_TEXT_BASELINE);
+        left += s->tag_w + 6;
+    }
+    if (s->title_lines > 0) {
+        double centre = s->fills ? s->cx + s->cw / 2 : s->rx + s->rw / 2;
+        for (int l = 0; l < s->title_lines; l++) {
+            const char *t = s->title_text[l];
+            td_text_extent e;
+            td_text_measure(cr, t, s->title_size, &e);
+            double x = centre - e.width / 2;
+            if (x + e.width > right)
+                x = right - e.width;
+            if (x < left)
+                x = left;
+            double base = y - 0.22 * s->title_size - (s->title_lines - 1 - l) * (s->title_h + 1.5);
+            td_text_draw(cr, t, s->title_size, x, base, 0, 0, TD_TEXT_BASELINE);
+        }
+    }
+    cairo_restore(cr);
+}
+
+/* the bottom of the header row above the frame: past the mark labels and
+ * a legend drawn above the data */
+static double header_bottom(cairo_t *cr, const pstate *s)
+{
+    double y = s->ry - HEAD_GAP;
+    if (s->mark_rows > 0)
+        y -= s->mark_rows * (plot_text_h(cr, "A", FS_MARK) + 1.5) + 1;
+    if (s->legend_outside)
+        y -= s->legend_out_h + HEAD_GAP;
+    return y;
+}
+
+double plot_legend_outside_bottom(cairo_t *cr, const pstate *s)
+{
+    double y = s->ry - HEAD_GAP;
+    if (s->mark_rows > 0)
+        y -= s->mark_rows * (plot_text_h(cr, "A", FS_MARK) + 1.5) + 1;
+    return y;
+}
+
 /* ---- the figure ---- */
 
 static void no_data_note(cairo_t *cr, const pstate *s)
@@ -503,27 +788,32 @@ static bool axis_color(const td_panel *p, int which, double rgb[3])
 static void draw_panel(cairo_t *cr, const pstate *s)
 {
     const td_panel *p = s->p;
+    if (s->blank)
+        return;
     if (s->fills) {
         double top = s->cy + PAD / 2;
-        if (plot_has_text(p->title)) {
-            double th = plot_text_h(cr, p->title, FS_PANEL_TITLE);
-            cairo_set_source_rgb(cr, 0, 0, 0);
-            td_text_draw(cr, p->title, FS_PANEL_TITLE, s->cx + s->cw / 2, top, 0, 0.5, TD_TEXT_TOP);
-            top += th + 6;
+        double head = fmax(s->tag[0] ? s->tag_h : 0,
+                           s->title_lines > 0 ? s->title_lines * (s->title_h + 1.5) - 1.5 : 0);
+        if (head > 0) {
+            draw_header(cr, s, top + head);
+            top += head + 4;
         }
         draw_image(cr, p->image, s->cx + PAD / 2, top, s->cw - PAD, s->cy + s->ch - PAD / 2 - top, true);
         return;
     }
     draw_image(cr, p->image, s->rx, s->ry, s->rw, s->rh, false);
+    draw_bands_and_marks(cr, s);
     if (p->grid)
         draw_grid(cr, s);
     draw_series(cr, s);
     if (!s->has_data && !p->image)
         no_data_note(cr, s);
+    draw_panel_texts(cr, s);
     double c0[3], c1[3];
     bool dual = s->has_y2;
     bool k0 = dual && axis_color(p, 0, c0), k1 = dual && axis_color(p, 1, c1);
     draw_axes(cr, s, k0 ? c0 : NULL, k1 ? c1 : NULL);
+    draw_header(cr, s, header_bottom(cr, s));
     if (p->legend)
         plot_legend_draw(cr, s);
     if (p->colorbar_label) {
@@ -544,9 +834,33 @@ td_status plot_cairo_error(cairo_status_t cs, td_error *err)
     return td_fail(err, TD_ERR_INVALID, "cairo failed drawing the figure: %s", cairo_status_to_string(cs));
 }
 
+/* the lowest drawn panel of its column (blank cells below do not count) */
 static bool is_bottom(const td_figure *f, int k, int cols)
 {
-    return k + cols >= f->npanels;
+    for (int q = k + cols; q < f->npanels; q += cols)
+        if (!f->panels[q].blank)
+            return false;
+    return true;
+}
+
+/* the panel's tag: its own, else with f->letters "(a)", "(b)", ... by its
+ * place among the panels that are not blank */
+static void panel_tag(cairo_t *cr, const td_figure *f, int k, int letter, pstate *s)
+{
+    const td_panel *p = &f->panels[k];
+    s->tag[0] = '\0';
+    if (plot_has_text(p->tag))
+        snprintf(s->tag, sizeof s->tag, "%s", p->tag);
+    else if (f->letters) {
+        if (letter < 26)
+            snprintf(s->tag, sizeof s->tag, "(%c)", 'a' + letter);
+        else
+            snprintf(s->tag, sizeof s->tag, "(%c%c)", 'a' + letter / 26 - 1, 'a' + letter % 26);
+    }
+    td_text_extent e;
+    plot_text_measure_bold(cr, s->tag, FS_TAG, &e);
+    s->tag_w = e.width;
+    s->tag_h = plot_text_h(cr, "(Ag)", FS_TAG);
 }
 
 td_status td_plot_draw(cairo_t *cr, const td_figure *f, double width, double height, td_error *err)
@@ -571,14 +885,6 @@ td_status td_plot_draw(cairo_t *cr, const td_figure *f, double width, double hei
         return td_fail(err, TD_ERR_NOMEM, "out of memory laying out %d panels", f->npanels);
     }
     double *ly = lx + f->npanels;
-    for (int k = 0; k < f->npanels; k++) {
-        pstate *s = &ps[k];
-        s->p = &f->panels[k];
-        s->row = k / cols;
-        s->col = k % cols;
-        s->fills = s->p->image_fills_panel && s->p->image;
-        s->x_labels = !f->share_x || is_bottom(f, k, cols);
-    }
 
     cairo_save(cr);
     cairo_font_options_t *fo = cairo_font_options_create();
@@ -587,6 +893,18 @@ td_status td_plot_draw(cairo_t *cr, const td_figure *f, double width, double hei
     cairo_font_options_set_hint_style(fo, CAIRO_HINT_STYLE_NONE);
     cairo_set_font_options(cr, fo);
     cairo_font_options_destroy(fo);
+    int letter = 0;
+    for (int k = 0; k < f->npanels; k++) {
+        pstate *s = &ps[k];
+        s->p = &f->panels[k];
+        s->row = k / cols;
+        s->col = k % cols;
+        s->blank = s->p->blank;
+        s->fills = !s->blank && s->p->image_fills_panel && s->p->image;
+        s->x_labels = !f->share_x || is_bottom(f, k, cols);
+        if (!s->blank)
+            panel_tag(cr, f, k, letter++, s);
+    }
     cairo_new_path(cr);
     cairo_rectangle(cr, 0, 0, width, height);
     cairo_set_source_rgb(cr, 1, 1, 1);
@@ -605,14 +923,35 @@ td_status td_plot_draw(cairo_t *cr, const td_figure *f, double width, double hei
         pstate *s = &ps[k];
         lx[k] = s->rw;
         ly[k] = s->rh;
-        /* a legend that cannot avoid the data gets room above it */
-        if (!s->fills && s->p->legend)
+        /* a legend that cannot avoid the data gets room above it, or, when
+         * that would take more than a third of the data area, goes above the panel */
+        if (!s->fills && !s->blank && s->p->legend) {
             s->headroom = plot_legend_headroom(cr, s);
+            if (s->headroom > 0.33) {
+                s->headroom = 0;
+                s->legend_outside = true;
+            }
+        }
     }
     plot_layout_pass(cr, f, ps, rows, cols, top, width, height, lx, ly);
+    /* still on the data (an explicit top, or the room was not enough): above the panel */
+    bool again = false;
     for (int k = 0; k < f->npanels; k++) {
         pstate *s = &ps[k];
-        if (s->fills)
+        double box[4], cost;
+        if (!s->fills && !s->blank && s->p->legend && !s->legend_outside && plot_legend_box(cr, s, box, &cost) &&
+            cost > 0) {
+            s->legend_outside = again = true;
+            s->headroom = 0;
+        }
+        lx[k] = s->rw;
+        ly[k] = s->rh;
+    }
+    if (again)
+        plot_layout_pass(cr, f, ps, rows, cols, top, width, height, lx, ly);
+    for (int k = 0; k < f->npanels; k++) {
+        pstate *s = &ps[k];
+        if (s->fills || s->blank)
             continue;
         plot_equal_aspect(s);
         /* the ticks were fitted to the first pass's sizes: again where the
@@ -630,8 +969,12 @@ td_status td_plot_draw(cairo_t *cr, const td_figure *f, double width, double hei
         cairo_set_source_rgb(cr, 0, 0, 0);
         td_text_draw(cr, f->title, FS_TITLE, width / 2, PAD * 0.75, 0, 0.5, TD_TEXT_TOP);
     }
-    for (int k = 0; k < f->npanels; k++)
-        draw_panel(cr, &ps[k]);
+    for (int k = 0; k < f->npanels; k++) {
+        pstate *s = &ps[k];
+        if (!s->blank && s->title_lines > 0) /* the cell is final now */
+            plot_title_layout(cr, s, plot_title_avail(s, s->cw), s->title_lines);
+        draw_panel(cr, s);
+    }
     cairo_restore(cr);
     free(ps);
     free(lx);

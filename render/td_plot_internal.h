@@ -10,26 +10,31 @@
 
 #include "td_plot.h"
 
-/* sizes in points */
-#define FS_TICK 9.0
-#define FS_LABEL 10.0
-#define FS_PANEL_TITLE 10.5
-#define FS_TITLE 12.0
-#define FS_LEGEND 9.0
-#define FS_NOTE 10.0
-#define TICK_LEN 3.5
-#define MINOR_LEN 2.0
-#define TICK_GAP 2.5  /* tick to its label */
-#define LABEL_GAP 5.0 /* tick labels to the axis label */
-#define PAD 8.0       /* panel edge to its outermost text */
-#define SHARED_GAP 7.0
-#define FRAME_W 0.8
-#define TICK_W 0.7
-#define LINE_W 1.3
-#define MARKER_D 2.8
-#define STEM_W 1.0
-#define CB_W 10.0
-#define CB_GAP 10.0
+/* sizes in points: journals want 8-10 pt text at the printed size */
+#define FS_TICK 8.0
+#define FS_LABEL 9.0
+#define FS_PANEL_TITLE 9.0
+#define FS_TITLE_MIN 8.0 /* a panel title too wide shrinks to this, then wraps */
+#define FS_TITLE 10.0
+#define FS_LEGEND 8.0
+#define FS_NOTE 8.0
+#define FS_TAG 9.0
+#define FS_MARK 8.0
+#define TICK_LEN 3.0
+#define MINOR_LEN 1.8
+#define TICK_GAP 2.0  /* tick to its label */
+#define LABEL_GAP 3.5 /* tick labels to the axis label */
+#define PAD 5.0       /* panel edge to its outermost text */
+#define HEAD_GAP 3.0  /* between the rows of text above a frame */
+#define SHARED_GAP 6.0
+#define FRAME_W 0.7
+#define TICK_W 0.6
+#define LINE_W 1.0
+#define MARKER_D 2.6
+#define STEM_W 0.9
+#define NOTE_INSET 4.0
+#define CB_W 8.0
+#define CB_GAP 8.0
 #define MIN_RECT 16.0
 #define MAX_PAGE_PT 100000.0
 #define MAX_GRID 64
@@ -61,7 +66,28 @@ typedef struct {
     double cx, cy, cw, ch; /* the cell (for panels filled by an image) */
     double cb_w;           /* colour bar width beyond its gap; 0: none */
     double headroom;       /* fraction of the height kept free of data at the top, for the legend */
+    bool blank;            /* td_panel.blank: nothing drawn */
+    char tag[96];          /* the tag or letter drawn at the top left; "": none */
+    double tag_w, tag_h;
+    /* the panel title as laid out: its size and one or two lines (the
+     * second line ellipsized when even that does not fit) */
+    double title_size;
+    int title_lines;
+    char title_text[2][600];
+    double title_h; /* of one line */
+    /* mark labels: row 0 or 1 above the frame, -1 inside the data at the top */
+    int mark_row[8];
+    int mark_rows;
+    /* a legend that finds no free place inside the data goes above it */
+    bool legend_outside;
+    double legend_out_h;
 } pstate;
+
+/* union of the ink of the text drawn, in device space (td_plot_text_bounds) */
+typedef struct {
+    double box[4]; /* x0, y0, x1, y1 */
+    bool any;
+} plot_ink;
 
 /* td_plot_layout.c */
 bool plot_finite_pos(double v);
@@ -77,10 +103,25 @@ void plot_fit_ticks(cairo_t *cr, axis *a, double length, bool horizontal, const 
 double plot_text_h(cairo_t *cr, const char *markup, double size);
 bool plot_has_text(const char *s);
 void plot_equal_aspect(pstate *s);
+void plot_title_layout(cairo_t *cr, pstate *s, double avail, int max_lines);
+double plot_title_avail(const pstate *s, double cell_w);
 void plot_layout_pass(cairo_t *cr, const td_figure *f, pstate *ps, int rows, int cols, double top, double width,
                       double height, const double *lx, const double *ly);
 
+/* td_plot_text.c */
+void plot_ink_begin(cairo_t *cr, plot_ink *ink);
+void plot_ink_end(cairo_t *cr);
+void plot_text_measure_bold(cairo_t *cr, const char *markup, double size_pt, td_text_extent *e);
+void plot_text_draw_bold(cairo_t *cr, const char *markup, double size_pt, double x, double y, double halign,
+                         td_text_valign valign);
+
 /* td_plot.c */
+td_dash plot_series_dash(const td_series *se);
+td_marker plot_series_marker(const td_series *se);
+double plot_dash_pattern(const td_series *se, double lw, double d[4], int *n);
+void plot_marker_path(cairo_t *cr, td_marker m, double x, double y, double d);
+bool plot_marker_stroked(td_marker m);
+double plot_marker_line(double d);
 double plot_clampd(double v, double lo, double hi);
 void plot_set_rgb(cairo_t *cr, const double rgb[3]);
 bool plot_clip_segment(double *ax, double *ay, double *bx, double *by, bool *c0, bool *c1);
@@ -89,6 +130,7 @@ bool plot_point_ok(const pstate *s, const td_series *se, int i);
 double plot_series_width(const td_series *se);
 void plot_set_dash(cairo_t *cr, const td_series *se, double lw);
 int plot_series_color(const td_panel *p, int j);
+double plot_legend_outside_bottom(cairo_t *cr, const pstate *s);
 double plot_digit_mid(cairo_t *cr);
 td_status plot_cairo_error(cairo_status_t cs, td_error *err);
 
@@ -97,5 +139,12 @@ td_status plot_cairo_error(cairo_status_t cs, td_error *err);
  * the data), and the legend drawn */
 double plot_legend_headroom(cairo_t *cr, const pstate *s);
 void plot_legend_draw(cairo_t *cr, const pstate *s);
+/* the legend's box where it will be drawn (x, y, w, h); its data cost: 0 when clear */
+bool plot_legend_box(cairo_t *cr, const pstate *s, double box[4], double *cost);
+/* the height of the legend laid out in rows above a data rectangle of width w */
+double plot_legend_outside_height(cairo_t *cr, const pstate *s, double w);
+/* the boxes of text inside the data rectangle (note, band labels, mark
+ * labels dropped inside) that the legend keeps clear of: x, y, w, h each */
+int plot_inner_text_boxes(cairo_t *cr, const pstate *s, double boxes[][4], int max);
 
 #endif

@@ -84,9 +84,16 @@ void td_plot_page_size(const td_figure *f, double *width_pt, double *height_pt)
         if (cols < 1 || cols > MAX_GRID)
             cols = 1;
     }
-    /* one panel is a 3:2 slide or column figure; stacked histories get
-     * shorter panels (3 rows: 480 x 570, each data area about 140 pt) */
-    double w = 480 + 200 * (cols - 1), h = 320 + 125 * (rows - 1);
+    /* a journal column for one column of panels, the page width for more;
+     * rows of panels about 0.7 times as high as wide (within 110 .. 180
+     * pt), the whole never above the page */
+    double w = cols == 1 ? TD_JOURNAL_SINGLE_PT : TD_JOURNAL_DOUBLE_PT;
+    double row = fmin(180, fmax(110, 0.7 * w / cols));
+    bool shared = f && f->share_x && rows > 1;
+    double h = rows * row - (shared ? (rows - 1) * 25 : 0);
+    if (f && plot_has_text(f->title))
+        h += 16;
+    h = fmin(h, TD_JOURNAL_MAX_HEIGHT_PT);
     if (f && plot_finite_pos(f->width_pt) && f->width_pt <= MAX_PAGE_PT)
         w = f->width_pt;
     if (f && plot_finite_pos(f->height_pt) && f->height_pt <= MAX_PAGE_PT)
@@ -141,6 +148,9 @@ td_status plot_validate(const td_figure *f, td_error *err)
         if (p->nseries < 0 || (p->nseries > 0 && !p->series))
             return td_fail(err, TD_ERR_INVALID, "panel %d: nseries is %d with series %s; give nseries >= 0 and "
                            "the series array", k + 1, p->nseries, p->series ? "set" : "NULL");
+        if (p->nbands < 0 || p->nbands > 4 || p->nmarks < 0 || p->nmarks > 8)
+            return td_fail(err, TD_ERR_INVALID, "panel %d: %d bands and %d marks; give 0 .. 4 bands and 0 .. 8 "
+                           "marks", k + 1, p->nbands, p->nmarks);
         td_status st;
         if ((st = check_axis(&p->x, k + 1, "x", err)) != TD_OK ||
             (st = check_axis(&p->y, k + 1, "y", err)) != TD_OK ||
@@ -151,6 +161,12 @@ td_status plot_validate(const td_figure *f, td_error *err)
             if (s->kind != TD_SERIES_LINE && s->kind != TD_SERIES_SCATTER && s->kind != TD_SERIES_STEM)
                 return td_fail(err, TD_ERR_INVALID, "panel %d, series %d: kind is %d; use TD_SERIES_LINE, "
                                "TD_SERIES_SCATTER or TD_SERIES_STEM", k + 1, j + 1, (int)s->kind);
+            if ((int)s->dash < TD_DASH_AUTO || s->dash > TD_DASH_DASHDOT)
+                return td_fail(err, TD_ERR_INVALID, "panel %d, series %d: dash is %d; use a td_dash (TD_DASH_AUTO "
+                               ".. TD_DASH_DASHDOT)", k + 1, j + 1, (int)s->dash);
+            if ((int)s->marker < TD_MARKER_AUTO || s->marker > TD_MARKER_RING)
+                return td_fail(err, TD_ERR_INVALID, "panel %d, series %d: marker is %d; use a td_marker "
+                               "(TD_MARKER_AUTO .. TD_MARKER_RING)", k + 1, j + 1, (int)s->marker);
             if (s->axis != 0 && s->axis != 1)
                 return td_fail(err, TD_ERR_INVALID, "panel %d, series %d: axis is %d; use 0 (left y axis) or 1 "
                                "(right y axis)", k + 1, j + 1, s->axis);
@@ -420,7 +436,7 @@ static void compute_ranges(const td_figure *f, pstate *ps, int cols, const doubl
     for (int k = 0; k < f->npanels; k++) {
         pstate *s = &ps[k];
         const td_panel *p = s->p;
-        if (s->fills)
+        if (s->fills || s->blank)
             continue;
         bool xlog = p->x.log;
         double elo = p->x.lo, ehi = p->x.hi;
@@ -428,13 +444,14 @@ static void compute_ranges(const td_figure *f, pstate *ps, int cols, const doubl
         if (f->share_x) {
             /* one x axis per column: the bottom panel's scale, the union of the data, explicit limits of any */
             int bottom = k;
-            while (bottom + cols < f->npanels)
-                bottom += cols;
+            for (int q = k + cols; q < f->npanels; q += cols)
+                if (!ps[q].blank)
+                    bottom = q;
             xlog = f->panels[bottom].x.log;
             xs.any = false;
             bool have_lo = false, have_hi = false;
             for (int q = s->col; q < f->npanels; q += cols) {
-                if (ps[q].fills)
+                if (ps[q].fills || ps[q].blank)
                     continue;
                 const td_panel *pq = &f->panels[q];
                 span sq = x_data(pq, xlog);
@@ -490,7 +507,146 @@ bool plot_has_text(const char *s)
     return s && *s;
 }
 
-static void panel_margins(cairo_t *cr, const td_figure *f, pstate *s, double est_h)
+/* the width a panel title may take in a cell cell_w wide: the cell less
+ * its pads and the tag */
+double plot_title_avail(const pstate *s, double cell_w)
+{
+    return fmax(20, cell_w - PAD - (s->tag[0] ? s->tag_w + 6 : 0));
+}
+
+/* markup break points: spaces outside braces and not ending a command
+ * (whose space is part of the text, "\mu m") */
+static bool break_ok(const char *t, size_t i)
+{
+    if (t[i] != ' ')
+        return false;
+    int depth = 0;
+    for (size_t k = 0; k < i; k++) {
+        if (t[k] == '\\' && t[k + 1]) {
+            k++;
+            continue;
+        }
+        depth += t[k] == '{' ? 1 : t[k] == '}' ? -1 : 0;
+    }
+    if (depth != 0)
+        return false;
+    size_t k = i;
+    while (k > 0 && ((t[k - 1] >= 'a' && t[k - 1] <= 'z') || (t[k - 1] >= 'A' && t[k - 1] <= 'Z')))
+        k--;
+    return !(k > 0 && t[k - 1] == '\\');
+}
+
+static double markup_w(cairo_t *cr, const char *t, double size)
+{
+    td_text_extent e;
+    td_text_measure(cr, t, size, &e);
+    return e.width;
+}
+
+/* t shortened at break points (or, for one long word, characters) until it
+ * fits with an ellipsis */
+static void ellipsize(cairo_t *cr, char *t, double size, double avail)
+{
+    static const char dots[] = "\xe2\x80\xa6";
+    if (markup_w(cr, t, size) <= avail)
+        return;
+    size_t n = strlen(t);
+    char buf[600];
+    while (n > 0) {
+        size_t cut = n;
+        while (cut > 0 && !break_ok(t, cut - 1))
+            cut--;
+        if (cut > 1)
+            n = cut - 1; /* before the space */
+        else {
+            n--;
+            while (n > 0 && ((unsigned char)t[n] & 0xc0) == 0x80)
+                n--;
+        }
+        snprintf(buf, sizeof buf, "%.*s%s", (int)n, t, dots);
+        if (markup_w(cr, buf, size) <= avail || n == 0)
+            break;
+    }
+    snprintf(t, 600, "%s", buf);
+}
+
+/* the title at its size if it fits, else at FS_TITLE_MIN, else on two
+ * lines at a break point, the second ellipsized if need be */
+void plot_title_layout(cairo_t *cr, pstate *s, double avail, int max_lines)
+{
+    const char *title = s->p->title;
+    s->title_lines = 0;
+    s->title_size = FS_PANEL_TITLE;
+    s->title_h = 0;
+    if (!plot_has_text(title) || max_lines < 1)
+        return;
+    s->title_lines = 1;
+    snprintf(s->title_text[0], sizeof s->title_text[0], "%s", title);
+    if (markup_w(cr, title, FS_PANEL_TITLE) > avail) {
+        s->title_size = FS_TITLE_MIN;
+        if (markup_w(cr, title, FS_TITLE_MIN) > avail) {
+            size_t n = strlen(title), best = 0;
+            if (max_lines >= 2)
+                for (size_t i = 1; i < n && i < sizeof s->title_text[0] - 1; i++)
+                    if (break_ok(title, i)) {
+                        snprintf(s->title_text[0], sizeof s->title_text[0], "%.*s", (int)i, title);
+                        if (markup_w(cr, s->title_text[0], FS_TITLE_MIN) <= avail)
+                            best = i;
+                        else
+                            break;
+                    }
+            if (best > 0) {
+                s->title_lines = 2;
+                snprintf(s->title_text[0], sizeof s->title_text[0], "%.*s", (int)best, title);
+                snprintf(s->title_text[1], sizeof s->title_text[1], "%s", title + best + 1);
+                ellipsize(cr, s->title_text[1], FS_TITLE_MIN, avail);
+            } else {
+                snprintf(s->title_text[0], sizeof s->title_text[0], "%s", title);
+                ellipsize(cr, s->title_text[0], FS_TITLE_MIN, avail);
+            }
+        }
+    }
+    s->title_h = plot_text_h(cr, "(Ag)", s->title_size);
+}
+
+/* mark labels in row 0 above the frame, else row 1, else inside the data */
+static void mark_layout(cairo_t *cr, pstate *s, double rw)
+{
+    const td_panel *p = s->p;
+    int nm = p->nmarks < 0 ? 0 : p->nmarks > 8 ? 8 : p->nmarks;
+    double end[2] = {-INFINITY, -INFINITY};
+    s->mark_rows = 0;
+    int order[8];
+    for (int m = 0; m < nm; m++)
+        order[m] = m;
+    for (int a = 1; a < nm; a++) /* by x: a few marks, insertion sort */
+        for (int b = a; b > 0 && p->mark[order[b]].x < p->mark[order[b - 1]].x; b--) {
+            int t = order[b];
+            order[b] = order[b - 1];
+            order[b - 1] = t;
+        }
+    for (int q = 0; q < nm; q++) {
+        int m = order[q];
+        double x = p->mark[m].x;
+        s->mark_row[m] = -2;
+        if (!plot_has_text(p->mark[m].label) || !plot_value_ok(x, s->x.log) || !plot_axis_has(&s->x, x))
+            continue;
+        double w = markup_w(cr, p->mark[m].label, FS_MARK);
+        double c = plot_frac(&s->x, x) * rw;
+        double lo = c - w / 2, hi = c + w / 2;
+        int row = -1;
+        for (int r = 0; r < 2 && row < 0; r++)
+            if (lo >= end[r] + 2) {
+                row = r;
+                end[r] = hi;
+            }
+        s->mark_row[m] = row;
+        if (row + 1 > s->mark_rows)
+            s->mark_rows = row + 1;
+    }
+}
+
+static void panel_margins(cairo_t *cr, const td_figure *f, pstate *s, double est_w, double est_h, double cell_w)
 {
     const td_panel *p = s->p;
     double ylab = plot_text_h(cr, s->y.text, FS_LABEL);
@@ -509,10 +665,21 @@ static void panel_margins(cairo_t *cr, const td_figure *f, pstate *s, double est
                              p->colorbar_map, false);
         s->mr = (s->has_y2 ? s->mr - PAD : 0) + CB_GAP + s->cb_w + PAD;
     }
+    /* above the frame, upwards: mark labels, a legend put outside, the tag and title */
+    mark_layout(cr, s, est_w);
+    plot_title_layout(cr, s, plot_title_avail(s, cell_w), 2);
+    double head = fmax(s->tag[0] ? s->tag_h : 0, s->title_lines > 0 ? s->title_lines * (s->title_h + 1.5) - 1.5 : 0);
+    double above = HEAD_GAP;
+    if (s->mark_rows > 0)
+        above += s->mark_rows * (plot_text_h(cr, "A", FS_MARK) + 1.5) + 1;
+    if (s->legend_outside) {
+        s->legend_out_h = plot_legend_outside_height(cr, s, est_w);
+        above += s->legend_out_h + HEAD_GAP;
+    }
+    if (head > 0)
+        above += head + PAD / 2;
     double half_label = (s->y.label_asc + s->y.label_desc) / 2 + 1;
-    s->mt = fmax(PAD * 0.75, half_label + 2);
-    if (plot_has_text(p->title))
-        s->mt = PAD * 0.75 + plot_text_h(cr, p->title, FS_PANEL_TITLE) + 7;
+    s->mt = fmax(fmax(PAD * 0.75, half_label + 2), head > 0 || s->mark_rows > 0 || s->legend_outside ? above : 0);
     if (s->x_labels) {
         double xlab = plot_text_h(cr, s->x.text, FS_LABEL);
         s->mb = TICK_LEN + TICK_GAP + s->x.label_asc + s->x.label_desc + (xlab > 0 ? LABEL_GAP + xlab : 0) + PAD;
@@ -528,7 +695,7 @@ static void place(const td_figure *f, pstate *ps, int rows, int cols, double x0,
     bool colset[MAX_GRID] = {false}, rowset[MAX_GRID] = {false};
     for (int k = 0; k < f->npanels; k++) {
         pstate *s = &ps[k];
-        if (s->fills)
+        if (s->fills || s->blank)
             continue;
         ml[s->col] = fmax(ml[s->col], s->ml);
         mr[s->col] = fmax(mr[s->col], s->mr);
@@ -599,13 +766,17 @@ void plot_layout_pass(cairo_t *cr, const td_figure *f, pstate *ps, int rows, int
     compute_ranges(f, ps, cols, lx, ly);
     for (int k = 0; k < f->npanels; k++) {
         pstate *s = &ps[k];
-        if (s->fills)
+        if (s->blank)
             continue;
+        if (s->fills) {
+            plot_title_layout(cr, s, plot_title_avail(s, width / cols), 2);
+            continue;
+        }
         plot_fit_ticks(cr, &s->x, lx[k], true, s->p->x.label);
         plot_fit_ticks(cr, &s->y, ly[k], false, s->p->y.label);
         if (s->has_y2)
             plot_fit_ticks(cr, &s->y2, ly[k], false, s->p->y2.label);
-        panel_margins(cr, f, s, ly[k]);
+        panel_margins(cr, f, s, lx[k], ly[k], width / cols);
     }
     place(f, ps, rows, cols, 0, top, width, height - top);
 }

@@ -11,21 +11,51 @@
 #define GX 64
 #define GY 48
 
+#define LEGEND_MAX 64
+#define LG_PAD 4.0
+#define LG_SAMPLE 18.0
+#define LG_GAP 4.0
+#define LG_ROW (FS_LEGEND * 1.4)
+#define LG_INSET 4.0
+#define LG_SPACING 8.0 /* between entries of a legend laid out in rows */
+#define TEXT_WEIGHT 100000 /* an occupancy cell under text: never covered */
+
+/* the sample's length: at least two periods of the longest dash pattern */
+static double sample_len(const pstate *s, const int *idx, int n)
+{
+    double len = LG_SAMPLE;
+    for (int k = 0; k < n; k++) {
+        const td_series *se = &s->p->series[idx[k]];
+        double d[4];
+        int nd;
+        if (se->kind == TD_SERIES_LINE)
+            len = fmax(len, 2 * plot_dash_pattern(se, fmin(plot_series_width(se), 2), d, &nd) + 1);
+    }
+    return fmin(len, 40);
+}
+
 static void legend_sample(cairo_t *cr, const td_series *se, double x, double y, double len)
 {
     double lw = plot_series_width(se);
     switch (se->kind) {
-    case TD_SERIES_SCATTER:
-        cairo_arc(cr, x + len / 2, y, fmax(lw / 2, 1.6), 0, 2 * M_PI);
-        cairo_fill(cr);
+    case TD_SERIES_SCATTER: {
+        td_marker m = plot_series_marker(se);
+        double d = fmax(lw, 3.6);
+        plot_marker_path(cr, m, x + len / 2, y, d);
+        if (plot_marker_stroked(m)) {
+            cairo_set_line_width(cr, plot_marker_line(d));
+            cairo_stroke(cr);
+        } else
+            cairo_fill(cr);
         break;
+    }
     case TD_SERIES_STEM:
         cairo_set_line_width(cr, lw);
         cairo_set_dash(cr, NULL, 0, 0);
-        cairo_move_to(cr, x + len / 2, y + 4);
-        cairo_line_to(cr, x + len / 2, y - 3);
+        cairo_move_to(cr, x + len / 2, y + 3.5);
+        cairo_line_to(cr, x + len / 2, y - 2.5);
         cairo_stroke(cr);
-        cairo_arc(cr, x + len / 2, y - 3, lw + 0.8, 0, 2 * M_PI);
+        cairo_arc(cr, x + len / 2, y - 2.5, lw + 0.7, 0, 2 * M_PI);
         cairo_fill(cr);
         break;
     case TD_SERIES_LINE:
@@ -36,6 +66,16 @@ static void legend_sample(cairo_t *cr, const td_series *se, double x, double y, 
         cairo_line_to(cr, x + len, y);
         cairo_stroke(cr);
         cairo_set_dash(cr, NULL, 0, 0);
+        if (se->marker != TD_MARKER_AUTO) {
+            td_marker m = plot_series_marker(se);
+            double d = fmax(3.2, 2.6 * fmin(lw, 2));
+            plot_marker_path(cr, m, x + len / 2, y, d);
+            if (plot_marker_stroked(m)) {
+                cairo_set_line_width(cr, plot_marker_line(d));
+                cairo_stroke(cr);
+            } else
+                cairo_fill(cr);
+        }
         break;
     }
 }
@@ -70,7 +110,6 @@ static void occ_segment(occupancy *o, double au, double aw, double bu, double bw
 
 static void occ_build(occupancy *o, const pstate *s)
 {
-    memset(o->cells, 0, GX * GY * sizeof *o->cells);
     const td_panel *p = s->p;
     for (int j = 0; j < p->nseries; j++) {
         const td_series *se = &p->series[j];
@@ -106,6 +145,21 @@ static void occ_build(occupancy *o, const pstate *s)
     }
 }
 
+static void occ_text(occupancy *o, cairo_t *cr, const pstate *s)
+{
+    double b[16][4];
+    int n = plot_inner_text_boxes(cr, s, b, 16);
+    for (int k = 0; k < n; k++) {
+        double u0 = (b[k][0] - s->rx) / s->rw, u1 = (b[k][0] + b[k][2] - s->rx) / s->rw;
+        double w1 = (s->ry + s->rh - b[k][1]) / s->rh, w0 = (s->ry + s->rh - b[k][1] - b[k][3]) / s->rh;
+        int i0 = (int)floor(plot_clampd(u0, 0, 1) * GX), i1 = (int)ceil(plot_clampd(u1, 0, 1) * GX);
+        int j0 = (int)floor(plot_clampd(w0, 0, 1) * GY), j1 = (int)ceil(plot_clampd(w1, 0, 1) * GY);
+        for (int j = j0; j < j1 && j < GY; j++)
+            for (int i = i0; i < i1 && i < GX; i++)
+                o->cells[j * GX + i] += TEXT_WEIGHT;
+    }
+}
+
 static double box_cost(const occupancy *o, const pstate *s, double bx, double by, double bw, double bh)
 {
     /* the cells under the box, and a rim around it */
@@ -121,18 +175,22 @@ static double box_cost(const occupancy *o, const pstate *s, double bx, double by
     return cost;
 }
 
-#define LEGEND_MAX 64
-#define LG_PAD 5.0
-#define LG_SAMPLE 18.0
-#define LG_GAP 5.0
-#define LG_ROW (FS_LEGEND * 1.42)
-#define LG_INSET 6.0
 
 typedef struct {
     int idx[LEGEND_MAX], n;
     double x, y, w, h;
     double cost; /* data cells under the box where it goes */
+    double sample;
 } legend_box;
+
+static int legend_entries(const td_panel *p, int *idx)
+{
+    int n = 0;
+    for (int j = 0; j < p->nseries && n < LEGEND_MAX; j++)
+        if (plot_has_text(p->series[j].label))
+            idx[n++] = j;
+    return n;
+}
 
 /* the entries, the box size, and the place among the corners and the top
  * and bottom edges that covers the least data (a tie keeps the earlier) */
@@ -140,24 +198,23 @@ static bool legend_place(cairo_t *cr, const pstate *s, const occupancy *o, legen
 {
     const td_panel *p = s->p;
     double maxw = 0;
-    g->n = 0;
-    for (int j = 0; j < p->nseries && g->n < LEGEND_MAX; j++)
-        if (plot_has_text(p->series[j].label)) {
-            td_text_extent e;
-            td_text_measure(cr, p->series[j].label, FS_LEGEND, &e);
-            maxw = fmax(maxw, e.width);
-            g->idx[g->n++] = j;
-        }
+    g->n = legend_entries(p, g->idx);
     if (g->n == 0)
         return false;
+    g->sample = sample_len(s, g->idx, g->n);
+    for (int k = 0; k < g->n; k++) {
+        td_text_extent e;
+        td_text_measure(cr, p->series[g->idx[k]].label, FS_LEGEND, &e);
+        maxw = fmax(maxw, e.width);
+    }
     /* only as many entries as fit in the data area */
     int fit = (int)((s->rh - 2 * LG_INSET - 2 * LG_PAD + (LG_ROW - FS_LEGEND)) / LG_ROW);
     if (fit < 1)
         fit = 1;
     if (g->n > fit)
         g->n = fit;
-    maxw = fmin(maxw, fmax(40, s->rw - 2 * LG_INSET - 2 * LG_PAD - LG_SAMPLE - LG_GAP));
-    g->w = 2 * LG_PAD + LG_SAMPLE + LG_GAP + maxw;
+    maxw = fmin(maxw, fmax(40, s->rw - 2 * LG_INSET - 2 * LG_PAD - g->sample - LG_GAP));
+    g->w = 2 * LG_PAD + g->sample + LG_GAP + maxw;
     g->h = 2 * (LG_PAD - 1.5) + g->n * LG_ROW;
     static const double along[10][2] = {{1, 0},   {0, 0},    {1, 1},    {0, 1},    {0.5, 0},
                                         {0.5, 1}, {0.25, 0}, {0.75, 0}, {0.25, 1}, {0.75, 1}};
@@ -195,37 +252,124 @@ static void draw_legend(cairo_t *cr, const pstate *s, const legend_box *g)
         td_plot_color(plot_series_color(p, g->idx[k]), rgb);
         plot_set_rgb(cr, rgb);
         double yc = g->y + LG_PAD - 1.5 + LG_ROW * (k + 0.5);
-        legend_sample(cr, se, g->x + LG_PAD, yc, LG_SAMPLE);
+        legend_sample(cr, se, g->x + LG_PAD, yc, g->sample);
         cairo_set_source_rgb(cr, 0, 0, 0);
         cairo_save(cr);
         cairo_rectangle(cr, g->x, g->y, g->w - LG_PAD / 2, g->h);
         cairo_clip(cr);
-        td_text_draw(cr, se->label, FS_LEGEND, g->x + LG_PAD + LG_SAMPLE + LG_GAP, yc + mid, 0, 0,
+        td_text_draw(cr, se->label, FS_LEGEND, g->x + LG_PAD + g->sample + LG_GAP, yc + mid, 0, 0,
                      TD_TEXT_BASELINE);
         cairo_restore(cr);
     }
     cairo_restore(cr);
 }
 
+static void occ_init(occupancy *o, cairo_t *cr, const pstate *s)
+{
+    o->cells = calloc(GX * GY, sizeof(int));
+    if (!o->cells)
+        return;
+    occ_build(o, s);
+    occ_text(o, cr, s);
+}
+
 double plot_legend_headroom(cairo_t *cr, const pstate *s)
 {
-    occupancy o = {calloc(GX * GY, sizeof(int))};
+    occupancy o;
+    occ_init(&o, cr, s);
     if (!o.cells)
         return 0;
-    occ_build(&o, s);
     legend_box g;
     double headroom = 0;
     if (legend_place(cr, s, &o, &g) && g.cost > 0)
-        headroom = fmin(0.4, (g.h + LG_INSET + 4) / s->rh);
+        headroom = (g.h + LG_INSET + 4) / s->rh;
     free(o.cells);
     return headroom;
 }
 
+bool plot_legend_box(cairo_t *cr, const pstate *s, double box[4], double *cost)
+{
+    occupancy o;
+    occ_init(&o, cr, s);
+    legend_box g;
+    bool ok = legend_place(cr, s, &o, &g);
+    if (ok) {
+        box[0] = g.x;
+        box[1] = g.y;
+        box[2] = g.w;
+        box[3] = g.h;
+        *cost = o.cells ? g.cost : 0;
+    }
+    free(o.cells);
+    return ok;
+}
+
+/* The legend in rows above the data, entries side by side: the entry
+ * widths, and the rows they take within w (at least one entry a row). */
+static int outside_rows(cairo_t *cr, const pstate *s, double w, const int *idx, int n, double sample, double *ew)
+{
+    int rows = n > 0 ? 1 : 0;
+    double x = 0;
+    for (int k = 0; k < n; k++) {
+        td_text_extent e;
+        td_text_measure(cr, s->p->series[idx[k]].label, FS_LEGEND, &e);
+        ew[k] = sample + LG_GAP + e.width;
+        if (x > 0 && x + ew[k] > w) {
+            rows++;
+            x = 0;
+        }
+        x += ew[k] + LG_SPACING;
+    }
+    return rows;
+}
+
+double plot_legend_outside_height(cairo_t *cr, const pstate *s, double w)
+{
+    int idx[LEGEND_MAX] = {0};
+    double ew[LEGEND_MAX];
+    int n = legend_entries(s->p, idx);
+    int rows = outside_rows(cr, s, w, idx, n, sample_len(s, idx, n), ew);
+    return rows * LG_ROW;
+}
+
+static void draw_outside(cairo_t *cr, const pstate *s)
+{
+    int idx[LEGEND_MAX] = {0};
+    double ew[LEGEND_MAX];
+    int n = legend_entries(s->p, idx);
+    double sample = sample_len(s, idx, n);
+    int rows = outside_rows(cr, s, s->rw, idx, n, sample, ew);
+    double bottom = plot_legend_outside_bottom(cr, s);
+    double top = bottom - rows * LG_ROW, mid = plot_digit_mid(cr);
+    double x = 0;
+    int row = 0;
+    cairo_save(cr);
+    for (int k = 0; k < n; k++) {
+        if (x > 0 && x + ew[k] > s->rw) {
+            row++;
+            x = 0;
+        }
+        const td_series *se = &s->p->series[idx[k]];
+        double yc = top + LG_ROW * (row + 0.5), x0 = s->rx + x;
+        double rgb[3];
+        td_plot_color(plot_series_color(s->p, idx[k]), rgb);
+        plot_set_rgb(cr, rgb);
+        legend_sample(cr, se, x0, yc, sample);
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        td_text_draw(cr, se->label, FS_LEGEND, x0 + sample + LG_GAP, yc + mid, 0, 0, TD_TEXT_BASELINE);
+        x += ew[k] + LG_SPACING;
+    }
+    cairo_restore(cr);
+}
+
 void plot_legend_draw(cairo_t *cr, const pstate *s)
 {
-    occupancy o = {calloc(GX * GY, sizeof(int))}; /* without it the legend goes top right */
-    if (o.cells)
-        occ_build(&o, s);
+    if (s->legend_outside) {
+        draw_outside(cr, s);
+        return;
+    }
+    occupancy o;
+    occ_init(&o, cr, s); /* without it the legend goes top right */
     legend_box g;
     if (legend_place(cr, s, &o, &g))
         draw_legend(cr, s, &g);

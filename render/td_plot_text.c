@@ -2,7 +2,7 @@
  * a script depth (size) and baseline shift, then measured and shown with
  * Cairo's toy text API. Labels are short, so the parse lives on the stack
  * and is simply redone for each measure and draw. */
-#include "td_plot.h"
+#include "td_plot_internal.h"
 
 #include <math.h>
 #include <string.h>
@@ -247,10 +247,54 @@ static void parse(const char *text, markup *m)
 
 /* ---- measuring and drawing ---- */
 
-static void select_font(cairo_t *cr, double size)
+static void select_font(cairo_t *cr, double size, bool bold)
 {
-    cairo_select_font_face(cr, font_family, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_select_font_face(cr, font_family, CAIRO_FONT_SLANT_NORMAL,
+                           bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
     cairo_set_font_size(cr, size);
+}
+
+/* td_plot_text_bounds hangs a plot_ink on the context: every text drawn
+ * then adds its ink, in device space, to it */
+static const cairo_user_data_key_t ink_key;
+
+void plot_ink_begin(cairo_t *cr, plot_ink *ink)
+{
+    ink->any = false;
+    ink->box[0] = ink->box[1] = ink->box[2] = ink->box[3] = 0;
+    cairo_set_user_data(cr, &ink_key, ink, NULL);
+}
+
+void plot_ink_end(cairo_t *cr)
+{
+    cairo_set_user_data(cr, &ink_key, NULL, NULL);
+}
+
+static void ink_add(cairo_t *cr, const cairo_text_extents_t *te, double x, double y)
+{
+    plot_ink *ink = cairo_get_user_data(cr, &ink_key);
+    if (!ink || !(te->width > 0 && te->height > 0))
+        return;
+    double cx[4] = {x + te->x_bearing, x + te->x_bearing + te->width, x + te->x_bearing,
+                    x + te->x_bearing + te->width};
+    double cy[4] = {y + te->y_bearing, y + te->y_bearing, y + te->y_bearing + te->height,
+                    y + te->y_bearing + te->height};
+    for (int i = 0; i < 4; i++) {
+        double dx = cx[i], dy = cy[i];
+        cairo_user_to_device(cr, &dx, &dy);
+        if (!isfinite(dx) || !isfinite(dy))
+            continue;
+        if (!ink->any) {
+            ink->box[0] = ink->box[2] = dx;
+            ink->box[1] = ink->box[3] = dy;
+            ink->any = true;
+        } else {
+            ink->box[0] = fmin(ink->box[0], dx);
+            ink->box[1] = fmin(ink->box[1], dy);
+            ink->box[2] = fmax(ink->box[2], dx);
+            ink->box[3] = fmax(ink->box[3], dy);
+        }
+    }
 }
 
 static bool usable_size(double size_pt)
@@ -259,14 +303,14 @@ static bool usable_size(double size_pt)
 }
 
 /* Advances and ink of each run; returns the total advance. */
-static double layout(cairo_t *cr, const markup *m, double size, double *adv, td_text_extent *e)
+static double layout(cairo_t *cr, const markup *m, double size, bool bold, double *adv, td_text_extent *e)
 {
     double x = 0, top = 0, bottom = 0;
     bool ink = false;
     for (int i = 0; i < m->nruns; i++) {
         const run *r = &m->runs[i];
         double rs = size * pow(SCRIPT_SCALE, r->depth);
-        select_font(cr, rs);
+        select_font(cr, rs, bold);
         cairo_text_extents_t te;
         cairo_text_extents(cr, m->pool + r->start, &te);
         adv[i] = isfinite(te.x_advance) ? te.x_advance : 0;
@@ -287,7 +331,7 @@ static double layout(cairo_t *cr, const markup *m, double size, double *adv, td_
     return x;
 }
 
-void td_text_measure(cairo_t *cr, const char *markup_text, double size_pt, td_text_extent *e)
+static void measure(cairo_t *cr, const char *markup_text, double size_pt, bool bold, td_text_extent *e)
 {
     e->width = e->ascent = e->descent = 0;
     if (!cr || !markup_text || !*markup_text || !usable_size(size_pt))
@@ -296,12 +340,22 @@ void td_text_measure(cairo_t *cr, const char *markup_text, double size_pt, td_te
     parse(markup_text, &m);
     double adv[MAX_RUNS];
     cairo_save(cr);
-    layout(cr, &m, size_pt, adv, e);
+    layout(cr, &m, size_pt, bold, adv, e);
     cairo_restore(cr);
 }
 
-void td_text_draw(cairo_t *cr, const char *markup_text, double size_pt, double x, double y, double angle_rad,
-                  double halign, td_text_valign valign)
+void td_text_measure(cairo_t *cr, const char *markup_text, double size_pt, td_text_extent *e)
+{
+    measure(cr, markup_text, size_pt, false, e);
+}
+
+void plot_text_measure_bold(cairo_t *cr, const char *markup_text, double size_pt, td_text_extent *e)
+{
+    measure(cr, markup_text, size_pt, true, e);
+}
+
+static void draw(cairo_t *cr, const char *markup_text, double size_pt, double x, double y, double angle_rad,
+                 double halign, td_text_valign valign, bool bold)
 {
     if (!cr || !markup_text || !*markup_text || !usable_size(size_pt) || !isfinite(x) || !isfinite(y))
         return;
@@ -316,7 +370,7 @@ void td_text_draw(cairo_t *cr, const char *markup_text, double size_pt, double x
     double adv[MAX_RUNS];
     td_text_extent e;
     cairo_save(cr);
-    layout(cr, &m, size_pt, adv, &e);
+    layout(cr, &m, size_pt, bold, adv, &e);
     double base;
     switch (valign) {
     case TD_TEXT_TOP: base = e.ascent; break;
@@ -331,13 +385,31 @@ void td_text_draw(cairo_t *cr, const char *markup_text, double size_pt, double x
     double pen = -halign * e.width;
     for (int i = 0; i < m.nruns; i++) {
         const run *r = &m.runs[i];
-        select_font(cr, size_pt * pow(SCRIPT_SCALE, r->depth));
-        cairo_move_to(cr, pen, base - r->shift * size_pt);
+        select_font(cr, size_pt * pow(SCRIPT_SCALE, r->depth), bold);
+        double by = base - r->shift * size_pt;
+        if (cairo_get_user_data(cr, &ink_key)) {
+            cairo_text_extents_t te;
+            cairo_text_extents(cr, m.pool + r->start, &te);
+            ink_add(cr, &te, pen, by);
+        }
+        cairo_move_to(cr, pen, by);
         cairo_show_text(cr, m.pool + r->start);
         pen += adv[i];
     }
     cairo_new_path(cr);
     cairo_restore(cr);
+}
+
+void td_text_draw(cairo_t *cr, const char *markup_text, double size_pt, double x, double y, double angle_rad,
+                  double halign, td_text_valign valign)
+{
+    draw(cr, markup_text, size_pt, x, y, angle_rad, halign, valign, false);
+}
+
+void plot_text_draw_bold(cairo_t *cr, const char *markup_text, double size_pt, double x, double y,
+                         double halign, td_text_valign valign)
+{
+    draw(cr, markup_text, size_pt, x, y, 0, halign, valign, true);
 }
 
 /* ---- flattened text ---- */

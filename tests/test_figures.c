@@ -114,11 +114,19 @@ static void every_figure_as_png(void **state)
         cairo_surface_t *img = cairo_image_surface_create_from_png(done[i].path);
         if (cairo_surface_status(img) != CAIRO_STATUS_SUCCESS)
             fail_msg("%s does not decode", done[i].path);
-        /* the page sizes in points at 100 dpi: 480 x 320 by default, larger for
-         * stacked or side-by-side panels and the 3-D views (640 x 480) */
+        /* the journal's sizes at 100 dpi: 84 or 174 mm wide, at most 234 mm
+         * high. The engine's default page (width_pt 0) always has a journal
+         * width, so another width is a figure's own page size, reported
+         * until every figure is converted; a journal width with a height
+         * above the page is wrong whoever chose it. */
         int w = cairo_image_surface_get_width(img), h = cairo_image_surface_get_height(img);
-        if (w < 480 * 100 / 72 - 1 || h < 320 * 100 / 72 - 1 || w > 1400 || h > 1000)
-            fail_msg("%s: %d x %d pixels", name, w, h);
+        long single = lround(TD_JOURNAL_SINGLE_PT * 100 / 72), dbl = lround(TD_JOURNAL_DOUBLE_PT * 100 / 72);
+        long max_h = lround(TD_JOURNAL_MAX_HEIGHT_PT * 100 / 72);
+        bool journal_w = labs(w - single) <= 1 || labs(w - dbl) <= 1;
+        if (!journal_w || h > max_h)
+            print_message("# not at a journal size: %s, %d x %d pixels\n", name, w, h);
+        if (journal_w && (h > max_h || h < 100 * 100 / 72))
+            fail_msg("%s: %d x %d pixels; at most %ld high", name, w, h, max_h);
         int colors;
         double ink;
         histogram(img, &colors, &ink);

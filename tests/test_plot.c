@@ -1250,7 +1250,7 @@ static void test_invalid_figures(void **state)
     snprintf(file, sizeof file, "%s/f.png", dir);
     assert_int_equal(td_plot_save(&f, file, TD_FORMAT_PNG, -72, false, &err), TD_ERR_INVALID);
     assert_int_equal(td_plot_save(&f, file, TD_FORMAT_PNG, NAN, false, &err), TD_ERR_INVALID);
-    assert_int_equal(td_plot_save(&f, file, TD_FORMAT_PNG, 9000, false, &err), TD_ERR_INVALID);
+    assert_int_equal(td_plot_save(&f, file, TD_FORMAT_PNG, 10000, false, &err), TD_ERR_INVALID); /* 33056 px wide */
     assert_non_null(strstr(err.msg, "pixels"));
     assert_false(exists(file));
     assert_int_equal(tmp_count(&scratch_dir), 0);
@@ -1482,7 +1482,7 @@ static void test_clipping_and_breaks(void **state)
     int x0, y0, x1, y1;
     long n = colour_box(img, 0, 114, 178, 20, &x0, &y0, &x1, &y1);
     assert_true(n > 100);
-    assert_true(x0 > 20 && x1 < 600 - 20 && y0 > 10 && y1 < 400 - 10);
+    assert_true(x0 > 20 && x1 < 600 - 10 && y0 > 6 && y1 < 400 - 10); /* the margins are a few pt */
     cairo_surface_destroy(img);
 
     /* a NaN breaks the line: 0..4 and 6..10 drawn, nothing in between */
@@ -1674,19 +1674,31 @@ static void test_shared_x(void **state)
 static void test_page_size(void **state)
 {
     (void)state;
-    td_panel p[3] = {{0}};
+    td_panel p[6] = {{0}};
     td_figure f = {.panels = p, .npanels = 1};
     double w, h;
+    /* one column of panels: 84 mm = 238.1 pt; two columns: 174 mm = 493.2 pt */
     td_plot_page_size(&f, &w, &h);
-    assert_true(w == 480 && h == 320);
+    assert_true(fabs(w - 84 / 25.4 * 72) < 1e-9);
+    assert_true(h > 100 && h < w);
     f.npanels = 3; /* stacked: taller, same width */
+    double h1 = h;
     td_plot_page_size(&f, &w, &h);
-    assert_true(w == 480 && h > 480);
+    assert_true(fabs(w - 84 / 25.4 * 72) < 1e-9 && h > 2 * h1);
+    f.npanels = 6; /* 3 x 2 */
+    f.cols = 2;
+    td_plot_page_size(&f, &w, &h);
+    assert_true(fabs(w - 174 / 25.4 * 72) < 1e-9);
+    assert_true(h <= 234 / 25.4 * 72 + 1e-9);
+    f.cols = 1; /* six stacked rows would be taller than the page: capped */
+    td_plot_page_size(&f, &w, &h);
+    assert_true(fabs(h - 234 / 25.4 * 72) < 1e-9);
     f.width_pt = 252;
+    f.height_pt = 700;
     td_plot_page_size(&f, &w, &h);
-    assert_true(w == 252 && h > 480);
+    assert_true(w == 252 && h == 700);
     td_plot_page_size(NULL, &w, &h);
-    assert_true(w == 480 && h == 320);
+    assert_true(fabs(w - TD_JOURNAL_SINGLE_PT) < 1e-9 && h < w);
 }
 
 int main(void)
