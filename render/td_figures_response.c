@@ -54,6 +54,9 @@ int response_orbit_samples(const td_study *s, int model)
 /* CSV names (x_<tag>); the conventional model is the reference */
 static const char *const model_tag[] = {"conventional", "stiffness", "normal_damping", "tangential_damping",
                                         "enhanced"};
+/* in a panel's tag, beside its letter */
+static const char *const model_short[] = {"conventional", "film stiffness", "normal damping", "tangential damping",
+                                          "enhanced"};
 /* Okabe-Ito indices: black for the reference, a colour of its own per film case */
 static const int model_color[] = {6, 0, 1, 2, 3};
 #define TRANSIENT_COLOR 5 /* sky blue: light in greyscale too */
@@ -137,7 +140,7 @@ static void number_markup(double v, char *buf, size_t size)
     if (e >= -2 && e <= 2)
         snprintf(buf, size, "%.*f", e >= 1 ? 0 : 1 - e, v);
     else
-        snprintf(buf, size, "%.1f\\times 10^{%d}", m, e);
+        snprintf(buf, size, "%.1f\\times{}10^{%d}", m, e);
 }
 
 /* ---- panels ---- */
@@ -170,8 +173,11 @@ static void history_panel(builder *b, td_panel *p, const int *models, int nmodel
     }
 }
 
-/* model minus conventional, sample by sample, over the history window */
-static void delta_panel(builder *b, td_panel *p, int model, history_kind k, bool *interpolated)
+/* Model minus conventional, sample by sample, over the history window;
+ * the tag says its largest size (a note inside would cover the transient's
+ * peaks, which reach the top of the panel). letter: "(f)". The model is
+ * the one of the legend in (a); a tag naming it does not fit a cell. */
+static void delta_panel(builder *b, td_panel *p, int model, history_kind k, const char *letter, bool *interpolated)
 {
     const td_record *c = &b->s->run[CONVENTIONAL].rec;
     int n = history_samples(c);
@@ -196,8 +202,8 @@ static void delta_panel(builder *b, td_panel *p, int model, history_kind k, bool
     se->unit = delta_unit[k];
     char num[64];
     number_markup(big, num, sizeof num);
-    snprintf(b->title[k_panel], sizeof b->title[k_panel], "max |%s| = %s", delta_label[k], num);
-    p->note = b->title[k_panel];
+    snprintf(b->title[k_panel], sizeof b->title[k_panel], "%s max |%s| = %s", letter, delta_label[k], num);
+    p->tag = b->title[k_panel];
 }
 
 /* One steady period per model (n mesh periods for a period-n orbit), thin
@@ -230,24 +236,38 @@ static void phase_panel(builder *b, td_panel *p, const int *models, int nmodels,
     }
 }
 
-/* the detected periods, "conventional: period 1, film stiffness: period 2" */
-static void period_note(builder *b, td_panel *p, const int *models, int nmodels)
+/* The detected periods in the panel's tag, above the frame where it
+ * covers no point: "(e) period 1, both models", "(e) period 1
+ * (conventional), 2 (normal damping)", "(d) steady orbit: period 1";
+ * letter NULL for a figure of one panel. */
+static void period_tag(builder *b, td_panel *p, const int *models, int nmodels, const char *letter, const char *what)
 {
     int k_panel = (int)(p - b->panel);
-    char *note = b->title[k_panel];
-    size_t size = sizeof b->title[k_panel], used = 0;
-    note[0] = 0;
-    for (int j = 0; j < nmodels && used < size; j++) {
-        int m = models[j], per = b->s->run[m].steady.period;
-        int w = per > 0 ? snprintf(note + used, size - used, "%s%s%s: period %d", j ? ", " : "",
-                                   nmodels > 1 ? model_label[m] : "", nmodels > 1 ? "" : "steady state", per)
-                        : snprintf(note + used, size - used, "%s%s: no period found", j ? ", " : "",
-                                   nmodels > 1 ? model_label[m] : "steady state");
-        if (w < 0)
-            break;
-        used += (size_t)w;
-    }
-    p->note = note;
+    char *tag = b->title[k_panel];
+    size_t size = sizeof b->title[k_panel];
+    int first = b->s->run[models[0]].steady.period;
+    bool same = true;
+    for (int j = 1; j < nmodels; j++)
+        same = same && b->s->run[models[j]].steady.period == first;
+    int used = snprintf(tag, size, "%s%s%s", letter ? letter : "", letter ? " " : "", what ? what : "");
+    if (same) {
+        const char *both = nmodels > 1 ? ", both models" : "";
+        if (first > 0)
+            snprintf(tag + used, size - (size_t)used, "period %d%s", first, both);
+        else
+            snprintf(tag + used, size - (size_t)used, "no period found%s", both);
+    } else
+        for (int j = 0; j < nmodels && used >= 0 && (size_t)used < size; j++) {
+            int per = b->s->run[models[j]].steady.period, w;
+            const char *sep = j ? ", " : "";
+            if (per > 0)
+                w = snprintf(tag + used, size - (size_t)used, "%s%s%d (%s)", sep, j ? "" : "period ", per,
+                             model_short[models[j]]);
+            else
+                w = snprintf(tag + used, size - (size_t)used, "%sno period found (%s)", sep, model_short[models[j]]);
+            used = w < 0 ? -1 : used + w;
+        }
+    p->tag = tag;
 }
 
 /* The limits of a Poincare panel, the same for every model in it: the box
@@ -256,6 +276,7 @@ static void period_note(builder *b, td_panel *p, const int *models, int nmodels)
  * like 1e-4 against the motion and not like a spread; widened so that no
  * marker of size up to marker_pt is cut by the frame. */
 #define POINCARE_MIN_SPAN 0.02
+#define POINCARE_AIR 0.06 /* of the axis, each side: the points clear of the frame */
 void response_poincare_limits(builder *b, td_panel *p, const int *models, int nmodels, double marker_pt)
 {
     double box[2][2] = {{INFINITY, -INFINITY}, {INFINITY, -INFINITY}};
@@ -297,7 +318,7 @@ void response_poincare_limits(builder *b, td_panel *p, const int *models, int nm
             min_span = 1e-3;
         span = fmax(span, min_span);
         /* the markers' half size plus a point of air, as a share of the data area */
-        double frac = fmin(0.3, (0.5 * marker_pt + 1.5) / area[a]);
+        double frac = fmin(0.3, (0.5 * marker_pt + 1.5) / area[a] + POINCARE_AIR);
         double total = span / (1.0 - 2.0 * frac), mid = 0.5 * (box[a][0] + box[a][1]);
         axis[a]->lo = mid - 0.5 * total;
         axis[a]->hi = mid + 0.5 * total;
@@ -311,7 +332,8 @@ void response_poincare_limits(builder *b, td_panel *p, const int *models, int nm
 /* The steady points of each model, the conventional larger and filled
  * underneath, a film case's as rings on top; the transient points, when
  * asked for, small and light. */
-static void poincare_panel(builder *b, td_panel *p, const int *models, int nmodels, bool with_transient)
+static void poincare_panel(builder *b, td_panel *p, const int *models, int nmodels, bool with_transient,
+                           const char *letter)
 {
     int k_panel = (int)(p - b->panel);
     for (int j = 0; j < nmodels && with_transient; j++) {
@@ -340,7 +362,7 @@ static void poincare_panel(builder *b, td_panel *p, const int *models, int nmode
         se->marker = m == CONVENTIONAL ? TD_MARKER_CIRCLE : TD_MARKER_RING;
         se->unit = history_unit[HIST_V];
     }
-    period_note(b, p, models, nmodels);
+    period_tag(b, p, models, nmodels, letter, nmodels > 1 ? NULL : "steady state: ");
     response_poincare_limits(b, p, models, nmodels, MARKER_REFERENCE);
 }
 
@@ -373,20 +395,30 @@ td_status fig_conventional_a(builder *b)
     return fig_history(b, HIST_A, "Conventional model: acceleration");
 }
 
-td_status fig_conventional_phase(builder *b)
+static td_status conventional_phase(builder *b, const char *letter)
 {
     td_panel *p = add_panel(b, "Conventional model: phase plane", "x = DTE / b", "v = dx/dt");
     phase_panel(b, p, conventional_only, 1, true);
-    period_note(b, p, conventional_only, 1);
+    period_tag(b, p, conventional_only, 1, letter, "steady orbit: ");
     return TD_OK;
+}
+
+static td_status conventional_poincare(builder *b, const char *letter)
+{
+    td_panel *p = add_panel(b, "Conventional model: Poincar\xc3\xa9 map (one point per mesh period)", "x = DTE / b",
+                            "v = dx/dt");
+    poincare_panel(b, p, conventional_only, 1, true, letter);
+    return TD_OK;
+}
+
+td_status fig_conventional_phase(builder *b)
+{
+    return conventional_phase(b, NULL);
 }
 
 td_status fig_conventional_poincare(builder *b)
 {
-    td_panel *p = add_panel(b, "Conventional model: Poincar\xc3\xa9 map (one point per mesh period)", "x = DTE / b",
-                            "v = dx/dt");
-    poincare_panel(b, p, conventional_only, 1, true);
-    return TD_OK;
+    return conventional_poincare(b, NULL);
 }
 
 /* As the paper's Fig. 6a-e: the histories from rest down the left, the
@@ -398,21 +430,19 @@ td_status fig_conventional_response(builder *b)
     b->fig.width_pt = TD_JOURNAL_DOUBLE_PT;
     b->fig.height_pt = 0.62 * TD_JOURNAL_MAX_HEIGHT_PT;
     /* row-major cells: (a) (d) / (b) (e) / (c) - */
-    static const char *const tags[] = {"(a)", "(d)", "(b)", "(e)", "(c)", NULL};
-    for (int cell = 0; cell < 6; cell++) {
-        int row = cell / 2;
-        td_status st = cell % 2 == 0 ? fig_history(b, (history_kind)row, NULL)
-                       : row == 0    ? fig_conventional_phase(b)
-                       : row == 1    ? fig_conventional_poincare(b)
-                                     : TD_OK;
-        if (st != TD_OK)
-            return st;
-        if (cell == 5) {
+    static const char *const left[] = {"(a)", "(b)", "(c)"};
+    for (int row = 0; row < 3; row++) {
+        fig_history(b, (history_kind)row, NULL);
+        b->panel[b->fig.npanels - 1].tag = left[row];
+        if (row == 0)
+            conventional_phase(b, "(d)");
+        else if (row == 1)
+            conventional_poincare(b, "(e)");
+        else {
             td_panel *p = add_panel(b, NULL, NULL, NULL);
             p->blank = true;
             p->legend = false;
         }
-        b->panel[cell].tag = tags[cell];
     }
     return TD_OK;
 }
@@ -436,21 +466,41 @@ static td_status fig_case_histories(builder *b, int model)
     return TD_OK;
 }
 
-static td_status fig_case_phase(builder *b, int model)
+static void case_phase(builder *b, int model, const char *letter)
 {
     td_panel *p = add_panel(b, model_label[model], "x = DTE / b", "v = dx/dt");
     const int models[] = {CONVENTIONAL, model};
     phase_panel(b, p, models, 2, false);
-    period_note(b, p, models, 2);
+    period_tag(b, p, models, 2, letter, "steady orbits, ");
+}
+
+static void case_poincare(builder *b, int model, const char *letter)
+{
+    td_panel *p = add_panel(b, model_label[model], "x = DTE / b", "v = dx/dt");
+    const int models[] = {CONVENTIONAL, model};
+    poincare_panel(b, p, models, 2, false, letter);
+}
+
+static td_status fig_case_phase(builder *b, int model)
+{
+    case_phase(b, model, NULL);
     return TD_OK;
 }
 
 static td_status fig_case_poincare(builder *b, int model)
 {
-    td_panel *p = add_panel(b, model_label[model], "x = DTE / b", "v = dx/dt");
-    const int models[] = {CONVENTIONAL, model};
-    poincare_panel(b, p, models, 2, false);
+    case_poincare(b, model, NULL);
     return TD_OK;
+}
+
+/* A history panel of x over n samples from `first`, both models. */
+static td_panel *case_window(builder *b, int model, int first, int n, const char *quantity, bool *interpolated)
+{
+    const int models[] = {CONVENTIONAL, model};
+    td_panel *p = add_panel(b, NULL, time_label, history_label[HIST_X]);
+    history_panel(b, p, models, 2, HIST_X, first, n, quantity, interpolated);
+    p->legend = false;
+    return p;
 }
 
 /* The paper's a-e down the left (x, v, a, phase plane, Poincare map), the
@@ -466,48 +516,29 @@ static td_status fig_case_composite(builder *b, int model)
     b->fig.height_pt = TD_JOURNAL_MAX_HEIGHT_PT;
     const int models[] = {CONVENTIONAL, model};
     const td_record *c = &b->s->run[CONVENTIONAL].rec;
-    int per = samples_per_period(c);
     bool interpolated = false;
+    static const char *const left[] = {"(a)", "(b)", "(c)"}, *const right[] = {"(f)", "(g)", "(h)"};
     for (int row = 0; row < 3; row++) {
         history_kind k = (history_kind)row;
         td_panel *p = add_panel(b, NULL, time_label, history_label[k]);
         history_panel(b, p, models, 2, k, 0, history_samples(c), history_column[k], &interpolated);
         p->legend = row == 0;
-        static const char *const left[] = {"(a)", "(b)", "(c)"};
         p->tag = left[row];
-        td_panel *d = add_panel(b, NULL, time_label, delta_label[k]);
-        delta_panel(b, d, model, k, &interpolated);
-        static const char *const right[] = {NULL, "(g)", "(h)"};
-        d->tag = right[row];
-        if (row == 0) {
-            snprintf(b->title[BUILDER_PANELS - 2], sizeof b->title[BUILDER_PANELS - 2], "(f) %s \\minus conventional",
-                     model_label[model]);
-            d->tag = b->title[BUILDER_PANELS - 2];
-        }
+        delta_panel(b, add_panel(b, NULL, time_label, delta_label[k]), model, k, right[row], &interpolated);
     }
-    td_panel *p = add_panel(b, NULL, "x = DTE / b", "v = dx/dt");
-    phase_panel(b, p, models, 2, false);
-    p->tag = "(d) steady orbits";
-    td_panel *q = add_panel(b, NULL, time_label, history_label[HIST_X]);
-    int n = START_PERIODS * per + 1;
-    history_panel(b, q, models, 2, HIST_X, 0, n < c->samples ? n : c->samples, "x_start", &interpolated);
-    q->legend = false;
+    case_phase(b, model, "(d)");
+    b->panel[b->fig.npanels - 1].legend = false; /* the lines of (a), whose legend says them */
+    int n = START_PERIODS * samples_per_period(c) + 1;
+    td_panel *q = case_window(b, model, 0, n < c->samples ? n : c->samples, "x_start", &interpolated);
     q->tag = "(i) first 5 mesh periods";
-    td_panel *e = add_panel(b, NULL, "x = DTE / b", "v = dx/dt");
-    poincare_panel(b, e, models, 2, false);
-    e->tag = "(e)";
+    case_poincare(b, model, "(e)");
     /* the steady window's first period(s): as many as the longer orbit has */
-    int first = steady_first_sample(b->s, CONVENTIONAL);
     int orbit = response_orbit_samples(b->s, CONVENTIONAL), orbit_m = response_orbit_samples(b->s, model);
-    td_panel *st = add_panel(b, NULL, time_label, history_label[HIST_X]);
-    history_panel(b, st, models, 2, HIST_X, first, orbit > orbit_m ? orbit : orbit_m, "x_steady", &interpolated);
-    st->legend = false;
-    int pmax = b->s->run[CONVENTIONAL].steady.period > b->s->run[model].steady.period
-                   ? b->s->run[CONVENTIONAL].steady.period
-                   : b->s->run[model].steady.period;
-    snprintf(b->title[BUILDER_PANELS - 1], sizeof b->title[BUILDER_PANELS - 1], "(j) steady state, %d mesh period%s",
-             pmax > 0 ? pmax : b->s->run[CONVENTIONAL].steady.steady_periods, pmax == 1 ? "" : "s");
-    st->tag = b->title[BUILDER_PANELS - 1];
+    td_panel *st = case_window(b, model, steady_first_sample(b->s, CONVENTIONAL), orbit > orbit_m ? orbit : orbit_m,
+                               "x_steady", &interpolated);
+    int k_st = (int)(st - b->panel), per = samples_per_period(c), shown = per > 0 ? (st->series[0].n - 1) / per : 0;
+    snprintf(b->title[k_st], sizeof b->title[k_st], "(j) steady state, %d mesh period%s", shown, shown == 1 ? "" : "s");
+    st->tag = b->title[k_st];
     if (interpolated) /* never so far: the runs share their sample times */
         q->note = "the model interpolated onto the conventional times";
     return TD_OK;

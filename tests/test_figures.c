@@ -870,13 +870,20 @@ static void resp_poincare_limits(void **state)
                 }
             }
         }
-        /* the periods, as detected */
-        assert_non_null(p->note);
+        /* the periods, as detected, in the tag above the frame (a note inside would cover points) */
+        assert_non_null(p->tag);
+        assert_memory_equal(p->tag, "(e) ", 4);
+        int pc = S.run[CONVENTIONAL_MODEL].steady.period, pm = S.run[f + 1].steady.period;
         char want[96];
-        snprintf(want, sizeof want, "conventional: period %d", S.run[CONVENTIONAL_MODEL].steady.period);
-        if (S.run[CONVENTIONAL_MODEL].steady.period > 0)
-            assert_non_null(strstr(p->note, want));
-        print_message("# %-36s %s\n", resp_case_figure[f], p->note);
+        if (pc == pm)
+            snprintf(want, sizeof want, pc > 0 ? "period %d, both models" : "no period found, both models", pc);
+        else if (pc > 0)
+            snprintf(want, sizeof want, "period %d (conventional), %d", pc, pm);
+        else
+            snprintf(want, sizeof want, "no period found (conventional)");
+        if (!strstr(p->tag, want))
+            fail_msg("%s: tag '%s' lacks '%s'", resp_case_figure[f], p->tag, want);
+        print_message("# %-36s %s\n", resp_case_figure[f], p->tag);
         scratch_free(&b->sc);
         free(b);
     }
