@@ -429,6 +429,7 @@ td_status fig_conventional_response(builder *b)
     b->fig.cols = 2;
     b->fig.width_pt = TD_JOURNAL_DOUBLE_PT;
     b->fig.height_pt = 0.62 * TD_JOURNAL_MAX_HEIGHT_PT;
+    b->fig.title = "Conventional model: the response from rest"; /* with --titles */
     /* row-major cells: (a) (d) / (b) (e) / (c) - */
     static const char *const left[] = {"(a)", "(b)", "(c)"};
     for (int row = 0; row < 3; row++) {
@@ -454,7 +455,7 @@ static td_status fig_case_histories(builder *b, int model)
     b->fig.share_x = true;
     b->fig.rows = 3; /* the paper's panels a, b, c */
     b->fig.cols = 1;
-    b->fig.height_pt = 620;
+    b->fig.height_pt = 0.6 * TD_JOURNAL_MAX_HEIGHT_PT;
     const int models[] = {CONVENTIONAL, model};
     const td_record *c = &b->s->run[CONVENTIONAL].rec;
     bool interpolated = false;
@@ -514,6 +515,10 @@ static td_status fig_case_composite(builder *b, int model)
     b->fig.cols = 2;
     b->fig.width_pt = TD_JOURNAL_DOUBLE_PT;
     b->fig.height_pt = TD_JOURNAL_MAX_HEIGHT_PT;
+    /* with --titles; the cell after the last panel's */
+    snprintf(b->title[BUILDER_PANELS - 1], sizeof b->title[BUILDER_PANELS - 1], "%s vs conventional",
+             model_label[model]);
+    b->fig.title = b->title[BUILDER_PANELS - 1];
     const int models[] = {CONVENTIONAL, model};
     const td_record *c = &b->s->run[CONVENTIONAL].rec;
     bool interpolated = false;
@@ -528,10 +533,12 @@ static td_status fig_case_composite(builder *b, int model)
     }
     case_phase(b, model, "(d)");
     b->panel[b->fig.npanels - 1].legend = false; /* the lines of (a), whose legend says them */
+    b->panel[b->fig.npanels - 1].title = NULL;   /* the figure's title names the model */
     int n = START_PERIODS * samples_per_period(c) + 1;
     td_panel *q = case_window(b, model, 0, n < c->samples ? n : c->samples, "x_start", &interpolated);
     q->tag = "(i) first 5 mesh periods";
     case_poincare(b, model, "(e)");
+    b->panel[b->fig.npanels - 1].title = NULL;
     /* the steady window's first period(s): as many as the longer orbit has */
     int orbit = response_orbit_samples(b->s, CONVENTIONAL), orbit_m = response_orbit_samples(b->s, model);
     td_panel *st = case_window(b, model, steady_first_sample(b->s, CONVENTIONAL), orbit > orbit_m ? orbit : orbit_m,
