@@ -51,6 +51,7 @@ typedef struct {
      * which goes into the axis label ("F (10^{9} N)") */
     bool scaled;
     int factor;
+    double offset; /* ticks labelled as v - offset (0: none), also in the axis label */
     char text[600]; /* the axis label as drawn */
 } axis;
 

@@ -318,18 +318,39 @@ static void make_ticks(cairo_t *cr, axis *a, int target)
     t.n = n;
     a->ticks = t;
     a->label_w = a->label_asc = a->label_desc = a->first_w = a->last_w = 0;
-    /* one factor for the axis reads better than 10^e on every tick */
     td_ticks shown = t;
     a->scaled = false;
+    a->offset = 0;
+    /* a span tiny beside the values: the ticks labelled as offsets from a
+     * round value (in the axis label), never with six significant digits */
     double mag = 0;
     for (int i = 0; i < t.n; i++)
         mag = fmax(mag, fabs(t.v[i]));
-    if (!a->log && t.exponent && mag > 0 && t.step > 0) {
-        int e = exponent_of(mag), es = exponent_of(t.step);
-        double sm = t.step / pow(10.0, es);
+    if (!a->log && t.n >= 2 && mag > 0 && t.step > 0 &&
+        exponent_of(mag) - exponent_of(t.step) + (fabs(t.step / pow(10.0, exponent_of(t.step)) - 2.5) < 1e-6)
+            >= 5) {
+        double extent = t.v[t.n - 1] - t.v[0];
+        double q = pow(10.0, ceil(log10(extent)));
+        double off = floor(t.v[0] / q) * q;
+        if (isfinite(off) && off != 0) {
+            a->offset = off;
+            mag = 0;
+            for (int i = 0; i < t.n; i++) {
+                shown.v[i] = t.v[i] - off;
+                mag = fmax(mag, fabs(shown.v[i]));
+            }
+            shown.exponent = mag >= 1e5 || (mag > 0 && mag < 1e-3);
+            int es = exponent_of(t.step);
+            shown.decimals = es < 0 ? -es + (fabs(t.step / pow(10.0, es) - 2.5) < 1e-6) : 0;
+        }
+    }
+    /* one factor for the axis reads better than 10^e on every tick */
+    if (!a->log && shown.exponent && mag > 0 && shown.step > 0) {
+        int e = exponent_of(mag), es = exponent_of(shown.step);
+        double sm = shown.step / pow(10.0, es);
         for (int i = 0; i < t.n; i++)
-            shown.v[i] = scale10(t.v[i], -e);
-        shown.step = scale10(t.step, -e);
+            shown.v[i] = scale10(shown.v[i], -e);
+        shown.step = scale10(shown.step, -e);
         shown.exponent = false;
         int dec = e - es + (fabs(sm - 2.5) < 1e-6 ? 1 : 0);
         shown.decimals = dec > 0 ? dec : 0;
@@ -379,6 +400,26 @@ static int y_target(double len)
 static void axis_text(axis *a, const char *label)
 {
     const char *l = label ? label : "";
+    char with_offset[600];
+    if (a->offset != 0) {
+        /* "k_{o} (N/m)" -> "k_{o} − 1000 (N/m)": the ticks read as k_o − 1000 */
+        char num[64];
+        snprintf(num, sizeof num, "%.12g", fabs(a->offset));
+        size_t n = strlen(l);
+        while (n > 0 && l[n - 1] == ' ')
+            n--;
+        const char *open = NULL;
+        if (n > 0 && l[n - 1] == ')')
+            for (const char *c = l; c < l + n - 1; c++)
+                if (*c == '(')
+                    open = c;
+        size_t head = open ? (size_t)(open - l) : n;
+        while (head > 0 && l[head - 1] == ' ')
+            head--;
+        snprintf(with_offset, sizeof with_offset, "%.*s %s %s%s%s", (int)head, l,
+                 a->offset > 0 ? "\xe2\x88\x92" : "+", num, open ? " " : "", open ? open : "");
+        l = with_offset;
+    }
     if (!a->scaled) {
         snprintf(a->text, sizeof a->text, "%s", l);
         return;

@@ -6,6 +6,7 @@
 #include "td_plot.h"
 
 #include <float.h>
+#include <stdlib.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -386,15 +387,16 @@ void td_ticks_log(double lo, double hi, int target, td_ticks *t)
     int e0, e1;
     decades(lo, hi, &e0, &e1);
     int ndec = e1 - e0 + 1;
-    /* two decades or more read best as decades (minor ticks between) */
-    if (ndec >= 3 || (ndec == 2 && log10(hi) - log10(lo) >= 2 - 1e-9)) {
+    /* decades when they give three ticks or more, every 1, 2, 5, 10, ...
+     * of them */
+    if (ndec >= 3) {
         for (int si = 0; si < 12; si++) {
             int s = decade_step(si);
             int a = -floor_div(-e0, s), b = floor_div(e1, s);
             int n = b - a + 1;
-            if (n > target + 1 && n > 2)
+            if (n > target + 1 && n > 3)
                 continue;
-            if (n < 2 && si > 0) {
+            if (n < 3 && si > 0) {
                 s = decade_step(si - 1);
                 a = -floor_div(-e0, s);
                 b = floor_div(e1, s);
@@ -412,12 +414,27 @@ void td_ticks_log(double lo, double hi, int target, td_ticks *t)
             return;
         }
     }
-    static const int m125[3] = {1, 2, 5}, m19[9] = {1, 2, 3, 4, 5, 6, 7, 8, 9};
-    int n = within_decades(lo, hi, m125, 3, t);
-    if (n < 2 || n > TD_MAX_TICKS)
-        n = within_decades(lo, hi, m19, 9, t);
-    if (n >= 2 && n <= TD_MAX_TICKS) {
-        t->n = n;
+    /* fewer decades: mantissas within each, the set whose count is nearest
+     * the target among those giving three ticks or more (a tie keeps the
+     * sparser; 1-2-5 counts one tick nearer) */
+    static const int m13[2] = {1, 3}, m125[3] = {1, 2, 5}, m1235[4] = {1, 2, 3, 5},
+                     m19[9] = {1, 2, 3, 4, 5, 6, 7, 8, 9};
+    static const int *const sets[4] = {m13, m125, m1235, m19};
+    static const int sizes[4] = {2, 3, 4, 9};
+    int best = -1, best_dev = 0;
+    for (int c = 0; c < 4; c++) {
+        td_ticks probe;
+        int n = within_decades(lo, hi, sets[c], sizes[c], &probe);
+        if (n < 3 || n > TD_MAX_TICKS)
+            continue;
+        int dev = abs(n - (target + 1)) - (c == 1 ? 1 : 0); /* 1-2-5 reads best */
+        if (best < 0 || dev < best_dev) {
+            best = c;
+            best_dev = dev;
+        }
+    }
+    if (best >= 0) {
+        t->n = within_decades(lo, hi, sets[best], sizes[best], t);
         t->step = 0;
         t->log = true;
         finish_log_labels(t);
@@ -464,6 +481,11 @@ void td_ticks_nice_range(double *lo, double *hi, int target, bool log)
     if (log) {
         sanitize_log(&a, &b);
         td_ticks_log(a, b, target, &t);
+        if (t.step < 1) { /* a range that, widened to decades, holds three of them is widened so */
+            double wa = pow10i((int)floor(log10(a) + 1e-9)), wb = pow10i((int)ceil(log10(b) - 1e-9));
+            if (wa > 0 && isfinite(wb) && log10(wb) - log10(wa) >= 2 - 1e-9)
+                td_ticks_log(wa, wb, target, &t);
+        }
         if (t.step >= 1) {
             /* widened to the decade step; the wider range may want a larger step: again */
             double na = a, nb = b;
@@ -575,11 +597,19 @@ static const char sup_minus[] = "\xe2\x81\xbb";
 static const char true_minus[] = "\xe2\x88\x92";
 static const char times[] = "\xc3\x97";
 
-/* "%.*f" without trailing zeros and without a sign on zero */
-static void fixed(double v, int decimals, char *out, size_t size)
+/* "%.*f" without a sign on zero, and without trailing zeros when trim */
+static void fixed(double v, int decimals, bool trim, char *out, size_t size)
 {
     snprintf(out, size, "%.*f", decimals, v);
-    if (strchr(out, '.')) {
+    if (strncmp(out, "-", 1) == 0) { /* -0.00 is 0.00 */
+        bool zero = true;
+        for (const char *c = out + 1; *c; c++)
+            if (*c >= '1' && *c <= '9')
+                zero = false;
+        if (zero)
+            memmove(out, out + 1, strlen(out));
+    }
+    if (trim && strchr(out, '.')) {
         size_t n = strlen(out);
         while (n > 0 && out[n - 1] == '0')
             out[--n] = '\0';
@@ -613,16 +643,22 @@ static void format_label(const td_ticks *t, double v, char *buf, size_t size, la
     /* a value far off this tick set's scale still prints sensibly */
     if (!exponent && (fabs(v) >= 1e15 || (v != 0 && fabs(v) < 1e-15 && (!t || t->step == 0))))
         exponent = true;
+    /* the labels of a linear axis all have its decimals ("0.0 0.5 1.0"); a
+     * log axis's or a lone value's only the digits they need ("0.1 1 10") */
+    bool trim = !t || t->log;
     /* noise around zero (a sum landing on 1e-17) is zero */
     double zero_tol = t && t->step > 0 && !t->log ? t->step * 1e-9 : 0;
     if (v == 0 || fabs(v) <= zero_tol) {
-        snprintf(buf, size, "0");
+        if (trim || exponent || decimals == 0)
+            snprintf(buf, size, "0");
+        else
+            snprintf(buf, size, "%.*f", decimals, 0.0);
         return;
     }
     char num[400];
     const char *minus = style == STYLE_MARKUP ? true_minus : "-";
     if (!exponent) {
-        fixed(v, decimals, num, sizeof num);
+        fixed(v, decimals, trim, num, sizeof num);
         if (num[0] == '-' && style == STYLE_MARKUP)
             snprintf(buf, size, "%s%s", true_minus, num + 1);
         else
@@ -631,11 +667,11 @@ static void format_label(const td_ticks *t, double v, char *buf, size_t size, la
     }
     int e = exponent_of(v);
     double m = v / pow10i(e);
-    int d = mantissa_digits(m);
-    fixed(fabs(m), d, num, sizeof num);
-    if (strcmp(num, "10") == 0) { /* rounding carried into the next power */
+    int d = trim ? mantissa_digits(m) : decimals;
+    fixed(fabs(m), d, trim, num, sizeof num);
+    if (strncmp(num, "10", 2) == 0 && (num[2] == '\0' || num[2] == '.')) { /* rounding carried into the next power */
         e++;
-        snprintf(num, sizeof num, "1");
+        fixed(1, d, trim, num, sizeof num);
     }
     const char *sign = v < 0 ? minus : "";
     bool bare = t && t->log && strcmp(num, "1") == 0;

@@ -347,20 +347,21 @@ static void test_labels(void **state)
     td_ticks_linear(0, 1, 5, &t);
     td_ticks_label(&t, 0.1 + 0.2, buf, sizeof buf);
     assert_string_equal(buf, "0.3");
+    /* every label of a linear axis with the step's decimals: 0.2 steps, one */
     td_ticks_label(&t, -0.0, buf, sizeof buf);
-    assert_string_equal(buf, "0");
+    assert_string_equal(buf, "0.0");
     td_ticks_label(&t, -0.01, buf, sizeof buf); /* rounds to -0.0 at one decimal */
-    assert_string_equal(buf, "0");
+    assert_string_equal(buf, "0.0");
     td_ticks_label(&t, 0.1 + 0.2 - 0.3, buf, sizeof buf); /* 5.6e-17 */
-    assert_string_equal(buf, "0");
+    assert_string_equal(buf, "0.0");
     td_ticks_label(&t, 1, buf, sizeof buf);
-    assert_string_equal(buf, "1");
+    assert_string_equal(buf, "1.0");
     td_ticks_label(&t, -0.6, buf, sizeof buf);
     assert_string_equal(buf, "-0.6");
 
     td_ticks_linear(0, 10, 4, &t);
     assert_true(t.step == 2.5);
-    const char *want[] = {"0", "2.5", "5", "7.5", "10"};
+    const char *want[] = {"0.0", "2.5", "5.0", "7.5", "10.0"};
     for (int i = 0; i < t.n; i++) {
         td_ticks_label(&t, t.v[i], buf, sizeof buf);
         assert_string_equal(buf, want[i]);
@@ -370,8 +371,8 @@ static void test_labels(void **state)
     td_ticks_linear(1e-9, 3e-9, 5, &t);
     td_ticks_label(&t, 1.5e-9, buf, sizeof buf);
     assert_string_equal(buf, "1.5\xc3\x97" "10\xe2\x81\xbb\xe2\x81\xb9");
-    td_ticks_label(&t, 2e-9, buf, sizeof buf);
-    assert_string_equal(buf, "2\xc3\x97" "10\xe2\x81\xbb\xe2\x81\xb9");
+    td_ticks_label(&t, 2e-9, buf, sizeof buf); /* the mantissas' decimals alike */
+    assert_string_equal(buf, "2.0\xc3\x97" "10\xe2\x81\xbb\xe2\x81\xb9");
     td_ticks_label_markup(&t, 1.5e-9, buf, sizeof buf);
     assert_string_equal(buf, "1.5\xc3\x97" "10^{\xe2\x88\x92" "9}");
     td_ticks_linear(1e6, 5e6, 5, &t);
@@ -435,15 +436,31 @@ static void test_log_ticks(void **state)
     td_ticks_nice_range(&lo, &hi, 4, true); /* and the nice range ends on them */
     td_ticks_log(lo, hi, 4, &t);
     assert_true(t.v[0] == lo && t.v[t.n - 1] == hi);
-    /* two and a half decades: decades too */
+    /* two and a half decades hold only two decades: 1-2-5 values give at
+     * least three labels (7, one from the 6 wanted; 1-3 gives 5); fewer
+     * wanted, 1-3: 3, 10, 30, 100, 300 */
     td_ticks_log(3, 700, 5, &t);
-    assert_int_equal(t.n, 2);
-    assert_true(t.v[0] == 10 && t.v[1] == 100);
+    const double d125b[] = {5, 10, 20, 50, 100, 200, 500};
+    assert_int_equal(t.n, 7);
+    for (int i = 0; i < 7; i++)
+        assert_true(t.v[i] == d125b[i]);
+    td_ticks_log(3, 700, 3, &t);
+    const double d13[] = {3, 10, 30, 100, 300};
+    assert_int_equal(t.n, 5);
+    for (int i = 0; i < 5; i++)
+        assert_true(t.v[i] == d13[i]);
 
-    /* under one decade: 1-2-5 values */
+    /* under one decade: the mantissa set nearest the target (6 ticks):
+     * 1..9 gives 2000 .. 8000 (7); fewer wanted, 2, 3, 5 thousand */
     td_ticks_log(1.5e3, 8e3, 5, &t);
-    assert_int_equal(t.n, 2);
-    assert_true(t.v[0] == 2e3 && t.v[1] == 5e3);
+    assert_int_equal(t.n, 7);
+    assert_true(t.v[0] == 2e3 && t.v[6] == 8e3);
+    td_ticks_log(1.5e3, 8e3, 2, &t);
+    assert_int_equal(t.n, 3);
+    assert_true(t.v[0] == 2e3 && t.v[1] == 3e3 && t.v[2] == 5e3);
+    /* a fraction of a decade with fewer than three such values: linear, 1.5 2 2.5 */
+    td_ticks_log(1.4, 2.6, 2, &t);
+    assert_true(t.n >= 3 && t.v[0] == 1.5 && t.v[1] == 2);
     td_ticks_log(1e8, 1e9, 5, &t);
     const double d125[] = {1e8, 2e8, 5e8, 1e9};
     assert_int_equal(t.n, 4);
