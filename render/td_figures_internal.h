@@ -105,9 +105,9 @@ static inline td_panel *add_panel(builder *b, const char *title, const char *xla
     td_panel *p = &b->panel[k];
     memset(p, 0, sizeof *p);
     p->title = title;
-    p->x = (td_axis){NAN, NAN, false, xlabel};
-    p->y = (td_axis){NAN, NAN, false, ylabel};
-    p->y2 = (td_axis){NAN, NAN, false, NULL};
+    p->x = (td_axis){NAN, NAN, false, xlabel, NULL};
+    p->y = (td_axis){NAN, NAN, false, ylabel, NULL};
+    p->y2 = (td_axis){NAN, NAN, false, NULL, NULL};
     p->series = b->series[k];
     p->legend = true;
     b->fig.panels = b->panel;

@@ -71,6 +71,8 @@ typedef struct {
     double lo, hi;         /* NAN: from the data (with a little margin, nice ends) */
     bool log;              /* logarithmic (data <= 0 is skipped) */
     const char *label;     /* markup */
+    const char *column;    /* the CSV name of an x column ("t", "s_mm"); NULL: a short
+                            * name from the label */
 } td_axis;
 
 typedef struct {

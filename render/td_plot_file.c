@@ -296,6 +296,47 @@ static void unique_name(const csv_col *c, int nc, char *name, size_t size)
     }
 }
 
+#define SHORT_NAME 16
+
+/* an x column's name: the axis's column, else the label as a plain name,
+ * without its unit when that is long ("t \omega_{n} (-)" -> "t_omega_n"),
+ * cut at a '_' within SHORT_NAME characters */
+static void x_name(const td_axis *a, char *out, size_t size)
+{
+    if (a->column && *a->column) {
+        snprintf(out, size, "%s", a->column);
+        return;
+    }
+    char plain[160];
+    td_text_plain(a->label, plain, sizeof plain);
+    if (strlen(plain) > SHORT_NAME && a->label) {
+        const char *paren = strchr(a->label, '(');
+        if (paren && paren > a->label) {
+            char head[160];
+            snprintf(head, sizeof head, "%.*s", (int)(paren - a->label), a->label);
+            td_text_plain(head, plain, sizeof plain);
+        }
+    }
+    if (strlen(plain) > SHORT_NAME) {
+        size_t cut = SHORT_NAME;
+        while (cut > 1 && plain[cut] != '_')
+            cut--;
+        plain[cut > 1 ? cut : SHORT_NAME] = '\0';
+    }
+    snprintf(out, size, "%s", plain[0] ? plain : "x");
+}
+
+/* an x name seen before gets the panel's prefix, "p2_t" (then _2, ...) */
+static void x_unique(const csv_col *c, int nc, int panel, char *name, size_t size)
+{
+    if (!name_taken(c, nc, name))
+        return;
+    char base[160];
+    snprintf(base, sizeof base, "p%d_%.140s", panel + 1, name);
+    snprintf(name, size, "%s", base);
+    unique_name(c, nc, name, size);
+}
+
 static void put_field(FILE *out, const char *s)
 {
     if (strpbrk(s, ",\"\r\n")) {
@@ -310,13 +351,11 @@ static void put_field(FILE *out, const char *s)
         fputs(s, out);
 }
 
+/* a value, or an empty field for a missing one (NaN or inf: a break in a
+ * line is a gap, as is the padding of a shorter series) */
 static void put_number(FILE *out, double v)
 {
-    if (isnan(v))
-        fputs("nan", out);
-    else if (isinf(v))
-        fputs(v < 0 ? "-inf" : "inf", out);
-    else
+    if (isfinite(v))
         fprintf(out, "%.10g", v);
 }
 
@@ -327,6 +366,70 @@ static void put_comment_text(FILE *out, const char *markup)
     td_text_utf8(markup, text, sizeof text);
     for (const char *s = text; *s; s++)
         fputc(*s == '\n' || *s == '\r' ? ' ' : *s, out);
+}
+
+/* "# " and the title flattened, unless the comment already says it */
+static bool put_title_line(FILE *out, const char *title, const char *comment)
+{
+    if (!plot_has_text(title))
+        return false;
+    char text[1024];
+    td_text_utf8(title, text, sizeof text);
+    if (comment && strstr(comment, text))
+        return true;
+    fputs("# ", out);
+    put_comment_text(out, title);
+    fputc('\n', out);
+    return true;
+}
+
+/* the comment lines: csv_comment's, then the titles drawn (the figure's,
+ * else the panels'); "tribodyn figure" when there is none of them */
+static void put_comment_block(FILE *out, const td_figure *f)
+{
+    const char *c = f->csv_comment;
+    bool any = false;
+    if (plot_has_text(c)) {
+        any = true;
+        while (*c) {
+            const char *end = strchr(c, '\n');
+            size_t n = end ? (size_t)(end - c) : strlen(c);
+            if (n > 0 && c[n - 1] == '\r')
+                n--;
+            fputs("# ", out);
+            fwrite(c, 1, n, out);
+            fputc('\n', out);
+            c += n;
+            if (*c == '\r')
+                c++;
+            if (*c == '\n')
+                c++;
+        }
+    }
+    if (put_title_line(out, f->title, f->csv_comment))
+        any = true;
+    else
+        for (int k = 0; k < f->npanels; k++)
+            any = put_title_line(out, f->panels[k].title, f->csv_comment) || any;
+    if (!any)
+        fputs("# tribodyn figure\n", out);
+}
+
+/* "# <column>: <description>" */
+static void put_column_line(FILE *out, const char *name, const char *markup, bool is_markup)
+{
+    fputs("# ", out);
+    for (const char *s = name; *s; s++)
+        fputc(*s == '\n' || *s == '\r' ? ' ' : *s, out);
+    fputs(": ", out);
+    if (!plot_has_text(markup))
+        fputs("-", out);
+    else if (is_markup)
+        put_comment_text(out, markup);
+    else
+        for (const char *s = markup; *s; s++)
+            fputc(*s == '\n' || *s == '\r' ? ' ' : *s, out);
+    fputc('\n', out);
 }
 
 td_status td_plot_write_csv(const td_figure *f, const char *path, td_error *err)
@@ -345,8 +448,8 @@ td_status td_plot_write_csv(const td_figure *f, const char *path, td_error *err)
     int m = 0, rows = 0;
     for (int k = 0; k < f->npanels; k++) {
         const td_panel *p = &f->panels[k];
-        char xbase[128];
-        td_text_plain(p->x.label, xbase, sizeof xbase);
+        char xbase[160];
+        x_name(&p->x, xbase, sizeof xbase);
         for (int j = 0; j < p->nseries; j++) {
             const td_series *se = &p->series[j];
             csv_col *c = &cols[m];
@@ -359,8 +462,8 @@ td_status td_plot_write_csv(const td_figure *f, const char *path, td_error *err)
             int pn = prev && plot_series_usable(prev) ? prev->n : 0;
             c->own_x = !(prev && n > 0 && pn == n && prev->x == se->x);
             if (c->own_x) {
-                snprintf(c->xname, sizeof c->xname, "panel%d_%s", k + 1, xbase[0] ? xbase : "x");
-                unique_name(cols, m, c->xname, sizeof c->xname);
+                snprintf(c->xname, sizeof c->xname, "%s", xbase);
+                x_unique(cols, m, k, c->xname, sizeof c->xname);
             }
             if (se->column && *se->column)
                 snprintf(c->yname, sizeof c->yname, "%s", se->column);
@@ -370,7 +473,7 @@ td_status td_plot_write_csv(const td_figure *f, const char *path, td_error *err)
                 if (plain[0])
                     snprintf(c->yname, sizeof c->yname, "%s", plain);
                 else
-                    snprintf(c->yname, sizeof c->yname, "panel%d_y%d", k + 1, j + 1);
+                    snprintf(c->yname, sizeof c->yname, "p%d_y%d", k + 1, j + 1);
             }
             unique_name(cols, m, c->yname, sizeof c->yname);
             if (c->own_x && strcmp(c->xname, c->yname) == 0) {
@@ -391,28 +494,17 @@ td_status td_plot_write_csv(const td_figure *f, const char *path, td_error *err)
     locale_t cloc = newlocale(LC_NUMERIC_MASK, "C", (locale_t)0);
     locale_t old = cloc ? uselocale(cloc) : (locale_t)0;
     FILE *out = af.f;
-    fputs("# ", out);
-    put_comment_text(out, plot_has_text(f->title) ? f->title : "figure");
-    fputs("\n", out);
-    for (int k = 0; k < f->npanels; k++) {
-        const td_panel *p = &f->panels[k];
-        fprintf(out, "# panel %d:", k + 1);
-        if (plot_has_text(p->title)) {
-            fputc(' ', out);
-            put_comment_text(out, p->title);
-            fputc(';', out);
-        }
-        fputs(" x: ", out);
-        put_comment_text(out, plot_has_text(p->x.label) ? p->x.label : "-");
-        fputs("; y: ", out);
-        put_comment_text(out, plot_has_text(p->y.label) ? p->y.label : "-");
-        for (int j = 0; j < p->nseries; j++)
-            if (p->series[j].axis == 1) {
-                fputs("; right y: ", out);
-                put_comment_text(out, plot_has_text(p->y2.label) ? p->y2.label : "-");
-                break;
-            }
-        fputc('\n', out);
+    put_comment_block(out, f);
+    for (int i = 0; i < m; i++) {
+        const td_panel *p = &f->panels[cols[i].panel];
+        const td_series *se = cols[i].s;
+        if (cols[i].own_x)
+            put_column_line(out, cols[i].xname, p->x.label, true);
+        const td_axis *ya = se->axis == 1 ? &p->y2 : &p->y;
+        if (plot_has_text(se->unit))
+            put_column_line(out, cols[i].yname, se->unit, false);
+        else
+            put_column_line(out, cols[i].yname, plot_has_text(ya->label) ? ya->label : se->label, true);
     }
     bool first = true;
     for (int i = 0; i < m; i++) {

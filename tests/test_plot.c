@@ -983,11 +983,11 @@ static void test_draw_files(void **state)
     td_series s2[1] = {{.label = "k_{o}", .column = "k_o_N_per_m", .x = T, .y = K, .n = NP, .color = -1}};
     td_series s3[1] = {{.label = "F_{m}", .x = T, .y = F, .n = NP, .color = -1}};
     td_panel st[3] = {
-        {.title = "Dynamic response", .x = {NAN, NAN, false, "time (ms)"}, .y = {NAN, NAN, false, "\\delta (m)"},
-         .y2 = {NAN, NAN, false, NULL}, .series = s1, .nseries = 2, .legend = true},
-        {.x = {NAN, NAN, false, "time (ms)"}, .y = {NAN, NAN, false, "k_{o} (N/\\mu m)"},
-         .y2 = {NAN, NAN, false, NULL}, .series = s2, .nseries = 1},
-        {.x = {NAN, NAN, false, "time (ms)"}, .y = {NAN, NAN, false, "F_{m} (N)"}, .y2 = {NAN, NAN, false, NULL},
+        {.title = "Dynamic response", .x = {NAN, NAN, false, "time (ms)", NULL}, .y = {NAN, NAN, false, "\\delta (m)", NULL},
+         .y2 = {NAN, NAN, false, NULL, NULL}, .series = s1, .nseries = 2, .legend = true},
+        {.x = {NAN, NAN, false, "time (ms)", NULL}, .y = {NAN, NAN, false, "k_{o} (N/\\mu m)"},
+         .y2 = {NAN, NAN, false, NULL, NULL}, .series = s2, .nseries = 1},
+        {.x = {NAN, NAN, false, "time (ms)", NULL}, .y = {NAN, NAN, false, "F_{m} (N)"}, .y2 = {NAN, NAN, false, NULL, NULL},
          .series = s3, .nseries = 1},
     };
     td_figure stacked = {.title = "Spur pair, \\omega = 3000 rpm", .panels = st, .npanels = 3, .share_x = true};
@@ -999,15 +999,15 @@ static void test_draw_files(void **state)
     td_series ss[1] = {{.label = NULL, .x = PX, .y = PY, .n = 2000, .kind = TD_SERIES_SCATTER, .color = -1}};
     td_series sl[1] = {{.label = "|X|", .x = FX, .y = FY, .n = 120, .kind = TD_SERIES_STEM, .color = -1}};
     td_panel gp[4] = {
-        {.title = "EHL contact", .x = {NAN, NAN, false, "x/b"}, .y = {NAN, NAN, false, "p/p_{H}"},
+        {.title = "EHL contact", .x = {NAN, NAN, false, "x/b", NULL}, .y = {NAN, NAN, false, "p/p_{H}"},
          .y2 = {NAN, NAN, false, "h/h_{c}"}, .series = sd, .nseries = 2, .legend = true},
-        {.title = "Poincar\xc3\xa9 map", .x = {NAN, NAN, false, "\\delta (\\mu m)"},
-         .y = {NAN, NAN, false, "v (m/s)"}, .y2 = {NAN, NAN, false, NULL}, .series = ss, .nseries = 1,
+        {.title = "Poincar\xc3\xa9 map", .x = {NAN, NAN, false, "\\delta (\\mu m)", NULL},
+         .y = {NAN, NAN, false, "v (m/s)", NULL}, .y2 = {NAN, NAN, false, NULL, NULL}, .series = ss, .nseries = 1,
          .equal_aspect = true},
-        {.title = "Spectrum", .x = {NAN, NAN, false, "f (Hz)"}, .y = {NAN, NAN, true, "|X| (m)"},
-         .y2 = {NAN, NAN, false, NULL}, .series = sl, .nseries = 1, .legend = true, .grid = true},
-        {.title = "Basin map", .x = {0, 2, false, "\\Omega/\\omega_{n}"}, .y = {0, 1.5, false, "\\zeta"},
-         .y2 = {NAN, NAN, false, NULL}, .image = map, .colorbar_label = "h_{min} (nm)", .colorbar_lo = 20,
+        {.title = "Spectrum", .x = {NAN, NAN, false, "f (Hz)", NULL}, .y = {NAN, NAN, true, "|X| (m)", NULL},
+         .y2 = {NAN, NAN, false, NULL, NULL}, .series = sl, .nseries = 1, .legend = true, .grid = true},
+        {.title = "Basin map", .x = {0, 2, false, "\\Omega/\\omega_{n}", NULL}, .y = {0, 1.5, false, "\\zeta", NULL},
+         .y2 = {NAN, NAN, false, NULL, NULL}, .image = map, .colorbar_label = "h_{min} (nm)", .colorbar_lo = 20,
          .colorbar_hi = 180},
     };
     td_figure grid = {.panels = gp, .npanels = 4, .rows = 2, .cols = 2};
@@ -1061,7 +1061,8 @@ static void test_draw_files(void **state)
     tmp_path(&td, "stacked.csv", csv, sizeof csv);
     lines l = read_lines(csv);
     assert_int_equal(l.n, 1 + NP);
-    assert_string_equal(l.line[0], "panel1_time_ms,DTE,DTE_rigid,panel2_time_ms,k_o_N_per_m,panel3_time_ms,F_m");
+    /* short x names, the panel's prefix only where a name repeats */
+    assert_string_equal(l.line[0], "time_ms,DTE,DTE_rigid,p2_time_ms,k_o_N_per_m,p3_time_ms,F_m");
     char f0[64];
     for (int r = 1; r <= NP; r++)
         assert_int_equal(fields(l.line[r]), 7);
@@ -1070,13 +1071,13 @@ static void test_draw_files(void **state)
     field(l.line[11], 1, f0, sizeof f0);
     assert_true(close_rel(strtod(f0, NULL), A[10], 1e-9));
     field(l.line[151], 4, f0, sizeof f0);
-    assert_string_equal(f0, "nan"); /* the break is in the data */
+    assert_string_equal(f0, ""); /* the break is in the data: an empty field, no "nan" */
     free_lines(&l);
 
     tmp_path(&td, "grid.csv", csv, sizeof csv);
     l = read_lines(csv);
     /* pressure and film share x; the scatter (no label) and stems get names; the map has no series */
-    assert_string_equal(l.line[0], "panel1_x_per_b,pressure,film,panel2_delta_um,panel2_y1,panel3_f_Hz,X");
+    assert_string_equal(l.line[0], "x_per_b,pressure,film,delta_um,p2_y1,f_Hz,X");
     assert_int_equal(l.n, 1 + 2000);
     for (int r = 1; r < l.n; r++)
         assert_int_equal(fields(l.line[r]), 7);
@@ -1122,8 +1123,8 @@ static void test_bad_data(void **state)
     static double inf5[5] = {1, INFINITY, 2, -INFINITY, 3}, neg[5] = {-1, 0, 10, 100, -5};
     static double huge[5] = {1e300, -1e300, 5e299, 1e308, -1e308}, tiny[5] = {0, 1e-300, 2e-300, 3e-300, 4e-300};
     static double flat[5] = {1, 1 + 1e-300, 1, 1, 1}, one[1] = {3}, dmax[2] = {-DBL_MAX, DBL_MAX};
-    const td_axis a = {NAN, NAN, false, "v (m)"};
-    td_axis rev = {4, 0, false, "t (s)"}, logy = {NAN, NAN, true, "y"}, fixed = {1, 2, false, "y"};
+    const td_axis a = {NAN, NAN, false, "v (m)", NULL};
+    td_axis rev = {4, 0, false, "t (s)", NULL}, logy = {NAN, NAN, true, "y", NULL}, fixed = {1, 2, false, "y", NULL};
     bad_case cases[] = {
         {"empty, NULL pointers", {.label = "e", .x = NULL, .y = NULL, .n = 0, .color = -1}, a, a, false},
         {"NULL x with n > 0", {.label = "e", .x = NULL, .y = x5, .n = 5, .color = -1}, a, a, false},
@@ -1192,7 +1193,7 @@ static void test_invalid_figures(void **state)
 {
     (void)state;
     static double x5[5] = {1, 2, 3, 4, 5};
-    const td_axis a = {NAN, NAN, false, NULL};
+    const td_axis a = {NAN, NAN, false, NULL, NULL};
     td_series s = {.x = x5, .y = x5, .n = 5, .color = -1};
     td_panel p = {.x = a, .y = a, .y2 = a, .series = &s, .nseries = 1};
     td_figure f = {.panels = &p, .npanels = 1};
@@ -1277,7 +1278,7 @@ static void test_paths_and_formats(void **state)
 {
     (void)state;
     static double x5[5] = {1, 2, 3, 4, 5};
-    const td_axis a = {NAN, NAN, false, "x"};
+    const td_axis a = {NAN, NAN, false, "x", NULL};
     td_series s = {.label = "s", .x = x5, .y = x5, .n = 5, .color = -1};
     td_panel p = {.x = a, .y = a, .y2 = a, .series = &s, .nseries = 1};
     td_figure f = {.panels = &p, .npanels = 1};
@@ -1344,8 +1345,8 @@ static void test_csv_details(void **state)
     td_series s[3] = {{.column = "a,b \"q\"", .x = x3, .y = y3, .n = 3},
                       {.label = "\\theta (\\deg)", .x = x1, .y = x1, .n = 1},
                       {.label = "\\theta (\\deg)", .x = x1, .y = x1, .n = 1}};
-    td_panel p = {.title = "two\nlines", .x = {NAN, NAN, false, NULL}, .y = {NAN, NAN, false, NULL},
-                  .y2 = {NAN, NAN, false, NULL}, .series = s, .nseries = 3};
+    td_panel p = {.title = "two\nlines", .x = {NAN, NAN, false, NULL, NULL}, .y = {NAN, NAN, false, NULL, NULL},
+                  .y2 = {NAN, NAN, false, NULL, NULL}, .series = s, .nseries = 3};
     td_figure f = {.title = "csv", .panels = &p, .npanels = 1};
     tmpdir td = scratch_dir;
     char path[256];
@@ -1364,12 +1365,79 @@ static void test_csv_details(void **state)
     size_t n = fread(buf, 1, sizeof buf - 1, in);
     fclose(in);
     buf[n] = '\0';
-    /* a one-line title comment, quoted names, unique names, %.10g numbers, empty padding */
-    assert_non_null(strstr(buf, "# csv\n# panel 1: two lines;"));
-    assert_non_null(strstr(buf, "\npanel1_x,\"a,b \"\"q\"\"\",panel1_x_2,theta_deg,theta_deg_2\n"));
-    assert_non_null(strstr(buf, "\n0.1,nan,5,5,5\n"));
-    assert_non_null(strstr(buf, "\n0.3333333333,-inf,,,\n"));
+    /* the title as the comment, a line per column, quoted names, unique names,
+     * %.10g numbers, empty fields for NaN, inf and the padding */
+    assert_true(strncmp(buf, "# csv\n# x: -\n", strlen("# csv\n# x: -\n")) == 0);
+    assert_null(strstr(buf, "# panel"));
+    assert_null(strstr(buf, "# figure"));
+    assert_non_null(strstr(buf, "\nx,\"a,b \"\"q\"\"\",p1_x,theta_deg,theta_deg_2\n"));
+    assert_non_null(strstr(buf, "\n0.1,,5,5,5\n"));
+    assert_non_null(strstr(buf, "\n0.3333333333,,,,\n"));
     assert_non_null(strstr(buf, "\n2,1e-300,,,\n"));
+    assert_null(strstr(buf, "nan"));
+    assert_null(strstr(buf, "inf"));
+}
+
+/* The comment block: csv_comment's lines, then "# name: description" for
+ * every column in order (the unit, else the axis label flattened); short
+ * x names from td_axis.column or the label, prefixed by the panel only
+ * when repeated. */
+static void test_csv_header(void **state)
+{
+    (void)state;
+    static double t[3] = {0, 1, 2}, a[3] = {1, 2, 3}, b[3] = {3, 2, 1}, s[2] = {0.5, 0.75};
+    td_series s1[2] = {{.label = "conventional", .column = "x_conventional", .x = t, .y = a, .n = 3},
+                       {.label = "enhanced", .column = "x_enhanced", .x = t, .y = b, .n = 3, .unit = "um"}};
+    td_series s2[1] = {{.column = "k_o", .x = s, .y = s, .n = 2}};
+    td_series s3[1] = {{.column = "x_again", .x = t, .y = b, .n = 3}};
+    td_panel p[3] = {
+        {.x = {NAN, NAN, false, "t \\omega_{n}", "t"}, .y = {NAN, NAN, false, "x (\\mu m)", NULL},
+         .y2 = {NAN, NAN, false, NULL, NULL}, .series = s1, .nseries = 2},
+        {.x = {NAN, NAN, false, "position along the line of action s (mm)", NULL},
+         .y = {NAN, NAN, false, "k_{o} (N/m)", NULL}, .y2 = {NAN, NAN, false, NULL, NULL}, .series = s2,
+         .nseries = 1},
+        {.x = {NAN, NAN, false, "t \\omega_{n}", "t"}, .y = {NAN, NAN, false, "x (\\mu m)", NULL},
+         .y2 = {NAN, NAN, false, NULL, NULL}, .series = s3, .nseries = 1},
+    };
+    td_figure f = {.title = "Fig 10: the film stiffness", .panels = p, .npanels = 3, /* said by the comment */
+                   .csv_comment = "Fig 10: the film stiffness\npreset: paper-table1; overrides: none"};
+    char path[256];
+    tmp_path(&scratch_dir, "h.csv", path, sizeof path);
+    td_error err;
+    assert_int_equal(td_plot_write_csv(&f, path, &err), TD_OK);
+    FILE *in = fopen(path, "r");
+    assert_non_null(in);
+    char buf[4096];
+    size_t n = fread(buf, 1, sizeof buf - 1, in);
+    fclose(in);
+    buf[n] = '\0';
+    const char *want = "# Fig 10: the film stiffness\n"
+                       "# preset: paper-table1; overrides: none\n"
+                       "# t: t \xcf\x89_n\n"
+                       "# x_conventional: x (\xce\xbcm)\n"
+                       "# x_enhanced: um\n"
+                       "# position_along: position along the line of action s (mm)\n"
+                       "# k_o: k_o (N/m)\n"
+                       "# p3_t: t \xcf\x89_n\n"
+                       "# x_again: x (\xce\xbcm)\n"
+                       "t,x_conventional,x_enhanced,position_along,k_o,p3_t,x_again\n";
+    assert_true(strncmp(buf, want, strlen(want)) == 0);
+    /* every name short */
+    const char *hdr = strstr(buf, "\nt,") + 1;
+    for (const char *c = hdr, *start = hdr; *c && *c != '\n'; c++)
+        if (c[1] == ',' || c[1] == '\n') {
+            assert_true(c + 1 - start <= 16);
+            start = c + 2;
+        }
+    /* without comment or title: a generic line */
+    f.csv_comment = NULL;
+    f.title = NULL;
+    assert_int_equal(td_plot_write_csv(&f, path, &err), TD_OK);
+    in = fopen(path, "r");
+    n = fread(buf, 1, sizeof buf - 1, in);
+    fclose(in);
+    buf[n] = '\0';
+    assert_true(strncmp(buf, "# tribodyn figure\n# t: ", strlen("# tribodyn figure\n# t: ")) == 0);
 }
 
 static void test_draw_into_context(void **state)
@@ -1377,7 +1445,7 @@ static void test_draw_into_context(void **state)
     (void)state;
     make_data();
     td_series s = {.label = "k", .x = T, .y = K, .n = NP, .color = 2, .width = 2};
-    td_panel p = {.x = {NAN, NAN, false, "t"}, .y = {NAN, NAN, false, "k"}, .y2 = {NAN, NAN, false, NULL},
+    td_panel p = {.x = {NAN, NAN, false, "t", NULL}, .y = {NAN, NAN, false, "k", NULL}, .y2 = {NAN, NAN, false, NULL, NULL},
                   .series = &s, .nseries = 1, .legend = true};
     td_figure f = {.panels = &p, .npanels = 1};
     /* a recording surface (any backend) and a context whose state must survive */
@@ -1492,7 +1560,7 @@ static void test_clipping_and_breaks(void **state)
     /* lines far outside fixed axes stay inside the data area */
     static double x[4] = {-10, 10, -1e300, 1e300}, y[4] = {0.5, 0.5, -1e300, 1e300};
     td_series s = {.x = x, .y = y, .n = 4, .color = 0, .width = 2};
-    td_panel p = {.x = {0, 1, false, NULL}, .y = {0, 1, false, NULL}, .y2 = {NAN, NAN, false, NULL}, .series = &s,
+    td_panel p = {.x = {0, 1, false, NULL, NULL}, .y = {0, 1, false, NULL, NULL}, .y2 = {NAN, NAN, false, NULL, NULL}, .series = &s,
                   .nseries = 1};
     td_figure f = {.panels = &p, .npanels = 1};
     cairo_surface_t *img = render(&f, 300, 200);
@@ -1509,7 +1577,7 @@ static void test_clipping_and_breaks(void **state)
         by[i] = i == 5 ? NAN : 0.5;
     }
     s = (td_series){.x = bx, .y = by, .n = 11, .color = 0, .width = 2};
-    p.x = (td_axis){0, 10, false, NULL};
+    p.x = (td_axis){0, 10, false, NULL, NULL};
     img = render(&f, 300, 200);
     colour_box(img, 0, 114, 178, 20, &x0, &y0, &x1, &y1);
     int row = (y0 + y1) / 2, width = x1 - x0;
@@ -1532,7 +1600,7 @@ static void test_legend_avoids_data(void **state)
     /* the diagonal covers the top-right and bottom-left corners */
     static double x[2] = {0, 1};
     td_series s = {.label = "a rather long legend entry", .x = x, .y = x, .n = 2, .color = 0, .width = 2};
-    td_panel p = {.x = {0, 1, false, NULL}, .y = {0, 1, false, NULL}, .y2 = {NAN, NAN, false, NULL}, .series = &s,
+    td_panel p = {.x = {0, 1, false, NULL, NULL}, .y = {0, 1, false, NULL, NULL}, .y2 = {NAN, NAN, false, NULL, NULL}, .series = &s,
                   .nseries = 1, .legend = true};
     td_figure f = {.panels = &p, .npanels = 1};
     cairo_surface_t *img = render(&f, 320, 320);
@@ -1575,7 +1643,7 @@ static void test_right_axis_and_colorbar(void **state)
     (void)state;
     static double x[3] = {0, 1, 2}, y[3] = {10, 30, 20};
     td_series s = {.label = "film", .x = x, .y = y, .n = 3, .color = -1};
-    td_panel p = {.x = {NAN, NAN, false, "x"}, .y = {NAN, NAN, false, "p"}, .y2 = {NAN, NAN, false, "h"},
+    td_panel p = {.x = {NAN, NAN, false, "x", NULL}, .y = {NAN, NAN, false, "p", NULL}, .y2 = {NAN, NAN, false, "h", NULL},
                   .series = &s, .nseries = 1};
     td_figure f = {.panels = &p, .npanels = 1};
     /* on the left axis the right margin is bare; on the right axis it holds ticks and labels */
@@ -1673,8 +1741,8 @@ static void test_shared_x(void **state)
                       {.x = T, .y = F, .n = NP, .color = -1}};
     td_panel p[3];
     for (int i = 0; i < 3; i++)
-        p[i] = (td_panel){.x = {NAN, NAN, false, "time (ms)"}, .y = {NAN, NAN, false, "y"},
-                          .y2 = {NAN, NAN, false, NULL}, .series = &s[i], .nseries = 1};
+        p[i] = (td_panel){.x = {NAN, NAN, false, "time (ms)", NULL}, .y = {NAN, NAN, false, "y", NULL},
+                          .y2 = {NAN, NAN, false, NULL, NULL}, .series = &s[i], .nseries = 1};
     td_figure f = {.panels = p, .npanels = 3, .share_x = true};
     double w, h;
     td_plot_page_size(&f, &w, &h);
@@ -1738,6 +1806,7 @@ int main(void)
         WITH_DIR(test_invalid_figures),
         WITH_DIR(test_paths_and_formats),
         WITH_DIR(test_csv_details),
+        WITH_DIR(test_csv_header),
         cmocka_unit_test(test_draw_into_context),
         cmocka_unit_test(test_clipping_and_breaks),
         cmocka_unit_test(test_legend_avoids_data),
