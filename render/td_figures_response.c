@@ -148,6 +148,7 @@ static void number_markup(double v, char *buf, size_t size)
 /* the time axis ends where the shown samples end */
 static void time_axis(td_panel *p, const td_record *r, int first, int n)
 {
+    p->x.column = "t";
     if (n > 1) {
         p->x.lo = r->t[first];
         p->x.hi = r->t[first + n - 1];
@@ -211,6 +212,8 @@ static void delta_panel(builder *b, td_panel *p, int model, history_kind k, cons
  * from rest, when asked for, thin and light beneath, named as such. */
 static void phase_panel(builder *b, td_panel *p, const int *models, int nmodels, bool with_transient)
 {
+    /* one x column per series (each model has its own x), in the order of the series */
+    p->x.column = "x";
     int k_panel = (int)(p - b->panel);
     for (int j = 0; j < nmodels && with_transient; j++) {
         int m = models[j];
@@ -335,6 +338,7 @@ void response_poincare_limits(builder *b, td_panel *p, const int *models, int nm
 static void poincare_panel(builder *b, td_panel *p, const int *models, int nmodels, bool with_transient,
                            const char *letter)
 {
+    p->x.column = "px";
     int k_panel = (int)(p - b->panel);
     for (int j = 0; j < nmodels && with_transient; j++) {
         int m = models[j];
