@@ -540,7 +540,19 @@ static td_status fig_case_composite(builder *b, int model)
     b->panel[b->fig.npanels - 1].title = NULL;   /* the figure's title names the model */
     int n = START_PERIODS * samples_per_period(c) + 1;
     td_panel *q = case_window(b, model, 0, n < c->samples ? n : c->samples, "x_start", &interpolated);
-    q->tag = "(i) first 5 mesh periods";
+    /* the settling times, conventional first (td_steady: |x(t) - x(t - pT)| < 1e-3 b from then on) */
+    int k_q = (int)(q - b->panel);
+    char settle[2][32];
+    for (int j = 0; j < 2; j++) {
+        double ts = b->s->run[models[j]].steady.settling_periods;
+        if (isfinite(ts))
+            snprintf(settle[j], sizeof settle[j], "%.2f", ts);
+        else
+            snprintf(settle[j], sizeof settle[j], "not settled");
+    }
+    snprintf(b->title[k_q], sizeof b->title[k_q], "(i) first %d mesh periods (settled: %s, %s)", START_PERIODS,
+             settle[0], settle[1]);
+    q->tag = b->title[k_q];
     case_poincare(b, model, "(e)");
     b->panel[b->fig.npanels - 1].title = NULL;
     /* the steady window's first period(s): as many as the longer orbit has */
