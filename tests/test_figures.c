@@ -983,6 +983,56 @@ static void resp_case_letters(void **state)
     }
 }
 
+/* Records sampled at other times than the conventional model's: the
+ * model is interpolated onto the conventional times, and the figure says
+ * so. A model record made by hand, its times shifted by half a sample and
+ * x = v = a = t there (linear: the interpolation is exact), gives
+ * Delta = t - (the conventional value) at every inner sample. */
+static void resp_case_interpolated(void **state)
+{
+    (void)state;
+    const td_record *rc = &S.run[CONVENTIONAL_MODEL].rec;
+    int n = rc->samples;
+    double *t = malloc((size_t)n * sizeof *t);
+    assert_non_null(t);
+    double h = rc->t[1] - rc->t[0];
+    for (int i = 0; i < n; i++)
+        t[i] = rc->t[i] + 0.5 * h;
+    td_study *shifted = malloc(sizeof *shifted);
+    assert_non_null(shifted);
+    *shifted = S;
+    td_record *rm = &shifted->run[4].rec;
+    rm->t = rm->x = rm->v = rm->a = t;
+    builder *b = calloc(1, sizeof *b);
+    assert_non_null(b);
+    b->s = shifted;
+    assert_int_equal(fig_enhanced_composite(b), TD_OK);
+    assert_false(b->sc.failed);
+    int found = 0;
+    bool said = false;
+    for (int k = 0; k < b->fig.npanels; k++) {
+        const td_panel *p = &b->panel[k];
+        said = said || (p->note && strstr(p->note, "interpolated"));
+        for (int j = 0; j < p->nseries; j++) {
+            const td_series *se = &p->series[j];
+            if (!se->column || strncmp(se->column, "delta_", 6) != 0)
+                continue;
+            const double *yc = se->column[6] == 'x' ? rc->x : se->column[6] == 'v' ? rc->v : rc->a;
+            /* before the model's first time there is nothing to interpolate */
+            assert_true(isnan(se->y[0]));
+            for (int i = 1; i < se->n; i++)
+                assert_true(fabs(se->y[i] - (rc->t[i] - yc[i])) <= 1e-9 * (1.0 + fabs(rc->t[i])));
+            found++;
+        }
+    }
+    assert_int_equal(found, 3);
+    assert_true(said);
+    scratch_free(&b->sc);
+    free(b);
+    free(shifted);
+    free(t);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1001,6 +1051,7 @@ int main(void)
         cmocka_unit_test(resp_poincare_limits),
         cmocka_unit_test(resp_conventional_response),
         cmocka_unit_test(resp_case_letters),
+        cmocka_unit_test(resp_case_interpolated),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
