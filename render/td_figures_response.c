@@ -443,6 +443,8 @@ td_status fig_conventional_response(builder *b)
             conventional_phase(b, "(d)");
         else if (row == 1)
             conventional_poincare(b, "(e)");
+        if (row < 2) /* with --titles: the figure's title names the model */
+            b->panel[b->fig.npanels - 1].title = row == 0 ? "phase plane" : "Poincar\xc3\xa9 map";
         else {
             td_panel *p = add_panel(b, NULL, NULL, NULL);
             p->blank = true;
