@@ -843,7 +843,8 @@ static void resp_poincare_limits(void **state)
         for (int k = 0; k < b->fig.npanels; k++)
             if (b->panel[k].nseries > 0 && b->panel[k].series[0].kind == TD_SERIES_SCATTER)
                 p = &b->panel[k];
-        assert_non_null(p);
+        if (!p)
+            fail_msg("%s: no Poincare panel", resp_case_figure[f]);
         assert_int_equal(p->nseries, 2);
         const td_series *sc = &p->series[0], *sm = &p->series[1];
         assert_true(sc->width > sm->width);
