@@ -454,6 +454,23 @@ double plot_digit_mid(cairo_t *cr)
     return e.ascent / 2;
 }
 
+/* an axis label fitted into avail points and centred on c, kept within
+ * [lo, hi] along its direction */
+static void draw_axis_label(cairo_t *cr, const char *text, double x, double y, bool vertical, double lo, double hi,
+                            td_text_valign valign)
+{
+    plot_fitted ft;
+    plot_fit_text(cr, text, FS_LABEL, FS_TITLE_MIN, hi - lo, 1, &ft);
+    td_text_extent e;
+    td_text_measure(cr, ft.text[0], ft.size, &e);
+    double c = vertical ? y : x;
+    c = plot_clampd(c, lo + e.width / 2, fmax(lo + e.width / 2, hi - e.width / 2));
+    if (vertical)
+        td_text_draw(cr, ft.text[0], ft.size, x, c, -M_PI / 2, 0.5, valign);
+    else
+        td_text_draw(cr, ft.text[0], ft.size, c, y, 0, 0.5, valign);
+}
+
 static void draw_axes(cairo_t *cr, const pstate *s, const double *ylabel_rgb, const double *y2label_rgb)
 {
     double bottom = s->ry + s->rh, right = s->rx + s->rw;
@@ -497,7 +514,8 @@ static void draw_axes(cairo_t *cr, const pstate *s, const double *ylabel_rgb, co
                          TD_TEXT_BASELINE);
         if (plot_has_text(s->x.text)) {
             double yl = base + s->x.label_desc + LABEL_GAP;
-            td_text_draw(cr, s->x.text, FS_LABEL, s->rx + s->rw / 2, yl, 0, 0.5, TD_TEXT_TOP);
+            draw_axis_label(cr, s->x.text, s->rx + s->rw / 2, yl, false, s->cx + PAD / 2, s->cx + s->cw - PAD / 2,
+                            TD_TEXT_TOP);
         }
     }
     for (int i = 0; i < s->y.ticks.n; i++)
@@ -508,7 +526,8 @@ static void draw_axes(cairo_t *cr, const pstate *s, const double *ylabel_rgb, co
         if (ylabel_rgb)
             plot_set_rgb(cr, ylabel_rgb);
         /* rotated: the ink's "bottom" faces the tick labels */
-        td_text_draw(cr, s->y.text, FS_LABEL, xl, s->ry + s->rh / 2, -M_PI / 2, 0.5, TD_TEXT_BOTTOM);
+        /* beside the frame only: the tag is above it, the x label below */
+        draw_axis_label(cr, s->y.text, xl, s->ry + s->rh / 2, true, s->ry, s->ry + s->rh, TD_TEXT_BOTTOM);
         cairo_set_source_rgb(cr, 0, 0, 0);
     }
     if (s->has_y2) {
@@ -519,7 +538,7 @@ static void draw_axes(cairo_t *cr, const pstate *s, const double *ylabel_rgb, co
             double xl = right + TICK_LEN + TICK_GAP + s->y2.label_w + LABEL_GAP;
             if (y2label_rgb)
                 plot_set_rgb(cr, y2label_rgb);
-            td_text_draw(cr, s->y2.text, FS_LABEL, xl, s->ry + s->rh / 2, -M_PI / 2, 0.5, TD_TEXT_TOP);
+            draw_axis_label(cr, s->y2.text, xl, s->ry + s->rh / 2, true, s->ry, s->ry + s->rh, TD_TEXT_TOP);
             cairo_set_source_rgb(cr, 0, 0, 0);
         }
     }
@@ -580,9 +599,9 @@ double td_plot_colorbar(cairo_t *cr, double x, double y, double w, double h, dou
         cairo_stroke(cr);
         td_text_draw(cr, a.labels[i], FS_TICK, x + w + TICK_LEN + TICK_GAP, yy + mid, 0, 0, TD_TEXT_BASELINE);
     }
-    if (lab > 0)
-        td_text_draw(cr, a.text, FS_LABEL, x + w + TICK_LEN + TICK_GAP + a.label_w + LABEL_GAP, y + h / 2,
-                     -M_PI / 2, 0.5, TD_TEXT_TOP);
+    if (lab > 0) /* may reach a little beyond the bar, not far */
+        draw_axis_label(cr, a.text, x + w + TICK_LEN + TICK_GAP + a.label_w + LABEL_GAP, y + h / 2, true,
+                        y - 2 * PAD, y + h + 2 * PAD, TD_TEXT_TOP);
     cairo_restore(cr);
     return total;
 }
@@ -609,6 +628,24 @@ static int band_count(const td_panel *p)
 static int mark_count(const td_panel *p)
 {
     return p->nmarks < 0 ? 0 : p->nmarks > 8 ? 8 : p->nmarks;
+}
+
+/* a band's label: centred on the band, kept inside the data rectangle,
+ * ellipsized to its width; its left x and width */
+static void band_label(cairo_t *cr, const pstate *s, const char *label, double u0, double u1, plot_fitted *ft,
+                       double *x, double *w)
+{
+    plot_fit_text(cr, label, FS_NOTE, FS_NOTE, s->rw - 4, 1, ft);
+    td_text_extent e;
+    td_text_measure(cr, ft->text[0], FS_NOTE, &e);
+    *w = e.width;
+    *x = plot_clampd(X(s, (u0 + u1) / 2) - e.width / 2, s->rx + 2, fmax(s->rx + 2, s->rx + s->rw - 2 - e.width));
+}
+
+static void note_fit(cairo_t *cr, const pstate *s, plot_fitted *ft, td_text_extent *e)
+{
+    plot_fit_text(cr, s->p->note, FS_NOTE, FS_NOTE, s->rw - 2 * NOTE_INSET, 1, ft);
+    td_text_measure(cr, ft->text[0], FS_NOTE, e);
 }
 
 /* behind the data: the shaded bands and the mark lines */
@@ -648,18 +685,23 @@ static void draw_panel_texts(cairo_t *cr, const pstate *s)
     cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
     for (int b = 0; b < band_count(p); b++) {
         double u0, u1;
-        if (plot_has_text(p->band[b].label) && band_span(s, p->band[b].lo, p->band[b].hi, &u0, &u1))
-            td_text_draw(cr, p->band[b].label, FS_NOTE, X(s, (u0 + u1) / 2), s->ry + 2.5, 0, 0.5, TD_TEXT_TOP);
+        if (plot_has_text(p->band[b].label) && band_span(s, p->band[b].lo, p->band[b].hi, &u0, &u1)) {
+            double bx, bw;
+            plot_fitted ft;
+            band_label(cr, s, p->band[b].label, u0, u1, &ft, &bx, &bw);
+            td_text_draw(cr, ft.text[0], FS_NOTE, bx, s->ry + 2.5, 0, 0, TD_TEXT_TOP);
+        }
     }
     if (plot_has_text(p->note)) {
+        plot_fitted ft;
         td_text_extent e;
-        td_text_measure(cr, p->note, FS_NOTE, &e);
+        note_fit(cr, s, &ft, &e);
         double x = s->rx + NOTE_INSET, y = s->ry + NOTE_INSET;
         cairo_rectangle(cr, x - 1.5, y - 1.5, e.width + 3, e.ascent + e.descent + 3);
         cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
         cairo_fill(cr);
         cairo_set_source_rgb(cr, 0, 0, 0);
-        td_text_draw(cr, p->note, FS_NOTE, x, y, 0, 0, TD_TEXT_TOP);
+        td_text_draw(cr, ft.text[0], FS_NOTE, x, y, 0, 0, TD_TEXT_TOP);
     }
     cairo_restore(cr);
     cairo_save(cr);
@@ -686,7 +728,8 @@ int plot_inner_text_boxes(cairo_t *cr, const pstate *s, double boxes[][4], int m
     int n = 0;
     td_text_extent e;
     if (plot_has_text(p->note) && n < max) {
-        td_text_measure(cr, p->note, FS_NOTE, &e);
+        plot_fitted ft;
+        note_fit(cr, s, &ft, &e);
         double b[4] = {s->rx + NOTE_INSET - 1.5, s->ry + NOTE_INSET - 1.5, e.width + 3, e.ascent + e.descent + 3};
         memcpy(boxes[n++], b, sizeof b);
     }
@@ -694,8 +737,11 @@ int plot_inner_text_boxes(cairo_t *cr, const pstate *s, double boxes[][4], int m
         double u0, u1;
         if (!plot_has_text(p->band[k].label) || !band_span(s, p->band[k].lo, p->band[k].hi, &u0, &u1))
             continue;
-        td_text_measure(cr, p->band[k].label, FS_NOTE, &e);
-        double b[4] = {X(s, (u0 + u1) / 2) - e.width / 2, s->ry + 2.5, e.width, e.ascent + e.descent};
+        plot_fitted ft;
+        double bx, bw;
+        band_label(cr, s, p->band[k].label, u0, u1, &ft, &bx, &bw);
+        td_text_measure(cr, ft.text[0], FS_NOTE, &e);
+        double b[4] = {bx, s->ry + 2.5, bw, e.ascent + e.descent};
         memcpy(boxes[n++], b, sizeof b);
     }
     for (int m = 0; m < mark_count(p) && n < max; m++) {
@@ -719,21 +765,24 @@ static void draw_header(cairo_t *cr, const pstate *s, double y)
     double left = s->cx + PAD / 2, right = s->cx + s->cw - PAD / 2;
     if (s->tag[0]) {
         plot_text_draw_bold(cr, s->tag, FS_TAG, left, y - 0.22 * FS_TAG, 0, TD_TEXT_BASELINE);
-        left += s->tag_w + 6;
+        if (s->title_above)
+            y -= s->tag_h + 1.5;
+        else
+            left += s->tag_w + 6;
     }
-    if (s->title_lines > 0) {
+    if (s->title.lines > 0) {
         double centre = s->fills ? s->cx + s->cw / 2 : s->rx + s->rw / 2;
-        for (int l = 0; l < s->title_lines; l++) {
-            const char *t = s->title_text[l];
+        for (int l = 0; l < s->title.lines; l++) {
+            const char *t = s->title.text[l];
             td_text_extent e;
-            td_text_measure(cr, t, s->title_size, &e);
+            td_text_measure(cr, t, s->title.size, &e);
             double x = centre - e.width / 2;
             if (x + e.width > right)
                 x = right - e.width;
             if (x < left)
                 x = left;
-            double base = y - 0.22 * s->title_size - (s->title_lines - 1 - l) * (s->title_h + 1.5);
-            td_text_draw(cr, t, s->title_size, x, base, 0, 0, TD_TEXT_BASELINE);
+            double base = y - 0.22 * s->title.size - (s->title.lines - 1 - l) * (s->title.line_h + 1.5);
+            td_text_draw(cr, t, s->title.size, x, base, 0, 0, TD_TEXT_BASELINE);
         }
     }
     cairo_restore(cr);
@@ -792,8 +841,7 @@ static void draw_panel(cairo_t *cr, const pstate *s)
         return;
     if (s->fills) {
         double top = s->cy + PAD / 2;
-        double head = fmax(s->tag[0] ? s->tag_h : 0,
-                           s->title_lines > 0 ? s->title_lines * (s->title_h + 1.5) - 1.5 : 0);
+        double head = plot_header_h(s);
         if (head > 0) {
             draw_header(cr, s, top + head);
             top += head + 4;
@@ -845,7 +893,7 @@ static bool is_bottom(const td_figure *f, int k, int cols)
 
 /* the panel's tag: its own, else with f->letters "(a)", "(b)", ... by its
  * place among the panels that are not blank */
-static void panel_tag(cairo_t *cr, const td_figure *f, int k, int letter, pstate *s)
+static void panel_tag(cairo_t *cr, const td_figure *f, int k, int letter, double cell_w, pstate *s)
 {
     const td_panel *p = &f->panels[k];
     s->tag[0] = '\0';
@@ -859,11 +907,91 @@ static void panel_tag(cairo_t *cr, const td_figure *f, int k, int letter, pstate
     }
     td_text_extent e;
     plot_text_measure_bold(cr, s->tag, FS_TAG, &e);
+    if (e.width > cell_w - PAD) { /* bold runs about a tenth wider than the regular the fitting measures */
+        plot_fitted ft;
+        plot_fit_text(cr, s->tag, FS_TAG, FS_TAG, (cell_w - PAD) / 1.12, 1, &ft);
+        snprintf(s->tag, sizeof s->tag, "%.95s", ft.text[0]);
+        plot_text_measure_bold(cr, s->tag, FS_TAG, &e);
+    }
     s->tag_w = e.width;
     s->tag_h = plot_text_h(cr, "(Ag)", FS_TAG);
 }
 
+static td_status plot_run(cairo_t *cr, const td_figure *f, double width, double height, td_panel_layout *info,
+                          td_error *err);
+
 td_status td_plot_draw(cairo_t *cr, const td_figure *f, double width, double height, td_error *err)
+{
+    return plot_run(cr, f, width, height, NULL, err);
+}
+
+/* a recording surface to draw f on, for the measures below */
+static td_status measure_run(const td_figure *f, double width, double height, plot_ink *ink, td_panel_layout *info,
+                             td_error *err)
+{
+    cairo_surface_t *rec = cairo_recording_surface_create(CAIRO_CONTENT_COLOR, NULL);
+    cairo_t *cr = cairo_create(rec);
+    if (ink)
+        plot_ink_begin(cr, ink);
+    td_status st = plot_run(cr, f, width, height, info, err);
+    if (ink)
+        plot_ink_end(cr);
+    cairo_destroy(cr);
+    cairo_surface_destroy(rec);
+    return st;
+}
+
+td_status td_plot_text_bounds(const td_figure *f, double width, double height, double box[4], td_error *err)
+{
+    if (!box)
+        return td_fail(err, TD_ERR_INVALID, "no box given for the text bounds (NULL)");
+    plot_ink ink;
+    memset(&ink, 0, sizeof ink);
+    td_status st = measure_run(f, width, height, &ink, NULL, err);
+    for (int i = 0; i < 4; i++)
+        box[i] = st == TD_OK && ink.any ? ink.box[i] : 0;
+    return st;
+}
+
+td_status td_plot_layout_info(const td_figure *f, double width, double height, td_panel_layout *out,
+                              td_error *err)
+{
+    if (!out)
+        return td_fail(err, TD_ERR_INVALID, "no array given for the layout (NULL)");
+    return measure_run(f, width, height, NULL, out, err);
+}
+
+static void fill_info(cairo_t *cr, const pstate *s, td_panel_layout *o)
+{
+    memset(o, 0, sizeof *o);
+    if (s->blank)
+        return;
+    double d[4] = {s->rx, s->ry, s->rw, s->rh};
+    if (s->fills) {
+        d[0] = s->cx;
+        d[1] = s->cy;
+        d[2] = s->cw;
+        d[3] = s->ch;
+    }
+    memcpy(o->data, d, sizeof d);
+    o->x_lo = s->x.lo;
+    o->x_hi = s->x.hi;
+    o->y_lo = s->y.lo;
+    o->y_hi = s->y.hi;
+    o->y2_lo = s->y2.lo;
+    o->y2_hi = s->y2.hi;
+    o->legend_outside = s->legend_outside;
+    if (!s->fills && s->p->legend) {
+        double cost;
+        if (s->legend_outside)
+            plot_legend_outside_box(cr, s, o->legend);
+        else if (!plot_legend_box(cr, s, o->legend, &cost))
+            memset(o->legend, 0, sizeof o->legend);
+    }
+}
+
+static td_status plot_run(cairo_t *cr, const td_figure *f, double width, double height, td_panel_layout *info,
+                          td_error *err)
 {
     if (!cr)
         return td_fail(err, TD_ERR_INVALID, "no cairo context given (NULL)");
@@ -903,7 +1031,7 @@ td_status td_plot_draw(cairo_t *cr, const td_figure *f, double width, double hei
         s->fills = !s->blank && s->p->image_fills_panel && s->p->image;
         s->x_labels = !f->share_x || is_bottom(f, k, cols);
         if (!s->blank)
-            panel_tag(cr, f, k, letter++, s);
+            panel_tag(cr, f, k, letter++, width / cols, s);
     }
     cairo_new_path(cr);
     cairo_rectangle(cr, 0, 0, width, height);
@@ -911,8 +1039,10 @@ td_status td_plot_draw(cairo_t *cr, const td_figure *f, double width, double hei
     cairo_fill(cr);
 
     double top = 0;
-    if (plot_has_text(f->title))
-        top = PAD * 0.75 + plot_text_h(cr, f->title, FS_TITLE) + 4;
+    plot_fitted ftitle;
+    plot_fit_text(cr, f->title, FS_TITLE, FS_TITLE_MIN, width - 2 * PAD, 2, &ftitle);
+    if (ftitle.lines > 0)
+        top = PAD * 0.75 + ftitle.lines * (ftitle.line_h + 1.5) + 2.5;
     /* first pass on estimated data areas, second on those the first gave */
     for (int k = 0; k < f->npanels; k++) {
         lx[k] = fmax(MIN_RECT, width / cols - 80);
@@ -965,15 +1095,28 @@ td_status td_plot_draw(cairo_t *cr, const td_figure *f, double width, double hei
         }
     }
 
-    if (plot_has_text(f->title)) {
-        cairo_set_source_rgb(cr, 0, 0, 0);
-        td_text_draw(cr, f->title, FS_TITLE, width / 2, PAD * 0.75, 0, 0.5, TD_TEXT_TOP);
-    }
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    for (int l = 0; l < ftitle.lines; l++)
+        td_text_draw(cr, ftitle.text[l], ftitle.size, width / 2,
+                     PAD * 0.75 + l * (ftitle.line_h + 1.5) + 0.78 * ftitle.line_h, 0, 0.5, TD_TEXT_BASELINE);
     for (int k = 0; k < f->npanels; k++) {
         pstate *s = &ps[k];
-        if (!s->blank && s->title_lines > 0) /* the cell is final now */
-            plot_title_layout(cr, s, plot_title_avail(s, s->cw), s->title_lines);
+        if (!s->blank && s->tag[0]) { /* the cell is final now */
+            td_text_extent e;
+            plot_text_measure_bold(cr, s->tag, FS_TAG, &e);
+            if (e.width > s->cw - PAD) {
+                plot_fitted ft;
+                plot_fit_text(cr, s->tag, FS_TAG, FS_TAG, (s->cw - PAD) / 1.12, 1, &ft);
+                snprintf(s->tag, sizeof s->tag, "%.95s", ft.text[0]);
+                plot_text_measure_bold(cr, s->tag, FS_TAG, &e);
+                s->tag_w = e.width;
+            }
+        }
+        if (!s->blank && s->title.lines > 0)
+            plot_title_place(cr, s, s->cw, s->title.lines);
         draw_panel(cr, s);
+        if (info)
+            fill_info(cr, s, &info[k]);
     }
     cairo_restore(cr);
     free(ps);

@@ -36,8 +36,13 @@ typedef enum { TD_SERIES_LINE, TD_SERIES_SCATTER, TD_SERIES_STEM } td_series_kin
 #define TD_JOURNAL_MAX_HEIGHT_PT (234.0 / 25.4 * 72.0)
 
 /* How a series is told apart without colour (greyscale print): a line's
- * dash pattern, a scatter's marker shape. AUTO: `dashed` decides for a
- * line (DASHED or SOLID); a marker is a filled circle. */
+ * dash pattern, a scatter's marker shape. AUTO rules (the engine never
+ * cycles styles by itself: the figure chooses them): a line with dash AUTO
+ * is `dashed ? DASHED : SOLID`; a scatter with marker AUTO is a filled
+ * circle. A line with a marker other than AUTO also shows it, at every
+ * point up to 60 points, else at about 12 along the line. Dashes scale with
+ * the line width; the legend's sample shows two periods of the pattern and
+ * the marker. */
 typedef enum { TD_DASH_AUTO = 0, TD_DASH_SOLID, TD_DASH_DASHED, TD_DASH_DOTTED, TD_DASH_DASHDOT } td_dash;
 typedef enum {
     TD_MARKER_AUTO = 0,
@@ -62,7 +67,7 @@ typedef struct {
     double width;          /* line width or marker size in points; 0: default */
     bool dashed;
     td_dash dash;          /* overrides dashed when not AUTO */
-    td_marker marker;      /* scatter: the marker's shape */
+    td_marker marker;      /* scatter: the marker's shape; a line: markers on it (not AUTO) */
     const char *unit;      /* the CSV header's description of the y column ("N/m",
                             * "dimensionless"); NULL: the axis label's */
 } td_series;
@@ -92,23 +97,30 @@ typedef struct {
     cairo_surface_t *image;
     bool image_fills_panel; /* true: the image takes the whole panel, no axes (3-D views) */
     bool grid;             /* thin light-grey lines at the major ticks; default off */
-    /* the panel's letter and a short name, drawn at its top left above the
-     * frame whether titles are drawn or not: "(a)", "(a) approach (A)";
-     * NULL: the figure's `letters` decide */
+    /* the panel's letter and a short name, drawn in bold at its top left
+     * above the frame whether titles are drawn or not: "(a)", "(a)
+     * approach (A)"; NULL: the figure's `letters` decide. A title goes
+     * beside it (centred over the data when it can, shrunk to 8 pt, then
+     * on two lines, then ellipsized within the cell), or above it when the
+     * tag leaves too little room. */
     const char *tag;
-    /* x ranges shaded light grey behind the data (the single-tooth zone) */
+    /* x ranges shaded light grey behind the data (the single-tooth zone);
+     * the legend keeps clear of their labels */
     struct {
         double lo, hi;
         const char *label; /* markup drawn inside the band at the top; NULL: none */
     } band[4];
     int nbands;
-    /* vertical lines at x with a label above the frame (A, D, P, B, E) */
+    /* thin grey vertical lines at x with a label above the frame (A, D, P,
+     * B, E); labels that would touch go on a second row, then inside the
+     * data at the top beside their line */
     struct {
         double x;
         const char *label;
     } mark[8];
     int nmarks;
-    const char *note; /* a line of markup inside the panel at its top left ("period 1"); NULL: none */
+    const char *note; /* a line of markup inside the data at its top left, on a white box
+                       * ("period 1"); the legend keeps clear of it; NULL: none */
     bool blank;       /* an empty cell of the grid: nothing drawn, no letter */
 } td_panel;
 
@@ -118,17 +130,21 @@ typedef struct {
     int npanels;
     int rows, cols;        /* panel grid, row-major; 0, 0: one column */
     bool share_x;          /* stacked panels share the x axis: labels and tick labels on the bottom row only */
-    double width_pt, height_pt; /* page size; 0: 480 x 320 pt per default figure */
-    bool letters;          /* panels without a tag get (a), (b), ... in order */
+    double width_pt, height_pt; /* page size; 0: the journal sizes (td_plot_page_size) */
+    bool letters;          /* panels without a tag get (a), (b), ...: the letter of a panel is
+                            * its place among the panels that are not blank */
     /* lines (separated by '\n') for the comment block that opens the CSV
      * beside the figure: what it is, the preset and its overrides. NULL:
      * the title alone */
     const char *csv_comment;
 } td_figure;
 
-/* The page size td_plot_save uses: width_pt / height_pt when set, else
- * 480 x 320 pt for one panel, taller for stacked rows (3 rows: 480 x 570)
- * and wider for columns. */
+/* The page size td_plot_save uses: width_pt / height_pt when set, else a
+ * journal's: one column of panels is a single column (TD_JOURNAL_SINGLE_PT,
+ * 84 mm), more columns a double column (174 mm); rows of 0.7 times the
+ * panel width (within 110 .. 180 pt; stacked panels sharing x a little
+ * less), the whole at most TD_JOURNAL_MAX_HEIGHT_PT. Text is 8-10 pt at
+ * that size. */
 void td_plot_page_size(const td_figure *f, double *width_pt, double *height_pt);
 
 typedef enum { TD_FORMAT_AUTO, TD_FORMAT_PNG, TD_FORMAT_SVG, TD_FORMAT_PDF } td_format;
@@ -137,23 +153,57 @@ typedef enum { TD_FORMAT_AUTO, TD_FORMAT_PNG, TD_FORMAT_SVG, TD_FORMAT_PDF } td_
 td_status td_format_parse(const char *name, td_format *out, td_error *err);
 const char *td_format_extension(td_format f);
 
-/* Draws f into cr over a width x height area (user units = points). Bad data
+/* Draws f into cr over a width x height area (user units = points). Text
+ * that does not fit is shrunk to 8 pt, wrapped (titles) or ellipsized, so
+ * that it stays inside the page (td_plot_text_bounds measures it). A
+ * legend goes where it covers no data (the data range raised a little to
+ * make room, when the axis is free), else in rows above the panel. Bad data
  * (no series, empty series, all NaN, all equal values) still gives a sane
  * plot: empty axes with a "no data" note, or a range widened around the
  * single value. Never draws NaN coordinates. */
 td_status td_plot_draw(cairo_t *cr, const td_figure *f, double width, double height, td_error *err);
 
 /* Writes f to path (format from the extension when fmt is AUTO; PNG at dpi,
- * 1 pt = dpi/72 pixels, the pixel size rounded; dpi 0: 150), atomically, and the plotted data to the same path
+ * 1 pt = dpi/72 pixels, the pixel size rounded, with a pHYs chunk saying
+ * dpi; dpi 0: 150; PDF and SVG pages of the page size in points),
+ * atomically, and the plotted data to the same path
  * with the extension replaced by ".csv" (see td_plot_write_csv) unless
  * csv is false. */
 td_status td_plot_save(const td_figure *f, const char *path, td_format fmt, double dpi, bool csv, td_error *err);
 
-/* The plotted data as CSV: a '# ' header with the figure and panel titles,
- * then for each panel and series columns panel<k>_<x column>,<y column>
- * side by side (series of different length padded with empty fields).
- * Units in the column names. Written atomically. */
+/* The plotted data as CSV. A comment block first: the lines of
+ * csv_comment, then the titles (the figure's, else the panels') unless the
+ * comment says them already, "tribodyn figure" when there is neither, each
+ * prefixed "# "; then "# <column>: <description>" for every column, the
+ * description the series' unit if set, else its axis label flattened (the
+ * x axis label for x columns). Then the header line and the columns side
+ * by side: each panel's x (td_axis.column, else a short name from the
+ * label: "t", "s_mm"; prefixed "p<k>_" only when the name was taken) and
+ * its series' y (td_series.column, else from the label), series sharing x
+ * writing it once. Missing values (NaN, inf, the padding of shorter
+ * series) are empty fields. Written atomically. */
 td_status td_plot_write_csv(const td_figure *f, const char *path, td_error *err);
+
+/* Where the text of f drawn over width x height lands: the union of the
+ * ink extents of every text drawn (tick labels, axis labels, titles,
+ * tags, legends, notes, colour bars), in the page's points, rotation
+ * included, as box = {x0, y0, x1, y1}. All zeros when nothing is written.
+ * Draws onto a recording surface; the figure is validated as td_plot_draw
+ * does. */
+td_status td_plot_text_bounds(const td_figure *f, double width, double height, double box[4], td_error *err);
+
+/* The layout td_plot_draw gives f over width x height, per panel. */
+typedef struct {
+    double data[4];       /* the data rectangle: x, y, w, h in points; all 0 for a blank panel */
+    double legend[4];     /* the legend's box (inside the data, or above it); w 0: no legend */
+    bool legend_outside;  /* above the data: no place inside was clear of them */
+    double x_lo, x_hi;    /* the axes' ranges as drawn */
+    double y_lo, y_hi, y2_lo, y2_hi;
+} td_panel_layout;
+
+/* Fills out[0 .. f->npanels - 1]. */
+td_status td_plot_layout_info(const td_figure *f, double width, double height, td_panel_layout *out,
+                              td_error *err);
 
 /* Writes an image as PNG to write(closure, ...) with a pHYs chunk saying
  * dpi (pixels per metre, rounded), which Cairo's own writer leaves out. */
@@ -181,8 +231,10 @@ typedef struct {
  * means 5. lo > hi is swapped; lo == hi, a span too narrow for doubles or a
  * non-finite end gives a sane range around the value; always 2 ..
  * TD_MAX_TICKS ticks. For a log axis (lo, hi > 0; others are replaced) the
- * ticks are decades, every 1, 2, 5, 10, ... of them, when the range spans
- * two decades or more, else 1-2-5 (or 1..9) x 10^k, else linear. */
+ * ticks are decades, every 1, 2, 5, 10, ... of them, when three decades or
+ * more are inside, else the mantissas 1-3, 1-2-5, 1-2-3-5 or 1..9 in each
+ * decade, the set whose count is nearest target + 1 among those giving
+ * three ticks or more (1-2-5 preferred by one), else linear. */
 /* Clips the segment (x0, y0)-(x1, y1) to box = {xmin, xmax, ymin, ymax};
  * false if nothing is left. *cut0, *cut1 (may be NULL): that end moved. */
 bool td_clip_segment(const double box[4], double *x0, double *y0, double *x1, double *y1, bool *cut0, bool *cut1);
@@ -196,11 +248,17 @@ void td_ticks_log(double lo, double hi, int target, td_ticks *t);
 void td_ticks_nice_range(double *lo, double *hi, int target, bool log);
 
 /* A tick label without float noise: 0.3 not 0.30000000000000004, -0 as 0,
- * 1e-7 steps as "1.5×10⁻⁷" style when t->exponent (UTF-8), else plain. */
+ * 1e-7 steps as "1.5×10⁻⁷" style when t->exponent (UTF-8), else plain;
+ * for the terminal, with only the digits each value needs ("0 0.5 1"). */
 void td_ticks_label(const td_ticks *t, double v, char *buf, size_t size);
 
-/* The same label as markup for td_text_draw: "1.5×10^{-7}", and a true minus
- * sign (U+2212) for negative values. */
+/* The label as markup for a figure: "1.5×10^{-7}", a true minus sign
+ * (U+2212) for negative values, and on a linear axis t->decimals digits on
+ * every label ("0.0 0.5 1.0", "1.00 1.25 1.50"); log axes and t == NULL
+ * as td_ticks_label. (The figures label an axis whose span is tiny beside
+ * its values as offsets from a round value named in the axis label,
+ * "k_o − 1000 (N/m)", and very large or small values with one factor
+ * there, "(10^{9} N/m)".) */
 void td_ticks_label_markup(const td_ticks *t, double v, char *buf, size_t size);
 
 /* ---- colours ---- */

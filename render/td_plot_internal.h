@@ -55,6 +55,15 @@ typedef struct {
     char text[600]; /* the axis label as drawn */
 } axis;
 
+/* text fitted to a width: its size, one or two lines (the last ellipsized
+ * when even they do not fit), the height of a line */
+typedef struct {
+    double size;
+    int lines;
+    char text[2][600];
+    double line_h;
+} plot_fitted;
+
 typedef struct {
     const td_panel *p;
     int row, col;
@@ -70,12 +79,8 @@ typedef struct {
     bool blank;            /* td_panel.blank: nothing drawn */
     char tag[96];          /* the tag or letter drawn at the top left; "": none */
     double tag_w, tag_h;
-    /* the panel title as laid out: its size and one or two lines (the
-     * second line ellipsized when even that does not fit) */
-    double title_size;
-    int title_lines;
-    char title_text[2][600];
-    double title_h; /* of one line */
+    plot_fitted title; /* the panel title as laid out */
+    bool title_above;  /* on its own lines above the tag (no room beside it) */
     /* mark labels: row 0 or 1 above the frame, -1 inside the data at the top */
     int mark_row[8];
     int mark_rows;
@@ -105,7 +110,10 @@ double plot_text_h(cairo_t *cr, const char *markup, double size);
 bool plot_has_text(const char *s);
 void plot_equal_aspect(pstate *s);
 void plot_title_layout(cairo_t *cr, pstate *s, double avail, int max_lines);
-double plot_title_avail(const pstate *s, double cell_w);
+void plot_fit_text(cairo_t *cr, const char *text, double size, double min_size, double avail, int max_lines,
+                   plot_fitted *out);
+void plot_title_place(cairo_t *cr, pstate *s, double cell_w, int max_lines);
+double plot_header_h(const pstate *s);
 void plot_layout_pass(cairo_t *cr, const td_figure *f, pstate *ps, int rows, int cols, double top, double width,
                       double height, const double *lx, const double *ly);
 
@@ -144,6 +152,9 @@ void plot_legend_draw(cairo_t *cr, const pstate *s);
 bool plot_legend_box(cairo_t *cr, const pstate *s, double box[4], double *cost);
 /* the height of the legend laid out in rows above a data rectangle of width w */
 double plot_legend_outside_height(cairo_t *cr, const pstate *s, double w);
+void plot_legend_outside_box(cairo_t *cr, const pstate *s, double box[4]);
+double plot_legend_outside_left(const pstate *s);
+double plot_legend_outside_width(const pstate *s, double cell_w);
 /* the boxes of text inside the data rectangle (note, band labels, mark
  * labels dropped inside) that the legend keeps clear of: x, y, w, h each */
 int plot_inner_text_boxes(cairo_t *cr, const pstate *s, double boxes[][4], int max);

@@ -550,9 +550,25 @@ bool plot_has_text(const char *s)
 
 /* the width a panel title may take in a cell cell_w wide: the cell less
  * its pads and the tag */
-double plot_title_avail(const pstate *s, double cell_w)
+static double title_avail(const pstate *s, double cell_w)
 {
-    return fmax(20, cell_w - PAD - (s->tag[0] ? s->tag_w + 6 : 0));
+    return fmax(20, cell_w - PAD - (s->tag[0] && !s->title_above ? s->tag_w + 6 : 0));
+}
+
+/* the title beside the tag, or above it when too little room is left there */
+void plot_title_place(cairo_t *cr, pstate *s, double cell_w, int max_lines)
+{
+    s->title_above = false;
+    if (s->tag[0] && title_avail(s, cell_w) < 0.4 * (cell_w - PAD))
+        s->title_above = true;
+    plot_title_layout(cr, s, title_avail(s, cell_w), max_lines);
+}
+
+double plot_header_h(const pstate *s)
+{
+    double tag = s->tag[0] ? s->tag_h : 0;
+    double title = s->title.lines > 0 ? s->title.lines * (s->title.line_h + 1.5) - 1.5 : 0;
+    return s->title_above && title > 0 ? tag + 1.5 + title : fmax(tag, title);
 }
 
 /* markup break points: spaces outside braces and not ending a command
@@ -611,43 +627,49 @@ static void ellipsize(cairo_t *cr, char *t, double size, double avail)
     snprintf(t, 600, "%s", buf);
 }
 
-/* the title at its size if it fits, else at FS_TITLE_MIN, else on two
- * lines at a break point, the second ellipsized if need be */
-void plot_title_layout(cairo_t *cr, pstate *s, double avail, int max_lines)
+void plot_fit_text(cairo_t *cr, const char *text, double size, double min_size, double avail, int max_lines,
+                   plot_fitted *out)
 {
-    const char *title = s->p->title;
-    s->title_lines = 0;
-    s->title_size = FS_PANEL_TITLE;
-    s->title_h = 0;
-    if (!plot_has_text(title) || max_lines < 1)
+    out->size = size;
+    out->lines = 0;
+    out->line_h = 0;
+    out->text[0][0] = out->text[1][0] = '\0';
+    if (!plot_has_text(text) || max_lines < 1)
         return;
-    s->title_lines = 1;
-    snprintf(s->title_text[0], sizeof s->title_text[0], "%s", title);
-    if (markup_w(cr, title, FS_PANEL_TITLE) > avail) {
-        s->title_size = FS_TITLE_MIN;
-        if (markup_w(cr, title, FS_TITLE_MIN) > avail) {
-            size_t n = strlen(title), best = 0;
+    out->lines = 1;
+    snprintf(out->text[0], sizeof out->text[0], "%s", text);
+    if (markup_w(cr, text, size) > avail) {
+        out->size = min_size;
+        if (markup_w(cr, text, min_size) > avail) {
+            size_t n = strlen(text), best = 0;
             if (max_lines >= 2)
-                for (size_t i = 1; i < n && i < sizeof s->title_text[0] - 1; i++)
-                    if (break_ok(title, i)) {
-                        snprintf(s->title_text[0], sizeof s->title_text[0], "%.*s", (int)i, title);
-                        if (markup_w(cr, s->title_text[0], FS_TITLE_MIN) <= avail)
+                for (size_t i = 1; i < n && i < sizeof out->text[0] - 1; i++)
+                    if (break_ok(text, i)) {
+                        snprintf(out->text[0], sizeof out->text[0], "%.*s", (int)i, text);
+                        if (markup_w(cr, out->text[0], min_size) <= avail)
                             best = i;
                         else
                             break;
                     }
             if (best > 0) {
-                s->title_lines = 2;
-                snprintf(s->title_text[0], sizeof s->title_text[0], "%.*s", (int)best, title);
-                snprintf(s->title_text[1], sizeof s->title_text[1], "%s", title + best + 1);
-                ellipsize(cr, s->title_text[1], FS_TITLE_MIN, avail);
+                out->lines = 2;
+                snprintf(out->text[0], sizeof out->text[0], "%.*s", (int)best, text);
+                snprintf(out->text[1], sizeof out->text[1], "%s", text + best + 1);
+                ellipsize(cr, out->text[1], min_size, avail);
             } else {
-                snprintf(s->title_text[0], sizeof s->title_text[0], "%s", title);
-                ellipsize(cr, s->title_text[0], FS_TITLE_MIN, avail);
+                snprintf(out->text[0], sizeof out->text[0], "%s", text);
+                ellipsize(cr, out->text[0], min_size, avail);
             }
         }
     }
-    s->title_h = plot_text_h(cr, "(Ag)", s->title_size);
+    out->line_h = plot_text_h(cr, "(Ag)", out->size);
+}
+
+/* the title at its size if it fits, else at FS_TITLE_MIN, else on two
+ * lines at a break point, the second ellipsized if need be */
+void plot_title_layout(cairo_t *cr, pstate *s, double avail, int max_lines)
+{
+    plot_fit_text(cr, s->p->title, FS_PANEL_TITLE, FS_TITLE_MIN, avail, max_lines, &s->title);
 }
 
 /* mark labels in row 0 above the frame, else row 1, else inside the data */
@@ -708,13 +730,13 @@ static void panel_margins(cairo_t *cr, const td_figure *f, pstate *s, double est
     }
     /* above the frame, upwards: mark labels, a legend put outside, the tag and title */
     mark_layout(cr, s, est_w);
-    plot_title_layout(cr, s, plot_title_avail(s, cell_w), 2);
-    double head = fmax(s->tag[0] ? s->tag_h : 0, s->title_lines > 0 ? s->title_lines * (s->title_h + 1.5) - 1.5 : 0);
+    plot_title_place(cr, s, cell_w, 2);
+    double head = plot_header_h(s);
     double above = HEAD_GAP;
     if (s->mark_rows > 0)
         above += s->mark_rows * (plot_text_h(cr, "A", FS_MARK) + 1.5) + 1;
     if (s->legend_outside) {
-        s->legend_out_h = plot_legend_outside_height(cr, s, est_w);
+        s->legend_out_h = plot_legend_outside_height(cr, s, s->cw > 0 ? plot_legend_outside_width(s, s->cw) : est_w);
         above += s->legend_out_h + HEAD_GAP;
     }
     if (head > 0)
@@ -810,7 +832,7 @@ void plot_layout_pass(cairo_t *cr, const td_figure *f, pstate *ps, int rows, int
         if (s->blank)
             continue;
         if (s->fills) {
-            plot_title_layout(cr, s, plot_title_avail(s, width / cols), 2);
+            plot_title_place(cr, s, width / cols, 2);
             continue;
         }
         plot_fit_ticks(cr, &s->x, lx[k], true, s->p->x.label);

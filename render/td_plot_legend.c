@@ -181,6 +181,7 @@ typedef struct {
     double x, y, w, h;
     double cost; /* data cells under the box where it goes */
     double sample;
+    bool fits;
 } legend_box;
 
 static int legend_entries(const td_panel *p, int *idx)
@@ -207,10 +208,12 @@ static bool legend_place(cairo_t *cr, const pstate *s, const occupancy *o, legen
         td_text_measure(cr, p->series[g->idx[k]].label, FS_LEGEND, &e);
         maxw = fmax(maxw, e.width);
     }
-    /* only as many entries as fit in the data area */
+    /* only as many entries as fit in the data area; a legend cut short or
+     * too wide for it is put above it (g->fits false) */
     int fit = (int)((s->rh - 2 * LG_INSET - 2 * LG_PAD + (LG_ROW - FS_LEGEND)) / LG_ROW);
     if (fit < 1)
         fit = 1;
+    g->fits = g->n <= fit && 2 * LG_PAD + g->sample + LG_GAP + maxw <= s->rw - 2 * LG_INSET;
     if (g->n > fit)
         g->n = fit;
     maxw = fmin(maxw, fmax(40, s->rw - 2 * LG_INSET - 2 * LG_PAD - g->sample - LG_GAP));
@@ -281,7 +284,9 @@ double plot_legend_headroom(cairo_t *cr, const pstate *s)
         return 0;
     legend_box g;
     double headroom = 0;
-    if (legend_place(cr, s, &o, &g) && g.cost > 0)
+    if (legend_place(cr, s, &o, &g) && !g.fits)
+        headroom = 1; /* never inside */
+    else if (g.cost > 0)
         headroom = (g.h + LG_INSET + 4) / s->rh;
     free(o.cells);
     return headroom;
@@ -298,7 +303,7 @@ bool plot_legend_box(cairo_t *cr, const pstate *s, double box[4], double *cost)
         box[1] = g.y;
         box[2] = g.w;
         box[3] = g.h;
-        *cost = o.cells ? g.cost : 0;
+        *cost = !g.fits ? INFINITY : o.cells ? g.cost : 0;
     }
     free(o.cells);
     return ok;
@@ -313,7 +318,7 @@ static int outside_rows(cairo_t *cr, const pstate *s, double w, const int *idx, 
     for (int k = 0; k < n; k++) {
         td_text_extent e;
         td_text_measure(cr, s->p->series[idx[k]].label, FS_LEGEND, &e);
-        ew[k] = sample + LG_GAP + e.width;
+        ew[k] = fmin(sample + LG_GAP + e.width, fmax(w, sample + LG_GAP + 10));
         if (x > 0 && x + ew[k] > w) {
             rows++;
             x = 0;
@@ -321,6 +326,19 @@ static int outside_rows(cairo_t *cr, const pstate *s, double w, const int *idx, 
         x += ew[k] + LG_SPACING;
     }
     return rows;
+}
+
+/* a legend above the data starts at the frame's left edge and may take
+ * the cell's width from there (a narrow data rectangle between wide
+ * margins), or the frame's when that is wider */
+double plot_legend_outside_left(const pstate *s)
+{
+    return s->rx;
+}
+
+double plot_legend_outside_width(const pstate *s, double cell_w)
+{
+    return fmax(s->rw, s->cx + cell_w - PAD / 2 - s->rx);
 }
 
 double plot_legend_outside_height(cairo_t *cr, const pstate *s, double w)
@@ -332,31 +350,57 @@ double plot_legend_outside_height(cairo_t *cr, const pstate *s, double w)
     return rows * LG_ROW;
 }
 
+void plot_legend_outside_box(cairo_t *cr, const pstate *s, double box[4])
+{
+    int idx[LEGEND_MAX] = {0};
+    double ew[LEGEND_MAX];
+    int n = legend_entries(s->p, idx);
+    double sample = sample_len(s, idx, n);
+    double w = plot_legend_outside_width(s, s->cw);
+    int rows = outside_rows(cr, s, w, idx, n, sample, ew);
+    double widest = 0, x = 0;
+    for (int k = 0; k < n; k++) { /* the rows as drawn: the widest one */
+        if (x > 0 && x + ew[k] > w)
+            x = 0;
+        x += ew[k];
+        widest = fmax(widest, x);
+        x += LG_SPACING;
+    }
+    double bottom = plot_legend_outside_bottom(cr, s);
+    box[0] = plot_legend_outside_left(s);
+    box[1] = bottom - rows * LG_ROW;
+    box[2] = widest;
+    box[3] = rows * LG_ROW;
+}
+
 static void draw_outside(cairo_t *cr, const pstate *s)
 {
     int idx[LEGEND_MAX] = {0};
     double ew[LEGEND_MAX];
     int n = legend_entries(s->p, idx);
     double sample = sample_len(s, idx, n);
-    int rows = outside_rows(cr, s, s->rw, idx, n, sample, ew);
+    double w = plot_legend_outside_width(s, s->cw), left = plot_legend_outside_left(s);
+    int rows = outside_rows(cr, s, w, idx, n, sample, ew);
     double bottom = plot_legend_outside_bottom(cr, s);
     double top = bottom - rows * LG_ROW, mid = plot_digit_mid(cr);
     double x = 0;
     int row = 0;
     cairo_save(cr);
     for (int k = 0; k < n; k++) {
-        if (x > 0 && x + ew[k] > s->rw) {
+        if (x > 0 && x + ew[k] > w) {
             row++;
             x = 0;
         }
         const td_series *se = &s->p->series[idx[k]];
-        double yc = top + LG_ROW * (row + 0.5), x0 = s->rx + x;
+        double yc = top + LG_ROW * (row + 0.5), x0 = left + x;
         double rgb[3];
         td_plot_color(plot_series_color(s->p, idx[k]), rgb);
         plot_set_rgb(cr, rgb);
         legend_sample(cr, se, x0, yc, sample);
         cairo_set_source_rgb(cr, 0, 0, 0);
-        td_text_draw(cr, se->label, FS_LEGEND, x0 + sample + LG_GAP, yc + mid, 0, 0, TD_TEXT_BASELINE);
+        plot_fitted ft; /* an entry wider than the panel ellipsized */
+        plot_fit_text(cr, se->label, FS_LEGEND, FS_LEGEND, ew[k] - sample - LG_GAP, 1, &ft);
+        td_text_draw(cr, ft.text[0], FS_LEGEND, x0 + sample + LG_GAP, yc + mid, 0, 0, TD_TEXT_BASELINE);
         x += ew[k] + LG_SPACING;
     }
     cairo_restore(cr);

@@ -643,9 +643,10 @@ static void format_label(const td_ticks *t, double v, char *buf, size_t size, la
     /* a value far off this tick set's scale still prints sensibly */
     if (!exponent && (fabs(v) >= 1e15 || (v != 0 && fabs(v) < 1e-15 && (!t || t->step == 0))))
         exponent = true;
-    /* the labels of a linear axis all have its decimals ("0.0 0.5 1.0"); a
-     * log axis's or a lone value's only the digits they need ("0.1 1 10") */
-    bool trim = !t || t->log;
+    /* a figure's labels of a linear axis all have its decimals ("0.0 0.5
+     * 1.0"); a log axis's, a lone value's and the terminal's (narrow) only
+     * the digits they need ("0.1 1 10", "0 0.5 1") */
+    bool trim = !t || t->log || style == STYLE_UTF8;
     /* noise around zero (a sum landing on 1e-17) is zero */
     double zero_tol = t && t->step > 0 && !t->log ? t->step * 1e-9 : 0;
     if (v == 0 || fabs(v) <= zero_tol) {

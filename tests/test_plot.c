@@ -347,32 +347,73 @@ static void test_labels(void **state)
     td_ticks_linear(0, 1, 5, &t);
     td_ticks_label(&t, 0.1 + 0.2, buf, sizeof buf);
     assert_string_equal(buf, "0.3");
-    /* every label of a linear axis with the step's decimals: 0.2 steps, one */
+    /* the terminal's labels: only the digits each needs */
     td_ticks_label(&t, -0.0, buf, sizeof buf);
-    assert_string_equal(buf, "0.0");
+    assert_string_equal(buf, "0");
     td_ticks_label(&t, -0.01, buf, sizeof buf); /* rounds to -0.0 at one decimal */
-    assert_string_equal(buf, "0.0");
+    assert_string_equal(buf, "0");
     td_ticks_label(&t, 0.1 + 0.2 - 0.3, buf, sizeof buf); /* 5.6e-17 */
-    assert_string_equal(buf, "0.0");
+    assert_string_equal(buf, "0");
     td_ticks_label(&t, 1, buf, sizeof buf);
-    assert_string_equal(buf, "1.0");
+    assert_string_equal(buf, "1");
     td_ticks_label(&t, -0.6, buf, sizeof buf);
     assert_string_equal(buf, "-0.6");
+    /* a figure's: every label of a linear axis with the step's decimals (0.2 steps: one) */
+    td_ticks_label_markup(&t, -0.0, buf, sizeof buf);
+    assert_string_equal(buf, "0.0");
+    td_ticks_label_markup(&t, -0.01, buf, sizeof buf);
+    assert_string_equal(buf, "0.0");
+    td_ticks_label_markup(&t, 0.1 + 0.2 - 0.3, buf, sizeof buf);
+    assert_string_equal(buf, "0.0");
+    td_ticks_label_markup(&t, 1, buf, sizeof buf);
+    assert_string_equal(buf, "1.0");
+    td_ticks_label_markup(&t, -0.6, buf, sizeof buf);
+    assert_string_equal(buf, "\xe2\x88\x92" "0.6");
 
     td_ticks_linear(0, 10, 4, &t);
     assert_true(t.step == 2.5);
-    const char *want[] = {"0.0", "2.5", "5.0", "7.5", "10.0"};
+    const char *want[] = {"0", "2.5", "5", "7.5", "10"}, *fig[] = {"0.0", "2.5", "5.0", "7.5", "10.0"};
     for (int i = 0; i < t.n; i++) {
         td_ticks_label(&t, t.v[i], buf, sizeof buf);
         assert_string_equal(buf, want[i]);
+        td_ticks_label_markup(&t, t.v[i], buf, sizeof buf);
+        assert_string_equal(buf, fig[i]);
+    }
+    /* 1 .. 1.5 by 0.25: two decimals on all, "1.00 1.25 1.50" */
+    td_ticks_linear(1, 1.5, 2, &t);
+    assert_true(t.step == 0.25);
+    const char *q[] = {"1.00", "1.25", "1.50"};
+    for (int i = 0; i < t.n; i++) {
+        td_ticks_label_markup(&t, t.v[i], buf, sizeof buf);
+        assert_string_equal(buf, q[i]);
+    }
+    /* random ranges: a figure's labels of one axis have one decimal count */
+    srand(15);
+    for (int c = 0; c < 300; c++) {
+        double lo = (rand() / (double)RAND_MAX - 0.5) * pow(10, rand() % 7 - 3);
+        double hi = lo + pow(10, rand() % 5 - 2) * (0.1 + rand() / (double)RAND_MAX);
+        td_ticks_linear(lo, hi, 2 + rand() % 6, &t);
+        if (t.exponent)
+            continue;
+        int dec = -1;
+        for (int i = 0; i < t.n; i++) {
+            td_ticks_label_markup(&t, t.v[i], buf, sizeof buf);
+            const char *dot = strchr(buf, '.');
+            int d = dot ? (int)strlen(dot + 1) : 0;
+            if (dec < 0)
+                dec = d;
+            assert_int_equal(d, dec);
+        }
     }
 
     /* exponents: 1.5×10⁻⁹ in UTF-8 */
     td_ticks_linear(1e-9, 3e-9, 5, &t);
     td_ticks_label(&t, 1.5e-9, buf, sizeof buf);
     assert_string_equal(buf, "1.5\xc3\x97" "10\xe2\x81\xbb\xe2\x81\xb9");
-    td_ticks_label(&t, 2e-9, buf, sizeof buf); /* the mantissas' decimals alike */
-    assert_string_equal(buf, "2.0\xc3\x97" "10\xe2\x81\xbb\xe2\x81\xb9");
+    td_ticks_label(&t, 2e-9, buf, sizeof buf);
+    assert_string_equal(buf, "2\xc3\x97" "10\xe2\x81\xbb\xe2\x81\xb9");
+    td_ticks_label_markup(&t, 2e-9, buf, sizeof buf); /* in a figure, the mantissas' decimals alike */
+    assert_string_equal(buf, "2.0\xc3\x97" "10^{\xe2\x88\x92" "9}");
     td_ticks_label_markup(&t, 1.5e-9, buf, sizeof buf);
     assert_string_equal(buf, "1.5\xc3\x97" "10^{\xe2\x88\x92" "9}");
     td_ticks_linear(1e6, 5e6, 5, &t);
@@ -1786,6 +1827,348 @@ static void test_page_size(void **state)
     assert_true(fabs(w - TD_JOURNAL_SINGLE_PT) < 1e-9 && h < w);
 }
 
+/* ---- issue 15: the files' sizes, text inside the page, legends off the data ---- */
+
+/* CRC-32 as PNG defines it (ISO 3309, reflected polynomial 0xedb88320) */
+static uint32_t crc32_png(const unsigned char *p, size_t n)
+{
+    uint32_t c = 0xffffffffu;
+    for (size_t i = 0; i < n; i++) {
+        c ^= p[i];
+        for (int k = 0; k < 8; k++)
+            c = (c & 1u) ? (c >> 1) ^ 0xedb88320u : c >> 1;
+    }
+    return ~c;
+}
+
+static uint32_t be32(const unsigned char *p)
+{
+    return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
+}
+
+static unsigned char *slurp(const char *path, size_t *n)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        fail_msg("cannot read '%s'", path);
+    fseek(f, 0, SEEK_END);
+    long len = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    unsigned char *b = malloc((size_t)len + 1);
+    *n = fread(b, 1, (size_t)len, f);
+    b[*n] = 0;
+    fclose(f);
+    return b;
+}
+
+static td_figure one_line_figure(td_panel *p, td_series *se)
+{
+    static double x[5] = {0, 1, 2, 3, 4}, y[5] = {1, 3, 2, 5, 4};
+    *se = (td_series){.label = "film", .x = x, .y = y, .n = 5, .color = -1};
+    *p = (td_panel){.x = {NAN, NAN, false, "t (s)", NULL}, .y = {NAN, NAN, false, "x (mm)", NULL},
+                    .y2 = {NAN, NAN, false, NULL, NULL}, .series = se, .nseries = 1};
+    return (td_figure){.panels = p, .npanels = 1};
+}
+
+static void test_png_phys_and_pdf_size(void **state)
+{
+    (void)state;
+    /* the CRC routine against the well-known CRC of an empty IEND chunk */
+    assert_true(crc32_png((const unsigned char *)"IEND", 4) == 0xAE426082u);
+    td_panel p;
+    td_series se;
+    td_figure f = one_line_figure(&p, &se);
+    double w, h;
+    td_plot_page_size(&f, &w, &h);
+    const double dpis[3] = {100, 150, 300};
+    char path[256];
+    td_error err;
+    for (int i = 0; i < 3; i++) {
+        tmp_path(&scratch_dir, "phys.png", path, sizeof path);
+        assert_int_equal(td_plot_save(&f, path, TD_FORMAT_PNG, dpis[i], false, &err), TD_OK);
+        size_t n;
+        unsigned char *b = slurp(path, &n);
+        assert_true(n > 8 + 25 + 21);
+        assert_memory_equal(b, "\x89PNG\r\n\x1a\n", 8);
+        assert_memory_equal(b + 12, "IHDR", 4);
+        /* the pixel size: the page at dpi / 72 pixels per point */
+        assert_int_equal(be32(b + 16), lround(w * dpis[i] / 72));
+        assert_int_equal(be32(b + 20), lround(h * dpis[i] / 72));
+        /* pHYs right after IHDR: 9 bytes, x and y pixels per metre, unit 1 */
+        const unsigned char *c = b + 33;
+        assert_int_equal(be32(c), 9);
+        assert_memory_equal(c + 4, "pHYs", 4);
+        uint32_t ppm = (uint32_t)lround(dpis[i] / 0.0254);
+        assert_int_equal(be32(c + 8), ppm);
+        assert_int_equal(be32(c + 12), ppm);
+        assert_int_equal(c[16], 1);
+        assert_true(be32(c + 17) == crc32_png(c + 4, 13));
+        free(b);
+        cairo_surface_t *img = cairo_image_surface_create_from_png(path);
+        assert_int_equal(cairo_surface_status(img), CAIRO_STATUS_SUCCESS);
+        assert_int_equal(cairo_image_surface_get_width(img), lround(w * dpis[i] / 72));
+        cairo_surface_destroy(img);
+    }
+    /* PDF and SVG pages are the page size in points: 84 mm wide */
+    assert_true(fabs(w - 84 / 25.4 * 72) < 1e-9);
+    tmp_path(&scratch_dir, "size.pdf", path, sizeof path);
+    assert_int_equal(td_plot_save(&f, path, TD_FORMAT_PDF, 0, false, &err), TD_OK);
+    size_t n;
+    unsigned char *b = slurp(path, &n);
+    const char *mb = NULL;
+    for (size_t i = 0; i + 10 < n && !mb; i++)
+        if (memcmp(b + i, "/MediaBox", 9) == 0)
+            mb = (const char *)b + i;
+    assert_non_null(mb);
+    double x0, y0, x1, y1;
+    assert_int_equal(sscanf(mb, "/MediaBox [ %lf %lf %lf %lf ]", &x0, &y0, &x1, &y1), 4);
+    assert_true(x0 == 0 && y0 == 0 && fabs(x1 - w) < 1e-3 && fabs(y1 - h) < 1e-3);
+    free(b);
+    tmp_path(&scratch_dir, "size.svg", path, sizeof path);
+    assert_int_equal(td_plot_save(&f, path, TD_FORMAT_SVG, 0, false, &err), TD_OK);
+    b = slurp(path, &n);
+    const char *sw = strstr((const char *)b, "width=\"");
+    assert_non_null(sw);
+    assert_true(fabs(strtod(sw + 7, NULL) - w) < 0.01);
+    free(b);
+}
+
+/* the hard cases for text: long titles and labels, dual axes, colour bars,
+ * 3 x 2 grids, at both journal widths */
+static void test_text_inside_page(void **state)
+{
+    (void)state;
+    make_data();
+    td_series s[6] = {
+        {.label = "dynamic transmission error of the enhanced film model", .x = T, .y = A, .n = NP, .color = -1},
+        {.label = "mesh stiffness k_{m}(t)", .x = T, .y = K, .n = NP, .color = -1, .axis = 1},
+        {.label = "F_{m}", .x = T, .y = F, .n = NP, .color = -1},
+        {.label = "a", .x = T, .y = A, .n = NP, .color = -1, .dash = TD_DASH_DASHDOT},
+        {.label = "b", .x = T, .y = F, .n = NP, .color = -1, .kind = TD_SERIES_SCATTER, .marker = TD_MARKER_RING},
+        {.label = "c", .x = T, .y = K, .n = NP, .color = -1},
+    };
+    td_panel p[6];
+    for (int k = 0; k < 6; k++)
+        p[k] = (td_panel){.title = "normal damping coefficient of the oil film along the line of action, a very "
+                                   "long panel title indeed",
+                          .x = {NAN, NAN, false, "position along the path of contact, from A to E s (mm)", NULL},
+                          .y = {NAN, NAN, false, "normal damping coefficient of the film c_{no} (N s/m)", NULL},
+                          .y2 = {NAN, NAN, false, "combined mesh stiffness k_{m} (N/m)", NULL},
+                          .series = &s[k], .nseries = 1, .legend = true};
+    p[0].nseries = 2; /* dual axes */
+    p[1].colorbar_label = "pressure p (GPa)";
+    p[1].colorbar_lo = 0;
+    p[1].colorbar_hi = 1.2e9;
+    const double mx[3] = {1, 1.05, 1.1};
+    const char *ml[3] = {"A", "D", "P"};
+    for (int m = 0; m < 3; m++) {
+        p[2].mark[m].x = mx[m];
+        p[2].mark[m].label = ml[m];
+    }
+    p[2].nmarks = 3;
+    p[2].note = "period 1 after 40 mesh periods";
+    p[3].band[0].lo = 2;
+    p[3].band[0].hi = 4;
+    p[3].band[0].label = "single-tooth zone";
+    p[3].nbands = 1;
+    p[4].tag = "(e) approach, the long tag";
+    td_figure figs[3] = {
+        {.title = "Fig 10: the film stiffness model against the conventional one, a long figure title",
+         .panels = p, .npanels = 6, .rows = 3, .cols = 2, .letters = true},
+        {.panels = p, .npanels = 6, .rows = 3, .cols = 2, .letters = true},
+        {.panels = p, .npanels = 3, .letters = true, .share_x = true},
+    };
+    const double widths[2] = {TD_JOURNAL_SINGLE_PT, TD_JOURNAL_DOUBLE_PT};
+    td_error err;
+    for (int fi = 0; fi < 3; fi++)
+        for (int wi = 0; wi < 2; wi++) {
+            double w = widths[wi], h;
+            td_plot_page_size(&figs[fi], NULL, &h);
+            double box[4];
+            assert_int_equal(td_plot_text_bounds(&figs[fi], w, h, box, &err), TD_OK);
+            /* text was drawn, and all of it on the page */
+            assert_true(box[2] > box[0] && box[3] > box[1]);
+            if (!(box[0] >= 0 && box[1] >= 0 && box[2] <= w && box[3] <= h))
+                fail_msg("figure %d at %.0f x %.0f pt: text over %.1f %.1f .. %.1f %.1f", fi, w, h, box[0], box[1],
+                         box[2], box[3]);
+        }
+    /* the measure sees text beyond the page when there is some: a y label
+     * rotated in a page too short for it */
+    td_figure tiny = {.panels = p, .npanels = 1};
+    double box[4];
+    assert_int_equal(td_plot_text_bounds(&tiny, 60, 30, box, &err), TD_OK);
+    assert_true(box[0] < 0 || box[1] < 0 || box[2] > 60 || box[3] > 30);
+    /* no text: all zeros */
+    td_series bare = {.x = T, .y = A, .n = NP, .color = 0};
+    td_panel bp = {.x = {0, 1, false, NULL, NULL}, .y = {0, 1, false, NULL, NULL}, .y2 = {NAN, NAN, false, NULL, NULL},
+                   .series = &bare, .nseries = 1};
+    td_figure none = {.panels = &bp, .npanels = 1};
+    /* (ticks have labels: the measure does count them) */
+    assert_int_equal(td_plot_text_bounds(&none, 200, 150, box, &err), TD_OK);
+    assert_true(box[2] > box[0]);
+    assert_int_equal(td_plot_text_bounds(NULL, 200, 150, box, &err), TD_ERR_INVALID);
+}
+
+/* does the segment (ax, ay)-(bx, by) touch the rectangle x, y, w, h? */
+static bool segment_hits(const double r[4], double ax, double ay, double bx, double by)
+{
+    const double box[4] = {r[0], r[0] + r[2], r[1], r[1] + r[3]};
+    return td_clip_segment(box, &ax, &ay, &bx, &by, NULL, NULL);
+}
+
+static double to_x(const td_panel_layout *L, double v)
+{
+    return L->data[0] + (v - L->x_lo) / (L->x_hi - L->x_lo) * L->data[2];
+}
+
+static double to_y(const td_panel_layout *L, double v)
+{
+    return L->data[1] + L->data[3] - (v - L->y_lo) / (L->y_hi - L->y_lo) * L->data[3];
+}
+
+/* no segment of a line and no marker of a scatter under the legend box */
+static void assert_legend_clear(const td_figure *f, double w, double h, bool *outside)
+{
+    td_panel_layout L[8];
+    td_error err;
+    assert_int_equal(td_plot_layout_info(f, w, h, L, &err), TD_OK);
+    for (int k = 0; k < f->npanels; k++) {
+        const td_panel *p = &f->panels[k];
+        if (!p->legend)
+            continue;
+        assert_true(L[k].legend[2] > 0 && L[k].legend[3] > 0);
+        outside[k] = L[k].legend_outside;
+        if (L[k].legend_outside) /* above the data rectangle */
+            assert_true(L[k].legend[1] + L[k].legend[3] <= L[k].data[1]);
+        for (int j = 0; j < p->nseries; j++) {
+            const td_series *se = &p->series[j];
+            for (int i = 0; i < se->n; i++) {
+                double ax = to_x(&L[k], se->x[i]), ay = to_y(&L[k], se->y[i]);
+                if (se->kind == TD_SERIES_SCATTER) {
+                    double r[4] = {L[k].legend[0] - 2, L[k].legend[1] - 2, L[k].legend[2] + 4, L[k].legend[3] + 4};
+                    if (ax >= r[0] && ax <= r[0] + r[2] && ay >= r[1] && ay <= r[1] + r[3])
+                        fail_msg("panel %d: point %d of series %d under the legend", k, i, j);
+                } else if (i + 1 < se->n) {
+                    double bx = to_x(&L[k], se->x[i + 1]), by = to_y(&L[k], se->y[i + 1]);
+                    if (segment_hits(L[k].legend, ax, ay, bx, by))
+                        fail_msg("panel %d: segment %d of series %d under the legend", k, i, j);
+                }
+            }
+        }
+    }
+}
+
+static void test_legend_never_on_data(void **state)
+{
+    (void)state;
+    enum { N = 300 };
+    static double x[N], full[3][N], low[N], pts[N];
+    for (int i = 0; i < N; i++) {
+        x[i] = i / (double)(N - 1);
+        /* three curves sweeping the whole panel, top to bottom */
+        for (int c = 0; c < 3; c++)
+            full[c][i] = sin(2 * M_PI * (3 + c) * x[i] + c);
+        low[i] = -0.8 + 0.1 * sin(20 * x[i]);
+        pts[i] = cos(7 * x[i] + 0.3 * i);
+    }
+    td_series crowd[4] = {
+        {.label = "conventional", .x = x, .y = full[0], .n = N, .color = 0},
+        {.label = "film stiffness", .x = x, .y = full[1], .n = N, .color = 1, .dash = TD_DASH_DASHED},
+        {.label = "normal damping", .x = x, .y = full[2], .n = N, .color = 2, .dash = TD_DASH_DOTTED},
+        {.label = "Poincar\xc3\xa9 points", .x = x, .y = pts, .n = N, .color = 3, .kind = TD_SERIES_SCATTER},
+    };
+    td_series quiet[2] = {{.label = "low", .x = x, .y = low, .n = N, .color = 0},
+                          {.label = "also low", .x = x, .y = low, .n = N, .color = 1, .dash = TD_DASH_DASHED}};
+    td_panel p[4];
+    for (int k = 0; k < 4; k++)
+        p[k] = (td_panel){.x = {NAN, NAN, false, "t (s)", NULL}, .y = {-1, 1, false, "x (mm)", NULL},
+                          .y2 = {NAN, NAN, false, NULL, NULL}, .series = crowd, .nseries = 4, .legend = true};
+    p[1].y = (td_axis){NAN, NAN, false, "x (mm)", NULL}; /* free to make room above the data */
+    p[1].nseries = 3;
+    p[2].series = quiet; /* room at the top inside the fixed range */
+    p[2].nseries = 2;
+    p[3].nseries = 1;
+    td_figure f = {.panels = p, .npanels = 4, .letters = true};
+    const double widths[2] = {TD_JOURNAL_SINGLE_PT, TD_JOURNAL_DOUBLE_PT};
+    for (int wi = 0; wi < 2; wi++) {
+        f.cols = wi == 0 ? 1 : 2;
+        double h;
+        td_plot_page_size(&f, NULL, &h);
+        bool outside[4] = {false};
+        assert_legend_clear(&f, widths[wi], h, outside);
+        assert_true(outside[0]);  /* fixed range, data everywhere: above the panel */
+        assert_false(outside[2]); /* the top of the panel is free: inside */
+    }
+}
+
+/* dash patterns along a horizontal line: gaps counted on its row */
+static int gaps_along(td_dash dash)
+{
+    static double x[2] = {0, 1}, y[2] = {0.5, 0.5};
+    td_series se = {.x = x, .y = y, .n = 2, .color = 0, .width = 1.5, .dash = dash};
+    td_panel p = {.x = {0, 1, false, NULL, NULL}, .y = {0, 1, false, NULL, NULL}, .y2 = {NAN, NAN, false, NULL, NULL},
+                  .series = &se, .nseries = 1};
+    td_figure f = {.panels = &p, .npanels = 1};
+    cairo_surface_t *img = render(&f, 200, 100);
+    int x0, y0, x1, y1;
+    colour_box(img, 0, 114, 178, 60, &x0, &y0, &x1, &y1);
+    int row = (y0 + y1) / 2, gaps = 0;
+    bool prev = true;
+    for (int xx = x0; xx <= x1; xx++) {
+        bool on = near(pixel(img, xx, row), 0, 114, 178, 60);
+        gaps += prev && !on;
+        prev = on;
+    }
+    cairo_surface_destroy(img);
+    return gaps;
+}
+
+static void test_dashes_markers_blank(void **state)
+{
+    (void)state;
+    int solid = gaps_along(TD_DASH_SOLID), dashed = gaps_along(TD_DASH_DASHED);
+    int dotted = gaps_along(TD_DASH_DOTTED), dashdot = gaps_along(TD_DASH_DASHDOT);
+    assert_int_equal(solid, 0);
+    /* periods at width 1.5: dashed 6.25 + 4.1 pt, dotted 1.5 + 3.15 pt, dash-dot 6.25 + 3.2 + 1.5 + 3.2 pt,
+     * over a data width of about 170 pt: gaps 170 / period, 170 / period, 2 x 170 / period */
+    assert_true(dashed > 10 && dashed < 25);
+    assert_true(dotted > 25 && dotted > 2 * dashed - 5);
+    assert_true(dashdot > dashed + 4);
+    /* a blank panel draws nothing and takes no letter; the letters skip it */
+    td_series se;
+    td_panel p[3];
+    one_line_figure(&p[0], &se);
+    p[1] = p[0];
+    p[1].blank = true;
+    p[2] = p[0];
+    td_figure f = {.panels = p, .npanels = 3, .rows = 1, .cols = 3, .letters = true};
+    td_panel_layout L[3];
+    td_error err;
+    assert_int_equal(td_plot_layout_info(&f, TD_JOURNAL_DOUBLE_PT, 150, L, &err), TD_OK);
+    assert_true(L[1].data[2] == 0 && L[0].data[2] > 0 && L[2].data[2] > 0);
+    cairo_surface_t *img = render(&f, TD_JOURNAL_DOUBLE_PT, 150);
+    long ink = 0;
+    for (int yy = 0; yy < 300; yy++)
+        for (int xx = (int)(2 * (L[0].data[0] + L[0].data[2] + 30)); xx < (int)(2 * (L[2].data[0] - 40)); xx++)
+            ink += (pixel(img, xx, yy) & 0xffffff) != 0xffffff;
+    assert_true(ink == 0);
+    cairo_surface_destroy(img);
+    /* bad styles are refused, saying which */
+    se.dash = (td_dash)9;
+    assert_int_equal(td_plot_draw(NULL, &f, 100, 100, &err), TD_ERR_INVALID);
+    cairo_surface_t *s1 = cairo_image_surface_create(CAIRO_FORMAT_RGB24, 10, 10);
+    cairo_t *cr = cairo_create(s1);
+    p[0].series = &se;
+    assert_int_equal(td_plot_draw(cr, &f, 100, 100, &err), TD_ERR_INVALID);
+    assert_non_null(strstr(err.msg, "dash"));
+    se.dash = TD_DASH_AUTO;
+    se.marker = (td_marker)-2;
+    assert_int_equal(td_plot_draw(cr, &f, 100, 100, &err), TD_ERR_INVALID);
+    assert_non_null(strstr(err.msg, "marker"));
+    cairo_destroy(cr);
+    cairo_surface_destroy(s1);
+}
+
 int main(void)
 {
     /* the tests that write files get a scratch directory, removed even when they fail */
@@ -1814,6 +2197,10 @@ int main(void)
         cmocka_unit_test(test_shared_x),
         cmocka_unit_test(test_colormap_viridis),
         cmocka_unit_test(test_page_size),
+        WITH_DIR(test_png_phys_and_pdf_size),
+        cmocka_unit_test(test_text_inside_page),
+        cmocka_unit_test(test_legend_never_on_data),
+        cmocka_unit_test(test_dashes_markers_blank),
     };
     int failed = cmocka_run_group_tests(tests, NULL, NULL);
     cairo_debug_reset_static_data(); /* Cairo's caches, so that LeakSanitizer sees only real leaks */
