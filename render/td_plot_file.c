@@ -298,9 +298,10 @@ static void unique_name(const csv_col *c, int nc, char *name, size_t size)
 
 #define SHORT_NAME 16
 
-/* an x column's name: the axis's column, else the label as a plain name,
- * without its unit when that is long ("t \omega_{n} (-)" -> "t_omega_n"),
- * cut at a '_' within SHORT_NAME characters */
+/* an x column's name: the axis's column, else the label as a plain name;
+ * a long one shortened to the symbol before the unit and the unit ("...
+ * line of action, s (mm)" -> "s_mm"), or the words before the unit, cut
+ * at a '_' within SHORT_NAME characters */
 static void x_name(const td_axis *a, char *out, size_t size)
 {
     if (a->column && *a->column) {
@@ -309,10 +310,22 @@ static void x_name(const td_axis *a, char *out, size_t size)
     }
     char plain[160];
     td_text_plain(a->label, plain, sizeof plain);
-    if (strlen(plain) > SHORT_NAME && a->label) {
-        const char *paren = strchr(a->label, '(');
-        if (paren && paren > a->label) {
-            char head[160];
+    const char *paren = a->label ? strrchr(a->label, '(') : NULL;
+    if (strlen(plain) > SHORT_NAME && paren && paren > a->label) {
+        /* the symbol before the unit and the unit: "position along the
+         * line of action, s (mm)" -> "s_mm", else the words before it */
+        const char *end = paren;
+        while (end > a->label && end[-1] == ' ')
+            end--;
+        const char *sym = end;
+        while (sym > a->label && sym[-1] != ' ' && sym[-1] != ',')
+            sym--;
+        char head[160], name[160];
+        snprintf(head, sizeof head, "%.*s %s", (int)(end - sym), sym, paren);
+        td_text_plain(head, name, sizeof name);
+        if (sym < end && strlen(name) <= SHORT_NAME)
+            snprintf(plain, sizeof plain, "%s", name);
+        else {
             snprintf(head, sizeof head, "%.*s", (int)(paren - a->label), a->label);
             td_text_plain(head, plain, sizeof plain);
         }

@@ -385,7 +385,7 @@ double plot_tick_spacing(const axis *a, double length)
 /* tick intervals wanted along an axis of len points */
 static int x_target(double len)
 {
-    int t = (int)lround(len / 65);
+    int t = (int)lround(len / 50);
     return t < 2 ? 2 : t > 10 ? 10 : t;
 }
 

@@ -219,14 +219,19 @@ static bool legend_place(cairo_t *cr, const pstate *s, const occupancy *o, legen
     maxw = fmin(maxw, fmax(40, s->rw - 2 * LG_INSET - 2 * LG_PAD - g->sample - LG_GAP));
     g->w = 2 * LG_PAD + g->sample + LG_GAP + maxw;
     g->h = 2 * (LG_PAD - 1.5) + g->n * LG_ROW;
-    static const double along[10][2] = {{1, 0},   {0, 0},    {1, 1},    {0, 1},    {0.5, 0},
-                                        {0.5, 1}, {0.25, 0}, {0.75, 0}, {0.25, 1}, {0.75, 1}};
+    /* corners first, then along the top and bottom edges, then the sides'
+     * middles and the inside (a gap between curves far apart) */
+    static const double along[25][2] = {
+        {1, 0},      {0, 0},      {1, 1},     {0, 1},      {0.5, 0},    {0.5, 1},    {0.25, 0},
+        {0.75, 0},   {0.25, 1},   {0.75, 1},  {1, 0.5},    {0, 0.5},    {1, 0.33},   {0, 0.33},
+        {1, 0.67},   {0, 0.67},   {0.5, 0.5}, {0.25, 0.5}, {0.75, 0.5}, {0.5, 0.33}, {0.5, 0.67},
+        {0.25, 0.33}, {0.75, 0.33}, {0.25, 0.67}, {0.75, 0.67}};
     double left = s->rx + LG_INSET, span_x = fmax(0, s->rw - 2 * LG_INSET - g->w);
     double top = s->ry + LG_INSET, span_y = fmax(0, s->rh - 2 * LG_INSET - g->h);
     g->x = left + span_x;
     g->y = top;
     g->cost = INFINITY;
-    for (int c = 0; c < 10; c++) {
+    for (int c = 0; c < 25; c++) {
         double cx = left + along[c][0] * span_x, cy = top + along[c][1] * span_y;
         double cost = o->cells ? box_cost(o, s, cx, cy, g->w, g->h) : 0;
         if (cost < g->cost) {

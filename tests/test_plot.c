@@ -1457,11 +1457,11 @@ static void test_csv_header(void **state)
                        "# t: t \xcf\x89_n\n"
                        "# x_conventional: x (\xce\xbcm)\n"
                        "# x_enhanced: um\n"
-                       "# position_along: position along the line of action s (mm)\n"
+                       "# s_mm: position along the line of action s (mm)\n"
                        "# k_o: k_o (N/m)\n"
                        "# p3_t: t \xcf\x89_n\n"
                        "# x_again: x (\xce\xbcm)\n"
-                       "t,x_conventional,x_enhanced,position_along,k_o,p3_t,x_again\n";
+                       "t,x_conventional,x_enhanced,s_mm,k_o,p3_t,x_again\n";
     assert_true(strncmp(buf, want, strlen(want)) == 0);
     /* every name short */
     const char *hdr = strstr(buf, "\nt,") + 1;
