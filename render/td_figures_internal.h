@@ -105,9 +105,9 @@ static inline td_panel *add_panel(builder *b, const char *title, const char *xla
     td_panel *p = &b->panel[k];
     memset(p, 0, sizeof *p);
     p->title = title;
-    p->x = (td_axis){NAN, NAN, false, xlabel};
-    p->y = (td_axis){NAN, NAN, false, ylabel};
-    p->y2 = (td_axis){NAN, NAN, false, NULL};
+    p->x = (td_axis){NAN, NAN, false, xlabel, NULL};
+    p->y = (td_axis){NAN, NAN, false, ylabel, NULL};
+    p->y2 = (td_axis){NAN, NAN, false, NULL, NULL};
     p->series = b->series[k];
     p->legend = true;
     b->fig.panels = b->panel;
@@ -190,5 +190,13 @@ td_status fig_spectrum(builder *b);
 td_status fig_basin(builder *b);
 td_status fig_map(builder *b);
 td_status map_write_csv(const builder *b, const char *path, td_error *err);
+
+/* td_figures_response.c, for the tests of the composites: the samples of
+ * a model's steady orbit in its phase plane (period x samples per period
+ * + 1; the whole steady window when no period was found), and the limits
+ * a Poincare panel gets (shared by its models, a minimum span, room for
+ * markers of marker_pt) */
+int response_orbit_samples(const td_study *s, int model);
+void response_poincare_limits(builder *b, td_panel *p, const int *models, int nmodels, double marker_pt);
 
 #endif
