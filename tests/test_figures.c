@@ -114,10 +114,11 @@ static void every_figure_as_png(void **state)
         cairo_surface_t *img = cairo_image_surface_create_from_png(done[i].path);
         if (cairo_surface_status(img) != CAIRO_STATUS_SUCCESS)
             fail_msg("%s does not decode", done[i].path);
-        /* the page sizes in points at 100 dpi: 480 x 320 by default, larger for
-         * stacked or side-by-side panels and the 3-D views (640 x 480) */
+        /* the page sizes in points at 100 dpi: a journal column (84 mm) wide at
+         * least, 480 x 320 by default, larger for stacked or side-by-side
+         * panels and the 3-D views (640 x 480) */
         int w = cairo_image_surface_get_width(img), h = cairo_image_surface_get_height(img);
-        if (w < 480 * 100 / 72 - 1 || h < 320 * 100 / 72 - 1 || w > 1400 || h > 1000)
+        if (w < (int)(TD_JOURNAL_SINGLE_PT * 100 / 72) - 1 || h < 150 * 100 / 72 - 1 || w > 1400 || h > 1000)
             fail_msg("%s: %d x %d pixels", name, w, h);
         int colors;
         double ink;
@@ -570,6 +571,276 @@ static void map_figure_from_the_command(void **state)
     td_spawn_free(&r);
 }
 
+/* issue 15: contact and beyond figures */
+
+#include "td_figures_internal.h"
+
+/* A figure's CSV as columns by name: the header row after the comment
+ * block, every field as a number (empty: NaN). */
+enum { CSV_COLS = 48, CSV_ROWS = 4096 };
+
+typedef struct {
+    int ncols, nrows;
+    char name[CSV_COLS][128];
+    double *v[CSV_COLS];
+    int comment_lines;
+} csv_table;
+
+static void csv_table_read(const char *path, csv_table *t)
+{
+    memset(t, 0, sizeof *t);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        fail_msg("%s: cannot open", path);
+    char line[16384];
+    bool header = false;
+    while (fgets(line, sizeof line, f)) {
+        if (line[0] == '#') {
+            t->comment_lines++;
+            continue;
+        }
+        if (!header) {
+            char *save = NULL;
+            for (char *c = strtok_r(line, ",\n", &save); c && t->ncols < CSV_COLS; c = strtok_r(NULL, ",\n", &save)) {
+                snprintf(t->name[t->ncols], sizeof t->name[0], "%s", c);
+                t->v[t->ncols] = calloc(CSV_ROWS, sizeof(double));
+                assert_non_null(t->v[t->ncols]);
+                t->ncols++;
+            }
+            header = true;
+            continue;
+        }
+        if (t->nrows == CSV_ROWS)
+            fail_msg("%s: more than %d rows", path, CSV_ROWS);
+        const char *q = line;
+        for (int c = 0; c < t->ncols; c++) {
+            t->v[c][t->nrows] = *q == ',' || *q == '\n' || *q == '\0' ? NAN : strtod(q, NULL);
+            q = strchr(q, ',');
+            if (!q) {
+                for (int d = c + 1; d < t->ncols; d++)
+                    t->v[d][t->nrows] = NAN;
+                break;
+            }
+            q++;
+        }
+        t->nrows++;
+    }
+    fclose(f);
+    assert_true(header);
+}
+
+static const double *csv_col(const csv_table *t, const char *name)
+{
+    for (int c = 0; c < t->ncols; c++)
+        if (strcmp(t->name[c], name) == 0)
+            return t->v[c];
+    fail_msg("no column %s", name);
+    return NULL;
+}
+
+static void csv_table_free(csv_table *t)
+{
+    for (int c = 0; c < t->ncols; c++)
+        free(t->v[c]);
+}
+
+/* Writes figure `name` of the study as PNG and reads its CSV. */
+static void write_and_read(const char *name, csv_table *t)
+{
+    int i = td_figures_find(name);
+    if (i < 0)
+        fail_msg("no figure %s", name);
+    char path[4200], csv[4300];
+    td_error err;
+    assert_int_equal(td_figures_write(&S, i, dir, &(td_figure_options){TD_FORMAT_PNG, 72, false, NULL}, path,
+                                      sizeof path, &err),
+                     TD_OK);
+    snprintf(csv, sizeof csv, "%.*s.csv", (int)(strlen(path) - 4), path);
+    csv_table_read(csv, t);
+}
+
+/* The ratio columns are 100 num / den of the columns beside them, in the
+ * ranges the model says (the film in series with the teeth: k_m below
+ * k_g by a few percent; c_m below c_g; c_to far below c_m). */
+static void loa_ratio_columns(void **state)
+{
+    (void)state;
+    static const struct {
+        const char *figure, *num, *den, *ratio;
+        double lo, hi; /* where the ratio must lie, % */
+    } cases[] = {
+        {"stiffness-along-loa", "k_m_n_per_m", "k_g_n_per_m", "k_m_over_k_g_percent", 80.0, 100.0},
+        {"normal-damping-along-loa", "c_m_n_s_per_m", "c_g_n_s_per_m", "c_m_over_c_g_percent", 0.0, 100.0},
+        {"tangential-damping-along-loa", "c_to_n_s_per_m", "c_m_n_s_per_m", "c_to_over_c_m_percent", 0.0, 50.0},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        csv_table t;
+        write_and_read(cases[k].figure, &t);
+        const double *num = csv_col(&t, cases[k].num), *den = csv_col(&t, cases[k].den),
+                     *r = csv_col(&t, cases[k].ratio);
+        assert_int_equal(t.nrows, film_model(&S)->film.positions);
+        double lo = HUGE_VAL, hi = -HUGE_VAL;
+        for (int i = 0; i < t.nrows; i++) {
+            double want = 100.0 * num[i] / den[i];
+            if (!(fabs(r[i] - want) <= 1e-8 * fabs(want)))
+                fail_msg("%s row %d: %s = %.10g, 100 %s / %s = %.10g", cases[k].figure, i, cases[k].ratio, r[i],
+                         cases[k].num, cases[k].den, want);
+            lo = fmin(lo, r[i]);
+            hi = fmax(hi, r[i]);
+        }
+        print_message("# %s: %s from %.2f to %.2f %%\n", cases[k].figure, cases[k].ratio, lo, hi);
+        assert_true(lo > cases[k].lo && hi < cases[k].hi);
+        csv_table_free(&t);
+    }
+}
+
+/* Each pair's share and its partners' add up to 100 % at every position
+ * (the partners read from their own positions of the path table), 100 %
+ * alone in the single-tooth zone, and the load column of Fig. 8a is the
+ * pair's share of W. */
+static void load_sharing_sums_to_100(void **state)
+{
+    (void)state;
+    csv_table t;
+    write_and_read("load-sharing", &t);
+    const double *own = csv_col(&t, "share_percent_this_pair"), *other = csv_col(&t, "share_percent_other_pairs");
+    const td_model *m = film_model(&S);
+    assert_int_equal(t.nrows, m->path.grid.nodes);
+    int single = 0;
+    for (int i = 0; i < t.nrows; i++) {
+        double sum = own[i] + (isnan(other[i]) ? 0.0 : other[i]);
+        if (!(fabs(sum - 100.0) < 1e-6))
+            fail_msg("row %d (s = %.4f mm): %.8f + %.8f = %.8f %%", i, 1e3 * m->path.grid.x[i], own[i], other[i],
+                     sum);
+        if (m->path.pairs[i] == 1) {
+            single++;
+            assert_true(isnan(other[i]));
+        } else
+            assert_true(own[i] > 0.0 && own[i] < 100.0 && other[i] > 0.0);
+    }
+    /* the single-tooth zone D..B has nodes of its own */
+    assert_true(single >= 5);
+    csv_table k;
+    write_and_read("oil-film-stiffness-along-loa", &k);
+    const double *load = csv_col(&k, "load_n");
+    assert_int_equal(k.nrows, t.nrows);
+    for (int i = 0; i < t.nrows; i++)
+        if (!(fabs(load[i] - own[i] / 100.0 * m->gear.mesh_force_n) <= 1e-6 * m->gear.mesh_force_n))
+            fail_msg("row %d: load %.10g N, share %.10g %% of %.10g N", i, load[i], own[i], m->gear.mesh_force_n);
+    csv_table_free(&k);
+    csv_table_free(&t);
+}
+
+/* A figure along the line of action built into a builder of its own. */
+static void build_into(builder *b, td_status (*build)(builder *))
+{
+    memset(b, 0, sizeof *b);
+    b->s = &S;
+    assert_int_equal(build(b), TD_OK);
+    assert_false(b->sc.failed);
+}
+
+/* A < D < P < B < E marked inside the s axis, D..B the band, on every
+ * panel along the line of action. */
+static void loa_marks_and_band(void **state)
+{
+    (void)state;
+    td_status (*const builds[])(builder *) = {fig_film_stiffness, fig_film_normal_damping, fig_stiffness_loa,
+                                              fig_damping_loa, fig_tangential_loa, fig_load_sharing};
+    const td_gear *g = &film_model(&S)->gear;
+    const double want[5] = {g->s_a_m, g->s_d_m, g->s_p_m, g->s_b_m, g->s_e_m};
+    static const char *const names[5] = {"A", "D", "P", "B", "E"};
+    builder *b = malloc(sizeof *b);
+    assert_non_null(b);
+    for (size_t f = 0; f < sizeof builds / sizeof builds[0]; f++) {
+        build_into(b, builds[f]);
+        for (int k = 0; k < b->fig.npanels; k++) {
+            const td_panel *p = &b->panel[k];
+            assert_int_equal(p->nmarks, 5);
+            for (int j = 0; j < 5; j++) {
+                assert_string_equal(p->mark[j].label, names[j]);
+                assert_true(fabs(p->mark[j].x - 1e3 * want[j]) < 1e-9);
+                if (j > 0)
+                    assert_true(p->mark[j].x > p->mark[j - 1].x);
+                assert_true(p->mark[j].x >= p->x.lo && p->mark[j].x <= p->x.hi);
+            }
+            assert_int_equal(p->nbands, 1);
+            assert_true(p->band[0].lo == p->mark[1].x && p->band[0].hi == p->mark[3].x);
+            /* every s plotted lies inside the axis */
+            for (int j = 0; j < p->nseries; j++)
+                for (int i = 0; i < p->series[j].n; i++)
+                    assert_true(p->series[j].x[i] >= p->x.lo && p->series[j].x[i] <= p->x.hi);
+        }
+        scratch_free(&b->sc);
+    }
+    free(b);
+}
+
+/* Fig. 7: the three positions share the x range, the pressure scale and
+ * the film scale; every pressure fits; a film cut at the top of its axis
+ * is said so in a note, and only then. */
+static void profiles_share_limits(void **state)
+{
+    (void)state;
+    builder *b = malloc(sizeof *b);
+    assert_non_null(b);
+    build_into(b, fig_profiles);
+    assert_int_equal(b->fig.npanels, 6);
+    assert_true(fabs(b->fig.width_pt - 174.0 / 25.4 * 72.0) < 1e-9);
+    for (int k = 0; k < 6; k++) {
+        const td_panel *p = &b->panel[k], *first = &b->panel[k < 3 ? 0 : 3];
+        assert_true(p->x.lo == b->panel[0].x.lo && p->x.hi == b->panel[0].x.hi);
+        assert_true(p->y.lo == first->y.lo && p->y.hi == first->y.hi);
+        assert_int_equal(p->nseries, 1);
+        const td_series *s = &p->series[0];
+        double top = -HUGE_VAL;
+        for (int i = 0; i < s->n; i++) {
+            assert_true(s->x[i] >= p->x.lo && s->x[i] <= p->x.hi);
+            top = fmax(top, s->y[i]);
+        }
+        if (k < 3)
+            assert_true(top <= p->y.hi && p->note == NULL);
+        else
+            assert_true((top > p->y.hi) == (p->note != NULL));
+    }
+    /* the pitch point's peak pressure is the highest (Fig. 7) */
+    double peak[3] = {0, 0, 0};
+    for (int k = 0; k < 3; k++)
+        for (int i = 0; i < b->panel[k].series[0].n; i++)
+            peak[k] = fmax(peak[k], b->panel[k].series[0].y[i]);
+    print_message("# peak pressure at A, P, E: %.3f %.3f %.3f GPa\n", peak[0], peak[1], peak[2]);
+    assert_true(peak[1] > peak[0] && peak[1] > peak[2]);
+    scratch_free(&b->sc);
+    free(b);
+}
+
+/* k_m(t) and c(t): the stiffness columns are the cycles' k times k_ref,
+ * the film in series makes the enhanced one softer at every phase, and
+ * the difference columns are those of the columns beside them. */
+static void mesh_cycle_columns(void **state)
+{
+    (void)state;
+    csv_table t;
+    write_and_read("mesh-cycle-stiffness-damping", &t);
+    const double *ke = csv_col(&t, "k_m_n_per_m_enhanced"), *kc = csv_col(&t, "k_m_n_per_m_conventional");
+    const double *ce = csv_col(&t, "c_n_s_per_m_enhanced"), *cc = csv_col(&t, "c_n_s_per_m_conventional");
+    const double *dk = csv_col(&t, "delta_k_m_percent_enhanced"), *dc = csv_col(&t, "delta_c_percent_enhanced");
+    const td_cycle *cy = &S.model[CONVENTIONAL].cycle;
+    const td_scaling *sc = &S.model[CONVENTIONAL].scaling;
+    assert_int_equal(t.nrows, cy->grid.nodes);
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (int i = 0; i < t.nrows; i++) {
+        assert_true(fabs(kc[i] - cy->k[i] * sc->k_ref_n_per_m) <= 1e-8 * kc[i]);
+        assert_true(ke[i] < kc[i]);
+        assert_true(fabs(dk[i] - 100.0 * (ke[i] / kc[i] - 1.0)) < 1e-6);
+        assert_true(fabs(dc[i] - 100.0 * (ce[i] / cc[i] - 1.0)) < 1e-6);
+        lo = fmin(lo, dk[i]);
+        hi = fmax(hi, dk[i]);
+    }
+    print_message("# k_m(t) enhanced vs conventional: %.2f .. %.2f %%\n", lo, hi);
+    csv_table_free(&t);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -581,6 +852,12 @@ int main(void)
         cmocka_unit_test(map_figure_of_a_map),
         cmocka_unit_test(map_figure_of_the_set),
         cmocka_unit_test(map_figure_from_the_command),
+        /* issue 15: contact and beyond figures */
+        cmocka_unit_test(loa_ratio_columns),
+        cmocka_unit_test(load_sharing_sums_to_100),
+        cmocka_unit_test(loa_marks_and_band),
+        cmocka_unit_test(profiles_share_limits),
+        cmocka_unit_test(mesh_cycle_columns),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
