@@ -1,6 +1,6 @@
 /* The figures beyond the paper: the bifurcation diagram and frequency
  * response of a sweep, the film's effect on the frequency response, the
- * spectrum, the basins of attraction. */
+ * spectrum, the basins of attraction, the 2-D map. */
 #include <stdint.h>
 
 #include "td_atomic.h"
@@ -8,22 +8,105 @@
 
 static const char *const omega_label = "\\omega_{e} = mesh frequency / natural frequency";
 
-/* Poincare x of every value of a branch, with the value repeated */
-static int branch_points(builder *b, const td_sweep_result *r, const td_sweep_branch *br, double **x, double **y)
+/* The study's operating point on the omega_e axis, marked where the
+ * sweep reaches it; a caller's sweep has none. */
+static void mark_operating_point(const builder *b, td_panel *p, double lo, double hi)
 {
-    int n = r->n * r->points;
-    *x = scratch_alloc(&b->sc, n);
-    *y = scratch_alloc(&b->sc, n);
-    if (!*x || !*y)
-        return 0;
-    for (int i = 0; i < r->n; i++)
-        for (int j = 0; j < r->points; j++) {
-            (*x)[i * r->points + j] = r->omega_e[i];
-            (*y)[i * r->points + j] = br->poincare_x[i * r->points + j];
-        }
-    return n;
+    if (!b->s)
+        return;
+    double w = b->s->model[CONVENTIONAL].scaling.omega_e;
+    if (isfinite(w) && w >= lo && w <= hi && p->nmarks < 8) {
+        p->mark[p->nmarks].x = w;
+        p->mark[p->nmarks++].label = "operating point";
+    }
 }
 
+/* how a sweep direction is drawn: speed up a filled disc, speed down a
+ * larger ring around it, so that where they coincide both stay visible
+ * and the colours do not mix into a third */
+static const char *const dir_label[2] = {"speed up", "speed down"};
+static const td_marker dir_marker[2] = {TD_MARKER_CIRCLE, TD_MARKER_RING};
+static const double dir_size[2] = {2.2, 3.8};
+static const int dir_color[2] = {0, 3};
+
+static bool value_valid(const td_sweep_branch *br, int i)
+{
+    return !br->valid || br->valid[i] == 1;
+}
+
+/* Values of the branches not physical (valid 0: drawn apart) and failed
+ * (valid -1: their numbers are NaN, nothing to draw). */
+static void count_invalid(int n, const td_sweep_branch *const br[2], int *unphysical, int *failed)
+{
+    for (int k = 0; k < 2; k++)
+        for (int i = 0; br[k] && br[k]->valid && i < n; i++) {
+            *unphysical += br[k]->valid[i] == 0;
+            *failed += br[k]->valid[i] < 0;
+        }
+}
+
+/* The note of a panel whose sweep has failed values: how many were left out. */
+static void failed_note(builder *b, td_panel *p, int slot, int failed)
+{
+    if (failed <= 0)
+        return;
+    snprintf(b->title[slot], sizeof b->title[slot], "%d value%s failed, not drawn", failed, failed == 1 ? "" : "s");
+    p->note = b->title[slot];
+}
+
+/* Poincare x of the branches of r in panel p (number `panel`): the valid
+ * values up and down, those not physical apart as crosses. */
+static td_status bifurcation_series(builder *b, td_panel *p, int panel, const td_sweep_result *r,
+                                    const td_sweep_branch *up, const td_sweep_branch *down, const char *tag)
+{
+    const td_sweep_branch *br[2] = {up, down};
+    static const char *const columns[2] = {"x_up", "x_down"};
+    const int n = r->n * r->points;
+    int bad = 0, failed = 0;
+    count_invalid(r->n, br, &bad, &failed);
+    double *bx = bad > 0 ? scratch_alloc(&b->sc, bad * r->points) : NULL;
+    double *by = bad > 0 ? scratch_alloc(&b->sc, bad * r->points) : NULL;
+    if (bad > 0 && (!bx || !by))
+        return TD_ERR_NOMEM;
+    int nb = 0;
+    for (int k = 0; k < 2; k++) {
+        if (!br[k])
+            continue;
+        double *x = scratch_alloc(&b->sc, n), *y = scratch_alloc(&b->sc, n);
+        if (!x || !y)
+            return TD_ERR_NOMEM;
+        for (int i = 0; i < r->n; i++)
+            for (int j = 0; j < r->points; j++) {
+                int at = i * r->points + j;
+                x[at] = r->omega_e[i];
+                y[at] = value_valid(br[k], i) ? br[k]->poincare_x[at] : NAN;
+                if (!value_valid(br[k], i) && br[k]->valid[i] == 0) {
+                    bx[nb] = r->omega_e[i];
+                    by[nb++] = br[k]->poincare_x[at];
+                }
+            }
+        td_series *sr = add_series(p, dir_label[k], column_of(b, panel, p->nseries, columns[k], tag), x, y, n,
+                                   TD_SERIES_SCATTER);
+        sr->marker = dir_marker[k];
+        sr->width = dir_size[k];
+        sr->color = dir_color[k];
+        sr->unit = "x = DTE / b, dimensionless";
+    }
+    if (nb > 0) {
+        td_series *sr = add_series(p, "not physical", column_of(b, panel, p->nseries, "x_not_physical", tag), bx,
+                                   by, nb, TD_SERIES_SCATTER);
+        sr->marker = TD_MARKER_CROSS;
+        sr->width = 3.0;
+        sr->color = 6;
+        sr->unit = "x = DTE / b, dimensionless";
+    }
+    failed_note(b, p, BUILDER_PANELS - 1 - panel, failed);
+    return TD_OK;
+}
+
+/* The bifurcation diagram: the study's conventional sweep, and beside it
+ * (below) the enhanced model's where the study has its compare part, on
+ * the same axes; a caller's sweep alone, named after its model. */
 td_status fig_bifurcation(builder *b)
 {
     const td_sweep_result *r = b->sweep;
@@ -34,25 +117,125 @@ td_status fig_bifurcation(builder *b)
                  "Bifurcation diagram, %s model: Poincar\xc3\xa9 points of x, speed up and down", b->model);
         title = b->title[k0];
     }
-    td_panel *p = add_panel(b, title, omega_label, "x = DTE / b at the Poincar\xc3\xa9 instants");
-    const td_sweep_branch *br[2] = {r->has_up ? &r->up : NULL, r->has_down ? &r->down : NULL};
-    static const char *const labels[2] = {"speed up", "speed down"};
-    static const char *const columns[2] = {"x_up", "x_down"};
+    const char *ylabel = "x = DTE / b at the Poincar\xc3\xa9 instants";
+    td_panel *p = add_panel(b, title, omega_label, ylabel);
+    const double lo = r->omega_e[0], hi = r->omega_e[r->n - 1];
+    p->x.lo = lo;
+    p->x.hi = hi;
+    mark_operating_point(b, p, lo, hi);
+    const char *tag = b->tag ? b->tag : "conventional";
+    td_status st = bifurcation_series(b, p, k0, r, r->has_up ? &r->up : NULL, r->has_down ? &r->down : NULL, tag);
+    if (st != TD_OK)
+        return st;
+    b->fig.width_pt = TD_JOURNAL_DOUBLE_PT;
+    b->fig.height_pt = 220;
+    const td_sweep_result *c = b->s && b->s->has_compare ? &b->s->compare : NULL;
+    if (!c || !c->has_compare || c->n < 2)
+        return TD_OK;
+    p->tag = "(a) conventional";
+    td_panel *q = add_panel(b, "Bifurcation diagram, enhanced model (all three film terms)", omega_label, ylabel);
+    q->tag = "(b) enhanced (all three film terms)";
+    q->x.lo = lo;
+    q->x.hi = hi;
+    q->legend = false;
+    mark_operating_point(b, q, lo, hi);
+    st = bifurcation_series(b, q, k0 + 1, c, c->has_up ? &c->up : NULL, c->has_down ? &c->down : NULL, "enhanced");
+    b->fig.share_x = true;
+    b->fig.rows = 2;
+    b->fig.cols = 1;
+    b->fig.height_pt = 400;
+    /* one x scale and one x = DTE / b scale for both models */
+    double ylo = HUGE_VAL, yhi = -HUGE_VAL;
+    for (int k = k0; k <= k0 + 1; k++)
+        for (int j = 0; j < b->panel[k].nseries; j++)
+            for (int i = 0; i < b->panel[k].series[j].n; i++)
+                if (isfinite(b->panel[k].series[j].y[i])) {
+                    ylo = fmin(ylo, b->panel[k].series[j].y[i]);
+                    yhi = fmax(yhi, b->panel[k].series[j].y[i]);
+                }
+    if (yhi > ylo) {
+        double pad = 0.05 * (yhi - ylo);
+        ylo -= pad;
+        yhi += pad;
+        td_ticks_nice_range(&ylo, &yhi, 5, false);
+        p->y.lo = q->y.lo = ylo;
+        p->y.hi = q->y.hi = yhi;
+    }
+    return st;
+}
+
+/* Amplitude lines of the branches of r (the conventional model's: solid
+ * up, dashed down) or markers (the enhanced model's fewer values: disc up,
+ * ring down); the values not physical left out (crosses, added by the
+ * caller), failed ones counted. who: 0 conventional, 1 enhanced, -1 the
+ * caller's model (the title names it). */
+static const char *const amp_label[2][2] = {{"conventional, speed up", "conventional, speed down"},
+                                            {"enhanced, speed up", "enhanced, speed down"}};
+
+static td_status amplitude_series(builder *b, td_panel *p, int panel, const td_sweep_result *r,
+                                  const td_sweep_branch *const br[2], const char *tag, int who, int *failed)
+{
+    static const char *const columns[2] = {"amplitude_up", "amplitude_down"};
+    int unphysical = 0;
+    count_invalid(r->n, br, &unphysical, failed);
     for (int k = 0; k < 2; k++) {
         if (!br[k])
             continue;
-        double *x, *y;
-        int n = branch_points(b, r, br[k], &x, &y);
-        if (!n)
+        double *y = scratch_alloc(&b->sc, r->n);
+        if (!y)
             return TD_ERR_NOMEM;
-        td_series *sr =
-            add_series(p, labels[k], column_of(b, k0, p->nseries, columns[k], b->tag), x, y, n, TD_SERIES_SCATTER);
-        sr->width = k == 0 ? 2.2 : 1.2;
-        sr->color = k;
+        for (int i = 0; i < r->n; i++)
+            y[i] = value_valid(br[k], i) ? br[k]->amplitude[i] : NAN;
+        const bool markers = who == 1;
+        td_series *sr = add_series(p, who >= 0 ? amp_label[who][k] : dir_label[k],
+                                   column_of(b, panel, p->nseries, columns[k], tag), r->omega_e, y, r->n,
+                                   markers ? TD_SERIES_SCATTER : TD_SERIES_LINE);
+        sr->color = markers ? 1 : 0;
+        sr->unit = "first-harmonic amplitude of x = DTE / b, dimensionless";
+        if (markers) {
+            sr->marker = dir_marker[k];
+            sr->width = dir_size[k] + 0.8;
+        } else {
+            sr->dash = k == 0 ? TD_DASH_SOLID : TD_DASH_DASHED;
+            sr->width = 1.3;
+        }
     }
     return TD_OK;
 }
 
+/* the values not physical of the branches as crosses at their amplitude */
+static td_status unphysical_series(builder *b, td_panel *p, int panel, const td_sweep_result *const rs[2],
+                                   const td_sweep_branch *const br[2][2], const char *tag)
+{
+    int bad = 0, failed = 0;
+    for (int m = 0; m < 2; m++)
+        if (rs[m])
+            count_invalid(rs[m]->n, br[m], &bad, &failed);
+    if (bad == 0)
+        return TD_OK;
+    double *x = scratch_alloc(&b->sc, bad), *y = scratch_alloc(&b->sc, bad);
+    if (!x || !y)
+        return TD_ERR_NOMEM;
+    int n = 0;
+    for (int m = 0; m < 2; m++)
+        for (int k = 0; rs[m] && k < 2; k++)
+            for (int i = 0; br[m][k] && br[m][k]->valid && i < rs[m]->n && n < bad; i++)
+                if (br[m][k]->valid[i] == 0) {
+                    x[n] = rs[m]->omega_e[i];
+                    y[n++] = br[m][k]->amplitude[i];
+                }
+    td_series *sr = add_series(p, "not physical", column_of(b, panel, p->nseries, "amplitude_not_physical", tag), x,
+                               y, n, TD_SERIES_SCATTER);
+    sr->marker = TD_MARKER_CROSS;
+    sr->width = 3.5;
+    sr->color = 6;
+    sr->unit = "first-harmonic amplitude of x = DTE / b, dimensionless";
+    return TD_OK;
+}
+
+/* The frequency response: the conventional sweep as lines, the enhanced
+ * model's (the study's compare part, when it has one) as markers over
+ * them, the operating point marked. */
 td_status fig_frequency_response(builder *b)
 {
     const td_sweep_result *r = b->sweep;
@@ -63,19 +246,24 @@ td_status fig_frequency_response(builder *b)
         title = b->title[k0];
     }
     td_panel *p = add_panel(b, title, omega_label, "first-harmonic amplitude of x");
-    const td_sweep_branch *br[2] = {r->has_up ? &r->up : NULL, r->has_down ? &r->down : NULL};
-    static const char *const labels[2] = {"speed up", "speed down"};
-    static const char *const columns[2] = {"amplitude_up", "amplitude_down"};
-    for (int k = 0; k < 2; k++) {
-        if (!br[k])
-            continue;
-        td_series *sr = add_series(p, labels[k], column_of(b, k0, p->nseries, columns[k], b->tag), r->omega_e,
-                                   br[k]->amplitude, r->n, TD_SERIES_LINE);
-        sr->width = 1.4;
-        sr->color = k;
-        sr->dashed = k == 1;
-    }
-    return TD_OK;
+    const double lo = r->omega_e[0], hi = r->omega_e[r->n - 1];
+    p->x.lo = lo;
+    p->x.hi = hi;
+    mark_operating_point(b, p, lo, hi);
+    const td_sweep_result *c = b->s && b->s->has_compare && b->s->compare.has_compare ? &b->s->compare : NULL;
+    const td_sweep_branch *const br[2][2] = {{r->has_up ? &r->up : NULL, r->has_down ? &r->down : NULL},
+                                             {c && c->has_up ? &c->up : NULL, c && c->has_down ? &c->down : NULL}};
+    const td_sweep_result *const rs[2] = {r, c};
+    int failed = 0;
+    td_status st = amplitude_series(b, p, k0, r, br[0], b->tag ? b->tag : "conventional", b->model ? -1 : 0, &failed);
+    if (st == TD_OK && c)
+        st = amplitude_series(b, p, k0, c, br[1], "enhanced", 1, &failed);
+    if (st == TD_OK)
+        st = unphysical_series(b, p, k0, rs, br, b->tag ? b->tag : "conventional");
+    failed_note(b, p, BUILDER_PANELS - 1 - k0, failed);
+    b->fig.width_pt = TD_JOURNAL_DOUBLE_PT;
+    b->fig.height_pt = k0 > 0 ? 400 : 220;
+    return st;
 }
 
 /* The film's effect on the frequency response: peak-to-peak of x of the
@@ -98,8 +286,9 @@ td_status fig_compare(builder *b)
     static const char *const pp_cols[2][2] = {{"pp_x_enhanced_up", "pp_x_conventional_up"},
                                               {"pp_x_enhanced_down", "pp_x_conventional_down"}};
     static const char *const d_cols[2] = {"delta_pp_x_percent_enhanced_up", "delta_pp_x_percent_enhanced_down"};
-    static const char *const m_cols[2] = {"delta_pp_x_percent_enhanced_up_where_regime_changed",
-                                          "delta_pp_x_percent_enhanced_down_where_regime_changed"};
+    static const char *const m_cols[2] = {"delta_pp_x_percent_regime_changed_up",
+                                          "delta_pp_x_percent_regime_changed_down"};
+    static const char *const x_cols[2] = {"pp_x_not_physical_up", "pp_x_not_physical_down"};
     const td_sweep_branch *br[2] = {r->has_up ? &r->up : NULL, r->has_down ? &r->down : NULL};
     const td_sweep_branch *cv[2] = {r->has_up ? &r->compare_up : NULL, r->has_down ? &r->compare_down : NULL};
     const td_sweep_delta *dl[2] = {r->has_up ? &r->delta_up : NULL, r->has_down ? &r->delta_down : NULL};
@@ -110,27 +299,54 @@ td_status fig_compare(builder *b)
     td_panel *top[2], *bottom[2];
     double lo = HUGE_VAL, hi = -HUGE_VAL;
     for (int d = 0; d < 2; d++) {
-        top[d] = add_panel(b, titles[0][d], xlabel, d == 0 ? "peak-to-peak of x = DTE / b" : NULL);
+        top[d] = add_panel(b, NULL, xlabel, d == 0 ? "peak-to-peak of x = DTE / b" : NULL);
+        top[d]->tag = titles[0][d];
         top[d]->x.lo = x_lo;
         top[d]->x.hi = x_hi;
         top[d]->y.log = true;
         top[d]->legend = d == 0;
         top[d]->grid = true;
+        mark_operating_point(b, top[d], x_lo, x_hi);
         if (!br[d])
             continue;
         td_series *e = add_series(top[d], model_label[ENHANCED], pp_cols[d][0], r->omega_e, br[d]->pp_x, r->n,
                                   TD_SERIES_LINE);
         e->width = 1.3;
         e->color = 1;
+        e->dash = TD_DASH_SOLID;
+        e->unit = "peak-to-peak of x = DTE / b, dimensionless";
         td_series *c = add_series(top[d], model_label[CONVENTIONAL], pp_cols[d][1], r->omega_e, cv[d]->pp_x, r->n,
                                   TD_SERIES_LINE);
         c->width = 1.3;
         c->color = 0;
-        c->dashed = true;
+        c->dash = TD_DASH_DASHED;
+        c->unit = e->unit;
+        int bad = 0, failed = 0;
+        const td_sweep_branch *const both[2] = {br[d], cv[d]};
+        count_invalid(r->n, both, &bad, &failed);
         for (int i = 0; i < r->n; i++) {
             lo = fmin(lo, fmin(br[d]->pp_x[i], cv[d]->pp_x[i]));
             hi = fmax(hi, fmax(br[d]->pp_x[i], cv[d]->pp_x[i]));
         }
+        /* values not physical in either model: crosses on the curve they belong to */
+        double *ux = scratch_alloc(&b->sc, bad > 0 ? bad : 1), *uy = scratch_alloc(&b->sc, bad > 0 ? bad : 1);
+        if (!ux || !uy)
+            return TD_ERR_NOMEM;
+        int nu = 0;
+        for (int m = 0; m < 2; m++)
+            for (int i = 0; both[m]->valid && i < r->n && nu < bad; i++)
+                if (both[m]->valid[i] == 0) {
+                    ux[nu] = r->omega_e[i];
+                    uy[nu++] = both[m]->pp_x[i];
+                }
+        if (nu > 0) {
+            td_series *u = add_series(top[d], "not physical", x_cols[d], ux, uy, nu, TD_SERIES_SCATTER);
+            u->marker = TD_MARKER_CROSS;
+            u->width = 4.0;
+            u->color = 6;
+            u->unit = e->unit;
+        }
+        failed_note(b, top[d], BUILDER_PANELS - 1 - d, failed);
     }
     /* whole decades, the same in both columns, so that up and down compare at a glance */
     if (lo > 0.0 && hi > lo)
@@ -140,11 +356,12 @@ td_status fig_compare(builder *b)
         }
     double dlo = 0.0, dhi = 0.0;
     for (int d = 0; d < 2; d++) {
-        bottom[d] = add_panel(b, titles[1][d], xlabel,
-                              d == 0 ? "p-p / p-p_{conventional} \\minus 1 (%)" : NULL);
+        bottom[d] = add_panel(b, NULL, xlabel, d == 0 ? "p-p / p-p_{conventional} \\minus 1 (%)" : NULL);
+        bottom[d]->tag = titles[1][d];
         bottom[d]->x.lo = x_lo;
         bottom[d]->x.hi = x_hi;
         bottom[d]->grid = true;
+        mark_operating_point(b, bottom[d], x_lo, x_hi);
         /* one legend for the row, in the first panel */
         bottom[d]->legend = d == 0;
         int changed = 0;
@@ -153,6 +370,8 @@ td_status fig_compare(builder *b)
                                       dl[d]->pp_x_percent, r->n, TD_SERIES_LINE);
             s->width = 1.3;
             s->color = 6;
+            s->dash = TD_DASH_SOLID;
+            s->unit = "percent";
             for (int i = 0; i < r->n; i++) {
                 changed += dl[d]->regime_changed[i];
                 if (isfinite(dl[d]->pp_x_percent[i])) {
@@ -174,6 +393,8 @@ td_status fig_compare(builder *b)
                                   TD_SERIES_SCATTER);
         m->width = 5.5;
         m->color = 3;
+        m->marker = TD_MARKER_DIAMOND;
+        m->unit = "percent";
     }
     /* a common scale with room above the data for the legend */
     double dtop = dhi + 0.3 * (dhi - dlo);
@@ -191,14 +412,19 @@ td_status fig_spectrum(builder *b)
     snprintf(b->title[0], sizeof b->title[0], "Spectrum of the steady dynamic transmission error (%s model)",
              b->model ? b->model : "conventional");
     td_panel *p = add_panel(b, b->title[0], "mesh order", "amplitude of x");
+    b->fig.width_pt = TD_JOURNAL_SINGLE_PT;
+    b->fig.height_pt = 180;
     int n = td_spectrum_shown(sp), m = c ? td_spectrum_shown(c) : 0;
     p->x.lo = 0.0;
     p->x.hi = TD_SPECTRUM_MAX_ORDER;
     p->legend = c != NULL;
-    if (n > 0)
-        add_series(p, c ? b->model : "|X|", column_of(b, 0, 0, "amplitude", b->tag), sp->order + 1,
-                   sp->amplitude + 1, n, TD_SERIES_STEM)
-            ->width = 1.2;
+    if (n > 0) {
+        td_series *st = add_series(p, c ? b->model : "|X|", column_of(b, 0, 0, "amplitude", b->tag ? b->tag : "conventional"),
+                                   sp->order + 1, sp->amplitude + 1, n, TD_SERIES_STEM);
+        st->width = 1.2;
+        st->color = 0;
+        st->unit = "amplitude of x = DTE / b at the order, dimensionless";
+    }
     if (m < 1)
         return TD_OK;
     /* the other model as markers on its stem tops */
@@ -207,8 +433,10 @@ td_status fig_spectrum(builder *b)
         return TD_ERR_NOMEM;
     int k = td_spectrum_overlay_points(sp, c, x, y);
     td_series *sr = add_series(p, b->cmp_label, column_of(b, 0, 1, "amplitude", b->cmp_tag), x, y, k, TD_SERIES_SCATTER);
-    sr->width = 3.0;
+    sr->width = 4.0;
     sr->color = 1;
+    sr->marker = TD_MARKER_RING;
+    sr->unit = "amplitude of x = DTE / b at the order, dimensionless";
     /* where the two coincide the markers sit on the stems: the difference
      * shows what the model changes (when both have the same bins) */
     if (c->periods != sp->periods || c->samples_per_period != sp->samples_per_period || m != n)
@@ -220,13 +448,20 @@ td_status fig_spectrum(builder *b)
         d[i] = sp->amplitude[i + 1] - c->amplitude[i + 1];
     snprintf(b->title[1], sizeof b->title[1], "Difference: %s minus %s", b->model, b->cmp_label);
     td_panel *q = add_panel(b, b->title[1], "mesh order", "amplitude difference");
+    b->fig.rows = 2;
+    b->fig.cols = 1;
+    b->fig.share_x = true;
+    b->fig.height_pt = 300;
     q->x.lo = 0.0;
     q->x.hi = TD_SPECTRUM_MAX_ORDER;
     q->legend = false;
     char delta[96];
     snprintf(delta, sizeof delta, "delta_amplitude_%s", b->tag ? b->tag : "model");
     snprintf(b->column[1][0], sizeof b->column[1][0], "%s", delta);
-    add_series(q, NULL, b->column[1][0], sp->order + 1, d, n, TD_SERIES_STEM)->width = 1.2;
+    td_series *ds = add_series(q, NULL, b->column[1][0], sp->order + 1, d, n, TD_SERIES_STEM);
+    ds->width = 1.2;
+    ds->color = 2;
+    ds->unit = "difference of the amplitudes, dimensionless";
     return TD_OK;
 }
 
@@ -257,6 +492,8 @@ td_status fig_basin(builder *b)
     snprintf(title, sizeof title, "Basins of attraction at \\omega_{e} = %.3f (%d attractors)", b->s->basin_omega_e,
              bs->attractors);
     td_panel *p = add_panel(b, title, "initial x = DTE / b", "initial v = dx/dt");
+    b->fig.width_pt = TD_JOURNAL_SINGLE_PT;
+    b->fig.height_pt = 240;
     double dx = (bs->x0[bs->nx - 1] - bs->x0[0]) / (bs->nx - 1), dv = (bs->v0[bs->nv - 1] - bs->v0[0]) / (bs->nv - 1);
     p->x.lo = bs->x0[0] - 0.5 * dx;
     p->x.hi = bs->x0[bs->nx - 1] + 0.5 * dx;
@@ -277,9 +514,16 @@ td_status fig_basin(builder *b)
             return TD_ERR_NOMEM;
         memcpy(x, a->px, (size_t)a->points * sizeof *x);
         memcpy(v, a->pv, (size_t)a->points * sizeof *v);
-        td_series *sr = add_series(p, labels[k], NULL, x, v, a->points, TD_SERIES_SCATTER);
+        char *col = b->column[0][k];
+        snprintf(col, sizeof b->column[0][k], "v_attractor_%d", k + 1);
+        td_series *sr = add_series(p, labels[k], col, x, v, a->points, TD_SERIES_SCATTER);
+        /* a shape per attractor: apart in greyscale, where the basins' tints are not */
+        static const td_marker shape[6] = {TD_MARKER_CIRCLE, TD_MARKER_SQUARE, TD_MARKER_TRIANGLE,
+                                           TD_MARKER_DIAMOND, TD_MARKER_CROSS, TD_MARKER_PLUS};
         sr->width = 5.0;
         sr->color = k;
+        sr->marker = shape[k];
+        sr->unit = "dimensionless";
     }
     return TD_OK;
 }
@@ -290,6 +534,12 @@ td_status fig_basin(builder *b)
  * bluish green, double-sided orange (apart for every colour blindness) */
 static const int regime_color[3] = {5, 2, 1};
 static const char *const regime_label[3] = {"no impact", "single-sided impact", "double-sided impact"};
+
+/* the regimes as a colour bar of three steps, 0 at the bottom */
+static void regime_colors(double t, double rgb[3])
+{
+    td_plot_color(regime_color[t < 1.0 / 3.0 ? 0 : t < 2.0 / 3.0 ? 1 : 2], rgb);
+}
 
 /* the branch drawn: up, else the only one */
 static td_sweep_direction map_shown(const td_map_result *m)
@@ -435,31 +685,28 @@ td_status fig_map(builder *b)
     /* the amplitude's range over the drawn branch */
     const td_sweep_direction d = map_shown(m);
     double lo = HUGE_VAL, hi = -HUGE_VAL;
-    bool regimes[3] = {false, false, false};
     for (int j = 0; j < ny; j++)
         for (int i = 0; i < nx; i++) {
-            double a = td_map_cell(m, TD_MAP_AMPLITUDE, d, j, i), g = td_map_cell(m, TD_MAP_REGIME, d, j, i);
+            double a = td_map_cell(m, TD_MAP_AMPLITUDE, d, j, i);
             if (isfinite(a)) {
                 lo = fmin(lo, a);
                 hi = fmax(hi, a);
             }
-            if (isfinite(g) && g >= 0 && g <= 2)
-                regimes[(int)g] = true;
         }
     if (!(hi >= lo)) {
         lo = 0.0;
         hi = 1.0;
     } else if (hi == lo)
         hi = lo + 1.0;
-    /* room above the map for the legend: half as many rows again */
-    const int extra = (ny + 1) / 2;
-    if (!(b->image = map_image(m, extra, true, lo, hi)) || !(b->image2 = map_image(m, 0, false, lo, hi)))
+    /* the regimes' key is a colour bar like the amplitude's, so that both
+     * maps have the same width and no legend covers them */
+    if (!(b->image = map_image(m, 0, true, lo, hi)) || !(b->image2 = map_image(m, 0, false, lo, hi)))
         return TD_ERR_NOMEM;
     b->fig.rows = 2;
     b->fig.cols = 1;
     b->fig.share_x = true;
-    b->fig.width_pt = 480;
-    b->fig.height_pt = 600;
+    b->fig.width_pt = TD_JOURNAL_DOUBLE_PT;
+    b->fig.height_pt = 560;
     const bool both = td_map_branch(m, 0, TD_SWEEP_UP) && td_map_branch(m, 0, TD_SWEEP_DOWN);
     const char *dir = !m->spec.sweep.continuation ? "each cell from rest"
                       : d == TD_SWEEP_UP           ? "speed up"
@@ -473,16 +720,20 @@ td_status fig_map(builder *b)
     p->x.lo = m->xs[0] - 0.5 * dx;
     p->x.hi = m->xs[nx - 1] + 0.5 * dx;
     p->y.lo = m->ys[0] - 0.5 * dy;
-    p->y.hi = m->ys[ny - 1] + 0.5 * dy + extra * dy;
+    p->y.hi = m->ys[ny - 1] + 0.5 * dy;
     p->image = b->image;
-    /* the legend of the colours: an empty marker series per regime present */
-    for (int g = 0; g < 3; g++)
-        if (regimes[g]) {
-            td_series *sr = add_series(p, regime_label[g], NULL, NULL, NULL, 0, TD_SERIES_SCATTER);
-            sr->width = 8.0;
-            sr->color = regime_color[g];
-        }
+    p->colorbar_label = "impact regime";
+    p->colorbar_lo = -0.5;
+    p->colorbar_hi = 2.5;
+    p->colorbar_map = regime_colors;
+    /* the key of the hatch and the mark goes in the panel's tag, above
+     * the map: a legend inside would cover cells */
+    p->legend = false;
     snprintf(b->hatch_label, sizeof b->hatch_label, "hysteresis: up and down differ (%d cells)", hyst);
+    snprintf(b->title[2], sizeof b->title[2], "(a) regime: 0 %s, 1 %s, 2 %s%s%s%s", regime_label[0], regime_label[1],
+             regime_label[2], both ? "; hatched: up and down differ" : "", isfinite(b->mark_x) ? "; ringed dot: " : "",
+             isfinite(b->mark_x) && b->mark_label ? b->mark_label : "");
+    p->tag = b->title[2];
     if (both && !hatch_series(b, p, b->hatch_label, dx, dy, 6))
         return TD_ERR_NOMEM;
     mark_series(b, p, b->mark_label);
@@ -497,6 +748,7 @@ td_status fig_map(builder *b)
     q->colorbar_lo = lo;
     q->colorbar_hi = hi;
     q->legend = false;
+    q->tag = "(b) first-harmonic amplitude";
     /* yellow on the amplitude's colours, which start near black */
     if (both && !hatch_series(b, q, NULL, dx, dy, 7))
         return TD_ERR_NOMEM;
@@ -515,7 +767,19 @@ td_status map_write_csv(const builder *b, const char *path, td_error *err)
         return st;
     FILE *f = af.f;
     const td_map_spec *s = &m->spec;
-    fprintf(f, "# tribodyn %s figure: 2-D map, %s model\n", TD_VERSION, m->model);
+    /* the comment block of the other figures' CSVs: the figure, the preset
+     * and its overrides, then the map's own lines, then each column's unit */
+    const char *c = b->fig.csv_comment;
+    if (c && *c)
+        for (const char *e; *c; c = *e ? e + 1 : e) {
+            e = strchr(c, '\n');
+            if (!e)
+                e = c + strlen(c);
+            fprintf(f, "# %.*s\n", (int)(e - c), c);
+        }
+    else
+        fprintf(f, "# tribodyn %s figure: 2-D map, %s model\n", TD_VERSION, m->model);
+    fprintf(f, "# 2-D map, %s model\n", m->model);
     fprintf(f, "# x=%s from %.10g to %.10g, %d values; y=%s from %.10g to %.10g, %d values\n", s->x_name, s->x_from,
             s->x_to, s->nx, s->y_name, s->y_from, s->y_to, s->ny);
     fprintf(f, "# continuation=%s transient_periods=%d sampled_periods=%d\n", td_map_continuation_name(&s->sweep),
@@ -528,6 +792,23 @@ td_status map_write_csv(const builder *b, const char *path, td_error *err)
     fprintf(f, "# drawn: the %s branch; regime 0 no impact, 1 single-sided, 2 double-sided; period in mesh periods "
                "(0: none up to 16); amplitude: first harmonic of x = DTE / b; empty: none (failed or no such branch)\n",
             td_sweep_direction_name(map_shown(m)));
+    static const char *const units[12][2] = {
+        {"ix", "index of the cell along x, from 0"},
+        {"iy", "index of the cell along y, from 0"},
+        {"x", NULL},
+        {"y", NULL},
+        {"period_up", "mesh periods, speed up (0: none up to 16)"},
+        {"regime_up", "0 no impact, 1 single-sided, 2 double-sided, speed up"},
+        {"amplitude_up", "first harmonic of x = DTE / b, dimensionless, speed up"},
+        {"period_down", "mesh periods, speed down"},
+        {"regime_down", "as regime_up, speed down"},
+        {"amplitude_down", "as amplitude_up, speed down"},
+        {"hysteresis", "1 where up and down differ (td_map_hysteresis)"},
+        {"hatched", "1 where the figure hatches the cell"},
+    };
+    for (int k = 0; k < 12; k++)
+        fprintf(f, "# %s: %s\n", units[k][0],
+                units[k][1] ? units[k][1] : k == 2 ? m->x.label : m->y.label);
     fprintf(f, "ix,iy,x,y,period_up,regime_up,amplitude_up,period_down,regime_down,amplitude_down,hysteresis,hatched\n");
     for (int j = 0; j < s->ny; j++)
         for (int i = 0; i < s->nx; i++) {
