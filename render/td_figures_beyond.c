@@ -465,6 +465,26 @@ td_status fig_spectrum(builder *b)
     return TD_OK;
 }
 
+/* The outline of a map drawn as an image, as a series: the legend sees
+ * the map as data and goes above the panel (not over cells, and not in
+ * rows of the axes above the map that the y ticks would label). */
+static td_status outline_series(builder *b, td_panel *p)
+{
+    double *ox = scratch_alloc(&b->sc, 5), *oy = scratch_alloc(&b->sc, 5);
+    if (!ox || !oy)
+        return TD_ERR_NOMEM;
+    const double corner[5][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0, 0}};
+    for (int k = 0; k < 5; k++) {
+        ox[k] = corner[k][0] ? p->x.hi : p->x.lo;
+        oy[k] = corner[k][1] ? p->y.hi : p->y.lo;
+    }
+    td_series *outline = add_series(p, NULL, "outline", ox, oy, 5, TD_SERIES_LINE);
+    outline->color = 6;
+    outline->width = 0.6;
+    outline->dash = TD_DASH_SOLID;
+    return TD_OK;
+}
+
 td_status fig_basin(builder *b)
 {
     const td_basin *bs = &b->s->basin;
@@ -501,6 +521,8 @@ td_status fig_basin(builder *b)
     p->y.hi = bs->v0[bs->nv - 1] + 0.5 * dv;
     p->image = b->image;
     b->basin_csv = true;
+    if (outline_series(b, p) != TD_OK)
+        return TD_ERR_NOMEM;
     /* the attractors themselves, in their colours: the legend of the map */
     for (int k = 0; k < bs->attractors && k < 6; k++) {
         const td_attractor *a = &bs->attractor[k];
@@ -534,12 +556,6 @@ td_status fig_basin(builder *b)
  * bluish green, double-sided orange (apart for every colour blindness) */
 static const int regime_color[3] = {5, 2, 1};
 static const char *const regime_label[3] = {"no impact", "single-sided impact", "double-sided impact"};
-
-/* the regimes as a colour bar of three steps, 0 at the bottom */
-static void regime_colors(double t, double rgb[3])
-{
-    td_plot_color(regime_color[t < 1.0 / 3.0 ? 0 : t < 2.0 / 3.0 ? 1 : 2], rgb);
-}
 
 /* the branch drawn: up, else the only one */
 static td_sweep_direction map_shown(const td_map_result *m)
@@ -685,21 +701,22 @@ td_status fig_map(builder *b)
     /* the amplitude's range over the drawn branch */
     const td_sweep_direction d = map_shown(m);
     double lo = HUGE_VAL, hi = -HUGE_VAL;
+    bool regimes[3] = {false, false, false};
     for (int j = 0; j < ny; j++)
         for (int i = 0; i < nx; i++) {
-            double a = td_map_cell(m, TD_MAP_AMPLITUDE, d, j, i);
+            double a = td_map_cell(m, TD_MAP_AMPLITUDE, d, j, i), g = td_map_cell(m, TD_MAP_REGIME, d, j, i);
             if (isfinite(a)) {
                 lo = fmin(lo, a);
                 hi = fmax(hi, a);
             }
+            if (isfinite(g) && g >= 0 && g <= 2)
+                regimes[(int)g] = true;
         }
     if (!(hi >= lo)) {
         lo = 0.0;
         hi = 1.0;
     } else if (hi == lo)
         hi = lo + 1.0;
-    /* the regimes' key is a colour bar like the amplitude's, so that both
-     * maps have the same width and no legend covers them */
     if (!(b->image = map_image(m, 0, true, lo, hi)) || !(b->image2 = map_image(m, 0, false, lo, hi)))
         return TD_ERR_NOMEM;
     b->fig.rows = 2;
@@ -722,18 +739,18 @@ td_status fig_map(builder *b)
     p->y.lo = m->ys[0] - 0.5 * dy;
     p->y.hi = m->ys[ny - 1] + 0.5 * dy;
     p->image = b->image;
-    p->colorbar_label = "impact regime";
-    p->colorbar_lo = -0.5;
-    p->colorbar_hi = 2.5;
-    p->colorbar_map = regime_colors;
-    /* the key of the hatch and the mark goes in the panel's tag, above
-     * the map: a legend inside would cover cells */
-    p->legend = false;
+    p->tag = "(a) impact regime";
+    if (outline_series(b, p) != TD_OK)
+        return TD_ERR_NOMEM;
+    /* the legend of the colours: an empty marker series per regime present */
+    for (int g = 0; g < 3; g++)
+        if (regimes[g]) {
+            td_series *sr = add_series(p, regime_label[g], NULL, NULL, NULL, 0, TD_SERIES_SCATTER);
+            sr->width = 8.0;
+            sr->color = regime_color[g];
+            sr->marker = TD_MARKER_SQUARE;
+        }
     snprintf(b->hatch_label, sizeof b->hatch_label, "hysteresis: up and down differ (%d cells)", hyst);
-    snprintf(b->title[2], sizeof b->title[2], "(a) regime: 0 %s, 1 %s, 2 %s%s%s%s", regime_label[0], regime_label[1],
-             regime_label[2], both ? "; hatched: up and down differ" : "", isfinite(b->mark_x) ? "; ringed dot: " : "",
-             isfinite(b->mark_x) && b->mark_label ? b->mark_label : "");
-    p->tag = b->title[2];
     if (both && !hatch_series(b, p, b->hatch_label, dx, dy, 6))
         return TD_ERR_NOMEM;
     mark_series(b, p, b->mark_label);

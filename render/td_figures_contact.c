@@ -33,7 +33,7 @@ td_status fig_profiles(builder *b)
     /* a flooded grid's long inlet is left out: the paper's window */
     const int j0 = td_film_profile_first(t), n = t->nodes - j0;
     double *x[3], *p[3], *h[3];
-    double xlo = HUGE_VAL, xhi = -HUGE_VAL, pmax = 0.0, hcontact = 0.0, hin[3], xin[3];
+    double xlo = HUGE_VAL, xhi = -HUGE_VAL, pmax = 0.0, hcontact = 0.0, hin[3];
     for (int k = 0; k < 3; k++) {
         int i = at[k];
         x[k] = scratch_alloc(&b->sc, n);
@@ -43,7 +43,6 @@ td_status fig_profiles(builder *b)
             return TD_ERR_NOMEM;
         double c = t->half_width_m[i], hscale = c * c / t->radius_m[i];
         hin[k] = 0.0;
-        xin[k] = 0.0;
         for (int j = 0; j < n; j++) {
             x[k][j] = t->X[j0 + j] * c * 1e6;
             p[k][j] = t->P[(size_t)i * t->nodes + j0 + j] * t->p_hertz_pa[i] * 1e-9;
@@ -54,10 +53,7 @@ td_status fig_profiles(builder *b)
             /* the film in the contact sets the scale; the inlet gap would flatten it */
             if (fabs(t->X[j0 + j]) <= 1.0)
                 hcontact = fmax(hcontact, h[k][j]);
-            if (h[k][j] > hin[k]) {
-                hin[k] = h[k][j];
-                xin[k] = x[k][j];
-            }
+            hin[k] = fmax(hin[k], h[k][j]);
         }
     }
     double plo = 0.0, phi = 1.05 * pmax, hlo = 0.0, hhi = 2.0 * hcontact;
@@ -81,8 +77,7 @@ td_status fig_profiles(builder *b)
             sr->dash = TD_DASH_SOLID;
             sr->unit = row == 0 ? "GPa" : "micrometre";
             if (row == 1 && hin[k] > hhi) {
-                snprintf(b->title[6 + k], sizeof b->title[6 + k], "h rises to %.0f \\mu m at x = %.0f \\mu m",
-                         hin[k], xin[k]);
+                snprintf(b->title[6 + k], sizeof b->title[6 + k], "inlet: h up to %.0f \\mu m", hin[k]);
                 pn->note = b->title[6 + k];
             }
         }
@@ -278,7 +273,7 @@ static void cycle_bands(const td_cycle *cy, td_panel *p)
         if (cy->pairs[z] == fewest) {
             p->band[p->nbands].lo = cy->grid.edge[z];
             p->band[p->nbands].hi = cy->grid.edge[z + 1];
-            p->band[p->nbands++].label = fewest == 1 ? "single pair" : NULL;
+            p->band[p->nbands++].label = fewest == 1 ? "1 pair" : NULL;
         }
     p->x.lo = 0.0;
     p->x.hi = 1.0;

@@ -848,6 +848,139 @@ static void mesh_cycle_columns(void **state)
     csv_table_free(&t);
 }
 
+/* The sweeps mark the study's operating point (the conventional model's
+ * omega_e), on every panel, inside the axis. */
+static void sweeps_mark_operating_point(void **state)
+{
+    (void)state;
+    td_status (*const builds[])(builder *) = {fig_bifurcation, fig_frequency_response, fig_compare};
+    const double w = S.model[CONVENTIONAL].scaling.omega_e;
+    builder *b = malloc(sizeof *b);
+    assert_non_null(b);
+    for (size_t f = 0; f < sizeof builds / sizeof builds[0]; f++) {
+        memset(b, 0, sizeof *b);
+        b->s = &S;
+        b->sweep = &S.sweep;
+        assert_int_equal(builds[f](b), TD_OK);
+        assert_true(b->fig.npanels >= 1);
+        for (int k = 0; k < b->fig.npanels; k++) {
+            const td_panel *p = &b->panel[k];
+            int found = 0;
+            for (int j = 0; j < p->nmarks; j++)
+                if (strcmp(p->mark[j].label, "operating point") == 0) {
+                    assert_true(p->mark[j].x == w);
+                    assert_true(w >= p->x.lo && w <= p->x.hi);
+                    found++;
+                }
+            assert_int_equal(found, 1);
+        }
+        scratch_free(&b->sc);
+    }
+    /* a caller's sweep has no operating point to mark */
+    memset(b, 0, sizeof *b);
+    b->sweep = &S.sweep;
+    b->model = "conventional";
+    b->tag = "conventional";
+    assert_int_equal(fig_bifurcation(b), TD_OK);
+    assert_int_equal(b->panel[0].nmarks, 0);
+    scratch_free(&b->sc);
+    free(b);
+}
+
+/* The bifurcation diagram: up as filled discs, down as larger rings; the
+ * values not physical (valid 0 in the sweep) as crosses and nowhere else;
+ * the enhanced model's panel from the compare part on the same y scale. */
+static void bifurcation_validity(void **state)
+{
+    (void)state;
+    builder *b = malloc(sizeof *b);
+    assert_non_null(b);
+    memset(b, 0, sizeof *b);
+    b->s = &S;
+    b->sweep = &S.sweep;
+    assert_int_equal(fig_bifurcation(b), TD_OK);
+    assert_int_equal(b->fig.npanels, 2);
+    assert_true(b->panel[0].y.lo == b->panel[1].y.lo && b->panel[0].y.hi == b->panel[1].y.hi);
+    const td_sweep_result *rs[2] = {&S.sweep, &S.compare};
+    int unphysical_total = 0;
+    for (int k = 0; k < 2; k++) {
+        const td_sweep_result *r = rs[k];
+        const td_panel *p = &b->panel[k];
+        const td_sweep_branch *br[2] = {&r->up, &r->down};
+        assert_true(p->nseries >= 2);
+        assert_int_equal(p->series[0].marker, TD_MARKER_CIRCLE);
+        assert_int_equal(p->series[1].marker, TD_MARKER_RING);
+        assert_true(p->series[1].width > p->series[0].width);
+        assert_true(p->series[0].color != p->series[1].color);
+        int unphysical = 0;
+        for (int d = 0; d < 2; d++)
+            for (int i = 0; i < r->n; i++) {
+                unphysical += br[d]->valid[i] == 0;
+                for (int j = 0; j < r->points; j++) {
+                    double y = p->series[d].y[i * r->points + j];
+                    assert_true(br[d]->valid[i] == 1 ? y == br[d]->poincare_x[i * r->points + j] : isnan(y));
+                }
+            }
+        if (unphysical > 0) {
+            assert_int_equal(p->nseries, 3);
+            assert_int_equal(p->series[2].marker, TD_MARKER_CROSS);
+            assert_int_equal(p->series[2].n, unphysical * r->points);
+        } else
+            assert_int_equal(p->nseries, 2);
+        unphysical_total += unphysical;
+    }
+    print_message("# bifurcation: %d values not physical (both models, both directions)\n", unphysical_total);
+    scratch_free(&b->sc);
+    free(b);
+}
+
+/* The map's CSV opens with the figure's comment block, then a unit line
+ * for every column of its header. */
+static void map_csv_comment_block(void **state)
+{
+    (void)state;
+    int i = td_figures_find("map-omega-e-f-m");
+    assert_true(i >= 0);
+    char path[4200], csv[4300];
+    td_error err;
+    assert_int_equal(td_figures_write(&S, i, dir, &(td_figure_options){TD_FORMAT_PNG, 72, false, "preset: test"},
+                                      path, sizeof path, &err),
+                     TD_OK);
+    snprintf(csv, sizeof csv, "%.*s.csv", (int)(strlen(path) - 4), path);
+    FILE *f = fopen(csv, "r");
+    assert_non_null(f);
+    char line[2048], units[64][64];
+    int nunits = 0, n = 0;
+    bool header = false;
+    while (!header && fgets(line, sizeof line, f)) {
+        n++;
+        if (n == 1)
+            assert_true(strncmp(line, "# tribodyn ", 11) == 0 && strstr(line, "figure map-omega-e-f-m"));
+        if (n == 2)
+            assert_string_equal(line, "# preset: test\n");
+        if (line[0] == '#') {
+            /* "# name: unit", the name without spaces */
+            size_t len = strcspn(line + 2, ": \n");
+            if (len > 0 && len < sizeof units[0] && line[2 + len] == ':' && line[3 + len] == ' ' && nunits < 64)
+                snprintf(units[nunits++], sizeof units[0], "%.*s", (int)len, line + 2);
+            continue;
+        }
+        header = true;
+    }
+    fclose(f);
+    assert_true(header);
+    int cols = 0;
+    char *save = NULL;
+    for (char *c = strtok_r(line, ",\n", &save); c; c = strtok_r(NULL, ",\n", &save), cols++) {
+        bool found = false;
+        for (int k = 0; k < nunits && !found; k++)
+            found = strcmp(units[k], c) == 0;
+        if (!found)
+            fail_msg("%s: no unit line for column %s", csv, c);
+    }
+    assert_int_equal(cols, 12);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -865,6 +998,9 @@ int main(void)
         cmocka_unit_test(loa_marks_and_band),
         cmocka_unit_test(profiles_share_limits),
         cmocka_unit_test(mesh_cycle_columns),
+        cmocka_unit_test(sweeps_mark_operating_point),
+        cmocka_unit_test(bifurcation_validity),
+        cmocka_unit_test(map_csv_comment_block),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
