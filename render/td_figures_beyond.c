@@ -122,6 +122,7 @@ td_status fig_bifurcation(builder *b)
     const double lo = r->omega_e[0], hi = r->omega_e[r->n - 1];
     p->x.lo = lo;
     p->x.hi = hi;
+    p->x.column = "omega_e";
     mark_operating_point(b, p, lo, hi);
     const char *tag = b->tag ? b->tag : "conventional";
     td_status st = bifurcation_series(b, p, k0, r, r->has_up ? &r->up : NULL, r->has_down ? &r->down : NULL, tag);
@@ -137,6 +138,7 @@ td_status fig_bifurcation(builder *b)
     q->tag = "(b) enhanced (all three film terms)";
     q->x.lo = lo;
     q->x.hi = hi;
+    q->x.column = "omega_e";
     q->legend = false;
     mark_operating_point(b, q, lo, hi);
     st = bifurcation_series(b, q, k0 + 1, c, c->has_up ? &c->up : NULL, c->has_down ? &c->down : NULL, "enhanced");
@@ -249,6 +251,7 @@ td_status fig_frequency_response(builder *b)
     const double lo = r->omega_e[0], hi = r->omega_e[r->n - 1];
     p->x.lo = lo;
     p->x.hi = hi;
+    p->x.column = "omega_e";
     mark_operating_point(b, p, lo, hi);
     const td_sweep_result *c = b->s && b->s->has_compare && b->s->compare.has_compare ? &b->s->compare : NULL;
     const td_sweep_branch *const br[2][2] = {{r->has_up ? &r->up : NULL, r->has_down ? &r->down : NULL},
@@ -302,6 +305,7 @@ td_status fig_compare(builder *b)
         top[d] = add_panel(b, NULL, xlabel, d == 0 ? "peak-to-peak of x = DTE / b" : NULL);
         top[d]->tag = titles[0][d];
         top[d]->x.lo = x_lo;
+        top[d]->x.column = "omega_e";
         top[d]->x.hi = x_hi;
         top[d]->y.log = true;
         top[d]->legend = d == 0;
@@ -359,6 +363,7 @@ td_status fig_compare(builder *b)
         bottom[d] = add_panel(b, NULL, xlabel, d == 0 ? "p-p / p-p_{conventional} \\minus 1 (%)" : NULL);
         bottom[d]->tag = titles[1][d];
         bottom[d]->x.lo = x_lo;
+        bottom[d]->x.column = "omega_e";
         bottom[d]->x.hi = x_hi;
         bottom[d]->grid = true;
         mark_operating_point(b, bottom[d], x_lo, x_hi);
@@ -417,6 +422,7 @@ td_status fig_spectrum(builder *b)
     int n = td_spectrum_shown(sp), m = c ? td_spectrum_shown(c) : 0;
     p->x.lo = 0.0;
     p->x.hi = TD_SPECTRUM_MAX_ORDER;
+    p->x.column = "mesh_order";
     p->legend = c != NULL;
     if (n > 0) {
         td_series *st = add_series(p, c ? b->model : "|X|", column_of(b, 0, 0, "amplitude", b->tag ? b->tag : "conventional"),
@@ -454,6 +460,7 @@ td_status fig_spectrum(builder *b)
     b->fig.height_pt = 300;
     q->x.lo = 0.0;
     q->x.hi = TD_SPECTRUM_MAX_ORDER;
+    q->x.column = "mesh_order";
     q->legend = false;
     char delta[96];
     snprintf(delta, sizeof delta, "delta_amplitude_%s", b->tag ? b->tag : "model");

@@ -65,6 +65,7 @@ td_status fig_profiles(builder *b)
             td_panel *pn = add_panel(b, titles[k], "x (\\mu m)",
                                      k > 0 ? NULL : row == 0 ? "p (GPa)" : "h (\\mu m)");
             pn->tag = row == 0 ? ptags[k] : htags[k];
+            pn->x.column = "x_um";
             pn->x.lo = xlo;
             pn->x.hi = xhi;
             pn->y.lo = row == 0 ? plo : hlo;
@@ -102,7 +103,7 @@ static double *loa_values(builder *b, td_pair_quantity q, double **s_mm)
 static const char *const s_label = "s along the line of action (mm from N_{1})";
 
 /* A, D, P, B and E, the single-tooth zone D..B shaded, and the s axis
- * from A to E with whole millimetres at its ends. */
+ * from A to E with whole millimetres at its ends (s_mm in the CSV). */
 static void loa_marks(const builder *b, td_panel *p)
 {
     const td_gear *g = &film_model(b->s)->gear;
@@ -123,6 +124,7 @@ static void loa_marks(const builder *b, td_panel *p)
     }
     p->x.lo = floor(g->s_a_m * 1e3);
     p->x.hi = ceil(g->s_e_m * 1e3);
+    p->x.column = "s_mm";
 }
 
 /* dash patterns and colours of up to three curves of a panel, apart in greyscale */
@@ -261,7 +263,8 @@ td_status fig_tangential_loa(builder *b)
 
 /* ---- over one mesh cycle ---- */
 
-/* The single-pair zones of a cycle shaded (the zones with the fewest pairs) */
+/* The single-pair zones of a cycle shaded (the zones with the fewest
+ * pairs), the phase axis from 0 to 1 */
 static void cycle_bands(const td_cycle *cy, td_panel *p)
 {
     int fewest = cy->pairs[0];
@@ -277,6 +280,7 @@ static void cycle_bands(const td_cycle *cy, td_panel *p)
         }
     p->x.lo = 0.0;
     p->x.hi = 1.0;
+    p->x.column = "t_over_t_mesh";
 }
 
 static const char *const phase_label = "mesh cycle, t / T_{m}";
@@ -327,6 +331,12 @@ td_status fig_mesh_cycle(builder *b)
     b->fig.title = "Combined mesh stiffness and damping over one mesh cycle (Eq. 4)";
     td_panel *pk = add_panel(b, "stiffness", phase_label, "k_{m}(t) (N/m)");
     td_panel *pc = add_panel(b, "damping", phase_label, "c(t) (N s/m)");
+    /* the difference needs both on the same nodes: the same gear, the same
+     * zones (then the CSV has one phase column); else panel (c) stays empty */
+    const td_pwgrid *ge = &md[0]->cycle.grid, *gc = &md[1]->cycle.grid;
+    bool same = ge->nodes == gc->nodes;
+    for (int i = 0; same && i < ge->nodes; i++)
+        same = ge->x[i] == gc->x[i];
     double *k[2], *c[2];
     for (int m = 0; m < 2; m++) {
         const td_cycle *cy = &md[m]->cycle;
@@ -341,8 +351,9 @@ td_status fig_mesh_cycle(builder *b)
             k[m][i] = cy->k[i] * sc->k_ref_n_per_m;
             c[m][i] = cy->c[i] * sc->m_e_kg * sc->omega_n_rad_s;
         }
-        td_series *sk = add_series(pk, who[m], kcol[m], cy->grid.x, k[m], n, TD_SERIES_LINE);
-        td_series *scs = add_series(pc, who[m], ccol[m], cy->grid.x, c[m], n, TD_SERIES_LINE);
+        const double *x = same ? ge->x : cy->grid.x;
+        td_series *sk = add_series(pk, who[m], kcol[m], x, k[m], n, TD_SERIES_LINE);
+        td_series *scs = add_series(pc, who[m], ccol[m], x, c[m], n, TD_SERIES_LINE);
         sk->color = scs->color = m == 0 ? 1 : 0;
         sk->dash = scs->dash = m == 0 ? TD_DASH_SOLID : TD_DASH_DASHED;
         sk->width = scs->width = 1.2;
@@ -352,17 +363,11 @@ td_status fig_mesh_cycle(builder *b)
     cycle_bands(&md[0]->cycle, pk);
     cycle_bands(&md[0]->cycle, pc);
     pc->legend = false;
-    /* the difference needs both on the same nodes: the same gear, the same
-     * zones; else the panel stays empty */
-    const td_pwgrid *ge = &md[0]->cycle.grid, *gc = &md[1]->cycle.grid;
     td_panel *pd = add_panel(b, "the film's effect: enhanced / conventional \\minus 1", phase_label, "\\Delta (%)");
     pk->tag = "(a)";
     pc->tag = "(b)";
     pd->tag = "(c) enhanced / conventional \\minus 1";
     cycle_bands(&md[0]->cycle, pd);
-    bool same = ge->nodes == gc->nodes;
-    for (int i = 0; same && i < ge->nodes; i++)
-        same = ge->x[i] == gc->x[i];
     if (!same)
         return TD_OK;
     double *dk = scratch_alloc(&b->sc, ge->nodes), *dc = scratch_alloc(&b->sc, ge->nodes);
