@@ -150,6 +150,22 @@ static td_panel *loa_panel(builder *b, const td_pair_quantity *q, const char *co
         sr->unit = unit;
     }
     p->legend = nq > 1;
+    /* room above the curves for the band's label and the legend */
+    if (!log && nq > 0) {
+        double lo = HUGE_VAL, hi = -HUGE_VAL;
+        for (int k = 0; k < nq; k++)
+            for (int i = 0; i < film_model(b->s)->film.positions; i++)
+                if (isfinite(v[k][i])) {
+                    lo = fmin(lo, v[k][i]);
+                    hi = fmax(hi, v[k][i]);
+                }
+        if (hi > lo) {
+            hi += 0.15 * (hi - lo);
+            td_ticks_nice_range(&lo, &hi, 5, false);
+            p->y.lo = lo;
+            p->y.hi = hi;
+        }
+    }
     return p;
 }
 
@@ -432,7 +448,9 @@ td_status fig_load_sharing(builder *b)
     b->fig.width_pt = TD_JOURNAL_SINGLE_PT;
     b->fig.height_pt = 190;
     b->fig.title = "Load sharing between the tooth pairs in contact";
-    td_panel *p = add_panel(b, NULL, s_label, "share of the load (%)");
+    /* the load itself in the axis label: 100 % is W */
+    snprintf(b->title[1], sizeof b->title[1], "share of W = %.0f N (%%)", w);
+    td_panel *p = add_panel(b, NULL, s_label, b->title[1]);
     loa_marks(b, p);
     p->y.lo = 0.0;
     td_series *a = add_series(p, "this pair", "share_percent_this_pair", s, own, n, TD_SERIES_LINE);
@@ -444,7 +462,5 @@ td_status fig_load_sharing(builder *b)
     o->dash = TD_DASH_DASHED;
     o->width = 1.2;
     a->unit = o->unit = "percent of the transmitted load";
-    snprintf(b->title[1], sizeof b->title[1], "100 %% = W = %.0f N", w);
-    p->note = b->title[1];
     return TD_OK;
 }
