@@ -981,6 +981,35 @@ static void map_csv_comment_block(void **state)
     assert_int_equal(cols, 12);
 }
 
+/* The compare figure's difference columns are those of the p-p columns
+ * beside them, in the same CSV, and its comment block names every column. */
+static void compare_difference_in_csv(void **state)
+{
+    (void)state;
+    csv_table t;
+    write_and_read("frequency-response-vs-conventional", &t);
+    static const char *const dirs[2] = {"up", "down"};
+    for (int d = 0; d < 2; d++) {
+        char e[64], c[64], dl[64];
+        snprintf(e, sizeof e, "pp_x_enhanced_%s", dirs[d]);
+        snprintf(c, sizeof c, "pp_x_conventional_%s", dirs[d]);
+        snprintf(dl, sizeof dl, "delta_pp_x_percent_enhanced_%s", dirs[d]);
+        const double *ve = csv_col(&t, e), *vc = csv_col(&t, c), *vd = csv_col(&t, dl);
+        int rows = 0;
+        for (int i = 0; i < t.nrows; i++) {
+            if (isnan(ve[i]))
+                continue;
+            double want = 100.0 * (ve[i] / vc[i] - 1.0);
+            if (!(fabs(vd[i] - want) <= 1e-7 * (1.0 + fabs(want))))
+                fail_msg("%s row %d: %.10g, from the p-p columns %.10g", dl, i, vd[i], want);
+            rows++;
+        }
+        assert_int_equal(rows, S.compare.n);
+    }
+    assert_true(t.comment_lines >= t.ncols);
+    csv_table_free(&t);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1001,6 +1030,7 @@ int main(void)
         cmocka_unit_test(sweeps_mark_operating_point),
         cmocka_unit_test(bifurcation_validity),
         cmocka_unit_test(map_csv_comment_block),
+        cmocka_unit_test(compare_difference_in_csv),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
