@@ -1010,6 +1010,33 @@ static void compare_difference_in_csv(void **state)
     csv_table_free(&t);
 }
 
+/* Over the mesh cycle the single-pair zone is shaded, from the phase the
+ * oldest pair leaves at E (the fraction of the contact ratio) to the next
+ * pair's entry at 1; the stiffness models differ by dash pattern. */
+static void cycle_band_and_dashes(void **state)
+{
+    (void)state;
+    builder *b = malloc(sizeof *b);
+    assert_non_null(b);
+    const double eps = film_model(&S)->gear.contact_ratio, f = eps - floor(eps);
+    assert_true(eps > 1.0 && eps < 2.0);
+    build_into(b, fig_mesh_cycle);
+    assert_int_equal(b->fig.npanels, 3);
+    for (int k = 0; k < 3; k++) {
+        assert_int_equal(b->panel[k].nbands, 1);
+        assert_true(fabs(b->panel[k].band[0].lo - f) < 1e-12 && b->panel[k].band[0].hi == 1.0);
+    }
+    scratch_free(&b->sc);
+    build_into(b, fig_stiffness_models);
+    const td_panel *p = &b->panel[0];
+    assert_int_equal(p->nseries, 3);
+    for (int i = 0; i < 3; i++)
+        for (int j = i + 1; j < 3; j++)
+            assert_true(p->series[i].dash != p->series[j].dash && p->series[i].color != p->series[j].color);
+    scratch_free(&b->sc);
+    free(b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1031,6 +1058,7 @@ int main(void)
         cmocka_unit_test(bifurcation_validity),
         cmocka_unit_test(map_csv_comment_block),
         cmocka_unit_test(compare_difference_in_csv),
+        cmocka_unit_test(cycle_band_and_dashes),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
