@@ -401,8 +401,9 @@ td_status fig_compare(builder *b)
         m->marker = TD_MARKER_DIAMOND;
         m->unit = "percent";
     }
-    /* a common scale with room above the data for the legend */
-    double dtop = dhi + 0.3 * (dhi - dlo);
+    /* a common scale for both directions (a legend that meets the data
+     * goes above the panel) */
+    double dtop = dhi + 0.05 * (dhi - dlo);
     td_ticks_nice_range(&dlo, &dtop, 5, false);
     for (int d = 0; d < 2; d++) {
         bottom[d]->y.lo = dlo;
