@@ -110,6 +110,8 @@ static td_status bifurcation_series(builder *b, td_panel *p, int panel, const td
 td_status fig_bifurcation(builder *b)
 {
     const td_sweep_result *r = b->sweep;
+    if (!r || r->n < 1)
+        return TD_ERR_INVALID;
     int k0 = b->fig.npanels;
     const char *title = "Bifurcation diagram: Poincar\xc3\xa9 points of x, sweeping the speed up and down";
     if (b->model) {
@@ -241,6 +243,8 @@ static td_status unphysical_series(builder *b, td_panel *p, int panel, const td_
 td_status fig_frequency_response(builder *b)
 {
     const td_sweep_result *r = b->sweep;
+    if (!r || r->n < 1)
+        return TD_ERR_INVALID;
     int k0 = b->fig.npanels;
     const char *title = "Frequency response: up and down sweeps (jumps and hysteresis)";
     if (b->model) {
