@@ -80,7 +80,7 @@ static td_status bifurcation_series(builder *b, td_panel *p, int panel, const td
                 int at = i * r->points + j;
                 x[at] = r->omega_e[i];
                 y[at] = value_valid(br[k], i) ? br[k]->poincare_x[at] : NAN;
-                if (!value_valid(br[k], i) && br[k]->valid[i] == 0) {
+                if (bx && by && nb < bad * r->points && !value_valid(br[k], i) && br[k]->valid[i] == 0) {
                     bx[nb] = r->omega_e[i];
                     by[nb++] = br[k]->poincare_x[at];
                 }

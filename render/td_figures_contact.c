@@ -386,12 +386,17 @@ td_status fig_mesh_cycle(builder *b)
     cycle_bands(&md[0]->cycle, pd);
     if (!same)
         return TD_OK;
-    double *dk = scratch_alloc(&b->sc, ge->nodes), *dc = scratch_alloc(&b->sc, ge->nodes);
+    double *dk = scratch_alloc(&b->sc, gc->nodes), *dc = scratch_alloc(&b->sc, gc->nodes);
     if (!dk || !dc)
         return TD_ERR_NOMEM;
-    for (int i = 0; i < ge->nodes; i++) {
-        dk[i] = k[1][i] != 0.0 ? 100.0 * (k[0][i] / k[1][i] - 1.0) : NAN;
-        dc[i] = c[1][i] != 0.0 ? 100.0 * (c[0][i] / c[1][i] - 1.0) : NAN;
+    /* from the cycles themselves, in the same units as the curves above */
+    const td_scaling *se = &md[0]->scaling, *sc = &md[1]->scaling;
+    const double kr = se->k_ref_n_per_m / sc->k_ref_n_per_m,
+                 cr = se->m_e_kg * se->omega_n_rad_s / (sc->m_e_kg * sc->omega_n_rad_s);
+    for (int i = 0; i < gc->nodes; i++) {
+        const double kc = md[1]->cycle.k[i], cc = md[1]->cycle.c[i];
+        dk[i] = kc != 0.0 ? 100.0 * (md[0]->cycle.k[i] * kr / kc - 1.0) : NAN;
+        dc[i] = cc != 0.0 ? 100.0 * (md[0]->cycle.c[i] * cr / cc - 1.0) : NAN;
     }
     td_series *a = add_series(pd, "stiffness k_{m}", "delta_k_m_percent_enhanced", ge->x, dk, ge->nodes,
                               TD_SERIES_LINE);
@@ -426,7 +431,7 @@ td_status fig_load_sharing(builder *b)
         /* the partners judged at the zone's middle, as the path table does,
          * each evaluated in the zone its middle falls in */
         double mid = 0.5 * (path->grid.edge[z] + path->grid.edge[z + 1]);
-        int off[2 * TD_MAX_PAIRS], zone[2 * TD_MAX_PAIRS], no = 0;
+        int off[2 * TD_MAX_PAIRS] = {0}, zone[2 * TD_MAX_PAIRS] = {0}, no = 0;
         for (int j = -TD_MAX_PAIRS; j <= TD_MAX_PAIRS; j++) {
             double sj = mid + j * pb;
             if (j != 0 && sj >= g->s_a_m - tiny && sj <= g->s_e_m + tiny) {

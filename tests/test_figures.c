@@ -738,8 +738,10 @@ static void load_sharing_sums_to_100(void **state)
     csv_table_free(&t);
 }
 
+typedef td_status (*build_fn)(builder *);
+
 /* A figure along the line of action built into a builder of its own. */
-static void build_into(builder *b, td_status (*build)(builder *))
+static void build_into(builder *b, build_fn build)
 {
     memset(b, 0, sizeof *b);
     b->s = &S;
@@ -752,8 +754,8 @@ static void build_into(builder *b, td_status (*build)(builder *))
 static void loa_marks_and_band(void **state)
 {
     (void)state;
-    td_status (*const builds[])(builder *) = {fig_film_stiffness, fig_film_normal_damping, fig_stiffness_loa,
-                                              fig_damping_loa, fig_tangential_loa, fig_load_sharing};
+    static const build_fn builds[] = {fig_film_stiffness, fig_film_normal_damping, fig_stiffness_loa,
+                                      fig_damping_loa, fig_tangential_loa, fig_load_sharing};
     const td_gear *g = &film_model(&S)->gear;
     const double want[5] = {g->s_a_m, g->s_d_m, g->s_p_m, g->s_b_m, g->s_e_m};
     static const char *const names[5] = {"A", "D", "P", "B", "E"};
@@ -853,7 +855,7 @@ static void mesh_cycle_columns(void **state)
 static void sweeps_mark_operating_point(void **state)
 {
     (void)state;
-    td_status (*const builds[])(builder *) = {fig_bifurcation, fig_frequency_response, fig_compare};
+    static const build_fn builds[] = {fig_bifurcation, fig_frequency_response, fig_compare};
     const double w = S.model[CONVENTIONAL].scaling.omega_e;
     builder *b = malloc(sizeof *b);
     assert_non_null(b);
