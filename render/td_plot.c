@@ -314,16 +314,18 @@ int plot_series_color(const td_panel *p, int j)
 static void draw_series(cairo_t *cr, const pstate *s)
 {
     const td_panel *p = s->p;
-    cairo_save(cr);
-    cairo_rectangle(cr, s->rx - 1, s->ry - 1, s->rw + 2, s->rh + 2);
-    cairo_clip(cr);
-    cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
-    cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
     for (int j = 0; j < p->nseries; j++) {
         const td_series *se = &p->series[j];
         if (!plot_series_usable(se))
             continue;
         double rgb[3], lw = plot_series_width(se);
+        /* lines stop at the frame; a marker on it is drawn whole */
+        double m = se->kind == TD_SERIES_SCATTER ? lw / 2 + 1 : 1;
+        cairo_save(cr);
+        cairo_rectangle(cr, s->rx - m, s->ry - m, s->rw + 2 * m, s->rh + 2 * m);
+        cairo_clip(cr);
+        cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+        cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
         td_plot_color(plot_series_color(p, j), rgb);
         plot_set_rgb(cr, rgb);
         cairo_set_line_width(cr, lw);
@@ -338,8 +340,8 @@ static void draw_series(cairo_t *cr, const pstate *s)
                 draw_markers(cr, s, se, fmax(3.2, 2.6 * lw), se->n <= 60 ? 1 : (se->n + 11) / 12);
             break;
         }
+        cairo_restore(cr);
     }
-    cairo_restore(cr);
 }
 
 static void draw_image(cairo_t *cr, cairo_surface_t *img, double x, double y, double w, double h, bool keep_aspect)
@@ -981,6 +983,14 @@ static void fill_info(cairo_t *cr, const pstate *s, td_panel_layout *o)
     o->y2_lo = s->y2.lo;
     o->y2_hi = s->y2.hi;
     o->legend_outside = s->legend_outside;
+    snprintf(o->x_text, sizeof o->x_text, "%s", s->x.text);
+    snprintf(o->y_text, sizeof o->y_text, "%s", s->y.text);
+    o->nx_ticks = s->x.ticks.n;
+    o->ny_ticks = s->y.ticks.n;
+    for (int i = 0; i < s->x.ticks.n; i++)
+        snprintf(o->x_tick[i], sizeof o->x_tick[i], "%s", s->x.labels[i]);
+    for (int i = 0; i < s->y.ticks.n; i++)
+        snprintf(o->y_tick[i], sizeof o->y_tick[i], "%s", s->y.labels[i]);
     if (!s->fills && s->p->legend) {
         double cost;
         if (s->legend_outside)
@@ -1054,10 +1064,13 @@ static td_status plot_run(cairo_t *cr, const td_figure *f, double width, double 
         lx[k] = s->rw;
         ly[k] = s->rh;
         /* a legend that cannot avoid the data gets room above it, or, when
-         * that would take more than a third of the data area, goes above the panel */
+         * that would take more than a third of the data area or a log
+         * axis would have to be raised, goes above the panel */
         if (!s->fills && !s->blank && s->p->legend) {
             s->headroom = plot_legend_headroom(cr, s);
-            if (s->headroom > 0.33) {
+            /* raising a log axis's top adds decades that squash the data */
+            bool log = s->p->y.log || (s->has_y2 && s->p->y2.log);
+            if (s->headroom > 0.33 || (s->headroom > 0 && log)) {
                 s->headroom = 0;
                 s->legend_outside = true;
             }

@@ -29,6 +29,8 @@
 
 typedef enum { TD_SERIES_LINE, TD_SERIES_SCATTER, TD_SERIES_STEM } td_series_kind;
 
+#define TD_MAX_TICKS 32 /* the most ticks an axis gets (td_ticks) */
+
 /* Springer's figure sizes (84 mm single column, 174 mm double column, at
  * most 234 mm high), in points: the figure set is drawn at these sizes. */
 #define TD_JOURNAL_SINGLE_PT (84.0 / 25.4 * 72.0)
@@ -199,6 +201,10 @@ typedef struct {
     bool legend_outside;  /* above the data: no place inside was clear of them */
     double x_lo, x_hi;    /* the axes' ranges as drawn */
     double y_lo, y_hi, y2_lo, y2_hi;
+    /* the x and y axes' labels and tick labels as drawn (markup) */
+    char x_text[600], y_text[600];
+    int nx_ticks, ny_ticks;
+    char x_tick[TD_MAX_TICKS][96], y_tick[TD_MAX_TICKS][96];
 } td_panel_layout;
 
 /* Fills out[0 .. f->npanels - 1]. */
@@ -210,8 +216,6 @@ td_status td_plot_layout_info(const td_figure *f, double width, double height, t
 td_status td_png_write(cairo_surface_t *img, double dpi, cairo_write_func_t write, void *closure, td_error *err);
 
 /* ---- the tick algorithm (exposed for tests and the terminal plots) ---- */
-
-#define TD_MAX_TICKS 32
 
 typedef struct {
     int n;

@@ -321,16 +321,22 @@ static void make_ticks(cairo_t *cr, axis *a, int target)
     td_ticks shown = t;
     a->scaled = false;
     a->offset = 0;
+    /* a log axis over a fraction of a decade has linear ticks: labelled as a linear axis's */
+    bool linear = !a->log;
+    if (a->log && t.n >= 2 && t.step > 0 && t.v[0] > 0) {
+        double e0 = log10(t.v[0]), de = log10(t.v[1] / t.v[0]);
+        linear = !(fabs(e0 - round(e0)) < 1e-9 && fabs(de - t.step) < 1e-9);
+    }
     /* a span tiny beside the values: the ticks labelled as offsets from a
      * round value (in the axis label), never with six significant digits */
     double mag = 0;
     for (int i = 0; i < t.n; i++)
         mag = fmax(mag, fabs(t.v[i]));
-    if (!a->log && t.n >= 2 && mag > 0 && t.step > 0 &&
+    if (linear && t.n >= 2 && mag > 0 && t.step > 0 &&
         exponent_of(mag) - exponent_of(t.step) + (fabs(t.step / pow(10.0, exponent_of(t.step)) - 2.5) < 1e-6)
             >= 5) {
         double extent = t.v[t.n - 1] - t.v[0];
-        double q = pow(10.0, ceil(log10(extent)));
+        double q = pow(10.0, ceil(log10(extent)) + 1); /* a round offset: 1000, not 1000.001 */
         double off = floor(t.v[0] / q) * q;
         if (isfinite(off) && off != 0) {
             a->offset = off;
@@ -345,7 +351,7 @@ static void make_ticks(cairo_t *cr, axis *a, int target)
         }
     }
     /* one factor for the axis reads better than 10^e on every tick */
-    if (!a->log && shown.exponent && mag > 0 && shown.step > 0) {
+    if (linear && shown.exponent && mag > 0 && shown.step > 0) {
         int e = exponent_of(mag), es = exponent_of(shown.step);
         double sm = shown.step / pow(10.0, es);
         for (int i = 0; i < t.n; i++)

@@ -13,6 +13,16 @@
 
 static const double mults[4] = {1, 2, 2.5, 5};
 
+/* ticks that are decades (not the linear ticks of a fraction of a decade,
+ * whose step may be 1 or more too) */
+static bool decade_ticks(const td_ticks *t)
+{
+    if (t->n < 2 || t->step < 1 || !(t->v[0] > 0))
+        return false;
+    double e0 = log10(t->v[0]), de = log10(t->v[1] / t->v[0]);
+    return fabs(e0 - round(e0)) < 1e-9 && fabs(de - t->step) < 1e-9;
+}
+
 /* Spans narrower than this (absolute, or relative to the values) cannot be
  * labelled sensibly in doubles: the range is widened around its middle. */
 #define MIN_SPAN 1e-303
@@ -481,12 +491,12 @@ void td_ticks_nice_range(double *lo, double *hi, int target, bool log)
     if (log) {
         sanitize_log(&a, &b);
         td_ticks_log(a, b, target, &t);
-        if (t.step < 1) { /* a range that, widened to decades, holds three of them is widened so */
+        if (!decade_ticks(&t)) { /* a range that, widened to decades, holds three of them is widened so */
             double wa = pow10i((int)floor(log10(a) + 1e-9)), wb = pow10i((int)ceil(log10(b) - 1e-9));
             if (wa > 0 && isfinite(wb) && log10(wb) - log10(wa) >= 2 - 1e-9)
                 td_ticks_log(wa, wb, target, &t);
         }
-        if (t.step >= 1) {
+        if (decade_ticks(&t)) {
             /* widened to the decade step; the wider range may want a larger step: again */
             double na = a, nb = b;
             for (int round = 0; round < 3; round++) {
@@ -507,7 +517,7 @@ void td_ticks_nice_range(double *lo, double *hi, int target, bool log)
                 if (t2.step == t.step)
                     break;
                 t = t2;
-                if (t.step < 1)
+                if (!decade_ticks(&t))
                     break;
             }
             *lo = na;
@@ -643,10 +653,11 @@ static void format_label(const td_ticks *t, double v, char *buf, size_t size, la
     /* a value far off this tick set's scale still prints sensibly */
     if (!exponent && (fabs(v) >= 1e15 || (v != 0 && fabs(v) < 1e-15 && (!t || t->step == 0))))
         exponent = true;
-    /* a figure's labels of a linear axis all have its decimals ("0.0 0.5
-     * 1.0"); a log axis's, a lone value's and the terminal's (narrow) only
-     * the digits they need ("0.1 1 10", "0 0.5 1") */
-    bool trim = !t || t->log || style == STYLE_UTF8;
+    /* a figure's labels of a linear axis (or a log axis's linear ticks
+     * over a fraction of a decade) all have its decimals ("0.0 0.5 1.0");
+     * log ticks, a lone value and the terminal's (narrow) labels only the
+     * digits they need ("0.1 1 10", "0 0.5 1") */
+    bool trim = !t || style == STYLE_UTF8 || (t->log && (t->step == 0 || decade_ticks(t)));
     /* noise around zero (a sum landing on 1e-17) is zero */
     double zero_tol = t && t->step > 0 && !t->log ? t->step * 1e-9 : 0;
     if (v == 0 || fabs(v) <= zero_tol) {

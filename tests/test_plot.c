@@ -2169,6 +2169,78 @@ static void test_dashes_markers_blank(void **state)
     cairo_surface_destroy(s1);
 }
 
+/* significant digits of a tick label's number (markup: "1.25", "−0.5", "2.0×10^{−9}") */
+static int sig_digits(const char *label)
+{
+    int n = 0;
+    bool lead = true;
+    for (const char *c = label; *c; c++) {
+        if ((unsigned char)*c == 0xc3) /* × : the mantissa ends */
+            break;
+        if (*c >= '0' && *c <= '9') {
+            if (*c != '0')
+                lead = false;
+            if (!lead)
+                n++;
+        }
+    }
+    return n;
+}
+
+/* the factor an axis label names, "(10^{−4} N/m)" -> 1e-4; 1 without one */
+static double label_factor(const char *text)
+{
+    const char *f = strstr(text, "10^{");
+    if (!f)
+        return 1;
+    f += 4;
+    int sign = 1;
+    if (strncmp(f, "\xe2\x88\x92", 3) == 0) {
+        sign = -1;
+        f += 3;
+    }
+    return pow(10, sign * atoi(f));
+}
+
+/* Axes whose span is tiny beside their values: offsets from a round value
+ * in the axis label, never six significant digits; a log axis over a
+ * fraction of a decade labelled as a linear one, with a factor. */
+static void test_axis_offsets(void **state)
+{
+    (void)state;
+    static double x[3] = {0, 1, 2}, y[3] = {1000.0012, 1000.0015, 1000.0019}, k[3] = {1.61e10, 1.64e10, 1.69e10};
+    td_series s[2] = {{.x = x, .y = y, .n = 3, .color = 0}, {.x = x, .y = k, .n = 3, .color = 0}};
+    td_panel p[2] = {{.x = {NAN, NAN, false, "t (s)", NULL}, .y = {NAN, NAN, false, "k_{o} (N/m)", NULL},
+                      .y2 = {NAN, NAN, false, NULL, NULL}, .series = &s[0], .nseries = 1},
+                     {.x = {NAN, NAN, false, "t (s)", NULL}, .y = {NAN, NAN, true, "k_{o} (N/m)", NULL},
+                      .y2 = {NAN, NAN, false, NULL, NULL}, .series = &s[1], .nseries = 1}};
+    td_figure f = {.panels = p, .npanels = 2};
+    td_panel_layout L[2];
+    td_error err;
+    assert_int_equal(td_plot_layout_info(&f, TD_JOURNAL_SINGLE_PT, 300, L, &err), TD_OK);
+    /* 1000.0012 .. 1000.0019: the labels are k_o − 1000 (0.0012 .. 0.0020) */
+    assert_non_null(strstr(L[0].y_text, "\xe2\x88\x92 1000 ("));
+    assert_true(L[0].ny_ticks >= 3);
+    for (int i = 0; i < L[0].ny_ticks; i++) {
+        assert_true(sig_digits(L[0].y_tick[i]) <= 4);
+        /* the label read back plus the offset is the tick: within the axis */
+        double v = strtod(L[0].y_tick[i], NULL) * label_factor(L[0].y_text) + 1000;
+        assert_true(v >= L[0].y_lo - 1e-9 && v <= L[0].y_hi + 1e-9);
+    }
+    /* 1.61e10 .. 1.69e10 on a log axis: linear ticks, one factor in the label, uniform decimals */
+    assert_non_null(strstr(L[1].y_text, "10^{10}"));
+    int dec = -1;
+    for (int i = 0; i < L[1].ny_ticks; i++) {
+        assert_null(strstr(L[1].y_tick[i], "10^"));
+        const char *dot = strchr(L[1].y_tick[i], '.');
+        int d = dot ? (int)strlen(dot + 1) : 0;
+        if (dec < 0)
+            dec = d;
+        assert_int_equal(d, dec);
+        assert_true(sig_digits(L[1].y_tick[i]) <= 4);
+    }
+}
+
 int main(void)
 {
     /* the tests that write files get a scratch directory, removed even when they fail */
@@ -2201,6 +2273,7 @@ int main(void)
         cmocka_unit_test(test_text_inside_page),
         cmocka_unit_test(test_legend_never_on_data),
         cmocka_unit_test(test_dashes_markers_blank),
+        cmocka_unit_test(test_axis_offsets),
     };
     int failed = cmocka_run_group_tests(tests, NULL, NULL);
     cairo_debug_reset_static_data(); /* Cairo's caches, so that LeakSanitizer sees only real leaks */
