@@ -790,23 +790,22 @@ static void draw_header(cairo_t *cr, const pstate *s, double y)
     cairo_restore(cr);
 }
 
-/* the bottom of the header row above the frame: past the mark labels and
- * a legend drawn above the data */
-static double header_bottom(cairo_t *cr, const pstate *s)
-{
-    double y = s->ry - HEAD_GAP;
-    if (s->mark_rows > 0)
-        y -= s->mark_rows * (plot_text_h(cr, "A", FS_MARK) + 1.5) + 1;
-    if (s->legend_outside)
-        y -= s->legend_out_h + HEAD_GAP;
-    return y;
-}
-
+/* the bottom of a legend put above the data: past the mark labels */
 double plot_legend_outside_bottom(cairo_t *cr, const pstate *s)
 {
     double y = s->ry - HEAD_GAP;
     if (s->mark_rows > 0)
         y -= s->mark_rows * (plot_text_h(cr, "A", FS_MARK) + 1.5) + 1;
+    return y;
+}
+
+/* the bottom of the header row above the frame: past the mark labels and
+ * a legend drawn above the data */
+static double header_bottom(cairo_t *cr, const pstate *s)
+{
+    double y = plot_legend_outside_bottom(cr, s);
+    if (s->legend_outside)
+        y -= s->legend_out_h + HEAD_GAP;
     return y;
 }
 
@@ -1077,21 +1076,26 @@ static td_status plot_run(cairo_t *cr, const td_figure *f, double width, double 
         }
     }
     plot_layout_pass(cr, f, ps, rows, cols, top, width, height, lx, ly);
-    /* still on the data (an explicit top, or the room was not enough): above the panel */
-    bool again = false;
-    for (int k = 0; k < f->npanels; k++) {
-        pstate *s = &ps[k];
-        double box[4], cost;
-        if (!s->fills && !s->blank && s->p->legend && !s->legend_outside && plot_legend_box(cr, s, box, &cost) &&
-            cost > 0) {
-            s->legend_outside = again = true;
-            s->headroom = 0;
+    /* still on the data (an explicit top, or the room was not enough):
+     * above the panel; a new pass changes the rows' heights, so again
+     * (a legend only ever moves out: a few rounds at most) */
+    for (int round = 0; round < 4; round++) {
+        bool again = false;
+        for (int k = 0; k < f->npanels; k++) {
+            pstate *s = &ps[k];
+            double box[4], cost;
+            if (!s->fills && !s->blank && s->p->legend && !s->legend_outside &&
+                plot_legend_box(cr, s, box, &cost) && cost > 0) {
+                s->legend_outside = again = true;
+                s->headroom = 0;
+            }
+            lx[k] = s->rw;
+            ly[k] = s->rh;
         }
-        lx[k] = s->rw;
-        ly[k] = s->rh;
-    }
-    if (again)
+        if (!again)
+            break;
         plot_layout_pass(cr, f, ps, rows, cols, top, width, height, lx, ly);
+    }
     for (int k = 0; k < f->npanels; k++) {
         pstate *s = &ps[k];
         if (s->fills || s->blank)

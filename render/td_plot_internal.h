@@ -145,12 +145,15 @@ td_status plot_cairo_error(cairo_status_t cs, td_error *err);
 
 /* td_plot_legend.c, for a panel with a legend: the fraction of the data
  * height to keep free at the top (0 when the legend finds a place clear of
- * the data), and the legend drawn */
+ * the data, 1 when it cannot go inside at all: too wide or too many
+ * entries), and the legend drawn (inside, or in rows above the data when
+ * legend_outside) */
 double plot_legend_headroom(cairo_t *cr, const pstate *s);
 void plot_legend_draw(cairo_t *cr, const pstate *s);
 /* the legend's box where it will be drawn (x, y, w, h); its data cost: 0 when clear */
 bool plot_legend_box(cairo_t *cr, const pstate *s, double box[4], double *cost);
-/* the height of the legend laid out in rows above a data rectangle of width w */
+/* a legend above the data: its height laid out in rows w wide, its box,
+ * its left edge and the width it may take in a cell cell_w wide */
 double plot_legend_outside_height(cairo_t *cr, const pstate *s, double w);
 void plot_legend_outside_box(cairo_t *cr, const pstate *s, double box[4]);
 double plot_legend_outside_left(const pstate *s);
