@@ -677,6 +677,32 @@ static void draw_bands_and_marks(cairo_t *cr, const pstate *s)
     cairo_restore(cr);
 }
 
+/* the ink box of mark m's label (x, y, w, h): centred on its line in its
+ * row above the frame, or inside at the top right of the line; false when
+ * not drawn */
+static bool mark_label_box(cairo_t *cr, const pstate *s, int m, double box[4])
+{
+    const td_panel *p = s->p;
+    double x = p->mark[m].x;
+    if (!plot_has_text(p->mark[m].label) || s->mark_row[m] < -1 || !plot_value_ok(x, s->x.log) ||
+        !plot_axis_has(&s->x, x))
+        return false;
+    td_text_extent e;
+    td_text_measure(cr, p->mark[m].label, FS_MARK, &e);
+    double xx = X(s, plot_frac(&s->x, x)), mh = plot_text_h(cr, "A", FS_MARK);
+    double h = e.ascent + e.descent;
+    if (s->mark_row[m] < 0) {
+        box[0] = xx + 1.5;
+        box[1] = s->ry + 2;
+    } else {
+        box[0] = xx - e.width / 2;
+        box[1] = s->ry - HEAD_GAP - s->mark_row[m] * (mh + 1.5) - h;
+    }
+    box[2] = e.width;
+    box[3] = h;
+    return true;
+}
+
 /* over the data: band labels, the note, mark labels */
 static void draw_panel_texts(cairo_t *cr, const pstate *s)
 {
@@ -708,18 +734,10 @@ static void draw_panel_texts(cairo_t *cr, const pstate *s)
     cairo_restore(cr);
     cairo_save(cr);
     cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
-    double mh = plot_text_h(cr, "A", FS_MARK);
     for (int m = 0; m < mark_count(p); m++) {
-        double x = p->mark[m].x;
-        if (!plot_has_text(p->mark[m].label) || s->mark_row[m] < -1 || !plot_value_ok(x, s->x.log) ||
-            !plot_axis_has(&s->x, x))
-            continue;
-        double xx = X(s, plot_frac(&s->x, x));
-        if (s->mark_row[m] < 0)
-            td_text_draw(cr, p->mark[m].label, FS_MARK, xx + 1.5, s->ry + 2, 0, 0, TD_TEXT_TOP);
-        else
-            td_text_draw(cr, p->mark[m].label, FS_MARK, xx, s->ry - HEAD_GAP - s->mark_row[m] * (mh + 1.5), 0,
-                         0.5, TD_TEXT_BOTTOM);
+        double box[4];
+        if (mark_label_box(cr, s, m, box))
+            td_text_draw(cr, p->mark[m].label, FS_MARK, box[0], box[1], 0, 0, TD_TEXT_TOP);
     }
     cairo_restore(cr);
 }
@@ -746,47 +764,70 @@ int plot_inner_text_boxes(cairo_t *cr, const pstate *s, double boxes[][4], int m
         double b[4] = {bx, s->ry + 2.5, bw, e.ascent + e.descent};
         memcpy(boxes[n++], b, sizeof b);
     }
-    for (int m = 0; m < mark_count(p) && n < max; m++) {
-        double x = p->mark[m].x;
-        if (s->mark_row[m] != -1 || !plot_has_text(p->mark[m].label) || !plot_value_ok(x, s->x.log) ||
-            !plot_axis_has(&s->x, x))
-            continue;
-        td_text_measure(cr, p->mark[m].label, FS_MARK, &e);
-        double b[4] = {X(s, plot_frac(&s->x, x)) + 1.5, s->ry + 2, e.width, e.ascent + e.descent};
-        memcpy(boxes[n++], b, sizeof b);
-    }
+    for (int m = 0; m < mark_count(p) && n < max; m++)
+        if (s->mark_row[m] == -1 && mark_label_box(cr, s, m, boxes[n]))
+            n++;
     return n;
 }
 
-/* the tag at the left and the title, bottoms at y (the title between the
- * tag's end and the cell's right edge, centred over the data if it can) */
-static void draw_header(cairo_t *cr, const pstate *s, double y)
+/* Where the tag and the title lines go, bottoms at y: the tag at the
+ * left, the title between the tag's end and the cell's right edge,
+ * centred over the data if it can (or above the tag when title_above).
+ * Each as its text's left x, baseline and ink box (x, y, w, h). */
+typedef struct {
+    double tag_x, tag_base, tag_box[4];
+    int lines;
+    double line_x[2], line_base[2], line_box[2][4];
+} header_place;
+
+static void ink_box(double x, double base, const td_text_extent *e, double box[4])
 {
-    cairo_save(cr);
-    cairo_set_source_rgb(cr, 0, 0, 0);
+    box[0] = x;
+    box[1] = base - e->ascent;
+    box[2] = e->width;
+    box[3] = e->ascent + e->descent;
+}
+
+static void header_layout(cairo_t *cr, const pstate *s, double y, header_place *h)
+{
+    memset(h, 0, sizeof *h);
     double left = s->cx + PAD / 2, right = s->cx + s->cw - PAD / 2;
+    td_text_extent e;
     if (s->tag[0]) {
-        plot_text_draw_bold(cr, s->tag, FS_TAG, left, y - 0.22 * FS_TAG, 0, TD_TEXT_BASELINE);
+        h->tag_x = left;
+        h->tag_base = y - 0.22 * FS_TAG;
+        plot_text_measure_bold(cr, s->tag, FS_TAG, &e);
+        ink_box(h->tag_x, h->tag_base, &e, h->tag_box);
         if (s->title_above)
             y -= s->tag_h + 1.5;
         else
             left += s->tag_w + 6;
     }
-    if (s->title.lines > 0) {
-        double centre = s->fills ? s->cx + s->cw / 2 : s->rx + s->rw / 2;
-        for (int l = 0; l < s->title.lines; l++) {
-            const char *t = s->title.text[l];
-            td_text_extent e;
-            td_text_measure(cr, t, s->title.size, &e);
-            double x = centre - e.width / 2;
-            if (x + e.width > right)
-                x = right - e.width;
-            if (x < left)
-                x = left;
-            double base = y - 0.22 * s->title.size - (s->title.lines - 1 - l) * (s->title.line_h + 1.5);
-            td_text_draw(cr, t, s->title.size, x, base, 0, 0, TD_TEXT_BASELINE);
-        }
+    h->lines = s->title.lines;
+    double centre = s->fills ? s->cx + s->cw / 2 : s->rx + s->rw / 2;
+    for (int l = 0; l < h->lines; l++) {
+        td_text_measure(cr, s->title.text[l], s->title.size, &e);
+        double x = centre - e.width / 2;
+        if (x + e.width > right)
+            x = right - e.width;
+        if (x < left)
+            x = left;
+        h->line_x[l] = x;
+        h->line_base[l] = y - 0.22 * s->title.size - (h->lines - 1 - l) * (s->title.line_h + 1.5);
+        ink_box(x, h->line_base[l], &e, h->line_box[l]);
     }
+}
+
+static void draw_header(cairo_t *cr, const pstate *s, double y)
+{
+    header_place h;
+    header_layout(cr, s, y, &h);
+    cairo_save(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    if (s->tag[0])
+        plot_text_draw_bold(cr, s->tag, FS_TAG, h.tag_x, h.tag_base, 0, TD_TEXT_BASELINE);
+    for (int l = 0; l < h.lines; l++)
+        td_text_draw(cr, s->title.text[l], s->title.size, h.line_x[l], h.line_base[l], 0, 0, TD_TEXT_BASELINE);
     cairo_restore(cr);
 }
 
@@ -982,6 +1023,27 @@ static void fill_info(cairo_t *cr, const pstate *s, td_panel_layout *o)
     o->y2_lo = s->y2.lo;
     o->y2_hi = s->y2.hi;
     o->legend_outside = s->legend_outside;
+    header_place h;
+    header_layout(cr, s, s->fills ? s->cy + PAD / 2 + plot_header_h(s) : header_bottom(cr, s), &h);
+    if (s->tag[0])
+        memcpy(o->tag_box, h.tag_box, sizeof o->tag_box);
+    for (int l = 0; l < h.lines; l++) {
+        const double *b = h.line_box[l];
+        if (l == 0)
+            memcpy(o->title_box, b, sizeof o->title_box);
+        else { /* the union of the lines */
+            double x0 = fmin(o->title_box[0], b[0]), y0 = fmin(o->title_box[1], b[1]);
+            double x1 = fmax(o->title_box[0] + o->title_box[2], b[0] + b[2]);
+            double y1 = fmax(o->title_box[1] + o->title_box[3], b[1] + b[3]);
+            o->title_box[0] = x0;
+            o->title_box[1] = y0;
+            o->title_box[2] = x1 - x0;
+            o->title_box[3] = y1 - y0;
+        }
+    }
+    for (int m = 0; m < mark_count(s->p) && !s->fills; m++)
+        if (mark_label_box(cr, s, m, o->mark_box[o->nmark_boxes]))
+            o->nmark_boxes++;
     snprintf(o->x_text, sizeof o->x_text, "%s", s->x.text);
     snprintf(o->y_text, sizeof o->y_text, "%s", s->y.text);
     o->nx_ticks = s->x.ticks.n;

@@ -201,6 +201,11 @@ typedef struct {
     bool legend_outside;  /* above the data: no place inside was clear of them */
     double x_lo, x_hi;    /* the axes' ranges as drawn */
     double y_lo, y_hi, y2_lo, y2_hi;
+    /* ink boxes (x, y, w, h; w 0: none) of the tag, the title (its lines
+     * together) and the mark labels drawn */
+    double tag_box[4], title_box[4];
+    int nmark_boxes;
+    double mark_box[8][4];
     /* the x and y axes' labels and tick labels as drawn (markup) */
     char x_text[600], y_text[600];
     int nx_ticks, ny_ticks;

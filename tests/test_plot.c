@@ -2241,6 +2241,75 @@ static void test_axis_offsets(void **state)
     }
 }
 
+static bool boxes_overlap(const double a[4], const double b[4])
+{
+    if (a[2] <= 0 || b[2] <= 0)
+        return false;
+    return a[0] < b[0] + b[2] && b[0] < a[0] + a[2] && a[1] < b[1] + b[3] && b[1] < a[1] + a[3];
+}
+
+/* Tags, titles and mark labels never overlap one another, at both widths,
+ * with long titles and marks close together (A, D, P, B, E of a line of
+ * action whose single-tooth zone is narrow) */
+static void test_header_text_apart(void **state)
+{
+    (void)state;
+    static double s[50], k[50];
+    for (int i = 0; i < 50; i++) {
+        s[i] = 19 + i * 0.28;
+        k[i] = 1.6e10 + 1e9 * (s[i] > 25.3 && s[i] < 26.6);
+    }
+    td_series se = {.label = "k_o", .x = s, .y = k, .n = 50, .color = 0};
+    const double mx[5] = {19.2, 25.3, 26.0, 26.6, 32.6};
+    const char *ml[5] = {"A", "D", "P", "B", "E"};
+    td_panel p[4];
+    for (int q = 0; q < 4; q++) {
+        p[q] = (td_panel){.title = q % 2 ? "oil film stiffness k_{o} along the line of action" : "k_o",
+                          .x = {NAN, NAN, false, "s (mm)", NULL}, .y = {NAN, NAN, false, "k_{o} (N/m)", NULL},
+                          .y2 = {NAN, NAN, false, NULL, NULL}, .series = &se, .nseries = 1, .legend = q == 3,
+                          .nmarks = 5};
+        for (int m = 0; m < 5; m++) {
+            p[q].mark[m].x = mx[m];
+            p[q].mark[m].label = ml[m];
+        }
+    }
+    p[2].tag = "(c) the pitch point P, a long tag";
+    td_figure f = {.panels = p, .npanels = 4, .letters = true};
+    const double widths[2] = {TD_JOURNAL_SINGLE_PT, TD_JOURNAL_DOUBLE_PT};
+    td_error err;
+    for (int wi = 0; wi < 2; wi++) {
+        f.cols = wi + 1;
+        double h;
+        td_plot_page_size(&f, NULL, &h);
+        td_panel_layout L[4];
+        assert_int_equal(td_plot_layout_info(&f, widths[wi], h, L, &err), TD_OK);
+        for (int q = 0; q < 4; q++) {
+            assert_true(L[q].tag_box[2] > 0 && L[q].title_box[2] > 0);
+            assert_false(boxes_overlap(L[q].tag_box, L[q].title_box));
+            assert_int_equal(L[q].nmark_boxes, 5);
+            /* D, P and B are about 7 pt apart at 84 mm: P staggered up (or dropped inside) */
+            bool staggered = false;
+            for (int a = 1; a < L[q].nmark_boxes; a++)
+                staggered = staggered || fabs(L[q].mark_box[a][1] - L[q].mark_box[0][1]) > 1;
+            if (wi == 0)
+                assert_true(staggered);
+            for (int a = 0; a < L[q].nmark_boxes; a++) {
+                assert_false(boxes_overlap(L[q].mark_box[a], L[q].tag_box));
+                assert_false(boxes_overlap(L[q].mark_box[a], L[q].title_box));
+                for (int b = a + 1; b < L[q].nmark_boxes; b++)
+                    assert_false(boxes_overlap(L[q].mark_box[a], L[q].mark_box[b]));
+            }
+            /* and the tag, title and marks of the other panels */
+            for (int r = 0; r < 4; r++)
+                if (r != q) {
+                    assert_false(boxes_overlap(L[q].tag_box, L[r].tag_box));
+                    assert_false(boxes_overlap(L[q].title_box, L[r].title_box));
+                    assert_false(boxes_overlap(L[q].tag_box, L[r].title_box));
+                }
+        }
+    }
+}
+
 int main(void)
 {
     /* the tests that write files get a scratch directory, removed even when they fail */
@@ -2274,6 +2343,7 @@ int main(void)
         cmocka_unit_test(test_legend_never_on_data),
         cmocka_unit_test(test_dashes_markers_blank),
         cmocka_unit_test(test_axis_offsets),
+        cmocka_unit_test(test_header_text_apart),
     };
     int failed = cmocka_run_group_tests(tests, NULL, NULL);
     cairo_debug_reset_static_data(); /* Cairo's caches, so that LeakSanitizer sees only real leaks */
