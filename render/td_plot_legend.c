@@ -111,6 +111,11 @@ static void occ_segment(occupancy *o, double au, double aw, double bu, double bw
 static void occ_build(occupancy *o, const pstate *s)
 {
     const td_panel *p = s->p;
+    /* an image (a map, a basin) is data over the whole rectangle: a legend
+     * inside would hide some of it */
+    if (p->image && !s->fills)
+        for (int c = 0; c < GX * GY; c++)
+            o->cells[c]++;
     for (int j = 0; j < p->nseries; j++) {
         const td_series *se = &p->series[j];
         if (!plot_series_usable(se))

@@ -2099,6 +2099,19 @@ static void test_legend_never_on_data(void **state)
         assert_true(outside[0]);  /* fixed range, data everywhere: above the panel */
         assert_false(outside[2]); /* the top of the panel is free: inside */
     }
+    /* an image (a regime map) covers its whole data rectangle: however few
+     * series mark it, a legend inside would hide cells */
+    cairo_surface_t *map = cairo_image_surface_create(CAIRO_FORMAT_RGB24, 8, 6);
+    p[2].image = map;
+    f.npanels = 3;
+    f.cols = 1;
+    double h;
+    td_plot_page_size(&f, NULL, &h);
+    td_panel_layout lay[3];
+    td_error err;
+    assert_int_equal(td_plot_layout_info(&f, TD_JOURNAL_SINGLE_PT, h, lay, &err), TD_OK);
+    assert_true(lay[2].legend_outside);
+    cairo_surface_destroy(map);
 }
 
 /* dash patterns along a horizontal line: gaps counted on its row */
