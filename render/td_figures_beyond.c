@@ -520,10 +520,12 @@ td_status fig_basin(builder *b)
             memcpy(data + (size_t)(bs->nv - 1 - j) * stride + 4 * (size_t)i, &px, 4);
         }
     cairo_surface_mark_dirty(b->image);
-    static char title[160];
-    snprintf(title, sizeof title, "Basins of attraction at \\omega_{e} = %.3f (%d attractors)", b->s->basin_omega_e,
-             bs->attractors);
-    td_panel *p = add_panel(b, title, "initial x = DTE / b", "initial v = dx/dt");
+    snprintf(b->title[0], sizeof b->title[0], "Basins of attraction at \\omega_{e} = %.3f (%d attractors)",
+             b->s->basin_omega_e, bs->attractors);
+    td_panel *p = add_panel(b, b->title[0], "initial x = DTE / b", "initial v = dx/dt");
+    /* where the basins are is part of the figure, titles or not */
+    snprintf(b->title[1], sizeof b->title[1], "\\omega_{e} = %.3f", b->s->basin_omega_e);
+    p->tag = b->title[1];
     b->fig.width_pt = TD_JOURNAL_SINGLE_PT;
     b->fig.height_pt = 240;
     double dx = (bs->x0[bs->nx - 1] - bs->x0[0]) / (bs->nx - 1), dv = (bs->v0[bs->nv - 1] - bs->v0[0]) / (bs->nv - 1);
