@@ -184,8 +184,12 @@ static td_status build_and_save(builder *b, td_status (*build)(builder *), const
         return td_fail(err, st, "figure %s: %s", name, st == TD_ERR_NOMEM ? "out of memory" : "no data to draw");
     }
     if (b->is_surface) {
-        int w = (int)lround(640.0 * dpi / 72.0), h = (int)lround(480.0 * dpi / 72.0);
-        st = td_surface_save(&b->surf, path, fmt, w, h, true, err);
+        /* one column of a journal page, 84 x 63 mm: the surface's own layout
+         * keeps 8-10 pt text legible at that size */
+        b->surf.csv_comment = b->csv_comment;
+        if (!b->opt.titles)
+            b->surf.title = NULL;
+        st = td_surface_save(&b->surf, path, fmt, TD_JOURNAL_SINGLE_PT, 0.75 * TD_JOURNAL_SINGLE_PT, dpi, true, err);
     } else {
         if (!b->fig.rows) {
             b->fig.rows = b->fig.npanels;

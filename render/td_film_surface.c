@@ -1,35 +1,70 @@
 /* The 3-D figures: the pressure and the film of the film table as
- * surfaces over the contact and the mesh position. */
+ * surfaces over the contact and the mesh position.
+ *
+ * x is physical, in um from the contact centre. The table stores each
+ * position's profile over x / b_H, and b_H jumps at D and B with the load
+ * (and drifts with the radius between): drawn over x / b_H, the film's
+ * outer parabola and the pressure's flanks jump at D and B although
+ * nothing happens in the film there, only in the scale. So each position
+ * is resampled (linear in x / b_H) onto one x grid spanning +-1.5 b_H of
+ * the widest contact, and left empty (NaN) beyond its own +-1.5 b_H: the
+ * outline of the surface is then the contact width itself, and what is
+ * left of a jump at D and B is the load's. Annotating the jumps over x /
+ * b_H instead would keep the misleading shape and need the reader to undo
+ * it. */
 #include "td_figures_internal.h"
+
+/* odd, so that the contact centre is a column; about 2 columns per node of
+ * the narrowest contact's share of the EHL grid */
+enum { COLUMNS = 301 };
+
+/* t's profile of position j (P or H, dimensionless) at X, linearly; *k is
+ * a search start that only moves forward while X rises */
+static double profile_at(const td_film_table *t, const double *v, int j, double X, int *k)
+{
+    const double *xs = t->X;
+    while (*k + 2 < t->nodes && xs[*k + 1] < X)
+        (*k)++;
+    double x0 = xs[*k], x1 = xs[*k + 1], f = x1 > x0 ? (X - x0) / (x1 - x0) : 0;
+    f = f < 0 ? 0 : f > 1 ? 1 : f;
+    const double *row = v + (size_t)j * t->nodes;
+    return row[*k] + f * (row[*k + 1] - row[*k]);
+}
 
 td_status td_film_surface_make(const td_film_table *t, bool pressure, td_film_surface *f, td_error *err)
 {
     memset(f, 0, sizeof *f);
-    int first = -1, last = -1;
-    for (int j = 0; j < t->nodes; j++)
-        if (fabs(t->X[j]) <= 1.5) {
-            if (first < 0)
-                first = j;
-            last = j;
-        }
-    if (first < 0 || t->positions < 2)
-        return td_fail(err, TD_ERR_INVALID, "the film table has no contact zone to draw");
-    /* about 240 columns are plenty for the eye */
-    int stride = (last - first) / 240 + 1, nx = (last - first) / stride + 1, ny = t->positions;
+    if (t->positions < 2 || t->nodes < 2 || !(t->X[0] <= -1.5 && t->X[t->nodes - 1] >= 1.5))
+        return td_fail(err, TD_ERR_INVALID, "the film table has no contact zone to draw (the EHL grid must span "
+                       "x / b_H = -1.5 to 1.5)");
+    double b_max = 0;
+    for (int j = 0; j < t->positions; j++)
+        if (isfinite(t->half_width_m[j]))
+            b_max = fmax(b_max, t->half_width_m[j]);
+    if (!(b_max > 0))
+        return td_fail(err, TD_ERR_INVALID, "the film table has no contact half-width to draw over");
+    int nx = COLUMNS, ny = t->positions;
     f->mem = malloc(((size_t)nx + (size_t)ny + (size_t)nx * (size_t)ny) * sizeof *f->mem);
     if (!f->mem)
         return td_fail(err, TD_ERR_NOMEM, "out of memory for the surface");
-    double *x = f->mem, *y = x + nx, *z = y + ny;
+    double *x = f->mem, *y = x + nx, *z = y + ny, x_max = 1.5 * b_max * 1e6;
     for (int i = 0; i < nx; i++)
-        x[i] = t->X[first + i * stride];
+        x[i] = i == (nx - 1) / 2 ? 0.0 : x_max * (2.0 * i / (nx - 1) - 1.0);
     for (int j = 0; j < ny; j++) {
+        /* the two sides of D and B a hair apart, so that the jumps show as cliffs */
         y[j] = t->s_m[j] * 1e3;
         if (j > 0 && y[j] <= y[j - 1])
             y[j] = y[j - 1] + 1e-6;
-        double c = t->half_width_m[j], hscale = c * c / t->radius_m[j];
+        double b = t->half_width_m[j], hscale = b * b / t->radius_m[j];
+        int k = 0;
         for (int i = 0; i < nx; i++) {
-            size_t k = (size_t)j * t->nodes + first + i * stride;
-            z[(size_t)j * nx + i] = pressure ? t->P[k] * t->p_hertz_pa[j] * 1e-9 : t->H[k] * hscale * 1e6;
+            double X = x[i] * 1e-6 / b, *out = &z[(size_t)j * nx + i];
+            if (!(b > 0) || !(fabs(X) <= 1.5 + 1e-12)) {
+                *out = NAN;
+                continue;
+            }
+            *out = pressure ? profile_at(t, t->P, j, X, &k) * t->p_hertz_pa[j] * 1e-9
+                            : profile_at(t, t->H, j, X, &k) * hscale * 1e6;
         }
     }
     f->s = (td_surface){
@@ -39,9 +74,14 @@ td_status td_film_surface_make(const td_film_table *t, bool pressure, td_film_su
         .y = y,
         .z = z,
         .title = pressure ? "Pressure along the mesh cycle" : "Film thickness along the mesh cycle",
-        .xlabel = "x / b_{H}",
+        .xlabel = "x (\\mu m)",
         .ylabel = "s (mm)",
         .zlabel = pressure ? "p (GPa)" : "h (\\mu m)",
+        .column = {"x_um", "s_mm", pressure ? "p_gpa" : "h_um"},
+        .column_text = {"distance from the contact centre in the rolling direction, \\mu m (each position over its "
+                        "own +-1.5 b_{H}, the Hertz half-width, which jumps at D and B)",
+                        "position of the contact on the line of action, from N_{1}, mm",
+                        pressure ? "oil film pressure, GPa" : "oil film thickness, \\mu m"},
     };
     return TD_OK;
 }
@@ -52,7 +92,7 @@ void td_film_surface_free(td_film_surface *f)
     f->mem = NULL;
 }
 
-/* 3-D: p or h over (x/c, s) */
+/* 3-D: p or h over (x, s) */
 static td_status surface_figure(builder *b, bool pressure)
 {
     if (td_film_surface_make(&film_model(b->s)->film, pressure, &b->fsurf, NULL) != TD_OK)

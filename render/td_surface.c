@@ -15,12 +15,16 @@
 
 #include <cairo-pdf.h>
 #include <cairo-svg.h>
+#include <locale.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "td_atomic.h"
+
+/* The axis labels on a page, pt (tick labels 8 pt, the title 10 pt): a journal's 8-10 pt at print size */
+#define SURFACE_PAGE_FONT 9.0
 
 /* ---- drawing with Cairo ---- */
 
@@ -176,12 +180,13 @@ static void draw_scene(cairo_t *cr, const scene *sc, const raster *r)
 }
 
 /* Layout needs font metrics, which need a cairo_t; a scratch one does for the image sizes */
-static td_status scene_prepare(scene *sc, const td_surface *s, int width, int height, cairo_t *measure,
-                               td_error *err)
+static td_status scene_prepare(scene *sc, const td_surface *s, double width, double height, double font,
+                               cairo_t *measure, td_error *err)
 {
     td_status st = surface_scene_init(sc, s, width, height, err);
     if (st != TD_OK)
         return st;
+    sc->font = font;
     surface_scene_layout(measure, sc);
     return TD_OK;
 }
@@ -195,10 +200,11 @@ static td_status cairo_check(cairo_t *cr, const char *what, td_error *err)
     return TD_OK;
 }
 
-td_status td_surface_render(const td_surface *s, int width, int height, cairo_surface_t **out, td_error *err)
+/* The page of width x height user units drawn into a new opaque image of
+ * px_w x px_h pixels (user units scaled to pixels); font as scene.font */
+static td_status render_page(const td_surface *s, double width, double height, int px_w, int px_h, double font,
+                             cairo_surface_t **out, td_error *err)
 {
-    if (!out)
-        return td_fail(err, TD_ERR_INVALID, "td_surface_render: no place for the image (out is NULL)");
     *out = NULL;
     scene *sc = malloc(sizeof *sc);
     if (!sc)
@@ -206,15 +212,20 @@ td_status td_surface_render(const td_surface *s, int width, int height, cairo_su
     cairo_surface_t *img = NULL;
     cairo_t *cr = NULL;
     td_status st = surface_scene_init(sc, s, width, height, err);
+    if (st == TD_OK && (px_w < 32 || px_h < 32 || px_w > 8192 || px_h > 8192))
+        st = td_fail(err, TD_ERR_INVALID, "surface: an image of %d x %d pixels; each side must be 32 to 8192 "
+                     "(lower the dpi or the page size)", px_w, px_h);
     if (st == TD_OK) {
-        img = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width, height);
+        sc->font = font;
+        img = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, px_w, px_h);
         cr = cairo_create(img);
         st = cairo_check(cr, "the image", err);
     }
     raster r = {NULL, 0, 0, 1};
     if (st == TD_OK) {
+        cairo_scale(cr, px_w / width, px_h / height);
         surface_scene_layout(cr, sc);
-        st = surface_raster_render(sc, 1.0, &r, err);
+        st = surface_raster_render(sc, px_w / width, &r, err);
     }
     if (st == TD_OK) {
         draw_scene(cr, sc, &r);
@@ -235,6 +246,14 @@ td_status td_surface_render(const td_surface *s, int width, int height, cairo_su
     return TD_OK;
 }
 
+td_status td_surface_render(const td_surface *s, int width, int height, cairo_surface_t **out, td_error *err)
+{
+    if (!out)
+        return td_fail(err, TD_ERR_INVALID, "td_surface_render: no place for the image (out is NULL)");
+    *out = NULL;
+    return render_page(s, width, height, width, height, 0, out, err);
+}
+
 td_status td_surface_project(const td_surface *s, int width, int height, double x, double y, double z, double *px,
                              double *py, td_error *err)
 {
@@ -245,7 +264,7 @@ td_status td_surface_project(const td_surface *s, int width, int height, double 
     cairo_t *cr = cairo_create(img);
     td_status st = cairo_check(cr, "a scratch image", err);
     if (st == TD_OK)
-        st = scene_prepare(sc, s, width, height, cr, err);
+        st = scene_prepare(sc, s, width, height, 0, cr, err);
     if (st == TD_OK) {
         double b[3];
         surface_to_box(sc, x, y, z, b);
@@ -286,24 +305,63 @@ static char *csv_path(const char *path)
     return p;
 }
 
-/* A CSV header field: the label as td_plot names its columns ("x (\\mu m)" -> "x_um") */
-static void csv_name(FILE *f, const char *markup, const char *fallback)
+/* The label of the axis a as markup, or its fallback name */
+static const char *axis_label(const td_surface *s, int a)
 {
-    char buf[128];
-    td_text_plain(markup, buf, sizeof buf);
-    fputs(buf[0] ? buf : fallback, f);
+    return a == 0 ? s->xlabel : a == 1 ? s->ylabel : s->zlabel;
 }
 
-/* The shortest decimal that reads back as the same double */
+/* Column a's name: the caller's, or td_plot's name for the label ("x (\\mu m)" -> "x_um") */
+static void column_name(const td_surface *s, int a, char *buf, size_t size)
+{
+    static const char *const fallback[3] = {"x", "y", "z"};
+    if (s->column[a] && *s->column[a])
+        snprintf(buf, size, "%s", s->column[a]);
+    else
+        td_text_plain(axis_label(s, a), buf, size);
+    if (!buf[0])
+        snprintf(buf, size, "%s", fallback[a]);
+}
+
+/* A comment line: "# " and the text up to the end of its line (markup flattened, no line breaks) */
+static void comment_line(FILE *f, const char *markup)
+{
+    char text[1024];
+    td_text_utf8(markup, text, sizeof text);
+    fputs("# ", f);
+    for (const char *c = text; *c; c++)
+        fputc(*c == '\r' ? ' ' : *c, f);
+    fputc('\n', f);
+}
+
+/* The comment block: each line of csv_comment (or the title), then a line per column */
+static void csv_header(FILE *f, const td_surface *s)
+{
+    const char *block = s->csv_comment && *s->csv_comment ? s->csv_comment : s->title;
+    for (const char *line = block; line && *line;) {
+        const char *nl = strchr(line, '\n');
+        size_t n = nl ? (size_t)(nl - line) : strlen(line);
+        char buf[1024];
+        snprintf(buf, sizeof buf, "%.*s", (int)(n < sizeof buf ? n : sizeof buf - 1), line);
+        comment_line(f, buf);
+        line = nl ? nl + 1 : line + n;
+    }
+    char names[3][128];
+    for (int a = 0; a < 3; a++) {
+        column_name(s, a, names[a], sizeof names[a]);
+        const char *text = s->column_text[a] && *s->column_text[a] ? s->column_text[a] : axis_label(s, a);
+        char plain[1024];
+        td_text_utf8(text ? text : "", plain, sizeof plain);
+        fprintf(f, "# %s: %s\n", names[a], plain[0] ? plain : "-");
+    }
+    fprintf(f, "# one row per grid point with a value (%d x %d points)\n", s->nx, s->ny);
+    fprintf(f, "%s,%s,%s\n", names[0], names[1], names[2]);
+}
+
+/* Ten significant digits, as the 2-D figures' CSV: more than the data carry */
 static void csv_number(FILE *f, double v)
 {
-    if (!isfinite(v))
-        return; /* an empty field */
-    char buf[40];
-    snprintf(buf, sizeof buf, "%.15g", v);
-    if (strtod(buf, NULL) != v)
-        snprintf(buf, sizeof buf, "%.17g", v);
-    fputs(buf, f);
+    fprintf(f, "%.10g", v);
 }
 
 static td_status write_csv(const td_surface *s, const char *path, td_error *err)
@@ -312,39 +370,47 @@ static td_status write_csv(const td_surface *s, const char *path, td_error *err)
     td_status st = td_atomic_open(&af, path, err);
     if (st != TD_OK)
         return st;
-    csv_name(af.f, s->xlabel, "x");
-    fputc(',', af.f);
-    csv_name(af.f, s->ylabel, "y");
-    fputc(',', af.f);
-    csv_name(af.f, s->zlabel, "z");
-    fputc('\n', af.f);
+    /* numbers with a '.', whatever the program's locale */
+    locale_t cloc = newlocale(LC_NUMERIC_MASK, "C", (locale_t)0);
+    locale_t old = cloc ? uselocale(cloc) : (locale_t)0;
+    csv_header(af.f, s);
     for (int j = 0; j < s->ny; j++)
         for (int i = 0; i < s->nx; i++) {
+            double z = s->z[(size_t)j * s->nx + i];
+            if (!isfinite(z))
+                continue;
             csv_number(af.f, s->x[i]);
             fputc(',', af.f);
             csv_number(af.f, s->y[j]);
             fputc(',', af.f);
-            csv_number(af.f, s->z[(size_t)j * s->nx + i]);
+            csv_number(af.f, z);
             fputc('\n', af.f);
         }
+    if (cloc) {
+        uselocale(old);
+        freelocale(cloc);
+    }
     return td_atomic_commit(&af, err);
 }
 
-static td_status save_vector(const td_surface *s, td_format fmt, int width, int height, FILE *f, td_error *err)
+/* The embedded view of a PDF or SVG: at least 300 dpi, what print needs */
+enum { VECTOR_MIN_DPI = 300 };
+
+static td_status save_vector(const td_surface *s, td_format fmt, double width, double height, double dpi, FILE *f,
+                             td_error *err)
 {
     cairo_surface_t *surf = fmt == TD_FORMAT_SVG ? cairo_svg_surface_create_for_stream(write_stream, f, width, height)
                                                  : cairo_pdf_surface_create_for_stream(write_stream, f, width, height);
+    if (fmt == TD_FORMAT_PDF && cairo_surface_status(surf) == CAIRO_STATUS_SUCCESS)
+        cairo_pdf_surface_set_metadata(surf, CAIRO_PDF_METADATA_CREATOR, "tribodyn " TD_VERSION);
     cairo_t *cr = cairo_create(surf);
     scene *sc = malloc(sizeof *sc);
     raster r = {NULL, 0, 0, 1};
     td_status st = sc ? cairo_check(cr, "the page", err) : td_fail(err, TD_ERR_NOMEM, "surface: out of memory");
     if (st == TD_OK)
-        st = scene_prepare(sc, s, width, height, cr, err);
-    /* the raster at up to twice the page's resolution (a 480 x 360 pt page: 960 x 720 pixels, about 300 dpi
-     * at print size), but not beyond 3 megapixels: a big page is scaled down when printed, so more pixels would
-     * only grow the file and the memory */
+        st = scene_prepare(sc, s, width, height, SURFACE_PAGE_FONT, cr, err);
     if (st == TD_OK)
-        st = surface_raster_render(sc, fmax(1.0, fmin(2.0, sqrt(3e6 / ((double)width * height)))), &r, err);
+        st = surface_raster_render(sc, fmax(dpi, VECTOR_MIN_DPI) / 72.0, &r, err);
     if (st == TD_OK) {
         draw_scene(cr, sc, &r);
         st = cairo_check(cr, "the page", err);
@@ -361,8 +427,8 @@ static td_status save_vector(const td_surface *s, td_format fmt, int width, int 
     return st;
 }
 
-td_status td_surface_save(const td_surface *s, const char *path, td_format fmt, int width, int height, bool csv,
-                          td_error *err)
+td_status td_surface_save(const td_surface *s, const char *path, td_format fmt, double width_pt, double height_pt,
+                          double dpi, bool csv, td_error *err)
 {
     if (!path || !*path)
         return td_fail(err, TD_ERR_INVALID, "surface: no file name given");
@@ -374,18 +440,21 @@ td_status td_surface_save(const td_surface *s, const char *path, td_format fmt, 
                      path);
     if (st != TD_OK)
         return st;
-    /* check the data before any file is opened: bad data leaves nothing behind */
+    if (!(isfinite(dpi) && dpi >= 1 && dpi <= 10000))
+        return td_fail(err, TD_ERR_INVALID, "surface: %g dpi; give 1 to 10000", dpi);
+    /* check the data and the sizes before any file is opened: bad input leaves nothing behind */
     scene *probe = malloc(sizeof *probe);
     if (!probe)
         return td_fail(err, TD_ERR_NOMEM, "surface: out of memory");
-    st = surface_scene_init(probe, s, width, height, err);
+    st = surface_scene_init(probe, s, width_pt, height_pt, err);
     free(probe);
     if (st != TD_OK)
         return st;
 
     cairo_surface_t *img = NULL;
     if (fmt == TD_FORMAT_PNG) {
-        st = td_surface_render(s, width, height, &img, err);
+        st = render_page(s, width_pt, height_pt, (int)lround(width_pt * dpi / 72.0),
+                         (int)lround(height_pt * dpi / 72.0), SURFACE_PAGE_FONT, &img, err);
         if (st != TD_OK)
             return st;
     }
@@ -397,12 +466,10 @@ td_status td_surface_save(const td_surface *s, const char *path, td_format fmt, 
         return st;
     }
     if (fmt == TD_FORMAT_PNG) {
-        cairo_status_t cs = cairo_surface_write_to_png_stream(img, write_stream, af.f);
+        st = td_png_write(img, dpi, write_stream, af.f, err);
         cairo_surface_destroy(img);
-        if (cs != CAIRO_STATUS_SUCCESS)
-            st = td_fail(err, TD_ERR_IO, "cannot write '%s': %s", path, cairo_status_to_string(cs));
     } else {
-        st = save_vector(s, fmt, width, height, af.f, err);
+        st = save_vector(s, fmt, width_pt, height_pt, dpi, af.f, err);
     }
     if (st != TD_OK) {
         td_atomic_abort(&af);

@@ -21,6 +21,13 @@ typedef struct {
     double azimuth_deg;      /* view: rotation about z; 0 = default (-60) */
     double elevation_deg;    /* view: height; 0 = default (30) */
     bool log_color;          /* colour by log z (z > 0) */
+    /* the CSV beside a saved surface: lines (separated by '\n') for its
+     * opening comment block ("# " each; NULL: the title), and per column
+     * (x, y, z) its name and its description with units (NULL: both from
+     * the axis label) */
+    const char *csv_comment;
+    const char *column[3];
+    const char *column_text[3];
 } td_surface;
 
 /* Renders s into a new ARGB32 image of width x height pixels (the caller
@@ -36,16 +43,19 @@ td_status td_surface_render(const td_surface *s, int width, int height, cairo_su
 td_status td_surface_project(const td_surface *s, int width, int height, double x, double y, double z, double *px,
                              double *py, td_error *err);
 
-/* Renders and writes s to path: PNG (width x height pixels at the given
- * dpi scale), or SVG/PDF with the rendered view embedded as an image and
- * the labels as vector text; atomically; the grid as CSV beside it
- * (x, y, z columns, one row per grid point) unless csv is false.
- * SVG/PDF pages are width x height pt, the embedded view at up to 2 pixels
- * per pt. The format is fmt, or from the extension when fmt is AUTO; the
- * CSV path is path with its extension replaced by ".csv", its column names
- * td_text_plain of the labels ("x", "y", "z" without), NaN as an empty
- * field. Bad data are reported before any file is opened. */
-td_status td_surface_save(const td_surface *s, const char *path, td_format fmt, int width, int height, bool csv,
-                          td_error *err);
+/* Renders and writes s to path as a page of width_pt x height_pt points
+ * (a journal's figure width, TD_JOURNAL_SINGLE_PT or _DOUBLE_PT) with text
+ * of 8-10 pt: PNG of round(width_pt * dpi / 72) x round(height_pt * dpi /
+ * 72) pixels carrying dpi in a pHYs chunk, or SVG/PDF at that physical
+ * size with the rendered view embedded as an image at dpi (at least 300)
+ * and the labels as vector text; atomically; the grid as CSV beside it
+ * unless csv is false. The format is fmt, or from the extension when fmt
+ * is AUTO; the CSV path is path with its extension replaced by ".csv". The
+ * CSV opens with a comment block (csv_comment, then "# name: description"
+ * per column), then the header row, then one row per grid point with a
+ * finite z (rows without a value are left out, so no field is empty or
+ * NaN). Bad data or sizes are reported before any file is opened. */
+td_status td_surface_save(const td_surface *s, const char *path, td_format fmt, double width_pt, double height_pt,
+                          double dpi, bool csv, td_error *err);
 
 #endif

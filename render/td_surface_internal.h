@@ -45,7 +45,8 @@ typedef struct {
     double rot[3][3];     /* box -> camera; rows: screen right, screen up, toward the viewer */
     double eye[3];        /* unit vector toward the viewer */
     double back[3];       /* coordinate of the back plane normal to each axis (box units) */
-    double W, H;          /* canvas, user units */
+    double W, H;          /* canvas, user units (points on a page, pixels in td_surface_render) */
+    double font;          /* the axis labels' size in user units; 0: in proportion to the canvas */
     double fs_tick, fs_label, fs_title, tick_len, gap, lw;
     double scale, cx, cy; /* box camera (x, y) -> user units: (cx + scale*x, cy - scale*y) */
     axis_layout ax[3];
@@ -70,7 +71,7 @@ typedef struct {
 void surface_colour(double t, double rgb[3]);
 void surface_to_box(const scene *sc, double x, double y, double z, double b[3]);
 void surface_user_xy(const scene *sc, const double b[3], double *px, double *py);
-td_status surface_scene_init(scene *sc, const td_surface *s, int width, int height, td_error *err);
+td_status surface_scene_init(scene *sc, const td_surface *s, double width, double height, td_error *err);
 void surface_scene_layout(cairo_t *cr, scene *sc);
 
 /* td_surface_raster.c */

@@ -247,8 +247,12 @@ td_status surface_raster_render(const scene *sc, double res, raster *out, td_err
     if (rw < 1 || rh < 1) {
         rw = rh = 1;
     }
-    /* supersampling: 3 x 3 where it is affordable, else 2 x 2, else none (OSMesa has no MSAA) */
-    int ss = 3;
+    /* supersampling (OSMesa has no MSAA): about 450 samples per inch are
+     * enough for edges and the wire not to stair-step at print size (3 x 3
+     * at 150 dpi, 2 x 2 at 300 dpi, none at 600); and less where a big
+     * image would not be affordable. res is in pixels per user unit, a
+     * user unit being 1 pt on a page (1/72 in) */
+    int ss = (int)fmin(3, fmax(1, ceil(450.0 / (72.0 * res) - 1e-9)));
     while (ss > 1 && ((double)rw * ss > 8192 || (double)rh * ss > 8192 || (double)rw * rh * ss * ss > 24e6))
         ss--;
     int gw = rw * ss, gh = rh * ss;

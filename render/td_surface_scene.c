@@ -130,13 +130,13 @@ static td_status check_grid(const double *v, int n, char name, td_error *err)
 }
 
 /* Checks s and sets the data ranges and the view */
-td_status surface_scene_init(scene *sc, const td_surface *s, int width, int height, td_error *err)
+td_status surface_scene_init(scene *sc, const td_surface *s, double width, double height, td_error *err)
 {
     memset(sc, 0, sizeof *sc);
     if (!s)
         return td_fail(err, TD_ERR_INVALID, "surface: no surface given (NULL)");
-    if (width < MIN_SIDE || height < MIN_SIDE || width > MAX_SIDE || height > MAX_SIDE)
-        return td_fail(err, TD_ERR_INVALID, "surface: image of %d x %d: width and height must be %d to %d", width,
+    if (!(width >= MIN_SIDE && height >= MIN_SIDE && width <= MAX_SIDE && height <= MAX_SIDE))
+        return td_fail(err, TD_ERR_INVALID, "surface: image of %g x %g: width and height must be %d to %d", width,
                        height, MIN_SIDE, MAX_SIDE);
     if (s->nx < 2 || s->ny < 2)
         return td_fail(err, TD_ERR_INVALID, "surface: grid of nx = %d by ny = %d points; a surface needs nx >= 2 and "
@@ -485,8 +485,9 @@ static void colourbar_layout(cairo_t *cr, scene *sc, double top, double bottom)
 void surface_scene_layout(cairo_t *cr, scene *sc)
 {
     double base = fmin(sc->W, sc->H * 4.0 / 3.0);
-    sc->fs_label = fmax(7.0, 0.028 * base);
-    sc->fs_tick = 0.86 * sc->fs_label;
+    sc->fs_label = sc->font > 0 ? sc->font : fmax(7.0, 0.028 * base);
+    /* on a page the tick labels stay at 8 pt, the smallest a journal takes */
+    sc->fs_tick = sc->font > 0 ? fmax(8.0, 0.86 * sc->font) : 0.86 * sc->fs_label;
     sc->fs_title = 1.12 * sc->fs_label;
     sc->tick_len = 0.32 * sc->fs_label;
     sc->gap = 0.28 * sc->fs_label;

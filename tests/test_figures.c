@@ -114,10 +114,10 @@ static void every_figure_as_png(void **state)
         cairo_surface_t *img = cairo_image_surface_create_from_png(done[i].path);
         if (cairo_surface_status(img) != CAIRO_STATUS_SUCCESS)
             fail_msg("%s does not decode", done[i].path);
-        /* the page sizes in points at 100 dpi: 480 x 320 by default, larger for
-         * stacked or side-by-side panels and the 3-D views (640 x 480) */
+        /* the page sizes in points at 100 dpi: at least a journal column wide
+         * (the 3-D views: 84 x 63 mm), at most 1400 x 1000 pixels */
         int w = cairo_image_surface_get_width(img), h = cairo_image_surface_get_height(img);
-        if (w < 480 * 100 / 72 - 1 || h < 320 * 100 / 72 - 1 || w > 1400 || h > 1000)
+        if (w < (int)(TD_JOURNAL_SINGLE_PT * 100 / 72) || h < 240 || w > 1400 || h > 1000)
             fail_msg("%s: %d x %d pixels", name, w, h);
         int colors;
         double ink;

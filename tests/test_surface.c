@@ -337,18 +337,69 @@ static void test_paraboloid_image(void **state)
     assert_true(without < with_title / 10);
 }
 
+/* The PDF's page box: Cairo writes "/MediaBox [ 0 0 W H ]" in clear text */
+static bool pdf_media_box(const char *pdf, size_t len, double *w, double *h)
+{
+    const char *key = "/MediaBox";
+    for (size_t i = 0; i + strlen(key) < len; i++)
+        if (memcmp(pdf + i, key, strlen(key)) == 0) {
+            double x0, y0;
+            return sscanf(pdf + i + strlen(key), " [ %lf %lf %lf %lf ]", &x0, &y0, w, h) == 4 && x0 == 0 && y0 == 0;
+        }
+    return false;
+}
+
+static uint32_t be32(const unsigned char *p)
+{
+    return ((uint32_t)p[0] << 24) | ((uint32_t)p[1] << 16) | ((uint32_t)p[2] << 8) | p[3];
+}
+
+/* The pHYs chunk's pixels per metre (x and y) and unit; false when the PNG has none before its image data */
+static bool png_phys(const unsigned char *png, size_t len, uint32_t *ppm_x, uint32_t *ppm_y, int *unit)
+{
+    for (size_t at = 8; at + 12 <= len;) {
+        uint32_t n = be32(png + at);
+        if (memcmp(png + at + 4, "IDAT", 4) == 0 || at + 12 + n > len)
+            return false;
+        if (memcmp(png + at + 4, "pHYs", 4) == 0 && n == 9) {
+            *ppm_x = be32(png + at + 8);
+            *ppm_y = be32(png + at + 12);
+            *unit = png[at + 16];
+            return true;
+        }
+        at += 12 + n;
+    }
+    return false;
+}
+
+/* The comment lines at the top of a CSV, and its header row */
+static int csv_comment_lines(const char *csv, const char **header)
+{
+    int n = 0;
+    const char *line = csv;
+    while (line[0] == '#') {
+        n++;
+        line = strchr(line, '\n') + 1;
+    }
+    *header = line;
+    return n;
+}
+
 static void test_save_formats(void **state)
 {
     (void)state;
     static grid g;
     paraboloid(&g, 41, 31);
+    g.s.csv_comment = "tribodyn test, a paraboloid\nsecond line of the comment";
     make_tmpdir();
     td_error err = {0};
     char path[512], csv[512];
     const char *names[] = {"fig.png", "fig_v.SVG", "fig_p.pdf"};
+    /* a single-column journal page, 84 mm wide, 63 mm high, at 300 dpi */
+    const double W = 84 / 25.4 * 72, H = 63 / 25.4 * 72, dpi = 300;
     for (int k = 0; k < 3; k++) {
         snprintf(path, sizeof path, "%s/%s", tmpdir_path, names[k]);
-        if (td_surface_save(&g.s, path, TD_FORMAT_AUTO, 400, 300, true, &err) != TD_OK)
+        if (td_surface_save(&g.s, path, TD_FORMAT_AUTO, W, H, dpi, true, &err) != TD_OK)
             fail_msg("td_surface_save %s: %s", names[k], err.msg);
         size_t len = 0;
         char *b = read_all(path, &len);
@@ -357,25 +408,52 @@ static void test_save_formats(void **state)
         if (k == 0) {
             cairo_surface_t *png = cairo_image_surface_create_from_png(path);
             assert_int_equal(cairo_surface_status(png), CAIRO_STATUS_SUCCESS);
-            assert_int_equal(cairo_image_surface_get_width(png), 400);
-            assert_int_equal(cairo_image_surface_get_height(png), 300);
+            /* 84 mm at 300 dpi: 84 / 25.4 * 300 = 992.1 -> 992 pixels; 63 mm: 744.1 -> 744 */
+            assert_int_equal(cairo_image_surface_get_width(png), 992);
+            assert_int_equal(cairo_image_surface_get_height(png), 744);
+            assert_int_equal(cairo_image_surface_get_width(png), (int)lround(W * dpi / 72));
             cairo_surface_destroy(png);
+            uint32_t ppx = 0, ppy = 0;
+            int unit = -1;
+            assert_true(png_phys((const unsigned char *)b, len, &ppx, &ppy, &unit));
+            /* 300 dpi = 300 / 0.0254 = 11811.02 pixels per metre */
+            assert_int_equal(ppx, 11811);
+            assert_int_equal(ppy, 11811);
+            assert_int_equal(unit, 1);
         } else if (k == 1) {
             assert_true(strncmp(b, "<?xml", 5) == 0 || strncmp(b, "<svg", 4) == 0);
             assert_non_null(strstr(b, "<image")); /* the rendered view, embedded */
+            const char *wattr = strstr(b, "width=\""), *hattr = strstr(b, "height=\"");
+            double sw = 0, sh = 0;
+            assert_true(wattr && hattr && sscanf(wattr, "width=\"%lfpt\"", &sw) == 1 &&
+                        sscanf(hattr, "height=\"%lfpt\"", &sh) == 1);
+            assert_true(fabs(sw - W) < 0.01 && fabs(sh - H) < 0.01);
         } else {
             assert_true(strncmp(b, "%PDF-", 5) == 0);
+            double mw = 0, mh = 0;
+            assert_true(pdf_media_box(b, len, &mw, &mh));
+            print_message("PDF MediaBox %g x %g pt (want %g x %g)\n", mw, mh, W, H);
+            /* Cairo writes the box to a few decimals */
+            assert_true(fabs(mw - W) < 0.01 && fabs(mh - H) < 0.01);
         }
         free(b);
-        /* the CSV beside it: a header and one row per grid point */
+        /* the CSV beside it: the comment block, the header and one row per grid point */
         snprintf(csv, sizeof csv, "%s/%.*s.csv", tmpdir_path, (int)(strrchr(names[k], '.') - names[k]), names[k]);
         b = read_all(csv, &len);
         assert_non_null(b);
+        const char *header = NULL;
+        int comments = csv_comment_lines(b, &header);
+        assert_true(strncmp(b, "# tribodyn test, a paraboloid\n# second line of the comment\n", 58) == 0);
+        assert_true(strncmp(header, "x_um,y_mm,z_um2\n", 16) == 0);
+        /* a description line for every column, with the label's unit */
+        assert_non_null(strstr(b, "\n# x_um: x (\xce\xbcm)\n"));
+        assert_non_null(strstr(b, "\n# y_mm: y (mm)\n"));
+        assert_non_null(strstr(b, "\n# z_um2: z (\xce\xbcm\xc2\xb2)\n") ? (void *)1 : strstr(b, "\n# z_um2: "));
         int lines = 0;
-        for (size_t i = 0; i < len; i++)
-            lines += b[i] == '\n';
+        for (const char *c = header; *c; c++)
+            lines += *c == '\n';
         assert_int_equal(lines, 41 * 31 + 1);
-        assert_true(strncmp(b, "x_um,y_mm,z_um2\n", 16) == 0);
+        assert_true(comments >= 2 + 3);
         /* first row: x[0], y[0], z = 4 + 2.25 */
         assert_non_null(strstr(b, "\n-2,-1.5,6.25\n"));
         free(b);
@@ -383,9 +461,9 @@ static void test_save_formats(void **state)
     /* six files, no temporaries left behind */
     assert_int_equal(count_entries(tmpdir_path), 6);
 
-    /* an explicit format for a name without extension; csv false writes no CSV */
+    /* an explicit format for a name without extension; csv false writes no CSV; 72 dpi: pixels = points */
     snprintf(path, sizeof path, "%s/plain", tmpdir_path);
-    assert_int_equal(td_surface_save(&g.s, path, TD_FORMAT_PNG, 200, 150, false, &err), TD_OK);
+    assert_int_equal(td_surface_save(&g.s, path, TD_FORMAT_PNG, 200, 150, 72, false, &err), TD_OK);
     cairo_surface_t *png = cairo_image_surface_create_from_png(path);
     assert_int_equal(cairo_surface_status(png), CAIRO_STATUS_SUCCESS);
     assert_int_equal(cairo_image_surface_get_width(png), 200);
@@ -397,7 +475,7 @@ static void test_save_formats(void **state)
 static void expect_error(const td_surface *s, const char *path, td_format fmt, td_status code, const char *words)
 {
     td_error err = {0};
-    td_status st = td_surface_save(s, path, fmt, 320, 240, true, &err);
+    td_status st = td_surface_save(s, path, fmt, 320, 240, 72, true, &err);
     print_message("%s -> %s\n", path, err.msg);
     assert_int_equal(st, code);
     assert_int_equal(err.code, code);
