@@ -211,6 +211,22 @@ td_status td_basin_run(const td_model *m, const td_basin_opts *o, td_basin *b, c
     return TD_OK;
 }
 
+/* The comment lines of text ("# " each; NULL or "": the default) */
+static void comment_block(FILE *f, const char *text)
+{
+    if (!text || !*text) {
+        fprintf(f, "# tribodyn %s, basins of attraction\n", TD_VERSION);
+        return;
+    }
+    for (const char *line = text; *line;) {
+        size_t n = strcspn(line, "\n");
+        fprintf(f, "# %.*s\n", (int)n, line);
+        line += n;
+        if (*line == '\n')
+            line++;
+    }
+}
+
 td_status td_basin_write_csv(const char *path, const td_basin *b, const char *title, td_error *err)
 {
     td_atomic_file af;
@@ -218,15 +234,21 @@ td_status td_basin_write_csv(const char *path, const td_basin *b, const char *ti
     if (st != TD_OK)
         return st;
     FILE *f = af.f;
-    fprintf(f, "# tribodyn %s basin of attraction%s%s\n", TD_VERSION, title ? ": " : "", title ? title : "");
-    fprintf(f, "# grid=%d x %d\n# attractors=%d\n", b->nx, b->nv, b->attractors);
+    /* the style of every figure's CSV: what it is, then a line per column, then the header row */
+    comment_block(f, title);
+    fprintf(f, "# a grid of %d x %d initial states, each integrated to its attractor; %d attractors:\n", b->nx, b->nv,
+            b->attractors);
     for (int a = 0; a < b->attractors; a++) {
         const td_attractor *t = &b->attractor[a];
-        fprintf(f, "# attractor %d: period %d, %d cells, Poincare x in [%.8g, %.8g], point (%.8g, %.8g)\n", a,
+        fprintf(f, "#   attractor %d: period %d, %d cells, Poincare x in [%.8g, %.8g], point (%.8g, %.8g)\n", a,
                 t->period, t->cells, t->x_min, t->x_max, t->px[0], t->pv[0]);
     }
-    fprintf(f, "# columns: initial state at t = 0 (x0 = DTE / b, v0), attractor id (period 0: aperiodic)\n");
-    fprintf(f, "x0,v0,attractor,period\n");
+    fputs("# x0: initial displacement at t = 0, x = DTE / b (b: half the backlash), dimensionless\n"
+          "# v0: initial velocity dx/dt at t = 0, dimensionless (t = omega_n t_bar)\n"
+          "# attractor: id of the attractor the state settles on (the list above)\n"
+          "# period: that attractor's period in mesh periods (0: aperiodic)\n"
+          "x0,v0,attractor,period\n",
+          f);
     for (int j = 0; j < b->nv; j++)
         for (int i = 0; i < b->nx; i++) {
             int id = b->id[j * b->nx + i];

@@ -201,7 +201,7 @@ static td_status build_and_save(builder *b, td_status (*build)(builder *), const
             const char *dot = strrchr(path, '.');
             snprintf(csv, sizeof csv, "%.*s.csv", dot ? (int)(dot - path) : (int)strlen(path), path);
             st = b->map ? map_write_csv(b, csv, err)
-                        : td_basin_write_csv(csv, &b->s->basin, "basins of attraction (tribodyn figures)", err);
+                        : td_basin_write_csv(csv, &b->s->basin, b->csv_comment, err);
         }
     }
     scratch_free(&b->sc);

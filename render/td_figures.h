@@ -85,9 +85,10 @@ td_status td_figures_write_map(const td_map_result *m, const char *tag, const ch
                                char *path, size_t path_size, td_error *err);
 
 /* The pressure (GPa) or the film (um) of a film table as a surface over
- * (x / b_H, s mm), the contact zone |x/b_H| <= 1.5, about 240 columns; the
- * two sides of D and B a hair apart so that the jumps show as cliffs. The
- * arrays live in f and go with td_film_surface_free. */
+ * (x um, s mm): each position over its own window |x| <= 1.5 b_H (a grid
+ * curved in x, td_surface.xg), 361 columns; the two sides of D and B a
+ * hair apart so that the jumps show as cliffs. The arrays live in f and go
+ * with td_film_surface_free. */
 typedef struct {
     td_surface s;
     double *mem;

@@ -6,17 +6,19 @@
  * (and drifts with the radius between): drawn over x / b_H, the film's
  * outer parabola and the pressure's flanks jump at D and B although
  * nothing happens in the film there, only in the scale. So each position
- * is resampled (linear in x / b_H) onto one x grid spanning +-1.5 b_H of
- * the widest contact, and left empty (NaN) beyond its own +-1.5 b_H: the
- * outline of the surface is then the contact width itself, and what is
- * left of a jump at D and B is the load's. Annotating the jumps over x /
- * b_H instead would keep the misleading shape and need the reader to undo
- * it. */
+ * keeps its own x = (x / b_H) b_H: the grid is the same in x / b_H for
+ * every position (the columns), its x in um differs from row to row
+ * (td_surface.xg), and the outline of the surface is the window of +-1.5
+ * b_H itself, widest where the contact is. What is left of a jump at D and
+ * B is the load's. Resampling onto one x in um would leave a stair-stepped
+ * edge wherever a row's window ends between two columns; annotating the
+ * jumps over x / b_H would keep the misleading shape and ask the reader to
+ * undo it. */
 #include "td_figures_internal.h"
 
-/* odd, so that the contact centre is a column; about 2 columns per node of
- * the narrowest contact's share of the EHL grid */
-enum { COLUMNS = 301 };
+/* odd, so that the contact centre is a column; about one column per
+ * node of the paper's 961-node grid over the window */
+enum { COLUMNS = 361 };
 
 /* t's profile of position j (P or H, dimensionless) at X, linearly; *k is
  * a search start that only moves forward while X rises */
@@ -37,19 +39,18 @@ td_status td_film_surface_make(const td_film_table *t, bool pressure, td_film_su
     if (t->positions < 2 || t->nodes < 2 || !(t->X[0] <= -1.5 && t->X[t->nodes - 1] >= 1.5))
         return td_fail(err, TD_ERR_INVALID, "the film table has no contact zone to draw (the EHL grid must span "
                        "x / b_H = -1.5 to 1.5)");
-    double b_max = 0;
     for (int j = 0; j < t->positions; j++)
-        if (isfinite(t->half_width_m[j]))
-            b_max = fmax(b_max, t->half_width_m[j]);
-    if (!(b_max > 0))
-        return td_fail(err, TD_ERR_INVALID, "the film table has no contact half-width to draw over");
+        if (!(t->half_width_m[j] > 0 && isfinite(t->half_width_m[j])))
+            return td_fail(err, TD_ERR_INVALID, "the film table's contact half-width at position %d is %g m; it "
+                           "must be positive", j, t->half_width_m[j]);
     int nx = COLUMNS, ny = t->positions;
-    f->mem = malloc(((size_t)nx + (size_t)ny + (size_t)nx * (size_t)ny) * sizeof *f->mem);
+    size_t n = (size_t)nx * (size_t)ny;
+    f->mem = malloc(((size_t)nx + (size_t)ny + 2 * n) * sizeof *f->mem);
     if (!f->mem)
         return td_fail(err, TD_ERR_NOMEM, "out of memory for the surface");
-    double *x = f->mem, *y = x + nx, *z = y + ny, x_max = 1.5 * b_max * 1e6;
+    double *X = f->mem, *y = X + nx, *z = y + ny, *xg = z + n;
     for (int i = 0; i < nx; i++)
-        x[i] = i == (nx - 1) / 2 ? 0.0 : x_max * (2.0 * i / (nx - 1) - 1.0);
+        X[i] = i == (nx - 1) / 2 ? 0.0 : 1.5 * (2.0 * i / (nx - 1) - 1.0);
     for (int j = 0; j < ny; j++) {
         /* the two sides of D and B a hair apart, so that the jumps show as cliffs */
         y[j] = t->s_m[j] * 1e3;
@@ -58,19 +59,17 @@ td_status td_film_surface_make(const td_film_table *t, bool pressure, td_film_su
         double b = t->half_width_m[j], hscale = b * b / t->radius_m[j];
         int k = 0;
         for (int i = 0; i < nx; i++) {
-            double X = x[i] * 1e-6 / b, *out = &z[(size_t)j * nx + i];
-            if (!(b > 0) || !(fabs(X) <= 1.5 + 1e-12)) {
-                *out = NAN;
-                continue;
-            }
-            *out = pressure ? profile_at(t, t->P, j, X, &k) * t->p_hertz_pa[j] * 1e-9
-                            : profile_at(t, t->H, j, X, &k) * hscale * 1e6;
+            size_t at = (size_t)j * nx + i;
+            xg[at] = X[i] * b * 1e6;
+            z[at] = pressure ? profile_at(t, t->P, j, X[i], &k) * t->p_hertz_pa[j] * 1e-9
+                             : profile_at(t, t->H, j, X[i], &k) * hscale * 1e6;
         }
     }
     f->s = (td_surface){
         .nx = nx,
         .ny = ny,
-        .x = x,
+        .x = X,
+        .xg = xg,
         .y = y,
         .z = z,
         .title = pressure ? "Pressure along the mesh cycle" : "Film thickness along the mesh cycle",

@@ -379,7 +379,7 @@ static td_status write_csv(const td_surface *s, const char *path, td_error *err)
             double z = s->z[(size_t)j * s->nx + i];
             if (!isfinite(z))
                 continue;
-            csv_number(af.f, s->x[i]);
+            csv_number(af.f, surface_x(s, i, j));
             fputc(',', af.f);
             csv_number(af.f, s->y[j]);
             fputc(',', af.f);

@@ -1,4 +1,4 @@
-/* 3-D surfaces z(x, y) on a rectangular grid: rendered offscreen with
+/* 3-D surfaces z(x, y) on a rectangular grid (or one whose x differs from row to row): rendered offscreen with
  * OpenGL (td_glctx), shaded and lit, coloured by a perceptual colour map,
  * anti-aliased by supersampling; axes, tick labels, axis labels, title and
  * a colour bar composited with Cairo onto the image. Needs no display. */
@@ -13,7 +13,9 @@
 
 typedef struct {
     int nx, ny;              /* grid size, both >= 2 */
-    const double *x;         /* nx values, ascending */
+    const double *x;         /* nx values, ascending (unused when xg is given) */
+    const double *xg;        /* NULL, or x of every point, xg[j * nx + i], each row j strictly
+                              * ascending: a grid that is rectangular in (i, y) but not in x */
     const double *y;         /* ny values, ascending */
     const double *z;         /* z[j * nx + i] at (x[i], y[j]); NaN cells are not drawn */
     const char *title;       /* markup, as td_plot */

@@ -67,6 +67,12 @@ typedef struct {
     double res;           /* its pixels per user unit */
 } raster;
 
+/* x of grid point (i, j) */
+static inline double surface_x(const td_surface *s, int i, int j)
+{
+    return s->xg ? s->xg[(size_t)j * (size_t)s->nx + (size_t)i] : s->x[i];
+}
+
 /* td_surface_scene.c */
 void surface_colour(double t, double rgb[3]);
 void surface_to_box(const scene *sc, double x, double y, double z, double b[3]);

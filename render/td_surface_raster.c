@@ -64,43 +64,58 @@ static td_status build_mesh(const scene *sc, float **pos, float **nrm, float **c
     *seg = malloc(maxseg * sizeof **seg);
     if (!*pos || !*nrm || !*col || !*wire || !*tri || !*seg)
         return td_fail(err, TD_ERR_NOMEM, "surface: out of memory for a %d x %d mesh", nx, ny);
-    double *bx = malloc((size_t)nx * sizeof *bx), *by = malloc((size_t)ny * sizeof *by);
+    /* box x of every point (the grid may be curved in x), box y of every row */
+    double *bx = malloc(n * sizeof *bx), *by = malloc((size_t)ny * sizeof *by);
     if (!bx || !by) {
         free(bx);
         free(by);
         return td_fail(err, TD_ERR_NOMEM, "surface: out of memory for a %d x %d mesh", nx, ny);
     }
     double b[3];
-    for (int i = 0; i < nx; i++) {
-        surface_to_box(sc, s->x[i], sc->lo[1], sc->lo[2], b);
-        bx[i] = b[0];
-    }
+    for (int j = 0; j < ny; j++)
+        for (int i = 0; i < nx; i++) {
+            surface_to_box(sc, surface_x(s, i, j), sc->lo[1], sc->lo[2], b);
+            bx[(size_t)j * nx + i] = b[0];
+        }
     for (int j = 0; j < ny; j++) {
         surface_to_box(sc, sc->lo[0], s->y[j], sc->lo[2], b);
         by[j] = b[1];
     }
+#define BX(i, j) bx[(size_t)(j) * nx + (i)]
 #define BZ(i, j) (sc->half[2] * (2.0 * (s->z[(size_t)(j) * nx + (i)] - sc->lo[2]) / (sc->hi[2] - sc->lo[2]) - 1.0))
 #define OK(i, j) isfinite(s->z[(size_t)(j) * nx + (i)])
     for (int j = 0; j < ny; j++) {
         for (int i = 0; i < nx; i++) {
             size_t k = (size_t)j * nx + i;
             double z = s->z[k];
-            (*pos)[3 * k] = (float)bx[i];
+            (*pos)[3 * k] = (float)BX(i, j);
             (*pos)[3 * k + 1] = (float)by[j];
             (*pos)[3 * k + 2] = isfinite(z) ? (float)BZ(i, j) : 0.0f;
-            double gx = 0, gy = 0;
+            /* the normal is the cross product of the tangents along i and
+             * along j (central differences, one-sided next to NaN); along j
+             * x may change too, on a grid curved in x */
+            double ti[3] = {1, 0, 0}, tj[3] = {0, 1, 0};
             if (isfinite(z)) {
                 int il = i > 0 && OK(i - 1, j) ? i - 1 : i, ir = i < nx - 1 && OK(i + 1, j) ? i + 1 : i;
-                if (ir != il)
-                    gx = (BZ(ir, j) - BZ(il, j)) / (bx[ir] - bx[il]);
+                if (ir != il) {
+                    ti[0] = BX(ir, j) - BX(il, j);
+                    ti[2] = BZ(ir, j) - BZ(il, j);
+                }
                 int jl = j > 0 && OK(i, j - 1) ? j - 1 : j, jr = j < ny - 1 && OK(i, j + 1) ? j + 1 : j;
-                if (jr != jl)
-                    gy = (BZ(i, jr) - BZ(i, jl)) / (by[jr] - by[jl]);
+                if (jr != jl) {
+                    tj[0] = BX(i, jr) - BX(i, jl);
+                    tj[1] = by[jr] - by[jl];
+                    tj[2] = BZ(i, jr) - BZ(i, jl);
+                }
             }
-            double len = sqrt(gx * gx + gy * gy + 1);
-            (*nrm)[3 * k] = (float)(-gx / len);
-            (*nrm)[3 * k + 1] = (float)(-gy / len);
-            (*nrm)[3 * k + 2] = (float)(1 / len);
+            double nv[3] = {ti[1] * tj[2] - ti[2] * tj[1], ti[2] * tj[0] - ti[0] * tj[2], ti[0] * tj[1] - ti[1] * tj[0]};
+            double len = sqrt(nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2]);
+            if (!(len > 0)) {
+                nv[0] = nv[1] = 0;
+                nv[2] = len = 1;
+            }
+            for (int c = 0; c < 3; c++)
+                (*nrm)[3 * k + c] = (float)(nv[c] / len);
             double rgb[3];
             surface_colour(colour_value(sc, z), rgb);
             for (int c = 0; c < 3; c++) {
@@ -148,6 +163,7 @@ static td_status build_mesh(const scene *sc, float **pos, float **nrm, float **c
             }
     }
     *nseg = m;
+#undef BX
 #undef BZ
 #undef OK
     free(bx);

@@ -144,7 +144,19 @@ td_status surface_scene_init(scene *sc, const td_surface *s, double width, doubl
     if ((double)s->nx * s->ny > 1e8)
         return td_fail(err, TD_ERR_INVALID, "surface: grid of %d x %d points is too large (at most 1e8 points)", s->nx,
                        s->ny);
-    td_status st = check_grid(s->x, s->nx, 'x', err);
+    td_status st = TD_OK;
+    if (s->xg) {
+        for (int j = 0; j < s->ny && st == TD_OK; j++)
+            for (int i = 0; i < s->nx && st == TD_OK; i++) {
+                double v = s->xg[(size_t)j * s->nx + i];
+                if (!isfinite(v) || (i > 0 && !(v > s->xg[(size_t)j * s->nx + i - 1])))
+                    st = td_fail(err, TD_ERR_INVALID, "surface: x of row %d must be finite and strictly ascending, "
+                                 "but x[%d] = %g (its left neighbour %g)", j, i, v,
+                                 i > 0 ? s->xg[(size_t)j * s->nx + i - 1] : NAN);
+            }
+    } else {
+        st = check_grid(s->x, s->nx, 'x', err);
+    }
     if (st == TD_OK)
         st = check_grid(s->y, s->ny, 'y', err);
     if (st != TD_OK)
@@ -186,8 +198,12 @@ td_status surface_scene_init(scene *sc, const td_surface *s, double width, doubl
     sc->s = s;
     sc->W = width;
     sc->H = height;
-    sc->lo[0] = s->x[0];
-    sc->hi[0] = s->x[s->nx - 1];
+    sc->lo[0] = INFINITY;
+    sc->hi[0] = -INFINITY;
+    for (int j = 0; j < (s->xg ? s->ny : 1); j++) {
+        sc->lo[0] = fmin(sc->lo[0], surface_x(s, 0, j));
+        sc->hi[0] = fmax(sc->hi[0], surface_x(s, s->nx - 1, j));
+    }
     sc->lo[1] = s->y[0];
     sc->hi[1] = s->y[s->ny - 1];
     if (!isfinite(sc->hi[0] - sc->lo[0]) || !isfinite(sc->hi[1] - sc->lo[1]) || !isfinite(zmax - zmin))

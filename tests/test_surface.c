@@ -22,6 +22,7 @@
 
 #include "td_gl.h"
 #include "td_glctx.h"
+#include "td_figures.h"
 #include "td_surface.h"
 
 /* ---- helpers ---- */
@@ -517,6 +518,16 @@ static void test_bad_input(void **state)
     g.y[3] = NAN;
     expect_error(&g.s, path, TD_FORMAT_AUTO, TD_ERR_INVALID, "y[3]");
 
+    /* a grid curved in x: each row must ascend */
+    static double xg[41 * 31];
+    paraboloid(&g, 41, 31);
+    for (int j = 0; j < 31; j++)
+        for (int i = 0; i < 41; i++)
+            xg[j * 41 + i] = (1 + 0.01 * j) * g.x[i];
+    xg[7 * 41 + 5] = xg[7 * 41 + 4];
+    g.s.xg = xg;
+    expect_error(&g.s, path, TD_FORMAT_AUTO, TD_ERR_INVALID, "x of row 7");
+
     paraboloid(&g, 41, 31);
     for (int k = 0; k < 41 * 31; k++)
         g.z[k] = -g.z[k];
@@ -619,12 +630,187 @@ static void test_awkward_but_valid(void **state)
     cairo_surface_destroy(render_ok(&g.s, W, H));
 }
 
+/* ---- the film surfaces over physical x ---- */
+
+static void near_at(double got, double want, double tol, int line)
+{
+    if (!(fabs(got - want) <= tol))
+        fail_msg("line %d: %.17g, want %.17g (within %g)", line, got, want, tol);
+}
+#define assert_double_equal(got, want, tol) near_at((got), (want), (tol), __LINE__)
+
+/* A film table made by hand: four positions, the middle two on the two sides
+ * of a jump of the load (as at D), Hertz pressure P = sqrt(1 - X^2) inside
+ * the contact, a flat film H = 2, on a uniform grid X = -4.5 .. 1.5 */
+enum { FT_POS = 4, FT_NODES = 61 };
+
+typedef struct {
+    td_film_table t;
+    double s[FT_POS], b[FT_POS], ph[FT_POS], r[FT_POS];
+    double X[FT_NODES], P[FT_POS * FT_NODES], H[FT_POS * FT_NODES];
+} hand_table;
+
+static void hand_table_make(hand_table *h)
+{
+    memset(h, 0, sizeof *h);
+    const double s[FT_POS] = {20e-3, 22e-3, 22e-3, 24e-3}, b[FT_POS] = {100e-6, 110e-6, 150e-6, 140e-6};
+    const double ph[FT_POS] = {0.5e9, 0.55e9, 0.8e9, 0.7e9};
+    for (int j = 0; j < FT_POS; j++) {
+        h->s[j] = s[j];
+        h->b[j] = b[j];
+        h->ph[j] = ph[j];
+        h->r[j] = 0.01;
+    }
+    for (int k = 0; k < FT_NODES; k++)
+        h->X[k] = -4.5 + 0.1 * k;
+    for (int j = 0; j < FT_POS; j++)
+        for (int k = 0; k < FT_NODES; k++) {
+            double X = h->X[k];
+            h->P[j * FT_NODES + k] = fabs(X) < 1 ? sqrt(1 - X * X) : 0;
+            h->H[j * FT_NODES + k] = 2;
+        }
+    h->t = (td_film_table){.positions = FT_POS, .nodes = FT_NODES, .s_m = h->s, .X = h->X, .P = h->P, .H = h->H,
+                           .half_width_m = h->b, .p_hertz_pa = h->ph, .radius_m = h->r};
+}
+
+static void test_film_surface_physical_x(void **state)
+{
+    (void)state;
+    static hand_table h;
+    hand_table_make(&h);
+    td_film_surface fs;
+    td_error err = {0};
+    if (td_film_surface_make(&h.t, true, &fs, &err) != TD_OK)
+        fail_msg("td_film_surface_make: %s", err.msg);
+    const td_surface *s = &fs.s;
+    int nx = s->nx;
+    assert_non_null(s->xg);
+    assert_int_equal(s->ny, FT_POS);
+    assert_true(nx % 2 == 1);
+    /* each row spans its own +-1.5 b_H, in um; the widest (b = 150 um) +-225 um */
+    double lo = INFINITY, hi = -INFINITY;
+    for (int j = 0; j < FT_POS; j++) {
+        const double *row = s->xg + (size_t)j * nx;
+        assert_double_equal(row[0], -1.5 * h.b[j] * 1e6, 1e-9);
+        assert_double_equal(row[nx - 1], 1.5 * h.b[j] * 1e6, 1e-9);
+        lo = fmin(lo, row[0]);
+        hi = fmax(hi, row[nx - 1]);
+        for (int i = 1; i < nx; i++)
+            assert_true(row[i] > row[i - 1]);
+        /* the centre column is x = 0, where P = 1: the Hertz pressure of that position, GPa */
+        assert_double_equal(row[(nx - 1) / 2], 0, 0);
+        assert_double_equal(s->z[(size_t)j * nx + (nx - 1) / 2], h.ph[j] * 1e-9, 1e-12);
+        /* x = b_H / 2 (X = 0.5, on a node): p = p_H sqrt(0.75); the column 2/3 of the way */
+        int i = 2 * (nx - 1) / 3;
+        assert_double_equal(row[i], 0.5 * h.b[j] * 1e6, 1e-9);
+        assert_double_equal(s->z[(size_t)j * nx + i], h.ph[j] * 1e-9 * sqrt(0.75), 1e-9);
+        /* outside the contact (X = -1.2, between nodes) the pressure is 0 */
+        assert_double_equal(s->z[(size_t)j * nx + (int)lround(0.1 * (nx - 1))], 0, 1e-12);
+    }
+    assert_double_equal(lo, -225, 1e-9);
+    assert_double_equal(hi, 225, 1e-9);
+    /* the two sides of the jump are two rows, a hair apart, in mm */
+    assert_double_equal(s->y[0], 20, 1e-12);
+    assert_true(s->y[2] > s->y[1] && s->y[2] - s->y[1] < 1e-5);
+
+    /* the CSV: x per point, the same range; one row per point */
+    make_tmpdir();
+    char path[512], csv[512];
+    snprintf(path, sizeof path, "%s/p.png", tmpdir_path);
+    snprintf(csv, sizeof csv, "%s/p.csv", tmpdir_path);
+    if (td_surface_save(s, path, TD_FORMAT_AUTO, 84 / 25.4 * 72, 63 / 25.4 * 72, 100, true, &err) != TD_OK)
+        fail_msg("td_surface_save: %s", err.msg);
+    char *b = read_all(csv, NULL);
+    assert_non_null(b);
+    const char *header = NULL;
+    csv_comment_lines(b, &header);
+    assert_true(strncmp(header, "x_um,s_mm,p_gpa\n", 16) == 0);
+    for (const char *col = "x_um\0s_mm\0p_gpa\0"; *col; col += strlen(col) + 1) {
+        char want[32];
+        snprintf(want, sizeof want, "\n# %s: ", col);
+        assert_non_null(strstr(b, want));
+    }
+    double xmin = INFINITY, xmax = -INFINITY;
+    int rows = 0;
+    for (const char *line = strchr(header, '\n') + 1; *line; line = strchr(line, '\n') + 1) {
+        double x, y, z;
+        assert_int_equal(sscanf(line, "%lf,%lf,%lf", &x, &y, &z), 3);
+        xmin = fmin(xmin, x);
+        xmax = fmax(xmax, x);
+        rows++;
+    }
+    assert_int_equal(rows, nx * FT_POS);
+    assert_double_equal(xmin, -225, 1e-6);
+    assert_double_equal(xmax, 225, 1e-6);
+    free(b);
+    remove_tmpdir();
+    td_film_surface_free(&fs);
+
+    /* the film: H b^2 / R in um, 2 (150e-6)^2 / 0.01 = 4.5 um at the widest position */
+    if (td_film_surface_make(&h.t, false, &fs, &err) != TD_OK)
+        fail_msg("td_film_surface_make: %s", err.msg);
+    assert_double_equal(fs.s.z[(size_t)2 * fs.s.nx + 7], 4.5, 1e-9);
+    assert_string_equal(fs.s.column[2], "h_um");
+    td_film_surface_free(&fs);
+
+    /* a table whose grid does not reach the edge of the window is refused, saying why */
+    h.t.nodes = 50; /* X up to 0.4 */
+    assert_int_equal(td_film_surface_make(&h.t, true, &fs, &err), TD_ERR_INVALID);
+    assert_non_null(strstr(err.msg, "-1.5 to 1.5"));
+}
+
+/* ---- the basins' CSV, in the same style ---- */
+
+static void test_basin_csv_style(void **state)
+{
+    (void)state;
+    double x0[2] = {-1, 2}, v0[3] = {-0.5, 0, 0.5};
+    int id[6] = {0, 1, 1, 0, 1, 1};
+    td_attractor at[2] = {{.period = 1, .cells = 2}, {.period = 0, .cells = 4}};
+    td_basin b = {.nx = 2, .nv = 3, .x0 = x0, .v0 = v0, .id = id, .attractors = 2, .attractor = at};
+    make_tmpdir();
+    char path[512];
+    snprintf(path, sizeof path, "%s/basin.csv", tmpdir_path);
+    td_error err = {0};
+    assert_int_equal(td_basin_write_csv(path, &b, "tribodyn test, figure basin\npreset: none", &err), TD_OK);
+    char *csv = read_all(path, NULL);
+    assert_non_null(csv);
+    print_message("%s", csv);
+    /* the caller's lines open it, each as a comment */
+    assert_true(strncmp(csv, "# tribodyn test, figure basin\n# preset: none\n", 45) == 0);
+    const char *header = NULL;
+    csv_comment_lines(csv, &header);
+    assert_true(strncmp(header, "x0,v0,attractor,period\n", 23) == 0);
+    /* a description line for every column of the header, before it */
+    for (const char *col = "x0\0v0\0attractor\0period\0"; *col; col += strlen(col) + 1) {
+        char want[32];
+        snprintf(want, sizeof want, "\n# %s: ", col);
+        const char *at_line = strstr(csv, want);
+        assert_non_null(at_line);
+        assert_true(at_line < header);
+    }
+    /* one row per cell, row by row; the period is that of the cell's attractor */
+    const char *line = strchr(header, '\n') + 1;
+    for (int j = 0; j < 3; j++)
+        for (int i = 0; i < 2; i++) {
+            double x, v;
+            int a, p;
+            assert_int_equal(sscanf(line, "%lf,%lf,%d,%d", &x, &v, &a, &p), 4);
+            assert_true(x == x0[i] && v == v0[j] && a == id[j * 2 + i] && p == at[a].period);
+            line = strchr(line, '\n') + 1;
+        }
+    assert_int_equal(*line, '\0');
+    free(csv);
+    remove_tmpdir();
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_glctx_colours_and_flip), cmocka_unit_test(test_glctx_bad_size),
         cmocka_unit_test(test_paraboloid_image),       cmocka_unit_test(test_save_formats),
         cmocka_unit_test(test_bad_input),              cmocka_unit_test(test_awkward_but_valid),
+        cmocka_unit_test(test_film_surface_physical_x), cmocka_unit_test(test_basin_csv_style),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
