@@ -358,10 +358,62 @@ static void csv_header(FILE *f, const td_surface *s)
     fprintf(f, "%s,%s,%s\n", names[0], names[1], names[2]);
 }
 
-/* Ten significant digits, as the 2-D figures' CSV: more than the data carry */
+/* v with ten significant digits, as the 2-D figures' CSV ("%.10g", give or
+ * take the rounding of the last digit), without printf's exact decimal
+ * conversion: a surface's CSV holds some 200 000 numbers, and printf took
+ * most of a surface figure's time. Plain decimals only for exponents -4 to
+ * 9, which the film surfaces' um, mm and GPa keep to; printf for the rest. */
 static void csv_number(FILE *f, double v)
 {
-    fprintf(f, "%.10g", v);
+    static const double pow10[14] = {1e0, 1e1, 1e2,  1e3,  1e4,  1e5,  1e6,
+                                     1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13};
+    double a = fabs(v);
+    if (a == 0) {
+        fputc('0', f);
+        return;
+    }
+    int e = (int)floor(log10(a));
+    long long m = -1;
+    for (int pass = 0; pass < 2 && e >= -4 && e <= 9; pass++) {
+        m = llround(a * pow10[9 - e]);
+        if (m >= 10000000000LL) /* log10 a hair low, or rounded up to the next power */
+            e++;
+        else if (m < 1000000000LL) /* a hair high */
+            e--;
+        else
+            break;
+        m = -1;
+    }
+    if (m < 0 || e < -4 || e > 9) {
+        fprintf(f, "%.10g", v);
+        return;
+    }
+    char digits[11], out[32], *p = out;
+    for (int k = 9; k >= 0; k--, m /= 10)
+        digits[k] = (char)('0' + m % 10);
+    int last = 9; /* the last digit kept: no trailing zeros after the point */
+    while (last > (e > 0 ? e : 0) && digits[last] == '0')
+        last--;
+    if (v < 0)
+        *p++ = '-';
+    if (e >= 0) {
+        for (int k = 0; k <= e; k++)
+            *p++ = digits[k];
+        if (last > e) {
+            *p++ = '.';
+            for (int k = e + 1; k <= last; k++)
+                *p++ = digits[k];
+        }
+    } else {
+        *p++ = '0';
+        *p++ = '.';
+        for (int k = 0; k < -e - 1; k++)
+            *p++ = '0';
+        for (int k = 0; k <= last; k++)
+            *p++ = digits[k];
+    }
+    *p = '\0';
+    fputs(out, f);
 }
 
 static td_status write_csv(const td_surface *s, const char *path, td_error *err)
