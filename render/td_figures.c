@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "td_figures_internal.h"
+#include "td_glctx.h"
 #include "td_surface.h"
 
 /* ---- the table of figures ---- */
@@ -354,24 +355,55 @@ typedef struct {
     const atomic_int *cancel; /* set by another thread (Esc) or a signal handler */
     td_figure_done *done;
     atomic_int next, failed;
+    bool lane; /* the 3-D views on the calling thread, one after the other */
 } set_work;
+
+static void set_one(set_work *w, int i)
+{
+    td_figure_done *d = &w->done[i];
+    double t0 = td_now_ms();
+    d->status = td_figures_write(w->s, i, w->dir, w->opt, d->path, sizeof d->path, &d->err);
+    d->ms = td_now_ms() - t0;
+    d->written = d->status == TD_OK;
+    if (d->status != TD_OK)
+        atomic_store(&w->failed, 1);
+}
+
+static bool wanted(const set_work *w, int i)
+{
+    return w->want ? w->want[i] : !defs[i].e.single;
+}
+
+static bool stopped(const set_work *w)
+{
+    return atomic_load(&w->failed) || (w->cancel && atomic_load(w->cancel));
+}
+
+/* The 3-D views go one after the other on one thread, so that the second
+ * has the first's GL context (td_glctx_acquire: llvmpipe's threads and
+ * compiled shaders); the other thread draws 2-D figures meanwhile. */
+static bool is_3d(int i)
+{
+    return defs[i].build == fig_pressure_surface || defs[i].build == fig_film_surface;
+}
+
+static void run_set(set_work *w, bool gl_lane)
+{
+    for (int i = 0; gl_lane && w->lane && i < NFIG && !stopped(w); i++)
+        if (is_3d(i) && wanted(w, i))
+            set_one(w, i);
+    for (int i; (i = atomic_fetch_add(&w->next, 1)) < NFIG;) {
+        if ((w->lane && is_3d(i)) || !wanted(w, i))
+            continue;
+        if (stopped(w))
+            break;
+        set_one(w, i);
+    }
+}
 
 static void *set_thread(void *arg)
 {
-    set_work *w = arg;
-    for (int i; (i = atomic_fetch_add(&w->next, 1)) < NFIG;) {
-        if (w->want ? !w->want[i] : defs[i].e.single)
-            continue;
-        if (atomic_load(&w->failed) || (w->cancel && atomic_load(w->cancel)))
-            break;
-        td_figure_done *d = &w->done[i];
-        double t0 = td_now_ms();
-        d->status = td_figures_write(w->s, i, w->dir, w->opt, d->path, sizeof d->path, &d->err);
-        d->ms = td_now_ms() - t0;
-        d->written = d->status == TD_OK;
-        if (d->status != TD_OK)
-            atomic_store(&w->failed, 1);
-    }
+    run_set(arg, false);
     return NULL;
 }
 
@@ -385,10 +417,14 @@ td_status td_figures_write_set(const td_study *s, const bool *want, const char *
     if (threads <= 0)
         threads = sysconf(_SC_NPROCESSORS_ONLN) > 1 ? 2 : 1;
     pthread_t helper;
+    /* the 3-D views on a lane of their own when there are 2-D figures for the other thread */
+    for (int i = 0; i < NFIG && !w.lane; i++)
+        w.lane = wanted(&w, i) && !is_3d(i);
     bool threaded = threads > 1 && pthread_create(&helper, NULL, set_thread, &w) == 0;
-    set_thread(&w);
+    run_set(&w, true);
     if (threaded)
         pthread_join(helper, NULL);
+    td_glctx_drain();
     for (int i = 0; i < NFIG; i++)
         if ((want ? want[i] : !defs[i].e.single) && done[i].status != TD_OK) {
             if (err)

@@ -41,6 +41,7 @@
     X(void, MatrixMode, (GLenum mode))                                                     \
     X(void, NormalPointer, (GLenum type, GLsizei stride, const GLvoid *ptr))               \
     X(void, PolygonOffset, (GLfloat factor, GLfloat units))                                \
+    X(void, Scissor, (GLint x, GLint y, GLsizei width, GLsizei height))                    \
     X(void, ShadeModel, (GLenum mode))                                                     \
     X(void, Vertex2f, (GLfloat x, GLfloat y))                                              \
     X(void, VertexPointer, (GLint size, GLenum type, GLsizei stride, const GLvoid *ptr))   \
@@ -83,6 +84,7 @@ extern td_gl_api td_gl;
 #define glMatrixMode td_gl.MatrixMode
 #define glNormalPointer td_gl.NormalPointer
 #define glPolygonOffset td_gl.PolygonOffset
+#define glScissor td_gl.Scissor
 #define glShadeModel td_gl.ShadeModel
 #define glVertex2f td_gl.Vertex2f
 #define glVertexPointer td_gl.VertexPointer

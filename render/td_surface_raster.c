@@ -280,7 +280,7 @@ td_status surface_raster_render(const scene *sc, double res, raster *out, td_err
     td_glctx *gl = NULL;
     td_status st = build_mesh(sc, &pos, &nrm, &col, &wire, &tri, &ntri, &seg, &nseg, err);
     if (st == TD_OK) {
-        gl = td_glctx_create(gw, gh, err);
+        gl = td_glctx_acquire(gw, gh, err);
         if (!gl) {
             st = err ? err->code : TD_ERR_IO;
             if (st == TD_OK)
@@ -297,7 +297,7 @@ td_status surface_raster_render(const scene *sc, double res, raster *out, td_err
     }
     if (st == TD_OK)
         st = td_glctx_read(gl, px, err);
-    td_glctx_free(gl);
+    td_glctx_release(gl);
     free(pos);
     free(nrm);
     free(col);

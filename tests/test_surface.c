@@ -259,6 +259,75 @@ static void test_glctx_bad_size(void **state)
     td_glctx_free(NULL);
 }
 
+/* Kept contexts: a released one comes back, at a smaller size inside its
+ * larger buffer (the read-back is just the render's rectangle, top row
+ * first), and grown for a larger one */
+static void check_halves(td_glctx *c, int w, int h)
+{
+    td_error err = {0};
+    unsigned char *rgba = malloc((size_t)w * h * 4);
+    assert_non_null(rgba);
+    glMatrixMode(GL_PROJECTION);
+    glLoadIdentity();
+    glMatrixMode(GL_MODELVIEW);
+    glLoadIdentity();
+    glDisable(GL_LIGHTING);
+    glDisable(GL_DEPTH_TEST);
+    glClearColor(0, 0, 1, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    /* red over the top half of the viewport */
+    glColor3f(1, 0, 0);
+    glBegin(GL_TRIANGLES);
+    glVertex2f(-3, 0);
+    glVertex2f(3, 0);
+    glVertex2f(0, 3);
+    glEnd();
+    assert_int_equal(td_glctx_read(c, rgba, &err), TD_OK);
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            const unsigned char *p = rgba + ((size_t)y * w + x) * 4;
+            if (y < h / 2)
+                assert_true(p[0] == 255 && p[1] == 0 && p[2] == 0);
+            else
+                assert_true(p[0] == 0 && p[1] == 0 && p[2] == 255);
+        }
+    free(rgba);
+}
+
+static void test_glctx_kept(void **state)
+{
+    (void)state;
+    td_error err = {0};
+    td_glctx *a = td_glctx_acquire(64, 48, &err);
+    if (!a)
+        fail_msg("td_glctx_acquire: %s", err.msg);
+    check_halves(a, 64, 48);
+    td_glctx_release(a);
+    td_glctx *b = td_glctx_acquire(30, 20, &err);
+    assert_ptr_equal(b, a); /* the kept one */
+    check_halves(b, 30, 20);
+    /* a second one while the first is in use is another context */
+    td_glctx *c2 = td_glctx_acquire(16, 16, &err);
+    assert_non_null(c2);
+    assert_ptr_not_equal(c2, b);
+    td_glctx_release(c2);
+    td_glctx_release(b);
+    /* larger than the kept buffers: grown, and still read right */
+    td_glctx *big = td_glctx_acquire(300, 270, &err);
+    assert_non_null(big);
+    check_halves(big, 300, 270);
+    td_glctx_release(big);
+    td_glctx_release(NULL);
+    td_glctx_drain();
+    /* after the drain a new one is made */
+    td_glctx *d = td_glctx_acquire(8, 8, &err);
+    assert_non_null(d);
+    check_halves(d, 8, 8);
+    td_glctx_free(d);
+    assert_null(td_glctx_acquire(0, 8, &err));
+    assert_int_equal(err.code, TD_ERR_INVALID);
+}
+
 /* ---- the surface ---- */
 
 static void test_paraboloid_image(void **state)
@@ -808,6 +877,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_glctx_colours_and_flip), cmocka_unit_test(test_glctx_bad_size),
+        cmocka_unit_test(test_glctx_kept),
         cmocka_unit_test(test_paraboloid_image),       cmocka_unit_test(test_save_formats),
         cmocka_unit_test(test_bad_input),              cmocka_unit_test(test_awkward_but_valid),
         cmocka_unit_test(test_film_surface_physical_x), cmocka_unit_test(test_basin_csv_style),
