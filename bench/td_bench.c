@@ -5,6 +5,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "td_figures.h"
 #include "td_film.h"
 #include "td_film_cache.h"
 #include "td_pipeline.h"
@@ -32,6 +33,9 @@ typedef struct {
     int iterations;
     char cache_dir[128];
     td_film_cache *cache;
+    td_study study;
+    bool have_study;
+    char out_dir[128];
 } bench_state;
 
 static td_status setup_model(bench_state *s, td_error *err)
@@ -276,14 +280,93 @@ static td_status run_map_4000_1(bench_state *s, td_error *err) { return map_coun
 static td_status run_sweep_2(bench_state *s, td_error *err) { return run_sweep(s, 2, err); }
 static td_status run_sweep_1(bench_state *s, td_error *err) { return run_sweep(s, 1, err); }
 
+/* ---- the figure set (issue 15: warm, at most 2 s on two cores) ----
+ * A film cache of its own, filled by the setup's study; each run is then
+ * `tribodyn figures` with a warm cache, in process: the study (the five
+ * models, the sweep, the basin, the compare and map parts) and the default
+ * set of PNGs at 150 dpi into a directory of its own. */
+static td_status setup_figures(bench_state *s, td_error *err)
+{
+    td_params_default(&s->p);
+    snprintf(s->cache_dir, sizeof s->cache_dir, "/tmp/tribodyn-bench-XXXXXX");
+    snprintf(s->out_dir, sizeof s->out_dir, "/tmp/tribodyn-bench-fig-XXXXXX");
+    if (!mkdtemp(s->cache_dir)) {
+        s->cache_dir[0] = '\0';
+        return td_fail(err, TD_ERR_IO, "cannot make a temporary cache directory");
+    }
+    if (!mkdtemp(s->out_dir)) {
+        s->out_dir[0] = '\0';
+        return td_fail(err, TD_ERR_IO, "cannot make a temporary figure directory");
+    }
+    s->cache = td_film_cache_create(s->cache_dir, 0);
+    if (!s->cache)
+        return td_fail(err, TD_ERR_NOMEM, "out of memory");
+    return TD_OK;
+}
+
+static td_status study_all(bench_state *s, td_error *err)
+{
+    if (s->have_study) {
+        td_study_free(&s->study);
+        s->have_study = false;
+    }
+    const td_study_parts parts = {true, true, 0, true};
+    td_status st = td_study_run_parts(&s->study, &s->p, s->cache, &parts, NULL, err);
+    s->have_study = st == TD_OK;
+    return st;
+}
+
+static td_status draw_set(bench_state *s, const bool *want, td_error *err)
+{
+    int n = td_figures_count();
+    td_figure_done *done = calloc((size_t)n, sizeof *done);
+    if (!done)
+        return td_fail(err, TD_ERR_NOMEM, "out of memory");
+    const td_figure_options opt = {TD_FORMAT_PNG, 150, false, "preset: built-in Table 1 defaults"};
+    td_status st = td_figures_write_set(&s->study, want, s->out_dir, &opt, 2, NULL, done, err);
+    free(done);
+    return st;
+}
+
+static td_status run_figures_warm(bench_state *s, td_error *err)
+{
+    td_status st = study_all(s, err);
+    return st == TD_OK ? draw_set(s, NULL, err) : st;
+}
+
+/* The two 3-D views alone, from a study made in the setup */
+static td_status setup_figures_3d(bench_state *s, td_error *err)
+{
+    td_status st = setup_figures(s, err);
+    return st == TD_OK ? study_all(s, err) : st;
+}
+
+static td_status run_figures_3d(bench_state *s, td_error *err)
+{
+    int n = td_figures_count();
+    bool *want = calloc((size_t)n, sizeof *want);
+    if (!want)
+        return td_fail(err, TD_ERR_NOMEM, "out of memory");
+    want[td_figures_find("pressure-surface")] = want[td_figures_find("film-surface")] = true;
+    td_status st = draw_set(s, want, err);
+    free(want);
+    return st;
+}
+
 static void teardown(bench_state *s)
 {
-    if (s->cache_dir[0]) {
-        char cmd[200];
-        snprintf(cmd, sizeof cmd, "rm -rf '%s'", s->cache_dir);
-        if (system(cmd) != 0) /* NOLINT(cert-env33-c): our own mkdtemp directory, quoted */
-            fprintf(stderr, "tribodyn bench: could not remove %s\n", s->cache_dir);
-    }
+    if (s->have_study)
+        td_study_free(&s->study);
+    if (s->cache)
+        td_film_cache_free(s->cache);
+    const char *dirs[2] = {s->cache_dir, s->out_dir};
+    for (int k = 0; k < 2; k++)
+        if (dirs[k][0]) {
+            char cmd[200];
+            snprintf(cmd, sizeof cmd, "rm -rf '%s'", dirs[k]);
+            if (system(cmd) != 0) /* NOLINT(cert-env33-c): our own mkdtemp directory, quoted */
+                fprintf(stderr, "tribodyn bench: could not remove %s\n", dirs[k]);
+        }
     if (s->have_model)
         td_model_free(&s->m);
     td_ehl_state_free(s->base);
@@ -327,6 +410,10 @@ static const bench benches[] = {
      setup_enhanced, run_sweep_enhanced, 3, true},
     {"map-100x100", "conventional map, omega_e 0.2-1.6 x f_m 0.05-0.3, 100 x 100 cells up, 300 + 100 periods, two "
      "threads", setup_params, run_map_100, 3, true},
+    {"figures-warm", "the figure set with a warm film cache: the study (five models, sweep, basin, compare, map) and "
+     "the default set of PNGs at 150 dpi, two threads", setup_figures, run_figures_warm, 5, false},
+    {"figures-3d", "the two 3-D views (pressure and film surfaces) of a finished study, PNG at 150 dpi",
+     setup_figures_3d, run_figures_3d, 0, false},
     {"map-4000-1thread", "the same map at 80 x 50 cells on one thread (the one-rank reference of tribodyn-mpi)",
      setup_params, run_map_4000_1, 3, true},
 };
