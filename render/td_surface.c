@@ -200,45 +200,52 @@ static td_status cairo_check(cairo_t *cr, const char *what, td_error *err)
     return TD_OK;
 }
 
+td_status surface_draw_page(cairo_t *cr, const td_surface *s, double width, double height, double font, double res,
+                            td_error *err)
+{
+    scene *sc = malloc(sizeof *sc);
+    if (!sc)
+        return td_fail(err, TD_ERR_NOMEM, "surface: out of memory");
+    raster r = {NULL, 0, 0, 1};
+    td_status st = cairo_check(cr, "the page", err);
+    if (st == TD_OK)
+        st = scene_prepare(sc, s, width, height, font, cr, err);
+    if (st == TD_OK)
+        st = surface_raster_render(sc, res, &r, err);
+    if (st == TD_OK) {
+        draw_scene(cr, sc, &r);
+        st = cairo_check(cr, "the page", err);
+    }
+    if (r.img)
+        cairo_surface_destroy(r.img);
+    free(sc);
+    return st;
+}
+
 /* The page of width x height user units drawn into a new opaque image of
  * px_w x px_h pixels (user units scaled to pixels); font as scene.font */
 static td_status render_page(const td_surface *s, double width, double height, int px_w, int px_h, double font,
                              cairo_surface_t **out, td_error *err)
 {
     *out = NULL;
-    scene *sc = malloc(sizeof *sc);
-    if (!sc)
+    if (px_w < 32 || px_h < 32 || px_w > 8192 || px_h > 8192)
+        return td_fail(err, TD_ERR_INVALID, "surface: an image of %d x %d pixels; each side must be 32 to 8192 "
+                       "(lower the dpi or the page size)", px_w, px_h);
+    /* the data first: bad data makes no image */
+    scene *probe = malloc(sizeof *probe);
+    if (!probe)
         return td_fail(err, TD_ERR_NOMEM, "surface: out of memory");
-    cairo_surface_t *img = NULL;
-    cairo_t *cr = NULL;
-    td_status st = surface_scene_init(sc, s, width, height, err);
-    if (st == TD_OK && (px_w < 32 || px_h < 32 || px_w > 8192 || px_h > 8192))
-        st = td_fail(err, TD_ERR_INVALID, "surface: an image of %d x %d pixels; each side must be 32 to 8192 "
-                     "(lower the dpi or the page size)", px_w, px_h);
-    if (st == TD_OK) {
-        sc->font = font;
-        img = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, px_w, px_h);
-        cr = cairo_create(img);
-        st = cairo_check(cr, "the image", err);
-    }
-    raster r = {NULL, 0, 0, 1};
-    if (st == TD_OK) {
-        cairo_scale(cr, px_w / width, px_h / height);
-        surface_scene_layout(cr, sc);
-        st = surface_raster_render(sc, px_w / width, &r, err);
-    }
-    if (st == TD_OK) {
-        draw_scene(cr, sc, &r);
-        st = cairo_check(cr, "the image", err);
-    }
-    if (r.img)
-        cairo_surface_destroy(r.img);
-    if (cr)
-        cairo_destroy(cr);
-    free(sc);
+    td_status st = surface_scene_init(probe, s, width, height, err);
+    free(probe);
+    if (st != TD_OK)
+        return st;
+    cairo_surface_t *img = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, px_w, px_h);
+    cairo_t *cr = cairo_create(img);
+    cairo_scale(cr, px_w / width, px_h / height);
+    st = surface_draw_page(cr, s, width, height, font, px_w / width, err);
+    cairo_destroy(cr);
     if (st != TD_OK) {
-        if (img)
-            cairo_surface_destroy(img);
+        cairo_surface_destroy(img);
         return st;
     }
     cairo_surface_flush(img);
@@ -456,26 +463,13 @@ static td_status save_vector(const td_surface *s, td_format fmt, double width, d
     if (fmt == TD_FORMAT_PDF && cairo_surface_status(surf) == CAIRO_STATUS_SUCCESS)
         cairo_pdf_surface_set_metadata(surf, CAIRO_PDF_METADATA_CREATOR, "tribodyn " TD_VERSION);
     cairo_t *cr = cairo_create(surf);
-    scene *sc = malloc(sizeof *sc);
-    raster r = {NULL, 0, 0, 1};
-    td_status st = sc ? cairo_check(cr, "the page", err) : td_fail(err, TD_ERR_NOMEM, "surface: out of memory");
-    if (st == TD_OK)
-        st = scene_prepare(sc, s, width, height, SURFACE_PAGE_FONT, cr, err);
-    if (st == TD_OK)
-        st = surface_raster_render(sc, fmax(dpi, VECTOR_MIN_DPI) / 72.0, &r, err);
-    if (st == TD_OK) {
-        draw_scene(cr, sc, &r);
-        st = cairo_check(cr, "the page", err);
-    }
+    td_status st = surface_draw_page(cr, s, width, height, SURFACE_PAGE_FONT, fmax(dpi, VECTOR_MIN_DPI) / 72.0, err);
     cairo_destroy(cr);
     cairo_surface_finish(surf);
     if (st == TD_OK && cairo_surface_status(surf) != CAIRO_STATUS_SUCCESS)
         st = td_fail(err, TD_ERR_IO, "surface: writing the %s: %s", fmt == TD_FORMAT_SVG ? "SVG" : "PDF",
                      cairo_status_to_string(cairo_surface_status(surf)));
     cairo_surface_destroy(surf);
-    if (r.img)
-        cairo_surface_destroy(r.img);
-    free(sc);
     return st;
 }
 

@@ -49,6 +49,7 @@ typedef struct {
     double font;          /* the axis labels' size in user units; 0: in proportion to the canvas */
     double fs_tick, fs_label, fs_title, tick_len, gap, lw;
     double scale, cx, cy; /* box camera (x, y) -> user units: (cx + scale*x, cy - scale*y) */
+    double aw, ah;        /* the area the box and its labels must fit, user units */
     axis_layout ax[3];
     bool has_title;
     label title;
@@ -79,6 +80,13 @@ void surface_to_box(const scene *sc, double x, double y, double z, double b[3]);
 void surface_user_xy(const scene *sc, const double b[3], double *px, double *py);
 td_status surface_scene_init(scene *sc, const td_surface *s, double width, double height, td_error *err);
 void surface_scene_layout(cairo_t *cr, scene *sc);
+
+/* td_surface.c: the whole page of width x height user units into cr (a
+ * PDF, an SVG, an image scaled to pixels, a recording surface): axis labels
+ * of font user units (0: in proportion to the page), the surface
+ * rasterised at res pixels per user unit */
+td_status surface_draw_page(cairo_t *cr, const td_surface *s, double width, double height, double font, double res,
+                            td_error *err);
 
 /* td_surface_raster.c */
 td_status surface_raster_render(const scene *sc, double res, raster *out, td_error *err);

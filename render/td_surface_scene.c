@@ -391,6 +391,12 @@ static int axis_items(cairo_t *cr, scene *sc, int a, item *it)
         L->name_angle = ang;
         double hw, hh;
         label_half(&L->name, ang, &hw, &hh);
+        /* a label longer than the area it stands in could not fit at any scale: it is made smaller */
+        double shrink = fmin(1.0, fmin(0.9 * sc->aw / (2 * hw), 0.9 * sc->ah / (2 * hh)));
+        if (shrink < 1) {
+            label_make(cr, name, sc->fs_label * shrink, &L->name);
+            label_half(&L->name, ang, &hw, &hh);
+        }
         /* the label clears the tick labels along the outward direction */
         double off = tick_offset(sc) + far + sc->gap + label_support(&L->name, ang, L->dx, L->dy);
         it[n].ax = mx;
@@ -522,6 +528,8 @@ void surface_scene_layout(cairo_t *cr, scene *sc)
     }
     colourbar_layout(cr, sc, top, sc->H - pad);
     double ax0 = pad, ay0 = top, aw = sc->cb_x0 - 1.2 * sc->fs_label - pad, ah = sc->H - pad - top;
+    sc->aw = aw;
+    sc->ah = ah;
 
     axis_edges(sc);
     for (int a = 0; a < 3; a++)

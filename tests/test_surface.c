@@ -24,6 +24,7 @@
 #include "td_glctx.h"
 #include "td_figures.h"
 #include "td_surface.h"
+#include "td_surface_internal.h"
 
 /* ---- helpers ---- */
 
@@ -699,6 +700,47 @@ static void test_awkward_but_valid(void **state)
     cairo_surface_destroy(render_ok(&g.s, W, H));
 }
 
+/* Nothing is drawn outside the page: the ink of the whole page, drawn into
+ * an unbounded recording surface, stays within its width x height (the
+ * white page itself is exactly that), whatever the view, on both journal
+ * widths, with long labels and a title */
+static void test_ink_inside_page(void **state)
+{
+    (void)state;
+    static grid g;
+    const double widths[2] = {84 / 25.4 * 72, 174 / 25.4 * 72};
+    const double views[5][2] = {{0, 0}, {30, 20}, {135, -25}, {-60, 90}, {-100, 10}};
+    for (int w = 0; w < 2; w++)
+        for (int v = 0; v < 5; v++)
+            for (int lab = 0; lab < 2; lab++) {
+                paraboloid(&g, 41, 31);
+                g.s.azimuth_deg = views[v][0];
+                g.s.elevation_deg = views[v][1];
+                if (lab) {
+                    g.s.title = "A long title over the surface that might run past both edges of a narrow page";
+                    g.s.xlabel = "distance from the contact centre x (\\mu m)";
+                    g.s.ylabel = "position on the line of action s (mm)";
+                    g.s.zlabel = "oil film pressure p (GPa) at the position and the distance";
+                }
+                double W = widths[w], H = 0.75 * W;
+                cairo_surface_t *rec = cairo_recording_surface_create(CAIRO_CONTENT_COLOR_ALPHA, NULL);
+                cairo_t *cr = cairo_create(rec);
+                /* the recording surface rounds its extents out to whole units: tenths of a point here */
+                cairo_scale(cr, 10, 10);
+                td_error err = {0};
+                if (surface_draw_page(cr, &g.s, W, H, 9, 1, &err) != TD_OK)
+                    fail_msg("surface_draw_page: %s", err.msg);
+                cairo_destroy(cr);
+                double x0, y0, iw, ih;
+                cairo_recording_surface_ink_extents(rec, &x0, &y0, &iw, &ih);
+                cairo_surface_destroy(rec);
+                if (x0 < 0 || y0 < 0 || x0 + iw > ceil(10 * W) || y0 + ih > ceil(10 * H))
+                    fail_msg("page %.1f x %.1f pt, view (%g, %g)%s: ink from (%.1f, %.1f) to (%.1f, %.1f) pt", W, H,
+                             views[v][0], views[v][1], lab ? ", long labels" : "", x0 / 10, y0 / 10, (x0 + iw) / 10,
+                             (y0 + ih) / 10);
+            }
+}
+
 /* ---- the film surfaces over physical x ---- */
 
 static void near_at(double got, double want, double tol, int line)
@@ -880,7 +922,7 @@ int main(void)
         cmocka_unit_test(test_glctx_kept),
         cmocka_unit_test(test_paraboloid_image),       cmocka_unit_test(test_save_formats),
         cmocka_unit_test(test_bad_input),              cmocka_unit_test(test_awkward_but_valid),
-        cmocka_unit_test(test_film_surface_physical_x), cmocka_unit_test(test_basin_csv_style),
+        cmocka_unit_test(test_ink_inside_page), cmocka_unit_test(test_film_surface_physical_x), cmocka_unit_test(test_basin_csv_style),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
