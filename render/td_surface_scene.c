@@ -80,6 +80,10 @@ static void ticks_at_most(double lo, double hi, int most, td_ticks *t)
         for (double k = first; k <= last && t->n < TD_MAX_TICKS; k++)
             t->v[t->n++] = k == 0 ? 0.0 : k * step;
         t->step = step;
+        /* the labels' digits follow the coarser step (0.5 -> one decimal, 2 -> none) */
+        int d = -(int)floor(log10(step) + 1e-9);
+        if (!t->exponent)
+            t->decimals = d > 0 ? d : 0;
     }
 }
 
