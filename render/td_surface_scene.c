@@ -80,6 +80,10 @@ static void ticks_at_most(double lo, double hi, int most, td_ticks *t)
         for (double k = first; k <= last && t->n < TD_MAX_TICKS; k++)
             t->v[t->n++] = k == 0 ? 0.0 : k * step;
         t->step = step;
+        /* the labels' digits follow the coarser step (0.5 -> one decimal, 2 -> none) */
+        int d = -(int)floor(log10(step) + 1e-9);
+        if (!t->exponent)
+            t->decimals = d > 0 ? d : 0;
     }
 }
 
@@ -130,13 +134,13 @@ static td_status check_grid(const double *v, int n, char name, td_error *err)
 }
 
 /* Checks s and sets the data ranges and the view */
-td_status surface_scene_init(scene *sc, const td_surface *s, int width, int height, td_error *err)
+td_status surface_scene_init(scene *sc, const td_surface *s, double width, double height, td_error *err)
 {
     memset(sc, 0, sizeof *sc);
     if (!s)
         return td_fail(err, TD_ERR_INVALID, "surface: no surface given (NULL)");
-    if (width < MIN_SIDE || height < MIN_SIDE || width > MAX_SIDE || height > MAX_SIDE)
-        return td_fail(err, TD_ERR_INVALID, "surface: image of %d x %d: width and height must be %d to %d", width,
+    if (!(width >= MIN_SIDE && height >= MIN_SIDE && width <= MAX_SIDE && height <= MAX_SIDE))
+        return td_fail(err, TD_ERR_INVALID, "surface: image of %g x %g: width and height must be %d to %d", width,
                        height, MIN_SIDE, MAX_SIDE);
     if (s->nx < 2 || s->ny < 2)
         return td_fail(err, TD_ERR_INVALID, "surface: grid of nx = %d by ny = %d points; a surface needs nx >= 2 and "
@@ -144,7 +148,19 @@ td_status surface_scene_init(scene *sc, const td_surface *s, int width, int heig
     if ((double)s->nx * s->ny > 1e8)
         return td_fail(err, TD_ERR_INVALID, "surface: grid of %d x %d points is too large (at most 1e8 points)", s->nx,
                        s->ny);
-    td_status st = check_grid(s->x, s->nx, 'x', err);
+    td_status st = TD_OK;
+    if (s->xg) {
+        for (int j = 0; j < s->ny && st == TD_OK; j++)
+            for (int i = 0; i < s->nx && st == TD_OK; i++) {
+                double v = s->xg[(size_t)j * s->nx + i];
+                if (!isfinite(v) || (i > 0 && !(v > s->xg[(size_t)j * s->nx + i - 1])))
+                    st = td_fail(err, TD_ERR_INVALID, "surface: x of row %d must be finite and strictly ascending, "
+                                 "but x[%d] = %g (its left neighbour %g)", j, i, v,
+                                 i > 0 ? s->xg[(size_t)j * s->nx + i - 1] : NAN);
+            }
+    } else {
+        st = check_grid(s->x, s->nx, 'x', err);
+    }
     if (st == TD_OK)
         st = check_grid(s->y, s->ny, 'y', err);
     if (st != TD_OK)
@@ -186,8 +202,12 @@ td_status surface_scene_init(scene *sc, const td_surface *s, int width, int heig
     sc->s = s;
     sc->W = width;
     sc->H = height;
-    sc->lo[0] = s->x[0];
-    sc->hi[0] = s->x[s->nx - 1];
+    sc->lo[0] = INFINITY;
+    sc->hi[0] = -INFINITY;
+    for (int j = 0; j < (s->xg ? s->ny : 1); j++) {
+        sc->lo[0] = fmin(sc->lo[0], surface_x(s, 0, j));
+        sc->hi[0] = fmax(sc->hi[0], surface_x(s, s->nx - 1, j));
+    }
     sc->lo[1] = s->y[0];
     sc->hi[1] = s->y[s->ny - 1];
     if (!isfinite(sc->hi[0] - sc->lo[0]) || !isfinite(sc->hi[1] - sc->lo[1]) || !isfinite(zmax - zmin))
@@ -375,6 +395,12 @@ static int axis_items(cairo_t *cr, scene *sc, int a, item *it)
         L->name_angle = ang;
         double hw, hh;
         label_half(&L->name, ang, &hw, &hh);
+        /* a label longer than the area it stands in could not fit at any scale: it is made smaller */
+        double shrink = fmin(1.0, fmin(0.9 * sc->aw / (2 * hw), 0.9 * sc->ah / (2 * hh)));
+        if (shrink < 1) {
+            label_make(cr, name, sc->fs_label * shrink, &L->name);
+            label_half(&L->name, ang, &hw, &hh);
+        }
         /* the label clears the tick labels along the outward direction */
         double off = tick_offset(sc) + far + sc->gap + label_support(&L->name, ang, L->dx, L->dy);
         it[n].ax = mx;
@@ -485,8 +511,9 @@ static void colourbar_layout(cairo_t *cr, scene *sc, double top, double bottom)
 void surface_scene_layout(cairo_t *cr, scene *sc)
 {
     double base = fmin(sc->W, sc->H * 4.0 / 3.0);
-    sc->fs_label = fmax(7.0, 0.028 * base);
-    sc->fs_tick = 0.86 * sc->fs_label;
+    sc->fs_label = sc->font > 0 ? sc->font : fmax(7.0, 0.028 * base);
+    /* on a page the tick labels stay at 8 pt, the smallest a journal takes */
+    sc->fs_tick = sc->font > 0 ? fmax(8.0, 0.86 * sc->font) : 0.86 * sc->fs_label;
     sc->fs_title = 1.12 * sc->fs_label;
     sc->tick_len = 0.32 * sc->fs_label;
     sc->gap = 0.28 * sc->fs_label;
@@ -505,6 +532,8 @@ void surface_scene_layout(cairo_t *cr, scene *sc)
     }
     colourbar_layout(cr, sc, top, sc->H - pad);
     double ax0 = pad, ay0 = top, aw = sc->cb_x0 - 1.2 * sc->fs_label - pad, ah = sc->H - pad - top;
+    sc->aw = aw;
+    sc->ah = ah;
 
     axis_edges(sc);
     for (int a = 0; a < 3; a++)

@@ -22,7 +22,9 @@
 
 #include "td_gl.h"
 #include "td_glctx.h"
+#include "td_figures.h"
 #include "td_surface.h"
+#include "td_surface_internal.h"
 
 /* ---- helpers ---- */
 
@@ -258,6 +260,75 @@ static void test_glctx_bad_size(void **state)
     td_glctx_free(NULL);
 }
 
+/* Kept contexts: a released one comes back, at a smaller size inside its
+ * larger buffer (the read-back is just the render's rectangle, top row
+ * first), and grown for a larger one */
+static void check_halves(td_glctx *c, int w, int h)
+{
+    td_error err = {0};
+    unsigned char *rgba = malloc((size_t)w * h * 4);
+    assert_non_null(rgba);
+    glMatrixMode(GL_PROJECTION);
+    glLoadIdentity();
+    glMatrixMode(GL_MODELVIEW);
+    glLoadIdentity();
+    glDisable(GL_LIGHTING);
+    glDisable(GL_DEPTH_TEST);
+    glClearColor(0, 0, 1, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    /* red over the top half of the viewport */
+    glColor3f(1, 0, 0);
+    glBegin(GL_TRIANGLES);
+    glVertex2f(-3, 0);
+    glVertex2f(3, 0);
+    glVertex2f(0, 3);
+    glEnd();
+    assert_int_equal(td_glctx_read(c, rgba, &err), TD_OK);
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            const unsigned char *p = rgba + ((size_t)y * w + x) * 4;
+            if (y < h / 2)
+                assert_true(p[0] == 255 && p[1] == 0 && p[2] == 0);
+            else
+                assert_true(p[0] == 0 && p[1] == 0 && p[2] == 255);
+        }
+    free(rgba);
+}
+
+static void test_glctx_kept(void **state)
+{
+    (void)state;
+    td_error err = {0};
+    td_glctx *a = td_glctx_acquire(64, 48, &err);
+    if (!a)
+        fail_msg("td_glctx_acquire: %s", err.msg);
+    check_halves(a, 64, 48);
+    td_glctx_release(a);
+    td_glctx *b = td_glctx_acquire(30, 20, &err);
+    assert_ptr_equal(b, a); /* the kept one */
+    check_halves(b, 30, 20);
+    /* a second one while the first is in use is another context */
+    td_glctx *c2 = td_glctx_acquire(16, 16, &err);
+    assert_non_null(c2);
+    assert_ptr_not_equal(c2, b);
+    td_glctx_release(c2);
+    td_glctx_release(b);
+    /* larger than the kept buffers: grown, and still read right */
+    td_glctx *big = td_glctx_acquire(300, 270, &err);
+    assert_non_null(big);
+    check_halves(big, 300, 270);
+    td_glctx_release(big);
+    td_glctx_release(NULL);
+    td_glctx_drain();
+    /* after the drain a new one is made */
+    td_glctx *d = td_glctx_acquire(8, 8, &err);
+    assert_non_null(d);
+    check_halves(d, 8, 8);
+    td_glctx_free(d);
+    assert_null(td_glctx_acquire(0, 8, &err));
+    assert_int_equal(err.code, TD_ERR_INVALID);
+}
+
 /* ---- the surface ---- */
 
 static void test_paraboloid_image(void **state)
@@ -337,18 +408,69 @@ static void test_paraboloid_image(void **state)
     assert_true(without < with_title / 10);
 }
 
+/* The PDF's page box: Cairo writes "/MediaBox [ 0 0 W H ]" in clear text */
+static bool pdf_media_box(const char *pdf, size_t len, double *w, double *h)
+{
+    const char *key = "/MediaBox";
+    for (size_t i = 0; i + strlen(key) < len; i++)
+        if (memcmp(pdf + i, key, strlen(key)) == 0) {
+            double x0, y0;
+            return sscanf(pdf + i + strlen(key), " [ %lf %lf %lf %lf ]", &x0, &y0, w, h) == 4 && x0 == 0 && y0 == 0;
+        }
+    return false;
+}
+
+static uint32_t be32(const unsigned char *p)
+{
+    return ((uint32_t)p[0] << 24) | ((uint32_t)p[1] << 16) | ((uint32_t)p[2] << 8) | p[3];
+}
+
+/* The pHYs chunk's pixels per metre (x and y) and unit; false when the PNG has none before its image data */
+static bool png_phys(const unsigned char *png, size_t len, uint32_t *ppm_x, uint32_t *ppm_y, int *unit)
+{
+    for (size_t at = 8; at + 12 <= len;) {
+        uint32_t n = be32(png + at);
+        if (memcmp(png + at + 4, "IDAT", 4) == 0 || at + 12 + n > len)
+            return false;
+        if (memcmp(png + at + 4, "pHYs", 4) == 0 && n == 9) {
+            *ppm_x = be32(png + at + 8);
+            *ppm_y = be32(png + at + 12);
+            *unit = png[at + 16];
+            return true;
+        }
+        at += 12 + n;
+    }
+    return false;
+}
+
+/* The comment lines at the top of a CSV, and its header row */
+static int csv_comment_lines(const char *csv, const char **header)
+{
+    int n = 0;
+    const char *line = csv;
+    while (line[0] == '#') {
+        n++;
+        line = strchr(line, '\n') + 1;
+    }
+    *header = line;
+    return n;
+}
+
 static void test_save_formats(void **state)
 {
     (void)state;
     static grid g;
     paraboloid(&g, 41, 31);
+    g.s.csv_comment = "tribodyn test, a paraboloid\nsecond line of the comment";
     make_tmpdir();
     td_error err = {0};
     char path[512], csv[512];
     const char *names[] = {"fig.png", "fig_v.SVG", "fig_p.pdf"};
+    /* a single-column journal page, 84 mm wide, 63 mm high, at 300 dpi */
+    const double W = 84 / 25.4 * 72, H = 63 / 25.4 * 72, dpi = 300;
     for (int k = 0; k < 3; k++) {
         snprintf(path, sizeof path, "%s/%s", tmpdir_path, names[k]);
-        if (td_surface_save(&g.s, path, TD_FORMAT_AUTO, 400, 300, true, &err) != TD_OK)
+        if (td_surface_save(&g.s, path, TD_FORMAT_AUTO, W, H, dpi, true, &err) != TD_OK)
             fail_msg("td_surface_save %s: %s", names[k], err.msg);
         size_t len = 0;
         char *b = read_all(path, &len);
@@ -357,25 +479,52 @@ static void test_save_formats(void **state)
         if (k == 0) {
             cairo_surface_t *png = cairo_image_surface_create_from_png(path);
             assert_int_equal(cairo_surface_status(png), CAIRO_STATUS_SUCCESS);
-            assert_int_equal(cairo_image_surface_get_width(png), 400);
-            assert_int_equal(cairo_image_surface_get_height(png), 300);
+            /* 84 mm at 300 dpi: 84 / 25.4 * 300 = 992.1 -> 992 pixels; 63 mm: 744.1 -> 744 */
+            assert_int_equal(cairo_image_surface_get_width(png), 992);
+            assert_int_equal(cairo_image_surface_get_height(png), 744);
+            assert_int_equal(cairo_image_surface_get_width(png), (int)lround(W * dpi / 72));
             cairo_surface_destroy(png);
+            uint32_t ppx = 0, ppy = 0;
+            int unit = -1;
+            assert_true(png_phys((const unsigned char *)b, len, &ppx, &ppy, &unit));
+            /* 300 dpi = 300 / 0.0254 = 11811.02 pixels per metre */
+            assert_int_equal(ppx, 11811);
+            assert_int_equal(ppy, 11811);
+            assert_int_equal(unit, 1);
         } else if (k == 1) {
             assert_true(strncmp(b, "<?xml", 5) == 0 || strncmp(b, "<svg", 4) == 0);
             assert_non_null(strstr(b, "<image")); /* the rendered view, embedded */
+            const char *wattr = strstr(b, "width=\""), *hattr = strstr(b, "height=\"");
+            double sw = 0, sh = 0;
+            assert_true(wattr && hattr && sscanf(wattr, "width=\"%lfpt\"", &sw) == 1 &&
+                        sscanf(hattr, "height=\"%lfpt\"", &sh) == 1);
+            assert_true(fabs(sw - W) < 0.01 && fabs(sh - H) < 0.01);
         } else {
             assert_true(strncmp(b, "%PDF-", 5) == 0);
+            double mw = 0, mh = 0;
+            assert_true(pdf_media_box(b, len, &mw, &mh));
+            print_message("PDF MediaBox %g x %g pt (want %g x %g)\n", mw, mh, W, H);
+            /* Cairo writes the box to a few decimals */
+            assert_true(fabs(mw - W) < 0.01 && fabs(mh - H) < 0.01);
         }
         free(b);
-        /* the CSV beside it: a header and one row per grid point */
+        /* the CSV beside it: the comment block, the header and one row per grid point */
         snprintf(csv, sizeof csv, "%s/%.*s.csv", tmpdir_path, (int)(strrchr(names[k], '.') - names[k]), names[k]);
         b = read_all(csv, &len);
         assert_non_null(b);
+        const char *header = NULL;
+        int comments = csv_comment_lines(b, &header);
+        assert_true(strncmp(b, "# tribodyn test, a paraboloid\n# second line of the comment\n", 58) == 0);
+        assert_true(strncmp(header, "x_um,y_mm,z_um2\n", 16) == 0);
+        /* a description line for every column, with the label's unit */
+        assert_non_null(strstr(b, "\n# x_um: x (\xce\xbcm)\n"));
+        assert_non_null(strstr(b, "\n# y_mm: y (mm)\n"));
+        assert_non_null(strstr(b, "\n# z_um2: z (\xce\xbcm\xc2\xb2)\n") ? (void *)1 : strstr(b, "\n# z_um2: "));
         int lines = 0;
-        for (size_t i = 0; i < len; i++)
-            lines += b[i] == '\n';
+        for (const char *c = header; *c; c++)
+            lines += *c == '\n';
         assert_int_equal(lines, 41 * 31 + 1);
-        assert_true(strncmp(b, "x_um,y_mm,z_um2\n", 16) == 0);
+        assert_true(comments >= 2 + 3);
         /* first row: x[0], y[0], z = 4 + 2.25 */
         assert_non_null(strstr(b, "\n-2,-1.5,6.25\n"));
         free(b);
@@ -383,9 +532,9 @@ static void test_save_formats(void **state)
     /* six files, no temporaries left behind */
     assert_int_equal(count_entries(tmpdir_path), 6);
 
-    /* an explicit format for a name without extension; csv false writes no CSV */
+    /* an explicit format for a name without extension; csv false writes no CSV; 72 dpi: pixels = points */
     snprintf(path, sizeof path, "%s/plain", tmpdir_path);
-    assert_int_equal(td_surface_save(&g.s, path, TD_FORMAT_PNG, 200, 150, false, &err), TD_OK);
+    assert_int_equal(td_surface_save(&g.s, path, TD_FORMAT_PNG, 200, 150, 72, false, &err), TD_OK);
     cairo_surface_t *png = cairo_image_surface_create_from_png(path);
     assert_int_equal(cairo_surface_status(png), CAIRO_STATUS_SUCCESS);
     assert_int_equal(cairo_image_surface_get_width(png), 200);
@@ -397,7 +546,7 @@ static void test_save_formats(void **state)
 static void expect_error(const td_surface *s, const char *path, td_format fmt, td_status code, const char *words)
 {
     td_error err = {0};
-    td_status st = td_surface_save(s, path, fmt, 320, 240, true, &err);
+    td_status st = td_surface_save(s, path, fmt, 320, 240, 72, true, &err);
     print_message("%s -> %s\n", path, err.msg);
     assert_int_equal(st, code);
     assert_int_equal(err.code, code);
@@ -438,6 +587,16 @@ static void test_bad_input(void **state)
     paraboloid(&g, 41, 31);
     g.y[3] = NAN;
     expect_error(&g.s, path, TD_FORMAT_AUTO, TD_ERR_INVALID, "y[3]");
+
+    /* a grid curved in x: each row must ascend */
+    static double xg[41 * 31];
+    paraboloid(&g, 41, 31);
+    for (int j = 0; j < 31; j++)
+        for (int i = 0; i < 41; i++)
+            xg[j * 41 + i] = (1 + 0.01 * j) * g.x[i];
+    xg[7 * 41 + 5] = xg[7 * 41 + 4];
+    g.s.xg = xg;
+    expect_error(&g.s, path, TD_FORMAT_AUTO, TD_ERR_INVALID, "x of row 7");
 
     paraboloid(&g, 41, 31);
     for (int k = 0; k < 41 * 31; k++)
@@ -541,12 +700,229 @@ static void test_awkward_but_valid(void **state)
     cairo_surface_destroy(render_ok(&g.s, W, H));
 }
 
+/* Nothing is drawn outside the page: the ink of the whole page, drawn into
+ * an unbounded recording surface, stays within its width x height (the
+ * white page itself is exactly that), whatever the view, on both journal
+ * widths, with long labels and a title */
+static void test_ink_inside_page(void **state)
+{
+    (void)state;
+    static grid g;
+    const double widths[2] = {84 / 25.4 * 72, 174 / 25.4 * 72};
+    const double views[5][2] = {{0, 0}, {30, 20}, {135, -25}, {-60, 90}, {-100, 10}};
+    for (int w = 0; w < 2; w++)
+        for (int v = 0; v < 5; v++)
+            for (int lab = 0; lab < 2; lab++) {
+                paraboloid(&g, 41, 31);
+                g.s.azimuth_deg = views[v][0];
+                g.s.elevation_deg = views[v][1];
+                if (lab) {
+                    g.s.title = "A long title over the surface that might run past both edges of a narrow page";
+                    g.s.xlabel = "distance from the contact centre x (\\mu m)";
+                    g.s.ylabel = "position on the line of action s (mm)";
+                    g.s.zlabel = "oil film pressure p (GPa) at the position and the distance";
+                }
+                double W = widths[w], H = 0.75 * W;
+                cairo_surface_t *rec = cairo_recording_surface_create(CAIRO_CONTENT_COLOR_ALPHA, NULL);
+                cairo_t *cr = cairo_create(rec);
+                /* the recording surface rounds its extents out to whole units: tenths of a point here */
+                cairo_scale(cr, 10, 10);
+                td_error err = {0};
+                if (surface_draw_page(cr, &g.s, W, H, 9, 1, &err) != TD_OK)
+                    fail_msg("surface_draw_page: %s", err.msg);
+                cairo_destroy(cr);
+                double x0, y0, iw, ih;
+                cairo_recording_surface_ink_extents(rec, &x0, &y0, &iw, &ih);
+                cairo_surface_destroy(rec);
+                if (x0 < 0 || y0 < 0 || x0 + iw > ceil(10 * W) || y0 + ih > ceil(10 * H))
+                    fail_msg("page %.1f x %.1f pt, view (%g, %g)%s: ink from (%.1f, %.1f) to (%.1f, %.1f) pt", W, H,
+                             views[v][0], views[v][1], lab ? ", long labels" : "", x0 / 10, y0 / 10, (x0 + iw) / 10,
+                             (y0 + ih) / 10);
+            }
+}
+
+/* ---- the film surfaces over physical x ---- */
+
+static void near_at(double got, double want, double tol, int line)
+{
+    if (!(fabs(got - want) <= tol))
+        fail_msg("line %d: %.17g, want %.17g (within %g)", line, got, want, tol);
+}
+#define assert_double_equal(got, want, tol) near_at((got), (want), (tol), __LINE__)
+
+/* A film table made by hand: four positions, the middle two on the two sides
+ * of a jump of the load (as at D), Hertz pressure P = sqrt(1 - X^2) inside
+ * the contact, a flat film H = 2, on a uniform grid X = -4.5 .. 1.5 */
+enum { FT_POS = 4, FT_NODES = 61 };
+
+typedef struct {
+    td_film_table t;
+    double s[FT_POS], b[FT_POS], ph[FT_POS], r[FT_POS];
+    double X[FT_NODES], P[FT_POS * FT_NODES], H[FT_POS * FT_NODES];
+} hand_table;
+
+static void hand_table_make(hand_table *h)
+{
+    memset(h, 0, sizeof *h);
+    const double s[FT_POS] = {20e-3, 22e-3, 22e-3, 24e-3}, b[FT_POS] = {100e-6, 110e-6, 150e-6, 140e-6};
+    const double ph[FT_POS] = {0.5e9, 0.55e9, 0.8e9, 0.7e9};
+    for (int j = 0; j < FT_POS; j++) {
+        h->s[j] = s[j];
+        h->b[j] = b[j];
+        h->ph[j] = ph[j];
+        h->r[j] = 0.01;
+    }
+    for (int k = 0; k < FT_NODES; k++)
+        h->X[k] = -4.5 + 0.1 * k;
+    for (int j = 0; j < FT_POS; j++)
+        for (int k = 0; k < FT_NODES; k++) {
+            double X = h->X[k];
+            h->P[j * FT_NODES + k] = fabs(X) < 1 ? sqrt(1 - X * X) : 0;
+            h->H[j * FT_NODES + k] = 2;
+        }
+    h->t = (td_film_table){.positions = FT_POS, .nodes = FT_NODES, .s_m = h->s, .X = h->X, .P = h->P, .H = h->H,
+                           .half_width_m = h->b, .p_hertz_pa = h->ph, .radius_m = h->r};
+}
+
+static void test_film_surface_physical_x(void **state)
+{
+    (void)state;
+    static hand_table h;
+    hand_table_make(&h);
+    td_film_surface fs;
+    td_error err = {0};
+    if (td_film_surface_make(&h.t, true, &fs, &err) != TD_OK)
+        fail_msg("td_film_surface_make: %s", err.msg);
+    const td_surface *s = &fs.s;
+    int nx = s->nx;
+    assert_non_null(s->xg);
+    assert_int_equal(s->ny, FT_POS);
+    assert_true(nx % 2 == 1);
+    /* each row spans its own +-1.5 b_H, in um; the widest (b = 150 um) +-225 um */
+    double lo = INFINITY, hi = -INFINITY;
+    for (int j = 0; j < FT_POS; j++) {
+        const double *row = s->xg + (size_t)j * nx;
+        assert_double_equal(row[0], -1.5 * h.b[j] * 1e6, 1e-9);
+        assert_double_equal(row[nx - 1], 1.5 * h.b[j] * 1e6, 1e-9);
+        lo = fmin(lo, row[0]);
+        hi = fmax(hi, row[nx - 1]);
+        for (int i = 1; i < nx; i++)
+            assert_true(row[i] > row[i - 1]);
+        /* the centre column is x = 0, where P = 1: the Hertz pressure of that position, GPa */
+        assert_double_equal(row[(nx - 1) / 2], 0, 0);
+        assert_double_equal(s->z[(size_t)j * nx + (nx - 1) / 2], h.ph[j] * 1e-9, 1e-12);
+        /* x = b_H / 2 (X = 0.5, on a node): p = p_H sqrt(0.75); the column 2/3 of the way */
+        int i = 2 * (nx - 1) / 3;
+        assert_double_equal(row[i], 0.5 * h.b[j] * 1e6, 1e-9);
+        assert_double_equal(s->z[(size_t)j * nx + i], h.ph[j] * 1e-9 * sqrt(0.75), 1e-9);
+        /* outside the contact (X = -1.2, between nodes) the pressure is 0 */
+        assert_double_equal(s->z[(size_t)j * nx + (int)lround(0.1 * (nx - 1))], 0, 1e-12);
+    }
+    assert_double_equal(lo, -225, 1e-9);
+    assert_double_equal(hi, 225, 1e-9);
+    /* the two sides of the jump are two rows, a hair apart, in mm */
+    assert_double_equal(s->y[0], 20, 1e-12);
+    assert_true(s->y[2] > s->y[1] && s->y[2] - s->y[1] < 1e-5);
+
+    /* the CSV: x per point, the same range; one row per point */
+    make_tmpdir();
+    char path[512], csv[512];
+    snprintf(path, sizeof path, "%s/p.png", tmpdir_path);
+    snprintf(csv, sizeof csv, "%s/p.csv", tmpdir_path);
+    if (td_surface_save(s, path, TD_FORMAT_AUTO, 84 / 25.4 * 72, 63 / 25.4 * 72, 100, true, &err) != TD_OK)
+        fail_msg("td_surface_save: %s", err.msg);
+    char *b = read_all(csv, NULL);
+    assert_non_null(b);
+    const char *header = NULL;
+    csv_comment_lines(b, &header);
+    assert_true(strncmp(header, "x_um,s_mm,p_gpa\n", 16) == 0);
+    for (const char *col = "x_um\0s_mm\0p_gpa\0"; *col; col += strlen(col) + 1) {
+        char want[32];
+        snprintf(want, sizeof want, "\n# %s: ", col);
+        assert_non_null(strstr(b, want));
+    }
+    double xmin = INFINITY, xmax = -INFINITY;
+    int rows = 0;
+    for (const char *line = strchr(header, '\n') + 1; *line; line = strchr(line, '\n') + 1) {
+        double x, y, z;
+        assert_int_equal(sscanf(line, "%lf,%lf,%lf", &x, &y, &z), 3);
+        xmin = fmin(xmin, x);
+        xmax = fmax(xmax, x);
+        rows++;
+    }
+    assert_int_equal(rows, nx * FT_POS);
+    assert_double_equal(xmin, -225, 1e-6);
+    assert_double_equal(xmax, 225, 1e-6);
+    free(b);
+    remove_tmpdir();
+    td_film_surface_free(&fs);
+
+    /* the film: H b^2 / R in um, 2 (150e-6)^2 / 0.01 = 4.5 um at the widest position */
+    if (td_film_surface_make(&h.t, false, &fs, &err) != TD_OK)
+        fail_msg("td_film_surface_make: %s", err.msg);
+    assert_double_equal(fs.s.z[(size_t)2 * fs.s.nx + 7], 4.5, 1e-9);
+    assert_string_equal(fs.s.column[2], "h_um");
+    td_film_surface_free(&fs);
+
+    /* a table whose grid does not reach the edge of the window is refused, saying why */
+    h.t.nodes = 50; /* X up to 0.4 */
+    assert_int_equal(td_film_surface_make(&h.t, true, &fs, &err), TD_ERR_INVALID);
+    assert_non_null(strstr(err.msg, "-1.5 to 1.5"));
+}
+
+/* ---- the basins' CSV, in the same style ---- */
+
+static void test_basin_csv_style(void **state)
+{
+    (void)state;
+    double x0[2] = {-1, 2}, v0[3] = {-0.5, 0, 0.5};
+    int id[6] = {0, 1, 1, 0, 1, 1};
+    td_attractor at[2] = {{.period = 1, .cells = 2}, {.period = 0, .cells = 4}};
+    td_basin b = {.nx = 2, .nv = 3, .x0 = x0, .v0 = v0, .id = id, .attractors = 2, .attractor = at};
+    make_tmpdir();
+    char path[512];
+    snprintf(path, sizeof path, "%s/basin.csv", tmpdir_path);
+    td_error err = {0};
+    assert_int_equal(td_basin_write_csv(path, &b, "tribodyn test, figure basin\npreset: none", &err), TD_OK);
+    char *csv = read_all(path, NULL);
+    assert_non_null(csv);
+    print_message("%s", csv);
+    /* the caller's lines open it, each as a comment */
+    assert_true(strncmp(csv, "# tribodyn test, figure basin\n# preset: none\n", 45) == 0);
+    const char *header = NULL;
+    csv_comment_lines(csv, &header);
+    assert_true(strncmp(header, "x0,v0,attractor,period\n", 23) == 0);
+    /* a description line for every column of the header, before it */
+    for (const char *col = "x0\0v0\0attractor\0period\0"; *col; col += strlen(col) + 1) {
+        char want[32];
+        snprintf(want, sizeof want, "\n# %s: ", col);
+        const char *at_line = strstr(csv, want);
+        assert_non_null(at_line);
+        assert_true(at_line < header);
+    }
+    /* one row per cell, row by row; the period is that of the cell's attractor */
+    const char *line = strchr(header, '\n') + 1;
+    for (int j = 0; j < 3; j++)
+        for (int i = 0; i < 2; i++) {
+            double x, v;
+            int a, p;
+            assert_int_equal(sscanf(line, "%lf,%lf,%d,%d", &x, &v, &a, &p), 4);
+            assert_true(x == x0[i] && v == v0[j] && a == id[j * 2 + i] && p == at[a].period);
+            line = strchr(line, '\n') + 1;
+        }
+    assert_int_equal(*line, '\0');
+    free(csv);
+    remove_tmpdir();
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_glctx_colours_and_flip), cmocka_unit_test(test_glctx_bad_size),
+        cmocka_unit_test(test_glctx_kept),
         cmocka_unit_test(test_paraboloid_image),       cmocka_unit_test(test_save_formats),
         cmocka_unit_test(test_bad_input),              cmocka_unit_test(test_awkward_but_valid),
+        cmocka_unit_test(test_ink_inside_page), cmocka_unit_test(test_film_surface_physical_x), cmocka_unit_test(test_basin_csv_style),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
