@@ -92,6 +92,95 @@ static long file_lines(const char *path)
     return n;
 }
 
+/* The CSV beside a figure opens with its comment block: the program, the
+ * figure's name, then one "# column: description" line for every column of
+ * the header row; short, readable column names; no non-finite values. */
+static void check_csv_header(const char *csv, const char *name)
+{
+    FILE *f = fopen(csv, "r");
+    if (!f)
+        fail_msg("%s: cannot read", csv);
+    static char line[1 << 16];
+    char described[8192] = "";
+    size_t used = 0;
+    bool first = true, named = false;
+    while (fgets(line, sizeof line, f) && line[0] == '#') {
+        if (first && strncmp(line, "# tribodyn ", 11) != 0)
+            fail_msg("%s: the first line is not the program's: %s", csv, line);
+        first = false;
+        named = named || strstr(line, name) != NULL;
+        if (strncmp(line, "# figure\n", 9) == 0)
+            fail_msg("%s: the old placeholder line", csv);
+        /* "# name: description": remember the names */
+        const char *colon = strstr(line, ": ");
+        size_t len = colon ? (size_t)(colon - line - 2) : 0;
+        if (colon && len > 0 && len < 64 && !memchr(line + 2, ' ', len) && used + len + 2 < sizeof described) {
+            described[used++] = ',';
+            memcpy(described + used, line + 2, len);
+            used += len;
+            described[used++] = ',';
+            described[used] = '\0';
+        }
+    }
+    if (!named)
+        fail_msg("%s: the comment block does not name the figure %s", csv, name);
+    /* line holds the header row */
+    line[strcspn(line, "\r\n")] = '\0';
+    int columns = 0;
+    for (char *save = NULL, *c = strtok_r(line, ",", &save); c; c = strtok_r(NULL, ",", &save), columns++) {
+        if (strlen(c) > 40)
+            fail_msg("%s: the column name '%s' is %zu characters long", csv, c, strlen(c));
+        char key[80];
+        snprintf(key, sizeof key, ",%s,", c);
+        if (!strstr(described, key))
+            fail_msg("%s: the column %s has no description line in the comment block", csv, c);
+    }
+    if (columns < 1)
+        fail_msg("%s: no header row", csv);
+    while (fgets(line, sizeof line, f))
+        if (strstr(line, "nan") || strstr(line, "inf"))
+            fail_msg("%s: a non-finite value in: %.200s", csv, line);
+    fclose(f);
+}
+
+/* Every 2-D figure of the set, with titles and without: a journal page,
+ * and all its text on it (Cairo's text extents, td_plot_text_bounds). */
+static td_status page_and_text(const td_figure *f, const char *name, void *closure)
+{
+    (void)closure;
+    double w, h, box[4];
+    td_plot_page_size(f, &w, &h);
+    bool journal_w = fabs(w - TD_JOURNAL_SINGLE_PT) < 0.5 || fabs(w - TD_JOURNAL_DOUBLE_PT) < 0.5;
+    if (!journal_w || h > TD_JOURNAL_MAX_HEIGHT_PT + 0.5)
+        fail_msg("%s: a %.1f x %.1f pt page", name, w, h);
+    td_error err;
+    if (td_plot_text_bounds(f, w, h, box, &err) != TD_OK)
+        fail_msg("%s: %s", name, err.msg);
+    if (box[0] < 0 || box[1] < 0 || box[2] > w || box[3] > h)
+        fail_msg("%s: text from (%.1f, %.1f) to (%.1f, %.1f) on a %.1f x %.1f pt page", name, box[0], box[1], box[2],
+                 box[3], w, h);
+    return TD_OK;
+}
+
+static void every_figure_on_its_page(void **state)
+{
+    (void)state;
+    int checked = 0;
+    for (int titles = 0; titles < 2; titles++)
+        for (int i = 0; i < td_figures_count(); i++) {
+            td_error err;
+            const td_figure_options opt = {TD_FORMAT_PNG, 100, titles == 1, NULL};
+            td_status st = td_figures_inspect(&S, i, &opt, page_and_text, NULL, &err);
+            if (st == TD_ERR_INVALID && strstr(err.msg, "3-D"))
+                continue;
+            if (st != TD_OK)
+                fail_msg("%s: %s", td_figures_entry(i)->name, err.msg);
+            checked++;
+        }
+    print_message("# %d figures checked on their pages (with and without titles)\n", checked);
+    assert_true(checked >= 2 * (td_figures_count() - 2));
+}
+
 static void every_figure_as_png(void **state)
 {
     (void)state;
@@ -114,19 +203,14 @@ static void every_figure_as_png(void **state)
         cairo_surface_t *img = cairo_image_surface_create_from_png(done[i].path);
         if (cairo_surface_status(img) != CAIRO_STATUS_SUCCESS)
             fail_msg("%s does not decode", done[i].path);
-        /* the journal's sizes at 100 dpi: 84 or 174 mm wide, at most 234 mm
-         * high. The engine's default page (width_pt 0) always has a journal
-         * width, so another width is a figure's own page size, reported
-         * until every figure is converted; a journal width with a height
-         * above the page is wrong whoever chose it. */
+        /* the journal's sizes at 100 dpi: 84 or 174 mm wide, at most 234 mm high */
         int w = cairo_image_surface_get_width(img), h = cairo_image_surface_get_height(img);
         long single = lround(TD_JOURNAL_SINGLE_PT * 100 / 72), dbl = lround(TD_JOURNAL_DOUBLE_PT * 100 / 72);
         long max_h = lround(TD_JOURNAL_MAX_HEIGHT_PT * 100 / 72);
         bool journal_w = labs(w - single) <= 1 || labs(w - dbl) <= 1;
-        if (!journal_w || h > max_h)
-            print_message("# not at a journal size: %s, %d x %d pixels\n", name, w, h);
-        if (journal_w && (h > max_h || h < 100 * 100 / 72))
-            fail_msg("%s: %d x %d pixels; at most %ld high", name, w, h, max_h);
+        if (!journal_w || h > max_h || h < 100 * 100 / 72)
+            fail_msg("%s: %d x %d pixels at 100 dpi; a journal figure is %ld or %ld wide and at most %ld high", name,
+                     w, h, single, dbl, max_h);
         int colors;
         double ink;
         histogram(img, &colors, &ink);
@@ -140,6 +224,7 @@ static void every_figure_as_png(void **state)
         long lines = file_lines(csv);
         if (lines < 5)
             fail_msg("%s: %ld lines of CSV", csv, lines);
+        check_csv_header(csv, name);
     }
     free(done);
     /* nothing half-written left behind: only .png and .csv files */
@@ -1499,6 +1584,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(every_figure_as_png),
+        cmocka_unit_test(every_figure_on_its_page),
         cmocka_unit_test(svg_and_pdf_headers),
         cmocka_unit_test(compare_figure_data),
         cmocka_unit_test(unwritable_directory),
