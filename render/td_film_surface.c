@@ -1,19 +1,18 @@
 /* The 3-D figures: the pressure and the film of the film table as
  * surfaces over the contact and the mesh position.
  *
- * x is physical, in um from the contact centre. The table stores each
- * position's profile over x / b_H, and b_H jumps at D and B with the load
- * (and drifts with the radius between): drawn over x / b_H, the film's
- * outer parabola and the pressure's flanks jump at D and B although
- * nothing happens in the film there, only in the scale. So each position
- * keeps its own x = (x / b_H) b_H: the grid is the same in x / b_H for
- * every position (the columns), its x in um differs from row to row
- * (td_surface.xg), and the outline of the surface is the window of +-1.5
- * b_H itself, widest where the contact is. What is left of a jump at D and
- * B is the load's. Resampling onto one x in um would leave a stair-stepped
- * edge wherever a row's window ends between two columns; annotating the
- * jumps over x / b_H would keep the misleading shape and ask the reader to
- * undo it. */
+ * x is physical, in um from the contact centre, and the same for every
+ * position: +-1.5 b_H of the narrowest contact. The table stores each
+ * position's profile over x / b_H, and b_H jumps at D and B with the load:
+ * drawn over x / b_H, the film's outer parabola and the pressure's flanks
+ * jump at D and B although nothing happens in the film there, only in the
+ * scale. Each position's own window in um (+-1.5 of its own b_H) would
+ * leave the jumps of the window's edge, where the inlet film rises, as
+ * fins at D and B. Over one physical x every value has a neighbour at the
+ * same place in the contact, and a jump at D or B is the film's or the
+ * pressure's own (the load's). The wider contacts lose the outer part of
+ * their window (down to +-1.24 b_H at Table 1), outside the Hertz zone
+ * where the pressure is about 0 already. */
 #include "td_figures_internal.h"
 
 /* odd, so that the contact centre is a column; about one column per
@@ -44,13 +43,16 @@ td_status td_film_surface_make(const td_film_table *t, bool pressure, td_film_su
             return td_fail(err, TD_ERR_INVALID, "the film table's contact half-width at position %d is %g m; it "
                            "must be positive", j, t->half_width_m[j]);
     int nx = COLUMNS, ny = t->positions;
+    double b_min = t->half_width_m[0];
+    for (int j = 1; j < ny; j++)
+        b_min = fmin(b_min, t->half_width_m[j]);
     size_t n = (size_t)nx * (size_t)ny;
-    f->mem = malloc(((size_t)nx + (size_t)ny + 2 * n) * sizeof *f->mem);
+    f->mem = malloc(((size_t)nx + (size_t)ny + n) * sizeof *f->mem);
     if (!f->mem)
         return td_fail(err, TD_ERR_NOMEM, "out of memory for the surface");
-    double *X = f->mem, *y = X + nx, *z = y + ny, *xg = z + n;
+    double *x = f->mem, *y = x + nx, *z = y + ny;
     for (int i = 0; i < nx; i++)
-        X[i] = i == (nx - 1) / 2 ? 0.0 : 1.5 * (2.0 * i / (nx - 1) - 1.0);
+        x[i] = i == (nx - 1) / 2 ? 0.0 : 1.5 * b_min * 1e6 * (2.0 * i / (nx - 1) - 1.0);
     for (int j = 0; j < ny; j++) {
         /* the two sides of D and B a hair apart, so that the jumps show as cliffs */
         y[j] = t->s_m[j] * 1e3;
@@ -59,17 +61,15 @@ td_status td_film_surface_make(const td_film_table *t, bool pressure, td_film_su
         double b = t->half_width_m[j], hscale = b * b / t->radius_m[j];
         int k = 0;
         for (int i = 0; i < nx; i++) {
-            size_t at = (size_t)j * nx + i;
-            xg[at] = X[i] * b * 1e6;
-            z[at] = pressure ? profile_at(t, t->P, j, X[i], &k) * t->p_hertz_pa[j] * 1e-9
-                             : profile_at(t, t->H, j, X[i], &k) * hscale * 1e6;
+            double X = x[i] * 1e-6 / b; /* within +-1.5: b >= b_min */
+            z[(size_t)j * nx + i] = pressure ? profile_at(t, t->P, j, X, &k) * t->p_hertz_pa[j] * 1e-9
+                                             : profile_at(t, t->H, j, X, &k) * hscale * 1e6;
         }
     }
     f->s = (td_surface){
         .nx = nx,
         .ny = ny,
-        .x = X,
-        .xg = xg,
+        .x = x,
         .y = y,
         .z = z,
         .title = pressure ? "Pressure along the mesh cycle" : "Film thickness along the mesh cycle",
@@ -77,8 +77,8 @@ td_status td_film_surface_make(const td_film_table *t, bool pressure, td_film_su
         .ylabel = "s (mm)",
         .zlabel = pressure ? "p (GPa)" : "h (\\mu m)",
         .column = {"x_um", "s_mm", pressure ? "p_gpa" : "h_um"},
-        .column_text = {"distance from the contact centre in the rolling direction, \\mu m (each position over its "
-                        "own +-1.5 b_{H}, the Hertz half-width, which jumps at D and B)",
+        .column_text = {"distance from the contact centre in the rolling direction, \\mu m (+-1.5 b_{H} of the "
+                        "narrowest contact, b_{H} the Hertz half-width)",
                         "position of the contact on the line of action, from N_{1}, mm",
                         pressure ? "oil film pressure, GPa" : "oil film thickness, \\mu m"},
     };

@@ -795,36 +795,35 @@ static void test_film_surface_physical_x(void **state)
         fail_msg("td_film_surface_make: %s", err.msg);
     const td_surface *s = &fs.s;
     int nx = s->nx;
-    assert_non_null(s->xg);
+    assert_null(s->xg);
     assert_int_equal(s->ny, FT_POS);
     assert_true(nx % 2 == 1);
-    /* each row spans its own +-1.5 b_H, in um; the widest (b = 150 um) +-225 um */
-    double lo = INFINITY, hi = -INFINITY;
+    /* one x in um for every row: +-1.5 b_H of the narrowest contact (b = 100 um), +-150 um */
+    assert_double_equal(s->x[0], -150, 1e-9);
+    assert_double_equal(s->x[nx - 1], 150, 1e-9);
+    assert_double_equal(s->x[(nx - 1) / 2], 0, 0);
+    for (int i = 1; i < nx; i++)
+        assert_true(s->x[i] > s->x[i - 1]);
     for (int j = 0; j < FT_POS; j++) {
-        const double *row = s->xg + (size_t)j * nx;
-        assert_double_equal(row[0], -1.5 * h.b[j] * 1e6, 1e-9);
-        assert_double_equal(row[nx - 1], 1.5 * h.b[j] * 1e6, 1e-9);
-        lo = fmin(lo, row[0]);
-        hi = fmax(hi, row[nx - 1]);
-        for (int i = 1; i < nx; i++)
-            assert_true(row[i] > row[i - 1]);
         /* the centre column is x = 0, where P = 1: the Hertz pressure of that position, GPa */
-        assert_double_equal(row[(nx - 1) / 2], 0, 0);
         assert_double_equal(s->z[(size_t)j * nx + (nx - 1) / 2], h.ph[j] * 1e-9, 1e-12);
-        /* x = b_H / 2 (X = 0.5, on a node): p = p_H sqrt(0.75); the column 2/3 of the way */
-        int i = 2 * (nx - 1) / 3;
-        assert_double_equal(row[i], 0.5 * h.b[j] * 1e6, 1e-9);
-        assert_double_equal(s->z[(size_t)j * nx + i], h.ph[j] * 1e-9 * sqrt(0.75), 1e-9);
-        /* outside the contact (X = -1.2, between nodes) the pressure is 0 */
-        assert_double_equal(s->z[(size_t)j * nx + (int)lround(0.1 * (nx - 1))], 0, 1e-12);
+        /* every column: the position's profile at X = x / b_j, read off the
+         * hand grid (uniform, 0.1 apart) by linear interpolation */
+        for (int i = 0; i < nx; i++) {
+            double X = s->x[i] * 1e-6 / h.b[j], u = (X + 4.5) / 0.1;
+            int k = (int)floor(u);
+            double f = u - k, p0 = h.P[j * FT_NODES + k], p1 = h.P[j * FT_NODES + k + 1];
+            assert_double_equal(s->z[(size_t)j * nx + i], (p0 + f * (p1 - p0)) * h.ph[j] * 1e-9, 1e-9);
+        }
     }
-    assert_double_equal(lo, -225, 1e-9);
-    assert_double_equal(hi, 225, 1e-9);
+    /* at the widest contact the window is +-1 b_H: its pressure reaches the
+     * window's ends at 0 (P = sqrt(1 - X^2) with X = 1) */
+    assert_double_equal(s->z[(size_t)2 * nx], 0, 1e-9);
     /* the two sides of the jump are two rows, a hair apart, in mm */
     assert_double_equal(s->y[0], 20, 1e-12);
     assert_true(s->y[2] > s->y[1] && s->y[2] - s->y[1] < 1e-5);
 
-    /* the CSV: x per point, the same range; one row per point */
+    /* the CSV: the same range; one row per point */
     make_tmpdir();
     char path[512], csv[512];
     snprintf(path, sizeof path, "%s/p.png", tmpdir_path);
@@ -851,8 +850,8 @@ static void test_film_surface_physical_x(void **state)
         rows++;
     }
     assert_int_equal(rows, nx * FT_POS);
-    assert_double_equal(xmin, -225, 1e-6);
-    assert_double_equal(xmax, 225, 1e-6);
+    assert_double_equal(xmin, -150, 1e-6);
+    assert_double_equal(xmax, 150, 1e-6);
     free(b);
     remove_tmpdir();
     td_film_surface_free(&fs);
