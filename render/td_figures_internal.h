@@ -79,6 +79,7 @@ typedef struct {
     const char *cmp_label, *cmp_tag;
     char title[BUILDER_PANELS][256];
     char column[BUILDER_PANELS][BUILDER_SERIES][96];
+    char x_column[BUILDER_PANELS][BUILDER_SERIES][96];
     td_figure_options opt;        /* the set's options (the explorer's figures: titles on) */
     const char *name, *caption;   /* the figure's file name and caption, for the CSV header */
     char csv_comment[2048];
@@ -91,6 +92,13 @@ static inline const char *column_of(builder *b, int panel, int series, const cha
         return quantity;
     snprintf(b->column[panel][series], sizeof b->column[panel][series], "%s_%s", quantity, tag);
     return b->column[panel][series];
+}
+
+/* "x_orbit_enhanced": the name of a series' own x column */
+static inline const char *x_column_of(builder *b, int panel, int series, const char *quantity, const char *tag)
+{
+    snprintf(b->x_column[panel][series], sizeof b->x_column[panel][series], "%s_%s", quantity, tag);
+    return b->x_column[panel][series];
 }
 
 /* A figure with more panels or series than the builder holds is a bug of

@@ -221,6 +221,7 @@ static void phase_panel(builder *b, td_panel *p, const int *models, int nmodels,
         td_series *t = add_series(p, "transient from rest", column_of(b, k_panel, p->nseries, "v_transient",
                                                                       model_tag[m]),
                                   r->x, r->v, steady_first_sample(b->s, m) + 1, TD_SERIES_LINE);
+        t->x_column = x_column_of(b, k_panel, p->nseries - 1, "x_transient", model_tag[m]);
         t->width = 0.35;
         t->color = TRANSIENT_COLOR;
         t->dash = TD_DASH_SOLID;
@@ -233,6 +234,7 @@ static void phase_panel(builder *b, td_panel *p, const int *models, int nmodels,
         td_series *se = add_series(p, with_transient ? "steady orbit" : model_label[m],
                                    column_of(b, k_panel, p->nseries, "v_orbit", model_tag[m]), r->x + first,
                                    r->v + first, response_orbit_samples(b->s, m), TD_SERIES_LINE);
+        se->x_column = x_column_of(b, k_panel, p->nseries - 1, "x_orbit", model_tag[m]);
         line_style(se, m);
         se->width = with_transient ? 1.0 : LINE_WIDTH;
         se->unit = history_unit[HIST_V];
@@ -348,6 +350,7 @@ static void poincare_panel(builder *b, td_panel *p, const int *models, int nmode
             td_series *t = add_series(p, "transient from rest", column_of(b, k_panel, p->nseries, "pv_transient",
                                                                           model_tag[m]),
                                       r->px + 1, r->pv + 1, first - 1, TD_SERIES_SCATTER);
+            t->x_column = x_column_of(b, k_panel, p->nseries - 1, "px_transient", model_tag[m]);
             t->width = MARKER_TRANSIENT;
             t->color = TRANSIENT_COLOR;
             t->marker = TD_MARKER_CIRCLE;
@@ -361,6 +364,7 @@ static void poincare_panel(builder *b, td_panel *p, const int *models, int nmode
         td_series *se = add_series(p, with_transient ? "steady state" : model_label[m],
                                    column_of(b, k_panel, p->nseries, "pv", model_tag[m]), r->px + first,
                                    r->pv + first, r->poincare - first, TD_SERIES_SCATTER);
+        se->x_column = x_column_of(b, k_panel, p->nseries - 1, "px", model_tag[m]);
         se->color = model_color[m];
         se->width = m == CONVENTIONAL ? MARKER_REFERENCE : MARKER_CASE;
         se->marker = m == CONVENTIONAL ? TD_MARKER_CIRCLE : TD_MARKER_RING;

@@ -70,6 +70,8 @@ typedef struct {
     bool dashed;
     td_dash dash;          /* overrides dashed when not AUTO */
     td_marker marker;      /* scatter: the marker's shape; a line: markers on it (not AUTO) */
+    const char *x_column;  /* the CSV name of this series' own x column (when its x is not the
+                            * previous series'); NULL: the axis's (td_axis.column) */
     const char *unit;      /* the CSV header's description of the y column ("N/m",
                             * "dimensionless"); NULL: the axis label's */
 } td_series;

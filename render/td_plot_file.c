@@ -475,7 +475,7 @@ td_status td_plot_write_csv(const td_figure *f, const char *path, td_error *err)
             int pn = prev && plot_series_usable(prev) ? prev->n : 0;
             c->own_x = !(prev && n > 0 && pn == n && prev->x == se->x);
             if (c->own_x) {
-                snprintf(c->xname, sizeof c->xname, "%s", xbase);
+                snprintf(c->xname, sizeof c->xname, "%s", se->x_column && *se->x_column ? se->x_column : xbase);
                 x_unique(cols, m, k, c->xname, sizeof c->xname);
             }
             if (se->column && *se->column)

@@ -1479,6 +1479,16 @@ static void test_csv_header(void **state)
     fclose(in);
     buf[n] = '\0';
     assert_true(strncmp(buf, "# tribodyn figure\n# t: ", strlen("# tribodyn figure\n# t: ")) == 0);
+    /* a series' own x column under its own name (a phase plane's x of one model) */
+    s3[0].x = b; /* not the previous series' x: it writes one */
+    s3[0].x_column = "x_orbit_enhanced";
+    assert_int_equal(td_plot_write_csv(&f, path, &err), TD_OK);
+    in = fopen(path, "r");
+    n = fread(buf, 1, sizeof buf - 1, in);
+    fclose(in);
+    buf[n] = '\0';
+    assert_non_null(strstr(buf, "\nt,x_conventional,x_enhanced,s_mm,k_o,x_orbit_enhanced,x_again\n"));
+    assert_non_null(strstr(buf, "\n# x_orbit_enhanced: t"));
 }
 
 static void test_draw_into_context(void **state)
