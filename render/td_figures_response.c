@@ -207,6 +207,15 @@ static void delta_panel(builder *b, td_panel *p, int model, history_kind k, cons
     p->tag = b->title[k_panel];
 }
 
+/* The transient from rest drawn in a phase plane: the history window's
+ * (the first HISTORY_PERIODS mesh periods, by which the orbit has settled
+ * onto the steady one at the paper's cases), up to the steady window */
+static int transient_samples(const td_study *s, int m)
+{
+    int steady = steady_first_sample(s, m) + 1, shown = history_samples(&s->run[m].rec);
+    return shown < steady ? shown : steady;
+}
+
 /* One steady period per model (n mesh periods for a period-n orbit), thin
  * and in the model's style, so that two orbits read apart; the transient
  * from rest, when asked for, thin and light beneath, named as such. */
@@ -220,7 +229,7 @@ static void phase_panel(builder *b, td_panel *p, const int *models, int nmodels,
         const td_record *r = &b->s->run[m].rec;
         td_series *t = add_series(p, "transient from rest", column_of(b, k_panel, p->nseries, "v_transient",
                                                                       model_tag[m]),
-                                  r->x, r->v, steady_first_sample(b->s, m) + 1, TD_SERIES_LINE);
+                                  r->x, r->v, transient_samples(b->s, m), TD_SERIES_LINE);
         t->x_column = x_column_of(b, k_panel, p->nseries - 1, "x_transient", model_tag[m]);
         t->width = 0.35;
         t->color = TRANSIENT_COLOR;
