@@ -158,7 +158,7 @@ void plot_marker_path(cairo_t *cr, td_marker m, double x, double y, double d)
         cairo_move_to(cr, x, y - 1.2 * r);
         cairo_line_to(cr, x, y + 1.2 * r);
         break;
-    case TD_MARKER_RING: cairo_arc(cr, x, y, r, 0, 2 * M_PI); break;
+    case TD_MARKER_RING: /* the same path as a circle: stroked, not filled (marker_paint) */
     case TD_MARKER_AUTO:
     case TD_MARKER_CIRCLE:
     default: cairo_arc(cr, x, y, r, 0, 2 * M_PI); break;

@@ -129,7 +129,8 @@ td_status td_png_write(cairo_surface_t *img, double dpi, cairo_write_func_t writ
     unsigned char phys[21];
     uint32_t ppm = (uint32_t)lround(dpi / 0.0254);
     put_be32(phys, 9);
-    memcpy(phys + 4, "pHYs", 4);
+    static const unsigned char type[4] = {'p', 'H', 'Y', 's'};
+    memcpy(phys + 4, type, sizeof type);
     put_be32(phys + 8, ppm);
     put_be32(phys + 12, ppm);
     phys[16] = 1;

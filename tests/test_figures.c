@@ -928,8 +928,11 @@ static void resp_poincare_limits(void **state)
         for (int k = 0; k < b->fig.npanels; k++)
             if (b->panel[k].nseries > 0 && b->panel[k].series[0].kind == TD_SERIES_SCATTER)
                 p = &b->panel[k];
-        if (!p)
+        if (!p) {
             fail_msg("%s: no Poincare panel", resp_case_figure[f]);
+            free(b);
+            return;
+        }
         assert_int_equal(p->nseries, 2);
         const td_series *sc = &p->series[0], *sm = &p->series[1];
         assert_true(sc->width > sm->width);
@@ -1120,8 +1123,6 @@ static void resp_case_interpolated(void **state)
 }
 
 /* issue 15: contact and beyond figures */
-
-#include "td_figures_internal.h"
 
 /* A figure's CSV as columns by name: the header row after the comment
  * block, every field as a number (empty: NaN). */

@@ -373,7 +373,8 @@ static void test_labels(void **state)
     td_ticks_linear(0, 10, 4, &t);
     assert_true(t.step == 2.5);
     const char *want[] = {"0", "2.5", "5", "7.5", "10"}, *fig[] = {"0.0", "2.5", "5.0", "7.5", "10.0"};
-    for (int i = 0; i < t.n; i++) {
+    assert_int_equal(t.n, 5);
+    for (int i = 0; i < t.n && i < 5; i++) {
         td_ticks_label(&t, t.v[i], buf, sizeof buf);
         assert_string_equal(buf, want[i]);
         td_ticks_label_markup(&t, t.v[i], buf, sizeof buf);
@@ -383,7 +384,8 @@ static void test_labels(void **state)
     td_ticks_linear(1, 1.5, 2, &t);
     assert_true(t.step == 0.25);
     const char *q[] = {"1.00", "1.25", "1.50"};
-    for (int i = 0; i < t.n; i++) {
+    assert_int_equal(t.n, 3);
+    for (int i = 0; i < t.n && i < 3; i++) {
         td_ticks_label_markup(&t, t.v[i], buf, sizeof buf);
         assert_string_equal(buf, q[i]);
     }
