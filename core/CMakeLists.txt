@@ -22,6 +22,7 @@ add_library(tdcore STATIC
   td_film.c
   td_film_build.c
   td_film_cache.c
+  td_study_cache.c
   td_pipeline.c
   td_study.c
   td_sweep.c

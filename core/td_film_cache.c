@@ -39,20 +39,26 @@ typedef struct {
 
 /* FNV-1a, on 64-bit words where it can (the table is megabytes; the bytes
  * of a word go in at once, which is as good at catching damage) */
-static void fnv_add(fnv *f, const void *data, size_t n)
+uint64_t td_fnv_add(uint64_t h, const void *data, size_t n)
 {
     const unsigned char *b = data;
     size_t i = 0;
     for (; i + 8 <= n; i += 8) {
         uint64_t w;
         memcpy(&w, b + i, 8);
-        f->h ^= w;
-        f->h *= 1099511628211ull;
+        h ^= w;
+        h *= 1099511628211ull;
     }
     for (; i < n; i++) {
-        f->h ^= b[i];
-        f->h *= 1099511628211ull;
+        h ^= b[i];
+        h *= 1099511628211ull;
     }
+    return h;
+}
+
+static void fnv_add(fnv *f, const void *data, size_t n)
+{
+    f->h = td_fnv_add(f->h, data, n);
 }
 
 static uint64_t fnv_text(const char *s)
@@ -135,11 +141,11 @@ static bool length_fits(FILE *f, uint32_t klen, int32_t positions, int32_t nodes
     return (uint64_t)st.st_size == expect;
 }
 
-td_status td_film_table_read(td_film_table *t, const char *path, const char *expect_key, td_error *err)
+td_status td_film_cache_open_read(const char *path, const char *what, FILE **out, td_error *err)
 {
-    memset(t, 0, sizeof *t);
+    *out = NULL;
     /* not through a link (it could name another user's file), and not
-     * waiting on a FIFO put in the table's place */
+     * waiting on a FIFO put in the file's place */
     int fd = open(path, O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
     struct stat fst;
     if (fd < 0)
@@ -147,14 +153,24 @@ td_status td_film_table_read(td_film_table *t, const char *path, const char *exp
                        errno == ELOOP ? "it is a symbolic link, which the cache never follows" : strerror(errno));
     if (fstat(fd, &fst) != 0 || !S_ISREG(fst.st_mode)) {
         close(fd);
-        return td_fail(err, TD_ERR_PARSE, "film cache file %s is not usable: it is not a regular file", path);
+        return td_fail(err, TD_ERR_PARSE, "%s file %s is not usable: it is not a regular file", what, path);
     }
     fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK);
-    FILE *f = fdopen(fd, "rb");
-    if (!f) {
+    *out = fdopen(fd, "rb");
+    if (!*out) {
         close(fd);
         return td_fail(err, TD_ERR_NOMEM, "cannot read %s: %s", path, strerror(errno));
     }
+    return TD_OK;
+}
+
+td_status td_film_table_read(td_film_table *t, const char *path, const char *expect_key, td_error *err)
+{
+    memset(t, 0, sizeof *t);
+    FILE *f;
+    td_status opened = td_film_cache_open_read(path, "film cache", &f, err);
+    if (opened != TD_OK)
+        return opened;
     reader r = {f, {14695981039346656037ull}, true};
     char m[sizeof magic];
     uint32_t version = 0, order = 0, dsize = 0, klen = 0;
@@ -328,7 +344,7 @@ static void file_for_key(const td_film_cache *c, const char *key, char *path, si
         path[0] = '\0';
         return;
     }
-    snprintf(path, size, "%s/film-v%d-%016llx.bin", c->dir, TD_FILM_CACHE_VERSION,
+    snprintf(path, size, "%s/" TD_FILM_CACHE_PREFIX "%d-%016llx.bin", c->dir, TD_FILM_CACHE_VERSION,
              (unsigned long long)fnv_text(key));
 }
 
@@ -419,7 +435,10 @@ static void evict(const td_film_cache *c, const char *keep)
     const char *keep_name = strrchr(keep, '/') ? strrchr(keep, '/') + 1 : keep;
     for (struct dirent *e; (e = readdir(d));) {
         struct stat st;
-        if (strncmp(e->d_name, "film-v", 6) != 0 || strlen(e->d_name) >= sizeof list->name ||
+        /* the study's parts count too: one cap for the directory */
+        bool ours = strncmp(e->d_name, TD_FILM_CACHE_PREFIX, strlen(TD_FILM_CACHE_PREFIX)) == 0 ||
+                    strncmp(e->d_name, TD_STUDY_CACHE_PREFIX, strlen(TD_STUDY_CACHE_PREFIX)) == 0;
+        if (!ours || strlen(e->d_name) >= sizeof list->name ||
             fstatat(dirfd(d), e->d_name, &st, AT_SYMLINK_NOFOLLOW) != 0 || !S_ISREG(st.st_mode))
             continue;
         bool temporary = strstr(e->d_name, ".tmp-") != NULL;
@@ -447,6 +466,32 @@ static void evict(const td_film_cache *c, const char *keep)
     }
     free(list);
     closedir(d);
+}
+
+const char *td_film_cache_dir(const td_film_cache *c)
+{
+    return c->dir;
+}
+
+const char *td_film_cache_dir_problem(const td_film_cache *c)
+{
+    return c->dir[0] ? unsafe_dir(c->dir) : NULL;
+}
+
+bool td_film_cache_make_dir(const td_film_cache *c)
+{
+    return c->dir[0] && make_dirs(c->dir);
+}
+
+void td_film_cache_trim(const td_film_cache *c, const char *keep)
+{
+    if (c->dir[0])
+        evict(c, keep);
+}
+
+void td_film_cache_mark_used(const char *file)
+{
+    mark_used(file);
 }
 
 /* A table matches the path it is used on only if it was built on the same

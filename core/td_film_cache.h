@@ -10,6 +10,10 @@
 #ifndef TD_FILM_CACHE_H
 #define TD_FILM_CACHE_H
 
+#include <stdbool.h>
+#include <stdint.h>
+#include <stdio.h>
+
 #include "td_film.h"
 
 #define TD_FILM_CACHE_VERSION 2
@@ -64,5 +68,34 @@ td_status td_film_table_read(td_film_table *t, const char *path, const char *exp
 
 /* Deep copy. */
 td_status td_film_table_copy(td_film_table *dst, const td_film_table *src, td_error *err);
+
+/* ---- what other caches in the same directory share (td_study_cache) ----
+ * Their files are named with one of the prefixes below, live under the
+ * same rules (a private directory, written atomically with
+ * TD_ATOMIC_PRIVATE, read through td_film_cache_open_read) and count
+ * towards the same cap. */
+#define TD_FILM_CACHE_PREFIX "film-v"
+#define TD_STUDY_CACHE_PREFIX "study-v"
+
+/* The disk cache directory; "" when there is none (memory only, --no-cache). */
+const char *td_film_cache_dir(const td_film_cache *c);
+/* Why the directory must not be used (another user's, writable by others,
+ * not a directory), or NULL when it may be (also when it is not there yet). */
+const char *td_film_cache_dir_problem(const td_film_cache *c);
+/* Makes the directory (and its parents) 0700; false if it cannot. */
+bool td_film_cache_make_dir(const td_film_cache *c);
+/* Removes the least recently used files of every prefix above until the
+ * cap is met, never `keep` (the file just written), and temporaries left
+ * an hour ago. */
+void td_film_cache_trim(const td_film_cache *c, const char *keep);
+/* Marks a file just read as used now (its mtime: the LRU order). */
+void td_film_cache_mark_used(const char *file);
+/* The file, opened for reading into *f without following a link or
+ * blocking on a FIFO, only if it is a regular file; what names the kind of
+ * file in the message ("film cache"). */
+td_status td_film_cache_open_read(const char *path, const char *what, FILE **f, td_error *err);
+/* FNV-1a over n bytes, continuing from h (start: TD_FNV_START). */
+#define TD_FNV_START 14695981039346656037ull
+uint64_t td_fnv_add(uint64_t h, const void *data, size_t n);
 
 #endif

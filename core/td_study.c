@@ -8,6 +8,8 @@
 #include <string.h>
 #include <time.h>
 
+#include "td_study_cache.h"
+
 static const char *const names[TD_STUDY_MODELS] = {"conventional", "stiffness", "normal", "tangential",
                                                    "enhanced"};
 
@@ -95,15 +97,57 @@ void td_study_sweep_opts(td_sweep_opts *so, const td_params *p)
     so->threads = p->threads;
 }
 
+/* The key of an omega_e sweep of q over the study's range: NULL when out of memory. */
+static char *sweep_key(td_study_part part, const td_params *q, int steps, const td_sweep_opts *so)
+{
+    char options[512], opts[400];
+    td_study_cache_sweep_options(so, opts, sizeof opts);
+    snprintf(options, sizeof options, "param=omega_e from=%.17g to=%.17g steps=%d %s", TD_STUDY_SWEEP_FROM,
+             TD_STUDY_SWEEP_TO, steps, opts);
+    return td_study_cache_key(part, q, options);
+}
+
+/* The part's note, if the study has none yet (the first says most). */
+static void keep_note(td_study *s, const char *note)
+{
+    if (note[0] && !s->cache_note[0])
+        snprintf(s->cache_note, sizeof s->cache_note, "%s", note);
+}
+
+/* An omega_e sweep of q from the cache (disk), else run and stored. */
+static td_status cached_sweep(td_study *s, td_study_part part, const td_params *q, int steps, const td_sweep_opts *so,
+                              td_film_cache *cache, td_film_cache *disk, td_sweep_result *r, td_film_origin *origin,
+                              const td_progress *progress, td_error *err)
+{
+    char *key = disk ? sweep_key(part, q, steps, so) : NULL;
+    char note[sizeof s->cache_note];
+    *origin = TD_FILM_DISK;
+    if (key && td_study_cache_load_sweep(disk, part, key, r, note, sizeof note)) {
+        free(key);
+        return TD_OK;
+    }
+    if (key)
+        keep_note(s, note);
+    *origin = TD_FILM_BUILT;
+    td_status st = td_sweep_run(q, "omega_e", TD_STUDY_SWEEP_FROM, TD_STUDY_SWEEP_TO, steps, so, cache, r, progress,
+                                err);
+    if (st == TD_OK && key) {
+        td_study_cache_store_sweep(disk, part, key, r, note, sizeof note);
+        keep_note(s, note);
+    }
+    free(key);
+    return st;
+}
+
 /* The sweep, the spectrum and a basin map of the conventional model. */
-static td_status analysis(td_study *s, const td_params *p, td_error *err)
+static td_status analysis(td_study *s, const td_params *p, td_film_cache *disk, td_error *err)
 {
     td_params q = *p;
     td_model_select(&q, "conventional", NULL);
     td_sweep_opts so;
     td_study_sweep_opts(&so, p);
-    td_status st = td_sweep_run(&q, "omega_e", TD_STUDY_SWEEP_FROM, TD_STUDY_SWEEP_TO, TD_STUDY_SWEEP_STEPS, &so,
-                                NULL, &s->sweep, NULL, err);
+    td_status st = cached_sweep(s, TD_STUDY_PART_SWEEP, &q, TD_STUDY_SWEEP_STEPS, &so, NULL, disk, &s->sweep,
+                                &s->sweep_origin, NULL, err);
     if (st != TD_OK)
         return st;
     /* the spectrum of the steady window of the paper's run */
@@ -123,22 +167,42 @@ static td_status analysis(td_study *s, const td_params *p, td_error *err)
             s->basin_omega_e = s->sweep.omega_e[i];
         }
     }
-    td_sweep_param sp;
-    td_params at;
-    if ((st = td_sweep_resolve(&q, "omega_e", &sp, err)) == TD_OK)
-        st = td_sweep_params_at(&q, &sp, s->basin_omega_e, &at, err);
-    td_model m;
-    if (st == TD_OK && (st = td_model_build(&m, &at, NULL, NULL, err)) == TD_OK) {
-        td_basin_opts bo;
-        td_basin_opts_default(&bo);
-        bo.nx = 24;
-        bo.nv = 16;
-        bo.transient_periods = 120;
-        bo.sampled_periods = 30;
-        bo.threads = p->threads;
-        st = td_basin_run(&m, &bo, &s->basin, NULL, err);
-        td_model_free(&m);
+    td_basin_opts bo;
+    td_basin_opts_default(&bo);
+    bo.nx = 24;
+    bo.nv = 16;
+    bo.transient_periods = 120;
+    bo.sampled_periods = 30;
+    bo.threads = p->threads;
+    /* the basin's omega_e comes from the sweep: in the key, exactly */
+    char options[600];
+    snprintf(options, sizeof options,
+             "omega_e=%.17g nx=%d nv=%d x=%.17g,%.17g v=%.17g,%.17g transient=%d sampled=%d tolerance=%.17g "
+             "threads=%d",
+             s->basin_omega_e, bo.nx, bo.nv, bo.x_min, bo.x_max, bo.v_min, bo.v_max, bo.transient_periods,
+             bo.sampled_periods, bo.tolerance, bo.threads);
+    char *key = disk ? td_study_cache_key(TD_STUDY_PART_BASIN, &q, options) : NULL;
+    char note[sizeof s->cache_note];
+    s->basin_origin = TD_FILM_DISK;
+    if (!key || !td_study_cache_load_basin(disk, key, &s->basin, note, sizeof note)) {
+        if (key)
+            keep_note(s, note);
+        s->basin_origin = TD_FILM_BUILT;
+        td_sweep_param sp;
+        td_params at;
+        if ((st = td_sweep_resolve(&q, "omega_e", &sp, err)) == TD_OK)
+            st = td_sweep_params_at(&q, &sp, s->basin_omega_e, &at, err);
+        td_model m;
+        if (st == TD_OK && (st = td_model_build(&m, &at, NULL, NULL, err)) == TD_OK) {
+            st = td_basin_run(&m, &bo, &s->basin, NULL, err);
+            td_model_free(&m);
+        }
+        if (st == TD_OK && key) {
+            td_study_cache_store_basin(disk, key, &s->basin, note, sizeof note);
+            keep_note(s, note);
+        }
     }
+    free(key);
     if (st != TD_OK) {
         td_sweep_free(&s->sweep);
         td_spectrum_free(&s->spectrum);
@@ -150,16 +214,16 @@ static td_status analysis(td_study *s, const td_params *p, td_error *err)
 
 /* The enhanced model against the conventional over the sweep's range;
  * its film tables from cache, one per value. */
-static td_status compare_part(td_study *s, const td_params *p, td_film_cache *cache, int steps,
-                              const td_progress *progress, td_error *err)
+static td_status compare_part(td_study *s, const td_params *p, td_film_cache *cache, td_film_cache *disk,
+                              int steps, const td_progress *progress, td_error *err)
 {
     td_params q = *p;
     td_model_select(&q, "enhanced", NULL);
     td_sweep_opts so;
     td_study_sweep_opts(&so, p);
     so.compare = TD_SWEEP_COMPARE_CONVENTIONAL;
-    td_status st = td_sweep_run(&q, "omega_e", TD_STUDY_SWEEP_FROM, TD_STUDY_SWEEP_TO,
-                                steps > 0 ? steps : TD_STUDY_COMPARE_STEPS, &so, cache, &s->compare, progress, err);
+    td_status st = cached_sweep(s, TD_STUDY_PART_COMPARE, &q, steps > 0 ? steps : TD_STUDY_COMPARE_STEPS, &so, cache,
+                                disk, &s->compare, &s->compare_origin, progress, err);
     if (st == TD_OK)
         s->has_compare = true;
     return st;
@@ -176,7 +240,8 @@ static td_status axis_value_at(const td_params *p, const char *name, double *v, 
 }
 
 /* A coarse map of the conventional model around the operating point. */
-static td_status map_part(td_study *s, const td_params *p, const td_progress *progress, td_error *err)
+static td_status map_part(td_study *s, const td_params *p, td_film_cache *disk, const td_progress *progress,
+                          td_error *err)
 {
     td_params q = *p;
     td_model_select(&q, "conventional", NULL);
@@ -198,8 +263,29 @@ static td_status map_part(td_study *s, const td_params *p, const td_progress *pr
     td_study_sweep_opts(&ms.sweep, p);
     ms.sweep.direction = TD_SWEEP_BOTH;
     ms.sweep.continuation = true;
-    if ((st = td_map_run(&q, &ms, NULL, &s->map, progress, err)) == TD_OK)
+    char options[900], opts[400];
+    td_study_cache_sweep_options(&ms.sweep, opts, sizeof opts);
+    snprintf(options, sizeof options, "x=%s %.17g,%.17g nx=%d y=%s %.17g,%.17g ny=%d %s", ms.x_name, ms.x_from,
+             ms.x_to, ms.nx, ms.y_name, ms.y_from, ms.y_to, ms.ny, opts);
+    char *key = disk ? td_study_cache_key(TD_STUDY_PART_MAP, &q, options) : NULL;
+    char note[sizeof s->cache_note];
+    s->map_origin = TD_FILM_DISK;
+    if (key && td_study_cache_load_map(disk, key, &s->map, note, sizeof note)) {
+        free(key);
         s->has_map = true;
+        return TD_OK;
+    }
+    if (key)
+        keep_note(s, note);
+    s->map_origin = TD_FILM_BUILT;
+    if ((st = td_map_run(&q, &ms, NULL, &s->map, progress, err)) == TD_OK) {
+        s->has_map = true;
+        if (key) {
+            td_study_cache_store_map(disk, key, &s->map, note, sizeof note);
+            keep_note(s, note);
+        }
+    }
+    free(key);
     return st;
 }
 
@@ -218,6 +304,8 @@ td_status td_study_run_parts(td_study *s, const td_params *p, td_film_cache *cac
     s->params = *p;
     /* without a cache the film table would be built four times: keep one */
     td_film_cache *own = NULL;
+    /* the parts go to the caller's cache directory; none without a cache */
+    td_film_cache *disk = cache && td_film_cache_dir(cache)[0] ? cache : NULL;
     if (!cache && !(cache = own = td_film_cache_create("", 1)))
         return td_fail(err, TD_ERR_NOMEM, "out of memory");
     study_work *w = calloc(1, sizeof *w);
@@ -281,20 +369,20 @@ td_status td_study_run_parts(td_study *s, const td_params *p, td_film_cache *cac
     }
     if (parts->analysis) {
         td_progress_report(progress, 0.9, "sweep and basin");
-        if ((st = analysis(s, p, err)) != TD_OK) {
+        if ((st = analysis(s, p, disk, err)) != TD_OK) {
             td_film_cache_free(own);
             td_study_free(s);
             return st;
         }
     }
-    if (parts->compare && (st = compare_part(s, p, cache, parts->compare_steps, progress, err)) != TD_OK) {
+    if (parts->compare && (st = compare_part(s, p, cache, disk, parts->compare_steps, progress, err)) != TD_OK) {
         td_film_cache_free(own);
         td_study_free(s);
         return st;
     }
     if (parts->map) {
         td_progress_report(progress, 0.95, "map");
-        if ((st = map_part(s, p, progress, err)) != TD_OK) {
+        if ((st = map_part(s, p, disk, progress, err)) != TD_OK) {
             td_film_cache_free(own);
             td_study_free(s);
             return st;

@@ -39,6 +39,11 @@ typedef struct {
     bool has_map;
     td_map_result map;
     double map_x, map_y;
+    /* where each part came from: TD_FILM_BUILT (computed now, and stored
+     * when the cache has a directory) or TD_FILM_DISK (td_study_cache.h);
+     * cache_note: why a cached part was not used or kept, "" if nothing */
+    td_film_origin sweep_origin, basin_origin, compare_origin, map_origin;
+    char cache_note[512];
     double study_ms;
 } td_study;
 
