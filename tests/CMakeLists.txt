@@ -36,6 +36,8 @@ td_render_test(test_plot)
 td_render_test(test_surface)
 td_render_test(test_braille)
 td_render_test(test_figures)
+# the study's parts on disk: hits, misses, damaged and linked files
+td_test(test_study_cache)
 td_test(test_cli)
 # the end-to-end test runs the binary
 add_dependencies(test_cli tribodyn)
