@@ -90,10 +90,10 @@ bool td_film_cache_make_dir(const td_film_cache *c);
 void td_film_cache_trim(const td_film_cache *c, const char *keep);
 /* Marks a file just read as used now (its mtime: the LRU order). */
 void td_film_cache_mark_used(const char *file);
-/* The file, opened for reading into *f without following a link or
+/* The file, opened for reading into *out without following a link or
  * blocking on a FIFO, only if it is a regular file; what names the kind of
  * file in the message ("film cache"). */
-td_status td_film_cache_open_read(const char *path, const char *what, FILE **f, td_error *err);
+td_status td_film_cache_open_read(const char *path, const char *what, FILE **out, td_error *err);
 /* FNV-1a over n bytes, continuing from h (start: TD_FNV_START). */
 #define TD_FNV_START 14695981039346656037ull
 uint64_t td_fnv_add(uint64_t h, const void *data, size_t n);
