@@ -368,6 +368,49 @@ static void a_dynamics_key_is_a_miss(void **state)
     assert_int_equal(count_files(TD_STUDY_CACHE_PREFIX "1-compare-"), 2);
 }
 
+/* A file under the part's name that holds another key (a hash collision,
+ * a planted file) or a payload that does not unpack is not trusted, though
+ * its checksum is right. */
+static void a_foreign_file_is_not_trusted(void **state)
+{
+    (void)state;
+    char *key = td_study_cache_key(TD_STUDY_PART_SWEEP, &base, "a foreign part");
+    char *other = td_study_cache_key(TD_STUDY_PART_SWEEP, &base, "another part");
+    assert_non_null(key);
+    assert_non_null(other);
+    td_error err;
+    td_film_cache *c = td_film_cache_open(cache_dir, 0, 0.0, &err);
+    assert_non_null(c);
+    char path[600];
+    td_study_cache_path(c, TD_STUDY_PART_SWEEP, key, path, sizeof path);
+    const unsigned char junk[64] = {1, 2, 3};
+    td_sweep_result r;
+    char note[600];
+    /* another key */
+    assert_int_equal(td_study_part_write(path, TD_STUDY_PART_SWEEP, other, junk, sizeof junk, &err), TD_OK);
+    assert_false(td_study_cache_load_sweep(c, TD_STUDY_PART_SWEEP, key, &r, note, sizeof note));
+    assert_non_null(strstr(note, "other inputs"));
+    /* another part under the same key */
+    assert_int_equal(td_study_part_write(path, TD_STUDY_PART_MAP, key, junk, sizeof junk, &err), TD_OK);
+    assert_false(td_study_cache_load_sweep(c, TD_STUDY_PART_SWEEP, key, &r, note, sizeof note));
+    assert_non_null(strstr(note, "another part"));
+    /* the right key and part, a payload that is no sweep */
+    assert_int_equal(td_study_part_write(path, TD_STUDY_PART_SWEEP, key, junk, sizeof junk, &err), TD_OK);
+    assert_false(td_study_cache_load_sweep(c, TD_STUDY_PART_SWEEP, key, &r, note, sizeof note));
+    assert_non_null(strstr(note, "inconsistent"));
+    /* and the container itself round-trips what it was given */
+    void *back;
+    size_t size;
+    assert_int_equal(td_study_part_read(path, TD_STUDY_PART_SWEEP, key, &back, &size, &err), TD_OK);
+    assert_int_equal(size, sizeof junk);
+    assert_memory_equal(back, junk, sizeof junk);
+    free(back);
+    assert_int_equal(unlink(path), 0);
+    td_film_cache_free(c);
+    free(key);
+    free(other);
+}
+
 /* --no-cache (a film cache without a directory): no part is read or kept,
  * not even in the default directory that holds this very part. */
 static void no_cache_keeps_nothing(void **state)
@@ -424,6 +467,7 @@ int main(void)
         cmocka_unit_test(a_flipped_byte_is_rejected_and_replaced),
         cmocka_unit_test(a_short_file_is_rejected_and_replaced),
         cmocka_unit_test(a_symbolic_link_is_not_followed),
+        cmocka_unit_test(a_foreign_file_is_not_trusted),
         cmocka_unit_test(no_cache_keeps_nothing),
         cmocka_unit_test(a_dynamics_key_is_a_miss),
         cmocka_unit_test(the_cap_counts_the_parts),
