@@ -85,7 +85,10 @@ typedef struct {
 const char *td_study_model_name(int i);
 
 /* Builds and runs everything; the film table comes from cache (may be
- * NULL: built once and shared). The runs sample at least 256 points per
+ * NULL: built once and shared). The sweep, the basin, the compare sweep
+ * and the map are read from cache's directory when a sound file for their
+ * key is there, else computed and stored (td_study_cache.h); a cache
+ * without a directory, or none, computes them. The runs sample at least 256 points per
  * mesh period (smooth phase planes; the dynamics is that of p). On failure
  * s holds nothing. */
 td_status td_study_run(td_study *s, const td_params *p, td_film_cache *cache, bool with_analysis,
