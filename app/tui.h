@@ -195,12 +195,23 @@ typedef struct {
     bool help;
     int help_scroll;
     /* the one-line prompt (edit a value, a file name, a question) */
-    enum { PROMPT_NONE, PROMPT_EDIT, PROMPT_SAVE, PROMPT_LOAD, PROMPT_QUIT, PROMPT_SEARCH, PROMPT_MAP } prompt;
+    enum { PROMPT_NONE, PROMPT_EDIT, PROMPT_SAVE, PROMPT_LOAD, PROMPT_QUIT, PROMPT_SEARCH, PROMPT_MAP, PROMPT_ASK } prompt;
     char input[1100];
     int input_len;
 
     char message[512];
     bool message_error;
+    /* a failed run's message: kept by keys that only look around (j/k, /,
+     * views) until a key acts on it (an edit, a toggle, r, l, Esc) */
+    bool message_sticky;
+    /* how the latest run ended: a failed or cancelled one left the previous
+     * result on screen (tui_stale) */
+    enum { RUN_END_OK, RUN_END_FAILED, RUN_END_CANCELLED } last_run_end;
+    /* a question before a file is replaced or edits are lost: the y/n
+     * prompt's file and what y does */
+    enum { ASK_SAVE, ASK_PNG, ASK_LOAD } ask_what;
+    char ask_path[4200];
+    char saved_path[1024];   /* the file this session saved to (w asks before any other) */
 
     bool utf8, colors;
     bool quit;
@@ -238,6 +249,17 @@ void tui_draw(tui *t);
 /* Draws the current view into the rectangle (ncurses, main thread). */
 void tui_view_draw(tui *t, int y0, int x0, int rows, int cols);
 void tui_set_message(tui *t, bool error, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+/* The same, for keys that only inform (j/k, /): a failed run's message stays. */
+void tui_set_note(tui *t, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+/* The result on screen was not computed from the parameters on screen (a
+ * failed or cancelled run, an edit not yet run); the line saying which
+ * value it shows and why (NULL when it is current). tui_stale.c */
+bool tui_stale(const tui *t);
+const char *tui_stale_reason(const tui *t, char *buf, size_t size);
+/* Draws that line (one or two rows of width, from y, x) over the plot;
+ * returns the rows it took, 0 when the result is current. */
+int tui_stale_draw(tui *t, int y, int x, int width);
 
 /* Handles one key; returns false when the key means nothing here. */
 bool tui_handle_key(tui *t, int key);

@@ -160,8 +160,8 @@ static void draw_status(const tui *t, int y, int cols)
             snprintf(settled, sizeof settled, "settled %.2f", s->settling_periods);
         else
             snprintf(settled, sizeof settled, "not settled");
-        snprintf(buf, sizeof buf, " ready | %s S:%s N:%s T:%s | %s | p-p %.4f | %s | mean %.4f | %s | %.0f ms",
-                 td_model_name(p), on_off(p->film_stiffness), on_off(p->normal_damping),
+        snprintf(buf, sizeof buf, " %s | %s S:%s N:%s T:%s | %s | p-p %.4f | %s | mean %.4f | %s | %.0f ms",
+                 tui_stale(t) ? "stale" : "ready", td_model_name(p), on_off(p->film_stiffness), on_off(p->normal_damping),
                  on_off(p->tangential_damping), period, s->pp_x, settled, s->mean_x, td_regime_name(s->regime),
                  t->cur.ms);
     } else {
@@ -283,7 +283,8 @@ void tui_draw(tui *t)
     draw_title(t, cols);
     int pane_w = cols / 3 + 6 < 38 ? cols / 3 + 6 : 38, body_y = 2, body_h = rows - 5;
     draw_params(t, body_y, body_h, pane_w);
-    tui_view_draw(t, body_y, pane_w + 1, body_h, cols - pane_w - 1);
+    int stale_rows = tui_stale_draw(t, body_y, pane_w + 1, cols - pane_w - 1); /* tui_stale.c */
+    tui_view_draw(t, body_y + stale_rows, pane_w + 1, body_h - stale_rows, cols - pane_w - 1);
     draw_message(t, rows - 3, cols);
     draw_status(t, rows - 2, cols);
     draw_keybar(t, rows - 1, cols);

@@ -237,7 +237,7 @@ static void cursor_move(tui *t, int d)
     const td_param_key *k = tui_param_key(t->cursor);
     char range[128];
     td_param_describe_range(k, range, sizeof range);
-    tui_set_message(t, false, "[%s] %s%s%s%s: %s; %s", k->section, k->key, k->unit[0] ? " (" : "", k->unit,
+    tui_set_note(t, "[%s] %s%s%s%s: %s; %s", k->section, k->key, k->unit[0] ? " (" : "", k->unit,
                     k->unit[0] ? ")" : "", k->help, range);
 }
 
@@ -292,6 +292,8 @@ static void cancel(tui *t)
             t->sweep_stop_params = t->params;
         }
         tui_set_message(t, false, "cancelling: the previous results stay on screen");
+    } else if (t->message_sticky) {
+        tui_set_message(t, false, "%s", tui_stale(t) ? "the plot stays stale until a run succeeds (r reruns)" : "");
     }
 }
 

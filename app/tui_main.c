@@ -303,6 +303,17 @@ bool tui_poll_worker(tui *t)
     if (!w->running || !atomic_load(&w->done))
         return w->running; /* keep the progress bar moving */
     tui_worker_join(w);
+    /* a result clears what an earlier cancel said (it is no longer true
+     * that the previous results are what is on screen) */
+    if (w->status == TD_OK && w->kind == JOB_RUN && (strncmp(t->message, "cancelled; the previous", 23) == 0 ||
+                               strncmp(t->message, "cancelling:", 11) == 0))
+        tui_set_message(t, false, "done: the result of the parameters on screen");
+    if (w->kind == JOB_RUN && w->status == TD_OK)
+        t->last_run_end = RUN_END_OK;
+    else if (w->kind == JOB_RUN && w->status == TD_ERR_CANCELLED && !t->pending_run)
+        t->last_run_end = RUN_END_CANCELLED;
+    else if (w->kind == JOB_RUN && w->status != TD_ERR_CANCELLED)
+        t->last_run_end = RUN_END_FAILED;
     if (w->status == TD_OK && w->kind == JOB_RUN) {
         if (t->have_prev)
             tui_result_free(&t->prev);
@@ -321,7 +332,7 @@ bool tui_poll_worker(tui *t)
             tui_set_message(t, true, "WARNING not physical: %s", t->cur.run.validity);
         else if (t->cur.model.film_note[0])
             tui_set_message(t, false, "note: %s", t->cur.model.film_note);
-        else if (strncmp(t->message, "computing", 9) == 0)
+        else if (strncmp(t->message, "computing", 9) == 0 || t->message_sticky)
             tui_set_message(t, false, "s, n, t toggle the oil film terms; 1-9 views; ? shows every key");
     } else if (w->status == TD_OK && w->kind == JOB_FILM) {
         take_film(t, &w->film, &w->params);
@@ -368,7 +379,14 @@ bool tui_poll_worker(tui *t)
         if (!t->pending_run)
             tui_set_message(t, false, "cancelled; the previous results stay");
     } else {
-        tui_set_message(t, true, "%s", w->err.msg);
+        if (w->kind == JOB_RUN) {
+            char model[64];
+            tui_model_label(&w->params, model, sizeof model);
+            tui_set_message(t, true, "run of the %s model failed: %s", model, w->err.msg);
+            t->message_sticky = true;
+        } else {
+            tui_set_message(t, true, "%s", w->err.msg);
+        }
         if (w->kind == JOB_FILM)
             t->film_failed = true;
         if (w->kind == JOB_SURFACE)
@@ -542,7 +560,7 @@ static void handle_input(tui *t, int key)
         return;
     }
     if (!tui_handle_key(t, key))
-        tui_set_message(t, false, "no action on that key (? shows the keys)");
+        tui_set_note(t, "no action on that key (? shows the keys)");
 }
 
 /* ---- scripted input (tests and benchmarks) ---- */

@@ -29,6 +29,18 @@ void tui_set_message(tui *t, bool error, const char *fmt, ...)
     vsnprintf(t->message, sizeof t->message, fmt, ap);
     va_end(ap);
     t->message_error = error;
+    t->message_sticky = false;
+}
+
+void tui_set_note(tui *t, const char *fmt, ...)
+{
+    if (t->message_sticky)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(t->message, sizeof t->message, fmt, ap);
+    va_end(ap);
+    t->message_error = false;
 }
 
 bool tui_same_params(const td_params *a, const td_params *b)
@@ -189,7 +201,7 @@ void tui_param_search(tui *t, const char *text)
             char value[64];
             td_param_format(&t->params, key, value, sizeof value);
             /* (in the map view with a map, Enter runs the map's cell) */
-            tui_set_message(t, false, "[%s] %s = %s%s", key->section, key->key, value,
+            tui_set_note(t, "[%s] %s = %s%s", key->section, key->key, value,
                             t->view == VIEW_MAP && t->have_map ? "" : " (Enter edits)");
             return;
         }
