@@ -16,6 +16,8 @@ add_executable(tribodyn
   tui_raster.c
   tui_map.c
   tui_stale.c
+  tui_files.c
+  tui_png.c
   cmd_sweep.c
   cmd_map.c
   map_job.c

@@ -67,6 +67,8 @@ typedef struct {
     const td_sweep_result *png_sweep;
     const td_spectrum *png_spectrum, *png_cmp;
     char png_model[64], png_tag[64], png_cmp_label[64], png_cmp_tag[64];
+    const td_map_result *png_map;    /* JOB_PNG: the map on screen (the state's) */
+    struct tui_png_view *png_view;   /* JOB_PNG: a history, phase or Poincare view built by tui_png.c (owned) */
     double started_ms;
 } tui_worker;
 
@@ -209,9 +211,10 @@ typedef struct {
     enum { RUN_END_OK, RUN_END_FAILED, RUN_END_CANCELLED } last_run_end;
     /* a question before a file is replaced or edits are lost: the y/n
      * prompt's file and what y does */
-    enum { ASK_SAVE, ASK_PNG, ASK_LOAD } ask_what;
+    enum { ASK_SAVE, ASK_PNG, ASK_SET, ASK_LOAD } ask_what;
     char ask_path[4200];
     char saved_path[1024];   /* the file this session saved to (w asks before any other) */
+    char completions[512];   /* what Tab in the load prompt found, when several */
 
     bool utf8, colors;
     bool quit;
@@ -330,7 +333,28 @@ bool tui_poll_worker(tui *t);
 int tui_help_lines(void);
 void tui_help_line(int i, char *buf, size_t size);
 
-/* Renders the current view (figure of the set) or the whole set to PNG. */
+/* p and P: the view on screen, or the whole figure set, to PNG in
+ * ./figures, after a question when the file is there (tui_png.c). */
 void tui_render_png(tui *t, bool whole_set);
+/* Writes the view on screen to path (built in tui_png.c, or the figure set
+ * when path is ""), without a question. */
+void tui_render_png_to(tui *t, const char *path);
+struct tui_png_view;
+void tui_png_view_free(struct tui_png_view *v);
+/* Saves the view built for the worker (tui_png.c; on the worker's thread). */
+td_status tui_png_view_save(const struct tui_png_view *v, const char *path, double dpi, td_error *err);
+
+/* Files (tui_files.c): w's file name accepted (asks before replacing a file
+ * this session did not save); l (asks before unsaved edits are lost); p's
+ * path: true when it may be written now, else the question is asked (for
+ * the whole set when whole_set); y or n at that question; Tab in the load
+ * prompt (completes preset names and files, lists several below). */
+void tui_save_request(tui *t, const char *path);
+void tui_load_request(tui *t);
+bool tui_png_request(tui *t, const char *path, bool whole_set);
+void tui_ask_key(tui *t, int key);
+void tui_load_complete(tui *t);
+/* The names Tab found, drawn over the status bar while the load prompt is open. */
+void tui_complete_draw(const tui *t, int y, int cols);
 
 #endif

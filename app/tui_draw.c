@@ -177,7 +177,7 @@ static void draw_message(const tui *t, int y, int cols)
     clrtoeol();
     static const char *const prompts[] = {"", "value: ", "save preset as: ", "load preset: ",
                                           "unsaved edits: save them first? (y)es, (n)o: quit anyway, (c)ancel ",
-                                          "find key: ", "map axes (x y): "};
+                                          "find key: ", "map axes (x y): ", ""};
     if (t->prompt != PROMPT_NONE) {
         char buf[1400];
         if (t->prompt == PROMPT_EDIT) {
@@ -287,6 +287,7 @@ void tui_draw(tui *t)
     tui_view_draw(t, body_y + stale_rows, pane_w + 1, body_h - stale_rows, cols - pane_w - 1);
     draw_message(t, rows - 3, cols);
     draw_status(t, rows - 2, cols);
+    tui_complete_draw(t, rows - 2, cols); /* Tab's names in the load prompt (tui_files.c) */
     draw_keybar(t, rows - 1, cols);
     if (t->help) {
         draw_help(t, rows, cols);

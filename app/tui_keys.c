@@ -254,12 +254,7 @@ static void save(tui *t)
     t->input_len = (int)strlen(t->input);
 }
 
-static void load(tui *t)
-{
-    t->prompt = PROMPT_LOAD;
-    snprintf(t->input, sizeof t->input, "%s", t->preset_path);
-    t->input_len = (int)strlen(t->input);
-}
+static void load(tui *t) { tui_load_request(t); }
 
 static void search(tui *t)
 {
@@ -348,9 +343,10 @@ static const binding bindings[] = {
     {KEY_NPAGE, 0, "PgDn", "parameters: ten keys down", page_down},
     {'\n', KEY_ENTER, "Enter", "edit the selected value (toggles on/off, cycles choices)", edit},
     {'/', 0, "/", "parameters: find a key by name (e.g. /torque)", search},
-    {'w', KEY_F(2), "w F2", "save the parameters as a preset", save},
-    {'l', KEY_F(3), "l F3", "load a preset", load},
-    {'p', 0, "p", "render the current view to PNG (in ./figures)", png_view},
+    {'w', KEY_F(2), "w F2", "save the parameters as a preset (asks before replacing a file)", save},
+    {'l', KEY_F(3), "l F3", "load a preset by name or file (Tab completes; asks before unsaved edits are lost)",
+     load},
+    {'p', 0, "p", "render the view on screen to PNG, as shown (./figures, a name of its own)", png_view},
     {'P', 0, "P", "render the whole figure set to PNG (in ./figures)", png_all},
     {27, 0, "Esc", "close the help; cancel a running computation", cancel},
     {12, 0, "Ctrl-L", "redraw the screen", redraw},

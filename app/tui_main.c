@@ -303,6 +303,10 @@ bool tui_poll_worker(tui *t)
     if (!w->running || !atomic_load(&w->done))
         return w->running; /* keep the progress bar moving */
     tui_worker_join(w);
+    if (w->kind == JOB_PNG) { /* drawn and written: its copy of the view goes */
+        tui_png_view_free(w->png_view);
+        w->png_view = NULL;
+    }
     /* a result clears what an earlier cancel said (it is no longer true
      * that the previous results are what is on screen) */
     if (w->status == TD_OK && w->kind == JOB_RUN && (strncmp(t->message, "cancelled; the previous", 23) == 0 ||
@@ -412,94 +416,19 @@ bool tui_poll_worker(tui *t)
     return true;
 }
 
-/* ---- figures ---- */
-
-/* the figure of the set that shows the current view for the current model */
-static const char *figure_for_view(const tui *t)
-{
-    const char *name = tui_view_get(t->view)->figure;
-    const char *model = t->have_cur ? td_model_name(&t->cur.params) : "conventional";
-    static char buf[96];
-    static const char *const cases[][2] = {{"stiffness", "stiffness"},
-                                           {"normal", "normal-damping"},
-                                           {"tangential", "tangential-damping"},
-                                           {"enhanced", "enhanced"}};
-    if (t->view == VIEW_SURFACE)
-        return t->surface_pressure ? "pressure-surface" : "film-surface";
-    if (t->view > VIEW_POINCARE)
-        return name;
-    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++)
-        if (strcmp(model, cases[i][0]) == 0) {
-            const char *what = t->view == VIEW_PHASE ? "phase-plane" : t->view == VIEW_POINCARE ? "poincare"
-                                                                                                : "histories";
-            snprintf(buf, sizeof buf, "%s-vs-conventional-%s", cases[i][1], what);
-            return buf;
-        }
-    return name;
-}
-
-/* The spectrum and sweep views are drawn from the explorer's own data,
- * the run and the sweep on screen, not from the figure set's study (whose
- * are the conventional model's): their PNG is of the model they show and
- * needs no computation. */
-static void render_own_view(tui *t)
-{
-    tui_worker *w = &t->worker;
-    w->png_sweep = NULL;
-    w->png_spectrum = w->png_cmp = NULL;
-    const td_params *of;
-    if (t->view == VIEW_SWEEP) {
-        if (!t->have_sweep || !tui_same_params(&t->sweep_params, &t->params)) {
-            tui_set_message(t, true, "no sweep of the parameters and model on screen yet: B sweeps them, then p");
-            return;
-        }
-        w->png_sweep = &t->sweep;
-        of = &t->sweep_params;
-    } else {
-        if (!t->have_cur || !t->have_spectrum) {
-            tui_set_message(t, true, "no spectrum for this run");
-            return;
-        }
-        w->png_spectrum = &t->spectrum;
-        of = &t->cur.params;
-        const char *label, *tag;
-        if ((w->png_cmp = tui_overlay_spectrum(t, &label, &tag))) {
-            snprintf(w->png_cmp_label, sizeof w->png_cmp_label, "%s", label);
-            snprintf(w->png_cmp_tag, sizeof w->png_cmp_tag, "%s", tag);
-        }
-    }
-    tui_model_label(of, w->png_model, sizeof w->png_model);
-    tui_model_tag(of, w->png_tag, sizeof w->png_tag);
-    if (!tui_worker_start(w, JOB_PNG, &t->params, false))
-        tui_set_message(t, true, "cannot start the computation (out of threads)");
-}
-
-void tui_render_png(tui *t, bool whole_set)
-{
-    if (t->worker.running) {
-        tui_set_message(t, true, "busy: render again when the computation is done (or Esc cancels it)");
-        return;
-    }
-    if (!whole_set && (t->view == VIEW_SPECTRUM || t->view == VIEW_SWEEP)) {
-        render_own_view(t);
-        return;
-    }
-    /* (the whole set from any view, the spectrum and sweep views included,
-     * whose entries name no figure of the set) */
-    int i = whole_set ? -1 : td_figures_find(figure_for_view(t));
-    t->worker.figure = i;
-    if (!whole_set && i < 0) {
-        tui_set_message(t, true, "no figure for this view");
-        return;
-    }
-    if (!tui_worker_start(&t->worker, JOB_FIGURES, &t->params, false))
-        tui_set_message(t, true, "cannot start the computation (out of threads)");
-}
-
 /* ---- input ---- */
 
 static void prompt_key(tui *t, int key)
 {
+    if (t->prompt == PROMPT_ASK) {
+        tui_ask_key(t, key);
+        return;
+    }
+    if (t->prompt == PROMPT_LOAD && key == '\t') {
+        tui_load_complete(t);
+        return;
+    }
+    t->completions[0] = '\0';
     if (t->prompt == PROMPT_QUIT) {
         if (key == 'y' || key == 'Y') {
             t->prompt = PROMPT_SAVE;
@@ -525,10 +454,7 @@ static void prompt_key(tui *t, int key)
         if (which == PROMPT_EDIT) {
             tui_param_accept(t);
         } else if (which == PROMPT_SAVE) {
-            tui_preset_save(t, t->input);
-            if (t->quit_after_save && !tui_params_dirty(t))
-                t->quit = true;
-            t->quit_after_save = false;
+            tui_save_request(t, t->input);
         } else if (which == PROMPT_LOAD) {
             tui_preset_load(t, t->input);
         } else if (which == PROMPT_SEARCH) {

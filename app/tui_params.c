@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <string.h>
 
+#include "cli.h"
 #include "td_preset.h"
 #include "tui.h"
 
@@ -155,13 +156,21 @@ void tui_preset_save(tui *t, const char *path)
         return;
     }
     t->saved = t->params;
+    snprintf(t->saved_path, sizeof t->saved_path, "%s", path);
     snprintf(t->preset_path, sizeof t->preset_path, "%s", path);
     snprintf(t->preset_label, sizeof t->preset_label, "%s", path);
     tui_set_message(t, false, "saved %s", path);
 }
 
-void tui_preset_load(tui *t, const char *path)
+void tui_preset_load(tui *t, const char *name)
 {
+    /* a name finds a preset as --preset does (rattle: presets/rattle.ini) */
+    char resolved[1100];
+    const char *path = cli_resolve_preset(name, resolved, sizeof resolved);
+    if (!path[0]) {
+        tui_set_message(t, true, "load: no name given; Tab lists the presets (nothing changed)");
+        return;
+    }
     td_params q;
     td_error err;
     td_preset_origin origin;

@@ -271,6 +271,11 @@ static td_status png_job(tui_worker *w)
     td_status st = figures_dir(w);
     if (st != TD_OK)
         return st;
+    if (w->png_view)
+        return tui_png_view_save(w->png_view, w->figure_path, w->params.output_dpi, &w->err);
+    if (w->png_map)
+        return td_figures_write_map(w->png_map, w->png_tag, "figures", TD_FORMAT_PNG, w->params.output_dpi,
+                                    w->figure_path, sizeof w->figure_path, &w->err);
     if (w->png_sweep)
         return td_figures_write_sweep(w->png_sweep, w->png_model, w->png_tag, "figures", TD_FORMAT_PNG,
                                       w->params.output_dpi, w->figure_path, sizeof w->figure_path, &w->err);

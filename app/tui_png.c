@@ -1,0 +1,344 @@
+/* p: the view on screen as a PNG. The histories, the phase plane and the
+ * Poincare map are built here from the explorer's own records, with the
+ * window, overlay and model on screen (the figure set would recompute the
+ * paper's study and plot the whole run); the spectrum, the sweep and the
+ * map come from the explorer's data through td_figures_write_spectrum,
+ * _sweep and _map; the film views are the set's figures of the parameters
+ * on screen. Every PNG gets a name of its own, and an existing file is
+ * replaced only after a question (tui_files.c). */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "td_figures.h"
+#include "td_plot.h"
+#include "tui.h"
+
+struct tui_png_view {
+    td_figure fig;
+    td_panel panel;
+    td_series series[2];
+    double *mem[4];
+    char title[256], label[2][64], column[2][96], comment[1400];
+};
+
+void tui_png_view_free(struct tui_png_view *v)
+{
+    if (!v)
+        return;
+    for (int i = 0; i < 4; i++)
+        free(v->mem[i]);
+    free(v);
+}
+
+static bool own_view(tui_view v)
+{
+    return v == VIEW_DISPLACEMENT || v == VIEW_VELOCITY || v == VIEW_ACCELERATION || v == VIEW_PHASE ||
+           v == VIEW_POINCARE;
+}
+
+/* the window on screen, in mesh periods (tui_keys.c keeps t_hi <= t_lo for the whole run) */
+static void view_window(const tui *t, const td_record *r, double *lo, double *hi)
+{
+    *lo = t->t_lo;
+    *hi = t->t_hi;
+    if (*hi <= *lo) {
+        *lo = 0.0;
+        *hi = r->poincare - 1;
+    }
+}
+
+/* A short key of what the figure shows: the parameters, the window and the
+ * overlay. The same view of the same run gets the same name (and the
+ * question before it is replaced); any other, a name of its own. */
+static unsigned long view_key(const tui *t)
+{
+    uint64_t h = 1469598103934665603ULL;
+    size_t n;
+    const td_param_key *k = td_param_keys(&n);
+    double vals[3] = {t->t_lo, t->t_hi, (double)t->overlay};
+    for (size_t i = 0; i < n + 3; i++) {
+        double v = i < n ? td_param_get(&t->cur.params, &k[i]) : vals[i - n];
+        unsigned char b[sizeof v];
+        memcpy(b, &v, sizeof v);
+        for (size_t j = 0; j < sizeof v; j++) {
+            h ^= b[j];
+            h *= 1099511628211ULL;
+        }
+    }
+    return (unsigned long)(h & 0xffffffUL);
+}
+
+static const char *view_stem(tui_view v)
+{
+    static const char *const stems[] = {"x-t", "v-t", "a-t", "phase", "poincare"};
+    return stems[v - VIEW_DISPLACEMENT];
+}
+
+/* the overlay on screen, as the views draw it (tui_views.c run_traces) */
+static const tui_result *overlay_of(const tui *t, const td_record **rec, const char **label)
+{
+    if (t->overlay == OVERLAY_CONVENTIONAL && t->cur.have_conv) {
+        *rec = &t->cur.conv_run.rec;
+        *label = "conventional";
+        return &t->cur;
+    }
+    if (t->overlay == OVERLAY_PREVIOUS && t->have_prev) {
+        *rec = &t->prev.run.rec;
+        *label = "previous run";
+        return &t->prev;
+    }
+    return NULL;
+}
+
+static struct tui_png_view *build_view(const tui *t, char *err, size_t err_size)
+{
+    struct tui_png_view *v = calloc(1, sizeof *v);
+    if (!v) {
+        snprintf(err, err_size, "out of memory");
+        return NULL;
+    }
+    const td_record *recs[2] = {&t->cur.run.rec, NULL};
+    char model[64];
+    tui_model_label(&t->cur.params, model, sizeof model);
+    const char *names[2] = {model, NULL};
+    int ns = overlay_of(t, &recs[1], &names[1]) ? 2 : 1;
+    double lo, hi;
+    view_window(t, recs[0], &lo, &hi);
+    int which = (int)t->view - VIEW_DISPLACEMENT;
+    static const char *const ylabels[] = {"x = DTE/b", "v = dx/dt", "a = d^{2}x/dt^{2}"};
+    static const char *const ycols[] = {"x", "v", "a"};
+    for (int s = 0; s < ns; s++) {
+        const td_record *r = recs[s];
+        char tag[64];
+        if (s == 0)
+            tui_model_tag(&t->cur.params, tag, sizeof tag);
+        else
+            snprintf(tag, sizeof tag, "%s", t->overlay == OVERLAY_CONVENTIONAL ? "conventional" : "previous");
+        td_series *se = &v->series[s];
+        snprintf(v->label[s], sizeof v->label[s], "%s", names[s]);
+        se->label = v->label[s];
+        se->color = s;
+        se->dash = s ? TD_DASH_DASHED : TD_DASH_SOLID;
+        if (t->view == VIEW_POINCARE) {
+            int a = (int)ceil(lo), b = (int)floor(hi);
+            if (a < 0)
+                a = 0;
+            if (b > r->poincare - 1)
+                b = r->poincare - 1;
+            se->x = r->px + a;
+            se->y = r->pv + a;
+            se->n = b >= a ? b - a + 1 : 0;
+            se->kind = TD_SERIES_SCATTER;
+            se->marker = s ? TD_MARKER_RING : TD_MARKER_CIRCLE;
+            snprintf(v->column[s], sizeof v->column[s], "v_%.40s", tag);
+            se->column = v->column[s];
+            continue;
+        }
+        /* the samples inside the window, by their time in mesh periods */
+        int first = -1, count = 0;
+        for (int i = 0; i < r->samples; i++) {
+            double tp = r->t[i] / r->period_T;
+            if (tp >= lo - 1e-9 && tp <= hi + 1e-9) {
+                if (first < 0)
+                    first = i;
+                count++;
+            }
+        }
+        if (first < 0)
+            first = 0;
+        se->kind = TD_SERIES_LINE;
+        se->n = count;
+        if (t->view == VIEW_PHASE) {
+            se->x = r->x + first;
+            se->y = r->v + first;
+            snprintf(v->column[s], sizeof v->column[s], "v_%.40s", tag);
+        } else {
+            double *x = v->mem[s] = malloc((size_t)(count > 0 ? count : 1) * sizeof *x);
+            if (!x) {
+                tui_png_view_free(v);
+                snprintf(err, err_size, "out of memory");
+                return NULL;
+            }
+            for (int i = 0; i < count; i++)
+                x[i] = r->t[first + i] / r->period_T;
+            se->x = x;
+            se->y = (which == 0 ? r->x : which == 1 ? r->v : r->a) + first;
+            snprintf(v->column[s], sizeof v->column[s], "%s_%.40s", ycols[which], tag);
+        }
+        se->column = v->column[s];
+    }
+    td_panel *pa = &v->panel;
+    pa->series = v->series;
+    pa->nseries = ns;
+    pa->legend = ns > 1;
+    if (t->view == VIEW_PHASE || t->view == VIEW_POINCARE) {
+        pa->x = (td_axis){NAN, NAN, false, "x = DTE/b", "x"};
+        pa->y = (td_axis){NAN, NAN, false, "v = dx/dt", NULL};
+    } else {
+        pa->x = (td_axis){lo, hi, false, "time (mesh periods)", "t"};
+        pa->y = (td_axis){NAN, NAN, false, ylabels[which], NULL};
+    }
+    static const char *const what[] = {"displacement", "velocity", "acceleration", "phase plane", "Poincar\xc3\xa9 map"};
+    snprintf(v->title, sizeof v->title, "%s model: %s, mesh periods %.6g to %.6g", model, what[which], lo, hi);
+    v->fig.title = v->title;
+    v->fig.panels = pa;
+    v->fig.npanels = 1;
+    snprintf(v->comment, sizeof v->comment,
+             "tribodyn explorer: the view on screen (%s)\npreset: %.1000s%s\nwindow: mesh periods %.6g to %.6g; "
+             "t in mesh periods", v->title, t->preset_label, tui_params_dirty(t) ? " with edits" : "", lo, hi);
+    v->fig.csv_comment = v->comment;
+    return v;
+}
+
+/* the figure of the set that shows a film view */
+static const char *set_figure(const tui *t)
+{
+    if (t->view == VIEW_SURFACE)
+        return t->surface_pressure ? "pressure-surface" : "film-surface";
+    return tui_view_get(t->view)->figure;
+}
+
+/* Where p would write the view on screen; false (the message said why) when
+ * there is nothing to write. */
+static bool png_path(const tui *t, char *path, size_t size, char *why, size_t why_size)
+{
+    char tag[64];
+    if (own_view(t->view)) {
+        if (!t->have_cur) {
+            snprintf(why, why_size, "no result to render yet");
+            return false;
+        }
+        tui_model_tag(&t->cur.params, tag, sizeof tag);
+        snprintf(path, size, "figures/%s-%s-%06lx.png", view_stem(t->view), tag, view_key(t));
+        return true;
+    }
+    if (t->view == VIEW_SPECTRUM) {
+        if (!t->have_cur || !t->have_spectrum) {
+            snprintf(why, why_size, "no spectrum for this run");
+            return false;
+        }
+        const char *label, *cmp_tag;
+        tui_model_tag(&t->cur.params, tag, sizeof tag);
+        if (tui_overlay_spectrum(t, &label, &cmp_tag))
+            snprintf(path, size, "figures/spectrum-%s-vs-%s.png", tag, cmp_tag);
+        else
+            snprintf(path, size, "figures/spectrum-%s.png", tag);
+        return true;
+    }
+    if (t->view == VIEW_SWEEP) {
+        if (!t->have_sweep || !tui_same_params(&t->sweep_params, &t->params)) {
+            snprintf(why, why_size, "no sweep of the parameters and model on screen yet: B sweeps them, then p");
+            return false;
+        }
+        tui_model_tag(&t->sweep_params, tag, sizeof tag);
+        snprintf(path, size, "figures/sweep-omega-e-%s.png", tag);
+        return true;
+    }
+    if (t->view == VIEW_MAP) {
+        if (!t->have_map || !tui_map_current(t)) {
+            snprintf(why, why_size, "no map of the parameters and axes on screen yet: M maps them, then p");
+            return false;
+        }
+        tui_model_tag(&t->map_params, tag, sizeof tag);
+        snprintf(path, size, "figures/map-%s.png", tag);
+        return true;
+    }
+    const char *name = set_figure(t);
+    if (!name || td_figures_find(name) < 0) {
+        snprintf(why, why_size, "no figure for this view");
+        return false;
+    }
+    snprintf(path, size, "figures/%s.png", name);
+    return true;
+}
+
+static void start(tui *t, tui_job_kind kind)
+{
+    if (!tui_worker_start(&t->worker, kind, &t->params, false))
+        tui_set_message(t, true, "cannot start the computation (out of threads)");
+}
+
+void tui_render_png_to(tui *t, const char *path)
+{
+    tui_worker *w = &t->worker;
+    if (w->running) {
+        tui_set_message(t, true, "busy: render again when the computation is done (or Esc cancels it)");
+        return;
+    }
+    w->png_sweep = NULL;
+    w->png_spectrum = w->png_cmp = NULL;
+    w->png_map = NULL;
+    tui_png_view_free(w->png_view);
+    w->png_view = NULL;
+    snprintf(w->figure_path, sizeof w->figure_path, "%s", path);
+    if (!path[0]) { /* the whole set (P) */
+        w->figure = -1;
+        start(t, JOB_FIGURES);
+        return;
+    }
+    const td_params *of = &t->params;
+    if (own_view(t->view)) {
+        char err[128];
+        if (!(w->png_view = build_view(t, err, sizeof err))) {
+            tui_set_message(t, true, "p: %s", err);
+            return;
+        }
+        of = &t->cur.params;
+    } else if (t->view == VIEW_SPECTRUM) {
+        w->png_spectrum = &t->spectrum;
+        of = &t->cur.params;
+        const char *label, *tag;
+        if ((w->png_cmp = tui_overlay_spectrum(t, &label, &tag))) {
+            snprintf(w->png_cmp_label, sizeof w->png_cmp_label, "%s", label);
+            snprintf(w->png_cmp_tag, sizeof w->png_cmp_tag, "%s", tag);
+        }
+    } else if (t->view == VIEW_SWEEP) {
+        w->png_sweep = &t->sweep;
+        of = &t->sweep_params;
+    } else if (t->view == VIEW_MAP) {
+        w->png_map = &t->map;
+        of = &t->map_params;
+    } else {
+        w->figure = td_figures_find(set_figure(t));
+        start(t, JOB_FIGURES);
+        return;
+    }
+    tui_model_label(of, w->png_model, sizeof w->png_model);
+    tui_model_tag(of, w->png_tag, sizeof w->png_tag);
+    start(t, JOB_PNG);
+}
+
+void tui_render_png(tui *t, bool whole_set)
+{
+    if (t->worker.running) {
+        tui_set_message(t, true, "busy: render again when the computation is done (or Esc cancels it)");
+        return;
+    }
+    char path[4200], why[160];
+    if (whole_set) {
+        /* the set's names are fixed: ask before an earlier set is replaced */
+        int n = td_figures_count();
+        for (int i = 0; i < n; i++) {
+            const td_figure_entry *e = td_figures_entry(i);
+            snprintf(path, sizeof path, "figures/%s.png", e->name);
+            if (!e->single && !tui_png_request(t, path, true))
+                return;
+        }
+        tui_render_png_to(t, "");
+        return;
+    }
+    if (!png_path(t, path, sizeof path, why, sizeof why)) {
+        tui_set_message(t, true, "%s", why);
+        return;
+    }
+    if (tui_png_request(t, path, false))
+        tui_render_png_to(t, path);
+}
+
+td_status tui_png_view_save(const struct tui_png_view *v, const char *path, double dpi, td_error *err)
+{
+    return td_plot_save(&v->fig, path, TD_FORMAT_PNG, dpi, true, err);
+}
