@@ -437,6 +437,117 @@ printf '%s\n' wait "key M" wait "dump map.txt" "key q" > "$WORK/map.script"
 grep -q "conventional: regime map " "$WORK/map.txt" 2>/dev/null || fail "after key M and wait, the dump shows no map"
 grep -q "@ current" "$WORK/map.txt" 2>/dev/null || fail "the scripted map's legend"
 
+# ---- issue 16: never out of date, what you see is what you save ----
+# a failed run: the enhanced model at 99999 N m (the EHL solver diverges);
+# the 250 N m result stays on the plot, marked stale, until a run succeeds
+start xterm-256color C.UTF-8
+keys e
+expect "ready | enhanced" "e: the enhanced model at the paper's torque"
+keys / t o r q u e Enter Enter C-u 9 9 9 9 9 Enter
+expect "stale | enhanced" "a failed run: the status bar says stale, not ready"
+expect "its run failed" "a failed run: the plot's line says why it is stale"
+expect "plot of torque_pinion_nm 250" "the plot's line names the value it shows"
+expect "run of the enhanced model failed" "the failed run's message"
+# (view 2 after them: once it shows, j and k were handled)
+keys j k 2
+expect "v = dx/dt" "j, k, then view 2"
+screen | grep -q "run of the enhanced model failed" || fail "j and k wiped the failed run's message"
+screen | grep -q "stale | enhanced" || fail "the plot is still stale after j and k"
+keys 1 Enter C-u 2 5 0 Enter
+expect "ready | enhanced" "a run at the parameters on screen succeeds: ready again"
+wait_for "stale:" absent || fail "the stale line goes once the result is current"
+# a long run cancelled: the 200-period result stays, marked
+keys / p e r i o d s Enter Enter C-u 1 0 0 0 0 0 Enter
+expect "running:" "periods 100000 runs"
+keys Escape
+expect "cancelled; the previous results stay" "Esc cancels the long run"
+expect "stale | enhanced" "a cancelled run: stale"
+expect "plot of periods 200" "the plot's line names the 200-period result it shows"
+keys Enter C-u 2 0 0 Enter
+wait_for "stale:" absent || fail "periods back at 200: the result is of the screen again"
+keys q y
+expect "save preset as" "q with the edited periods asks"
+keys Escape
+keys q n
+expect "EXITED-0" "quits after the stale checks"
+
+# a cancelled run is cleared by the next result: a cold film table at ten
+# times the positions (seconds; Esc comes in time), then r builds it
+TUI_ARGS="--set solver.path_positions=2001"
+start xterm-256color C.UTF-8 TRIBODYN_CACHE_DIR="$WORK/cache-stale"
+TUI_ARGS=""
+keys s
+expect "running: oil film table" "s starts the cold film table"
+keys Escape
+expect "cancelled; the previous results stay" "Esc cancels it"
+expect "stale | conventional" "the conventional result, stale: the pane says film stiffness on"
+expect "its run was cancelled" "the plot's line says the run was cancelled"
+keys r
+expect "running: oil film table" "r runs the parameters on screen"
+expect "ready | stiffness" "the run succeeds"
+wait_for "cancelled; the previous results stay" absent || fail "a result clears the cancel's message"
+screen | grep -q "stale" && fail "still stale after a successful run"
+keys q n
+expect "EXITED-0" "quits after the cancel checks"
+
+# p writes the window on screen: T (periods 0-10), + (2.5-7.5), ] (3.75-8.75)
+start xterm-256color C.UTF-8
+keys 1 T + ]
+expect "x = DTE/b" "the displacement view, zoomed and panned"
+keys p
+expect "wrote figures/x-t-conventional-" "p names the view, the model and a key"
+png=$(screen | sed -n 's/^wrote \(figures\/x-t-conventional-[0-9a-f]*\.png\).*/\1/p' | head -n 1)
+csv="$WORK/${png%.png}.csv"
+[ -s "$WORK/$png" ] || fail "no PNG at '$png'"
+range=$(awk -F, '/^#/ || $1 == "t" { next } $1 != "" { if (n++ == 0) lo = $1; hi = $1 } END { print lo, hi }' "$csv" 2>/dev/null)
+near_t() { awk -v a="$1" -v b="$2" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(a != "" && d <= 0.02) }'; }
+near_t "${range% *}" 3.75 && near_t "${range#* }" 8.75 ||
+    fail "the CSV beside $png spans t = '$range' mesh periods, the window on screen 3.75 to 8.75"
+grep -q "window: mesh periods 3.75 to 8.75" "$csv" 2>/dev/null || fail "the CSV's comment names the window"
+# the same view again: asks; n keeps the file, y replaces it
+sum=$(cksum < "$WORK/$png")
+keys p
+expect "$png exists: replace it?" "p onto an existing PNG asks"
+keys n
+expect "not written; $png unchanged" "n keeps the PNG"
+[ "$(cksum < "$WORK/$png")" = "$sum" ] || fail "n changed $png"
+keys p
+expect "exists: replace it?" "p asks again"
+keys y
+expect "wrote $png" "y replaces it"
+# another view, another name; the whole run another key
+keys 4 p
+expect "wrote figures/phase-conventional-" "the phase plane's PNG has a name of its own"
+keys 1 a p
+expect "wrote figures/x-t-conventional-" "the whole run: a PNG"
+screen | grep -q "wrote $png" && fail "the whole run got the zoomed view's name"
+
+# w onto an existing file asks; l with unsaved edits asks; l by name; Tab
+printf 'keep me\n' > "$WORK/exists.ini"
+keys / s p e e d Enter Enter C-u 1 2 0 0 Enter
+expect "speed_pinion_rpm = 1200" "an edit before w"
+keys w C-u
+tmux -L "$SOCK" send-keys -t tui -l "$WORK/exists.ini"
+keys Enter
+expect "exists.ini exists: replace it?" "w onto an existing file asks"
+keys n
+expect "not saved; $WORK/exists.ini unchanged" "n keeps the file"
+grep -q "keep me" "$WORK/exists.ini" || fail "n replaced the file"
+keys l
+expect "unsaved edits: load another preset and lose them?" "l with unsaved edits asks"
+keys n
+expect "not loading; the edits stay" "n keeps the edits"
+screen | grep -q "speed_pinion_rpm *1200" || fail "the edit is still in the pane"
+keys l y C-u r a Tab
+expect "load preset: rattle" "Tab completes a unique preset name"
+keys C-u r Tab
+expect "2: rattle resonance" "Tab lists the preset names a prefix leaves"
+keys C-u r a t t l e Enter
+expect "loaded " "l loads a preset by name"
+expect "presets/rattle.ini" "the name found the preset as --preset does"
+keys q
+expect "EXITED-0" "no unsaved edits after the load: q quits at once"
+
 # ---- signals, standard input, a scripted wait ----
 # a scripted wait always returns: key 7 asks for the film table while the
 # job key 6 started builds it (no cache); that request used to stay pending
