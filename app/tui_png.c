@@ -6,7 +6,9 @@
  * _sweep and _map; the film views are the set's figures of the parameters
  * on screen. Every PNG gets a name of its own, and an existing file is
  * replaced only after a question (tui_files.c). */
+#include <assert.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -18,8 +20,8 @@
 
 struct tui_png_view {
     td_figure fig;
-    td_panel panel;
-    td_series series[2];
+    td_panel panel, panel2;  /* panel2: the film under the pressure (the profile view) */
+    td_series series[2], series2;
     double *mem[4];
     char title[256], label[2][64], column[2][96], comment[1400];
 };
@@ -35,7 +37,7 @@ void tui_png_view_free(struct tui_png_view *v)
 
 static bool own_view(tui_view v)
 {
-    return v == VIEW_DISPLACEMENT || v == VIEW_VELOCITY || v == VIEW_ACCELERATION || v == VIEW_PHASE ||
+    return v == VIEW_PROFILES || v == VIEW_DISPLACEMENT || v == VIEW_VELOCITY || v == VIEW_ACCELERATION || v == VIEW_PHASE ||
            v == VIEW_POINCARE;
 }
 
@@ -73,8 +75,60 @@ static unsigned long view_key(const tui *t)
 
 static const char *view_stem(tui_view v)
 {
-    static const char *const stems[] = {"x-t", "v-t", "a-t", "phase", "poincare"};
+    static const char *const stems[] = {"x-t", "v-t", "a-t", "phase", "poincare", "profiles"};
     return stems[v - VIEW_DISPLACEMENT];
+}
+
+/* The pressure and the film at the mesh position on screen (, and .), as
+ * the profile view draws them: the film table's window, x in um. */
+static struct tui_png_view *build_profiles(const tui *t, struct tui_png_view *v, char *err, size_t err_size)
+{
+    const td_film_table *f = &t->film;
+    int i = t->profile_at;
+    if (i < 0 || i >= f->positions)
+        i = f->positions / 2;
+    const int j0 = td_film_profile_first(f);
+    int n = f->nodes - j0;
+    double *x = v->mem[0] = malloc((size_t)(n > 0 ? n : 1) * sizeof *x);
+    double *p = v->mem[1] = malloc((size_t)(n > 0 ? n : 1) * sizeof *p);
+    double *h = v->mem[2] = malloc((size_t)(n > 0 ? n : 1) * sizeof *h);
+    if (!x || !p || !h) {
+        tui_png_view_free(v);
+        snprintf(err, err_size, "out of memory");
+        return NULL;
+    }
+    double c = f->half_width_m[i], hscale = c * c / f->radius_m[i], hmax = 0.0;
+    for (int j = 0; j < n; j++) {
+        x[j] = f->X[j0 + j] * c * 1e6;
+        p[j] = f->P[(size_t)i * f->nodes + j0 + j] * f->p_hertz_pa[i] * 1e-9;
+        h[j] = f->H[(size_t)i * f->nodes + j0 + j] * hscale * 1e6;
+        if (fabs(f->X[j0 + j]) <= 1.0)
+            hmax = fmax(hmax, h[j]);
+    }
+    v->series[0] = (td_series){.label = "pressure", .column = "p_gpa", .x = x, .y = p, .n = n, .color = 0};
+    v->series2 = (td_series){.label = "film", .column = "h_um", .x = x, .y = h, .n = n, .color = 2};
+    v->panel = (td_panel){.series = v->series, .nseries = 1};
+    v->panel.x = (td_axis){NAN, NAN, false, "x (\\mu m)", "x_um"};
+    v->panel.y = (td_axis){NAN, NAN, false, "p (GPa)", NULL};
+    v->panel2 = (td_panel){.series = &v->series2, .nseries = 1};
+    v->panel2.x = v->panel.x;
+    /* the film's axis as on screen: up to twice the film in the contact */
+    v->panel2.y = (td_axis){0.0, hmax > 0.0 ? 2.0 * hmax : NAN, false, "h (\\mu m)", NULL};
+    /* the two panels must be adjacent in the figure's array */
+    static_assert(offsetof(struct tui_png_view, panel2) == offsetof(struct tui_png_view, panel) + sizeof(td_panel),
+                  "panel2 follows panel");
+    v->fig.panels = &v->panel;
+    v->fig.npanels = 2;
+    v->fig.rows = 2;
+    v->fig.cols = 1;
+    v->fig.share_x = true;
+    snprintf(v->title, sizeof v->title, "pressure and film at s = %.3f mm (position %d of %d)", f->s_m[i] * 1e3, i + 1,
+             f->positions);
+    v->fig.title = v->title;
+    snprintf(v->comment, sizeof v->comment, "tribodyn explorer: the view on screen (%s)\npreset: %.1000s%s",
+             v->title, t->preset_label, tui_params_dirty(t) ? " with edits" : "");
+    v->fig.csv_comment = v->comment;
+    return v;
 }
 
 /* the overlay on screen, as the views draw it (tui_views.c run_traces) */
@@ -100,6 +154,8 @@ static struct tui_png_view *build_view(const tui *t, char *err, size_t err_size)
         snprintf(err, err_size, "out of memory");
         return NULL;
     }
+    if (t->view == VIEW_PROFILES)
+        return build_profiles(t, v, err, err_size);
     const td_record *recs[2] = {&t->cur.run.rec, NULL};
     char model[64];
     tui_model_label(&t->cur.params, model, sizeof model);
@@ -206,6 +262,15 @@ static const char *set_figure(const tui *t)
 static bool png_path(const tui *t, char *path, size_t size, char *why, size_t why_size)
 {
     char tag[64];
+    if (t->view == VIEW_PROFILES) {
+        if (!t->have_film) {
+            snprintf(why, why_size, "no film table yet (r builds it)");
+            return false;
+        }
+        tui_model_tag(&t->params, tag, sizeof tag);
+        snprintf(path, size, "figures/profiles-%s-at-%d-%06lx.png", tag, t->profile_at + 1, view_key(t));
+        return true;
+    }
     if (own_view(t->view)) {
         if (!t->have_cur) {
             snprintf(why, why_size, "no result to render yet");

@@ -518,6 +518,12 @@ expect "wrote $png" "y replaces it"
 # another view, another name; the whole run another key
 keys 4 p
 expect "wrote figures/phase-conventional-" "the phase plane's PNG has a name of its own"
+# the profile view: the mesh position on screen (, and . move it) in the name
+keys 6
+expect "p (GPa)" "the profile view"
+pos=$(screen | sed -n 's/.*s = [0-9.]* mm (\([0-9]*\) of .*/\1/p' | head -n 1)
+keys p
+expect "wrote figures/profiles-conventional-at-$pos-" "p on the profile view writes the position on screen"
 keys 1 a p
 expect "wrote figures/x-t-conventional-" "the whole run: a PNG"
 screen | grep -q "wrote $png" && fail "the whole run got the zoomed view's name"
