@@ -770,6 +770,7 @@ int cmd_tui(int argc, char **argv)
         if (t.worker.status == TD_OK && t.worker.kind == JOB_MAP)
             td_map_free(&t.worker.map);
     }
+    tui_png_view_free(t.worker.png_view);
     restore_terminal();
     if (t.have_cur)
         tui_result_free(&t.cur);

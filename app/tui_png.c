@@ -1,11 +1,12 @@
-/* p: the view on screen as a PNG. The histories, the phase plane and the
- * Poincare map are built here from the explorer's own records, with the
- * window, overlay and model on screen (the figure set would recompute the
- * paper's study and plot the whole run); the spectrum, the sweep and the
- * map come from the explorer's data through td_figures_write_spectrum,
- * _sweep and _map; the film views are the set's figures of the parameters
- * on screen. Every PNG gets a name of its own, and an existing file is
- * replaced only after a question (tui_files.c). */
+/* p: the view on screen as a PNG. The histories, the phase plane, the
+ * Poincare map, the profiles and the film quantities along the path are
+ * built here from the explorer's own records and film table, with the
+ * window, overlay, model and mesh position on screen (the figure set would
+ * recompute the paper's study and plot the whole run); the spectrum, the
+ * sweep and the map come from the explorer's data through
+ * td_figures_write_spectrum, _sweep and _map; the 3-D view is the set's
+ * figure of the parameters on screen. Every PNG gets a name of its own, and
+ * an existing file is replaced only after a question (tui_files.c). */
 #include <assert.h>
 #include <math.h>
 #include <stddef.h>
@@ -21,7 +22,7 @@
 struct tui_png_view {
     td_figure fig;
     td_panel panel, panel2;  /* panel2: the film under the pressure (the profile view) */
-    td_series series[2], series2;
+    td_series series[2], series2[2];
     double *mem[4];
     char title[256], label[2][64], column[2][96], comment[1400];
 };
@@ -37,7 +38,8 @@ void tui_png_view_free(struct tui_png_view *v)
 
 static bool own_view(tui_view v)
 {
-    return v == VIEW_PROFILES || v == VIEW_DISPLACEMENT || v == VIEW_VELOCITY || v == VIEW_ACCELERATION || v == VIEW_PHASE ||
+    return v == VIEW_PROFILES || v == VIEW_STIFFNESS || v == VIEW_DAMPING || v == VIEW_TANGENTIAL ||
+           v == VIEW_DISPLACEMENT || v == VIEW_VELOCITY || v == VIEW_ACCELERATION || v == VIEW_PHASE ||
            v == VIEW_POINCARE;
 }
 
@@ -75,7 +77,8 @@ static unsigned long view_key(const tui *t)
 
 static const char *view_stem(tui_view v)
 {
-    static const char *const stems[] = {"x-t", "v-t", "a-t", "phase", "poincare", "profiles"};
+    static const char *const stems[] = {"x-t",      "v-t",       "a-t",     "phase",
+                                        "poincare", "profiles", "stiffness", "damping", "c-to"};
     return stems[v - VIEW_DISPLACEMENT];
 }
 
@@ -106,11 +109,11 @@ static struct tui_png_view *build_profiles(const tui *t, struct tui_png_view *v,
             hmax = fmax(hmax, h[j]);
     }
     v->series[0] = (td_series){.label = "pressure", .column = "p_gpa", .x = x, .y = p, .n = n, .color = 0};
-    v->series2 = (td_series){.label = "film", .column = "h_um", .x = x, .y = h, .n = n, .color = 2};
+    v->series2[0] = (td_series){.label = "film", .column = "h_um", .x = x, .y = h, .n = n, .color = 2};
     v->panel = (td_panel){.series = v->series, .nseries = 1};
     v->panel.x = (td_axis){NAN, NAN, false, "x (\\mu m)", "x_um"};
     v->panel.y = (td_axis){NAN, NAN, false, "p (GPa)", NULL};
-    v->panel2 = (td_panel){.series = &v->series2, .nseries = 1};
+    v->panel2 = (td_panel){.series = v->series2, .nseries = 1};
     v->panel2.x = v->panel.x;
     /* the film's axis as on screen: up to twice the film in the contact */
     v->panel2.y = (td_axis){0.0, hmax > 0.0 ? 2.0 * hmax : NAN, false, "h (\\mu m)", NULL};
@@ -147,6 +150,65 @@ static const tui_result *overlay_of(const tui *t, const td_record **rec, const c
     return NULL;
 }
 
+/* The film quantities along the path of the view on screen (7, 8, 9), as
+ * tui_views.c draws them: the oil film's on top, the teeth's and the
+ * combined below. */
+static struct tui_png_view *build_along(const tui *t, struct tui_png_view *v, char *err, size_t err_size)
+{
+    static const struct {
+        td_pair_quantity top, bottom[2];
+        int nb;
+        const char *top_label, *top_col, *top_unit, *bottom_label[2], *bottom_col[2], *bottom_unit, *what;
+    } defs[] = {
+        {TD_PAIR_K_O, {TD_PAIR_K_G, TD_PAIR_K}, 2, "oil film k_{o}", "k_o_n_per_m", "k_{o} (N/m)",
+         {"teeth k_{g}", "combined k_{m}"}, {"k_g_n_per_m", "k_m_n_per_m"}, "k (N/m)", "stiffness"},
+        {TD_PAIR_C_NO, {TD_PAIR_C_G, TD_PAIR_C_M}, 2, "oil film c_{no}", "c_no_n_s_per_m", "c_{no} (N s/m)",
+         {"mesh c_{g}", "combined c_{m}"}, {"c_g_n_s_per_m", "c_m_n_s_per_m"}, "c (N s/m)", "normal damping"},
+        {TD_PAIR_C_TO, {TD_PAIR_C_TO, TD_PAIR_C_TO}, 0, "oil film c_{to}", "c_to_n_s_per_m", "c_{to} (N s/m)",
+         {NULL, NULL}, {NULL, NULL}, NULL, "tangential damping"},
+    };
+    const int d = t->view == VIEW_STIFFNESS ? 0 : t->view == VIEW_DAMPING ? 1 : 2;
+    const td_model *m = &t->cur.model;
+    int n = t->film.positions;
+    if (m->path.grid.nodes != n) {
+        tui_png_view_free(v);
+        snprintf(err, err_size, "the film table does not belong to this path; rerun (F5)");
+        return NULL;
+    }
+    for (int k = 0; k < 2 + defs[d].nb; k++)
+        if (!(v->mem[k] = malloc((size_t)(n > 0 ? n : 1) * sizeof(double)))) {
+            tui_png_view_free(v);
+            snprintf(err, err_size, "out of memory");
+            return NULL;
+        }
+    double *sx = v->mem[0];
+    td_cycle_pair_along(&m->path, &t->film, defs[d].top, v->mem[1], sx);
+    for (int k = 0; k < defs[d].nb; k++)
+        td_cycle_pair_along(&m->path, &t->film, defs[d].bottom[k], v->mem[2 + k], sx);
+    v->series[0] = (td_series){.label = defs[d].top_label, .column = defs[d].top_col, .x = sx, .y = v->mem[1],
+                               .n = n, .color = 2};
+    v->panel = (td_panel){.series = v->series, .nseries = 1, .legend = true};
+    v->panel.x = (td_axis){NAN, NAN, false, "s (mm from N_{1})", "s_mm"};
+    v->panel.y = (td_axis){NAN, NAN, false, defs[d].top_unit, NULL};
+    for (int k = 0; k < defs[d].nb; k++)
+        v->series2[k] = (td_series){.label = defs[d].bottom_label[k], .column = defs[d].bottom_col[k], .x = sx,
+                                    .y = v->mem[2 + k], .n = n, .color = k, .dash = k ? TD_DASH_DASHED : TD_DASH_SOLID};
+    v->panel2 = (td_panel){.series = v->series2, .nseries = defs[d].nb, .legend = true};
+    v->panel2.x = v->panel.x;
+    v->panel2.y = (td_axis){NAN, NAN, false, defs[d].bottom_unit, NULL};
+    v->fig.panels = &v->panel;
+    v->fig.npanels = defs[d].nb ? 2 : 1;
+    v->fig.rows = v->fig.npanels;
+    v->fig.cols = 1;
+    v->fig.share_x = defs[d].nb > 0;
+    snprintf(v->title, sizeof v->title, "%s along the path of contact, per tooth pair", defs[d].what);
+    v->fig.title = v->title;
+    snprintf(v->comment, sizeof v->comment, "tribodyn explorer: the view on screen (%s)\npreset: %.1000s%s",
+             v->title, t->preset_label, tui_params_dirty(t) ? " with edits" : "");
+    v->fig.csv_comment = v->comment;
+    return v;
+}
+
 static struct tui_png_view *build_view(const tui *t, char *err, size_t err_size)
 {
     struct tui_png_view *v = calloc(1, sizeof *v);
@@ -156,6 +218,8 @@ static struct tui_png_view *build_view(const tui *t, char *err, size_t err_size)
     }
     if (t->view == VIEW_PROFILES)
         return build_profiles(t, v, err, err_size);
+    if (t->view == VIEW_STIFFNESS || t->view == VIEW_DAMPING || t->view == VIEW_TANGENTIAL)
+        return build_along(t, v, err, err_size);
     const td_record *recs[2] = {&t->cur.run.rec, NULL};
     char model[64];
     tui_model_label(&t->cur.params, model, sizeof model);
@@ -262,6 +326,15 @@ static const char *set_figure(const tui *t)
 static bool png_path(const tui *t, char *path, size_t size, char *why, size_t why_size)
 {
     char tag[64];
+    if (t->view == VIEW_STIFFNESS || t->view == VIEW_DAMPING || t->view == VIEW_TANGENTIAL) {
+        if (!t->have_film || !t->have_cur) {
+            snprintf(why, why_size, "no film table yet (r builds it)");
+            return false;
+        }
+        tui_model_tag(&t->params, tag, sizeof tag);
+        snprintf(path, size, "figures/%s-%s-%06lx.png", view_stem(t->view), tag, view_key(t));
+        return true;
+    }
     if (t->view == VIEW_PROFILES) {
         if (!t->have_film) {
             snprintf(why, why_size, "no film table yet (r builds it)");

@@ -524,6 +524,13 @@ expect "p (GPa)" "the profile view"
 pos=$(screen | sed -n 's/.*s = [0-9.]* mm (\([0-9]*\) of .*/\1/p' | head -n 1)
 keys p
 expect "wrote figures/profiles-conventional-at-$pos-" "p on the profile view writes the position on screen"
+# the stiffness view from the explorer's film table (no study recomputed)
+keys 7
+expect "k_o (N/m)" "the stiffness view"
+keys p
+expect "wrote figures/stiffness-conventional-" "p on the stiffness view"
+f7=$(screen | sed -n 's/^wrote \(figures\/stiffness-conventional-[0-9a-f]*\)\.png.*/\1/p' | head -n 1)
+grep -q "^s_mm,k_o_n_per_m," "$WORK/$f7.csv" 2>/dev/null || fail "the stiffness PNG's CSV lacks s_mm, k_o ('$f7')"
 keys 1 a p
 expect "wrote figures/x-t-conventional-" "the whole run: a PNG"
 screen | grep -q "wrote $png" && fail "the whole run got the zoomed view's name"
