@@ -246,7 +246,7 @@ void tui_param_accept(tui *t);
 void tui_preset_save(tui *t, const char *path);
 /* Moves the cursor to the next key whose name contains text. */
 void tui_param_search(tui *t, const char *text);
-void tui_preset_load(tui *t, const char *path);
+void tui_preset_load(tui *t, const char *name);
 
 void tui_draw(tui *t);
 /* Draws the current view into the rectangle (ncurses, main thread). */

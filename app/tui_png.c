@@ -417,7 +417,7 @@ void tui_render_png_to(tui *t, const char *path)
         start(t, JOB_FIGURES);
         return;
     }
-    const td_params *of = &t->params;
+    const td_params *of;
     if (own_view(t->view)) {
         char err[128];
         if (!(w->png_view = build_view(t, err, sizeof err))) {
