@@ -51,6 +51,10 @@ const char *tui_stale_reason(const tui *t, char *buf, size_t size)
 int tui_stale_draw(tui *t, int y, int x, int width)
 {
     char text[600];
+    /* a toggle's run takes 15-90 ms: a line that came and went with each
+     * would make the plot jump; the status bar says "running" meanwhile */
+    if (t->worker.running && t->worker.kind == JOB_RUN && td_now_ms() - t->worker.started_ms < 400.0)
+        return 0;
     if (width < 8 || !tui_stale_reason(t, text, sizeof text))
         return 0;
     /* two lines at most, broken at a space: the values must not be cut */
