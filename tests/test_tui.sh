@@ -534,6 +534,20 @@ grep -q "^s_mm,k_o_n_per_m," "$WORK/$f7.csv" 2>/dev/null || fail "the stiffness 
 keys 1 a p
 expect "wrote figures/x-t-conventional-" "the whole run: a PNG"
 screen | grep -q "wrote $png" && fail "the whole run got the zoomed view's name"
+# the model and the overlay on screen: the enhanced model over the conventional
+keys e
+expect "ready | enhanced" "e: the enhanced model"
+keys o
+expect "overlay: the conventional model" "o: the conventional overlay"
+wait_for "running:" absent || fail "the overlay's run ends"
+keys p
+expect "wrote figures/x-t-enhanced-" "p names the model on screen"
+f1=$(screen | sed -n 's/^wrote \(figures\/x-t-enhanced-[0-9a-f]*\)\.png.*/\1/p' | head -n 1)
+grep -q "x_enhanced" "$WORK/$f1.csv" 2>/dev/null && grep -q "x_conventional" "$WORK/$f1.csv" ||
+    fail "the PNG's CSV lacks the model or the overlay on screen ('$f1')"
+keys o o e
+expect "conventional model" "e: back to the conventional model, no overlay"
+wait_for "running:" absent
 
 # w onto an existing file asks; l with unsaved edits asks; l by name; Tab
 printf 'keep me\n' > "$WORK/exists.ini"
