@@ -341,7 +341,7 @@ bool tui_poll_worker(tui *t)
     } else if (w->status == TD_OK && w->kind == JOB_FILM) {
         take_film(t, &w->film, &w->params);
     } else if (w->kind == JOB_PNG && w->status == TD_OK) {
-        tui_set_message(t, false, "wrote %s (and its CSV)", w->figure_path);
+        tui_set_message(t, false, "wrote %s%s", w->figure_path, w->png_image ? "" : " (and its CSV)");
     } else if (w->kind == JOB_FIGURES && (w->status == TD_OK || w->figures_written > 0)) {
         if (w->status != TD_OK)
             tui_set_message(t, true, "wrote %d figures, then: %s", w->figures_written, w->err.msg);

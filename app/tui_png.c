@@ -4,8 +4,8 @@
  * window, overlay, model and mesh position on screen (the figure set would
  * recompute the paper's study and plot the whole run); the spectrum, the
  * sweep and the map come from the explorer's data through
- * td_figures_write_spectrum, _sweep and _map; the 3-D view is the set's
- * figure of the parameters on screen. Every PNG gets a name of its own, and
+ * td_figures_write_spectrum, _sweep and _map; the 3-D view is the image on
+ * screen (the set's figure when there is none yet). Every PNG gets a name of its own, and
  * an existing file is replaced only after a question (tui_files.c). */
 #include <assert.h>
 #include <math.h>
@@ -15,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "td_atomic.h"
 #include "td_figures.h"
 #include "td_plot.h"
 #include "tui.h"
@@ -384,6 +385,12 @@ static bool png_path(const tui *t, char *path, size_t size, char *why, size_t wh
         snprintf(path, size, "figures/map-%s.png", tag);
         return true;
     }
+    if (t->view == VIEW_SURFACE && t->surface_img && t->surface_img_pressure == t->surface_pressure) {
+        tui_model_tag(&t->params, tag, sizeof tag);
+        snprintf(path, size, "figures/%s-3d-%s-%06lx.png", t->surface_pressure ? "pressure" : "film", tag,
+                 view_key(t));
+        return true;
+    }
     const char *name = set_figure(t);
     if (!name || td_figures_find(name) < 0) {
         snprintf(why, why_size, "no figure for this view");
@@ -409,6 +416,7 @@ void tui_render_png_to(tui *t, const char *path)
     w->png_sweep = NULL;
     w->png_spectrum = w->png_cmp = NULL;
     w->png_map = NULL;
+    w->png_image = NULL;
     tui_png_view_free(w->png_view);
     w->png_view = NULL;
     snprintf(w->figure_path, sizeof w->figure_path, "%s", path);
@@ -439,6 +447,9 @@ void tui_render_png_to(tui *t, const char *path)
     } else if (t->view == VIEW_MAP) {
         w->png_map = &t->map;
         of = &t->map_params;
+    } else if (t->view == VIEW_SURFACE && t->surface_img && t->surface_img_pressure == t->surface_pressure) {
+        w->png_image = t->surface_img; /* the image on screen, as rendered */
+        of = &t->params;
     } else {
         w->figure = td_figures_find(set_figure(t));
         start(t, JOB_FIGURES);
@@ -479,4 +490,22 @@ void tui_render_png(tui *t, bool whole_set)
 td_status tui_png_view_save(const struct tui_png_view *v, const char *path, double dpi, td_error *err)
 {
     return td_plot_save(&v->fig, path, TD_FORMAT_PNG, dpi, true, err);
+}
+
+static cairo_status_t write_to(void *closure, const unsigned char *data, unsigned int length)
+{
+    return fwrite(data, 1, length, closure) == length ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
+}
+
+td_status tui_png_image_save(cairo_surface_t *img, const char *path, double dpi, td_error *err)
+{
+    td_atomic_file af;
+    td_status st = td_atomic_open(&af, path, err);
+    if (st != TD_OK)
+        return st;
+    if ((st = td_png_write(img, dpi, write_to, af.f, err)) != TD_OK) {
+        td_atomic_abort(&af);
+        return st;
+    }
+    return td_atomic_commit(&af, err);
 }

@@ -271,6 +271,8 @@ static td_status png_job(tui_worker *w)
     td_status st = figures_dir(w);
     if (st != TD_OK)
         return st;
+    if (w->png_image)
+        return tui_png_image_save(w->png_image, w->figure_path, w->params.output_dpi, &w->err);
     if (w->png_view)
         return tui_png_view_save(w->png_view, w->figure_path, w->params.output_dpi, &w->err);
     if (w->png_map)

@@ -549,6 +549,16 @@ keys o o e
 expect "conventional model" "e: back to the conventional model, no overlay"
 wait_for "running:" absent
 
+# the 3-D view: the image on screen
+keys 0
+expect "pressure over the contact" "the 3-D view"
+wait_for "running:" absent || fail "the 3-D view's image is rendered"
+keys p
+expect "wrote figures/pressure-3d-conventional-" "p on the 3-D view writes its image"
+f0=$(screen | sed -n 's/^wrote \(figures\/pressure-3d-conventional-[0-9a-f]*\.png\).*/\1/p' | head -n 1)
+[ -s "$WORK/$f0" ] || fail "no PNG of the 3-D view at '$f0'"
+keys 1
+
 # w onto an existing file asks; l with unsaved edits asks; l by name; Tab
 printf 'keep me\n' > "$WORK/exists.ini"
 keys / s p e e d Enter Enter C-u 1 2 0 0 Enter
