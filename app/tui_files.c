@@ -57,7 +57,7 @@ bool tui_png_request(tui *t, const char *path, bool whole_set)
         return true;
     char q[4300];
     if (whole_set)
-        snprintf(q, sizeof q, "figures/ holds an earlier figure set (%.4000s): replace it?", path);
+        snprintf(q, sizeof q, "figures/ holds a figure set: replace it?");
     else
         snprintf(q, sizeof q, "%.4000s exists: replace it?", path);
     ask(t, whole_set ? ASK_SET : ASK_PNG, path, q);

@@ -559,6 +559,15 @@ f0=$(screen | sed -n 's/^wrote \(figures\/pressure-3d-conventional-[0-9a-f]*\.pn
 [ -s "$WORK/$f0" ] || fail "no PNG of the 3-D view at '$f0'"
 keys 1
 
+# P twice: the second asks before the set is replaced (scripted, in a directory of its own)
+mkdir -p "$WORK/set"
+printf '%s\n' wait "key P" wait "key P" "dump ask.txt" "key n" "dump no.txt" "key q" > "$WORK/set/set.script"
+(cd "$WORK/set" && TERM=xterm-256color "$BIN" tui --script set.script --set solver.ehl_nodes=241 \
+    > /dev/null 2> "$WORK/set/err") || fail "P twice failed ($(cat "$WORK/set/err"))"
+grep -q "figures/ holds a figure set: replace it?" "$WORK/set/ask.txt" 2>/dev/null ||
+    fail "a second P did not ask before replacing the set"
+grep -q "not written; figures/ unchanged" "$WORK/set/no.txt" 2>/dev/null || fail "n at the question still wrote"
+
 # w onto an existing file asks; l with unsaved edits asks; l by name; Tab
 printf 'keep me\n' > "$WORK/exists.ini"
 keys / s p e e d Enter Enter C-u 1 2 0 0 Enter
