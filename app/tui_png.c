@@ -210,7 +210,7 @@ static struct tui_png_view *build_along(const tui *t, struct tui_png_view *v, ch
     return v;
 }
 
-static struct tui_png_view *build_view(const tui *t, char *err, size_t err_size)
+static struct tui_png_view *build_data(const tui *t, char *err, size_t err_size)
 {
     struct tui_png_view *v = calloc(1, sizeof *v);
     if (!v) {
@@ -311,6 +311,19 @@ static struct tui_png_view *build_view(const tui *t, char *err, size_t err_size)
              "tribodyn explorer: the view on screen (%s)\npreset: %.1000s%s\nwindow: mesh periods %.6g to %.6g; "
              "t in mesh periods", v->title, t->preset_label, tui_params_dirty(t) ? " with edits" : "", lo, hi);
     v->fig.csv_comment = v->comment;
+    return v;
+}
+
+/* The view's figure; a stale result is saved as the screen shows it, and
+ * its CSV says so (the stale line is not part of the plot). */
+static struct tui_png_view *build_view(const tui *t, char *err, size_t err_size)
+{
+    struct tui_png_view *v = build_data(t, err, err_size);
+    char stale[600];
+    if (v && tui_stale_reason(t, stale, sizeof stale)) {
+        size_t len = strlen(v->comment);
+        snprintf(v->comment + len, sizeof v->comment - len, "\n%s", stale);
+    }
     return v;
 }
 

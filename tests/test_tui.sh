@@ -453,6 +453,12 @@ keys j k 2
 expect "v = dx/dt" "j, k, then view 2"
 screen | grep -q "run of the enhanced model failed" || fail "j and k wiped the failed run's message"
 screen | grep -q "stale | enhanced" || fail "the plot is still stale after j and k"
+# p saves the stale plot as shown, and its CSV says whose result it is
+keys p
+expect "wrote figures/v-t-enhanced-" "p on a stale plot writes it"
+fs=$(screen | sed -n 's/^wrote \(figures\/v-t-enhanced-[0-9a-f]*\)\.png.*/\1/p' | head -n 1)
+grep -q "^# stale: plot of torque_pinion_nm 250" "$WORK/$fs.csv" 2>/dev/null ||
+    fail "the stale plot's CSV does not say it is stale ('$fs')"
 keys 1 Enter C-u 2 5 0 Enter
 expect "ready | enhanced" "a run at the parameters on screen succeeds: ready again"
 wait_for "stale:" absent || fail "the stale line goes once the result is current"
