@@ -69,7 +69,8 @@ typedef struct {
     char png_model[64], png_tag[64], png_cmp_label[64], png_cmp_tag[64];
     const td_map_result *png_map;    /* JOB_PNG: the map on screen (the state's) */
     struct tui_png_view *png_view;   /* JOB_PNG: a history, phase or Poincare view built by tui_png.c (owned) */
-    struct _cairo_surface *png_image; /* JOB_PNG: the 3-D view's image on screen (the state's) NOLINT(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp) */
+    /* JOB_PNG: the 3-D view's image on screen (the state's) */
+    struct _cairo_surface *png_image; /* NOLINT(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp) */
     double started_ms;
 } tui_worker;
 
@@ -345,7 +346,8 @@ void tui_png_view_free(struct tui_png_view *v);
 /* Saves the view built for the worker (tui_png.c; on the worker's thread). */
 td_status tui_png_view_save(const struct tui_png_view *v, const char *path, double dpi, td_error *err);
 /* Writes an image (the 3-D view's) to path as PNG, atomically. */
-td_status tui_png_image_save(struct _cairo_surface *img, const char *path, double dpi, td_error *err); /* NOLINT(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp) */
+/* NOLINTNEXTLINE(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp) */
+td_status tui_png_image_save(struct _cairo_surface *img, const char *path, double dpi, td_error *err);
 
 /* Files (tui_files.c): w's file name accepted (asks before replacing a file
  * this session did not save); l (asks before unsaved edits are lost); p's

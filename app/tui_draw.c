@@ -161,8 +161,8 @@ static void draw_status(const tui *t, int y, int cols)
         else
             snprintf(settled, sizeof settled, "not settled");
         snprintf(buf, sizeof buf, " %s | %s S:%s N:%s T:%s | %s | p-p %.4f | %s | mean %.4f | %s | %.0f ms",
-                 tui_stale(t) ? "stale" : "ready", td_model_name(p), on_off(p->film_stiffness), on_off(p->normal_damping),
-                 on_off(p->tangential_damping), period, s->pp_x, settled, s->mean_x, td_regime_name(s->regime),
+                 tui_stale(t) ? "stale" : "ready", td_model_name(p), on_off(p->film_stiffness),
+                 on_off(p->normal_damping), on_off(p->tangential_damping), period, s->pp_x, settled, s->mean_x, td_regime_name(s->regime),
                  t->cur.ms);
     } else {
         snprintf(buf, sizeof buf, " ready | no result (F5 runs)");

@@ -302,7 +302,8 @@ static struct tui_png_view *build_data(const tui *t, char *err, size_t err_size)
         pa->x = (td_axis){lo, hi, false, "time (mesh periods)", "t"};
         pa->y = (td_axis){NAN, NAN, false, ylabels[which], NULL};
     }
-    static const char *const what[] = {"displacement", "velocity", "acceleration", "phase plane", "Poincar\xc3\xa9 map"};
+    static const char *const what[] = {"displacement", "velocity", "acceleration", "phase plane",
+                                       "Poincar\xc3\xa9 map"};
     snprintf(v->title, sizeof v->title, "%s model: %s, mesh periods %.6g to %.6g", model, what[which], lo, hi);
     v->fig.title = v->title;
     v->fig.panels = pa;
