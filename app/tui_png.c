@@ -55,17 +55,18 @@ static void view_window(const tui *t, const td_record *r, double *lo, double *hi
     }
 }
 
-/* A short key of what the figure shows: the parameters, the window and the
- * overlay. The same view of the same run gets the same name (and the
- * question before it is replaced); any other, a name of its own. */
-static unsigned long view_key(const tui *t)
+/* A short key of what the figure shows: the parameters (p), the window,
+ * the overlay and more (a map's axes). The same view of the same run gets
+ * the same name (and the question before it is replaced); any other, a
+ * name of its own. */
+static unsigned long key_of(const tui *t, const td_params *p, const char *more)
 {
     uint64_t h = 1469598103934665603ULL;
     size_t n;
     const td_param_key *k = td_param_keys(&n);
     double vals[3] = {t->t_lo, t->t_hi, (double)t->overlay};
     for (size_t i = 0; i < n + 3; i++) {
-        double v = i < n ? td_param_get(&t->cur.params, &k[i]) : vals[i - n];
+        double v = i < n ? td_param_get(p, &k[i]) : vals[i - n];
         unsigned char b[sizeof v];
         memcpy(b, &v, sizeof v);
         for (size_t j = 0; j < sizeof v; j++) {
@@ -73,7 +74,16 @@ static unsigned long view_key(const tui *t)
             h *= 1099511628211ULL;
         }
     }
+    for (const char *c = more; c && *c; c++) {
+        h ^= (unsigned char)*c;
+        h *= 1099511628211ULL;
+    }
     return (unsigned long)(h & 0xffffffUL);
+}
+
+static unsigned long view_key(const tui *t)
+{
+    return key_of(t, &t->cur.params, NULL);
 }
 
 static const char *view_stem(tui_view v)
@@ -376,9 +386,9 @@ static bool png_path(const tui *t, char *path, size_t size, char *why, size_t wh
         const char *label, *cmp_tag;
         tui_model_tag(&t->cur.params, tag, sizeof tag);
         if (tui_overlay_spectrum(t, &label, &cmp_tag))
-            snprintf(path, size, "figures/spectrum-%s-vs-%s.png", tag, cmp_tag);
+            snprintf(path, size, "figures/spectrum-%s-vs-%s-%06lx.png", tag, cmp_tag, view_key(t));
         else
-            snprintf(path, size, "figures/spectrum-%s.png", tag);
+            snprintf(path, size, "figures/spectrum-%s-%06lx.png", tag, view_key(t));
         return true;
     }
     if (t->view == VIEW_SWEEP) {
@@ -387,7 +397,7 @@ static bool png_path(const tui *t, char *path, size_t size, char *why, size_t wh
             return false;
         }
         tui_model_tag(&t->sweep_params, tag, sizeof tag);
-        snprintf(path, size, "figures/sweep-omega-e-%s.png", tag);
+        snprintf(path, size, "figures/sweep-omega-e-%s-%06lx.png", tag, key_of(t, &t->sweep_params, NULL));
         return true;
     }
     if (t->view == VIEW_MAP) {
@@ -396,7 +406,9 @@ static bool png_path(const tui *t, char *path, size_t size, char *why, size_t wh
             return false;
         }
         tui_model_tag(&t->map_params, tag, sizeof tag);
-        snprintf(path, size, "figures/map-%s.png", tag);
+        char axes[200];
+        snprintf(axes, sizeof axes, "%s %s", t->map.spec.x_name, t->map.spec.y_name);
+        snprintf(path, size, "figures/map-%s-%06lx.png", tag, key_of(t, &t->map_params, axes));
         return true;
     }
     if (t->view == VIEW_SURFACE && t->surface_img && t->surface_img_pressure == t->surface_pressure) {

@@ -4,6 +4,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "td_figures.h"
 #include "tui.h"
@@ -263,6 +264,51 @@ static td_status map_job(tui_worker *w)
     return td_map_run(&w->params, &w->map_spec, w->cache, &w->map, &pr, &w->err);
 }
 
+/* The figures of td_figures_write_spectrum, _sweep and _map take their
+ * names from the model; the explorer's name (w->figure_path: with a key of
+ * the parameters) is theirs once written, in a directory of the job's own,
+ * and renamed into place (atomic, as the writers' own files are). */
+static td_status png_rename(tui_worker *w, const char *dir, const char *written)
+{
+    char from_csv[4300], to_csv[4300];
+    const char *dot = strrchr(written, '.'), *to_dot = strrchr(w->figure_path, '.');
+    snprintf(from_csv, sizeof from_csv, "%.*s.csv", dot ? (int)(dot - written) : (int)strlen(written), written);
+    snprintf(to_csv, sizeof to_csv, "%.*s.csv", to_dot ? (int)(to_dot - w->figure_path) : (int)strlen(w->figure_path),
+             w->figure_path);
+    td_status st = TD_OK;
+    if (rename(written, w->figure_path) != 0)
+        st = td_fail(&w->err, TD_ERR_IO, "cannot rename %s to %s: %s", written, w->figure_path, strerror(errno));
+    else if (rename(from_csv, to_csv) != 0 && errno != ENOENT)
+        st = td_fail(&w->err, TD_ERR_IO, "cannot rename %s to %s: %s", from_csv, to_csv, strerror(errno));
+    unlink(written);
+    unlink(from_csv);
+    rmdir(dir);
+    return st;
+}
+
+static td_status png_write_named(tui_worker *w)
+{
+    char dir[64] = "figures/.png-XXXXXX", written[4200];
+    if (!mkdtemp(dir))
+        return td_fail(&w->err, TD_ERR_IO, "cannot create a directory in ./figures: %s", strerror(errno));
+    td_status st;
+    if (w->png_map)
+        st = td_figures_write_map(w->png_map, w->png_tag, dir, TD_FORMAT_PNG, w->params.output_dpi, written,
+                                  sizeof written, &w->err);
+    else if (w->png_sweep)
+        st = td_figures_write_sweep(w->png_sweep, w->png_model, w->png_tag, dir, TD_FORMAT_PNG, w->params.output_dpi,
+                                    written, sizeof written, &w->err);
+    else
+        st = td_figures_write_spectrum(w->png_spectrum, w->png_model, w->png_tag, w->png_cmp, w->png_cmp_label,
+                                       w->png_cmp_tag, dir, TD_FORMAT_PNG, w->params.output_dpi, written,
+                                       sizeof written, &w->err);
+    if (st != TD_OK) {
+        rmdir(dir);
+        return st;
+    }
+    return png_rename(w, dir, written);
+}
+
 /* A view's figure from the explorer's own data: nothing to compute, the
  * drawing and the files off the input loop all the same. */
 static td_status png_job(tui_worker *w)
@@ -275,15 +321,7 @@ static td_status png_job(tui_worker *w)
         return tui_png_image_save(w->png_image, w->figure_path, w->params.output_dpi, &w->err);
     if (w->png_view)
         return tui_png_view_save(w->png_view, w->figure_path, w->params.output_dpi, &w->err);
-    if (w->png_map)
-        return td_figures_write_map(w->png_map, w->png_tag, "figures", TD_FORMAT_PNG, w->params.output_dpi,
-                                    w->figure_path, sizeof w->figure_path, &w->err);
-    if (w->png_sweep)
-        return td_figures_write_sweep(w->png_sweep, w->png_model, w->png_tag, "figures", TD_FORMAT_PNG,
-                                      w->params.output_dpi, w->figure_path, sizeof w->figure_path, &w->err);
-    return td_figures_write_spectrum(w->png_spectrum, w->png_model, w->png_tag, w->png_cmp, w->png_cmp_label,
-                                     w->png_cmp_tag, "figures", TD_FORMAT_PNG, w->params.output_dpi, w->figure_path,
-                                     sizeof w->figure_path, &w->err);
+    return png_write_named(w);
 }
 
 static void *worker_main(void *arg)

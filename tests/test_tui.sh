@@ -209,17 +209,19 @@ keys t S
 expect "stiffness: spectrum of the steady DTE" "S shows the spectrum of the model on screen"
 wait_for "running:" absent
 keys p
-expect "wrote figures/spectrum-stiffness.png" "p on the spectrum view writes the model's spectrum"
-[ -s "$WORK/figures/spectrum-stiffness.png" ] || fail "no figures/spectrum-stiffness.png"
-grep -q "amplitude_stiffness" "$WORK/figures/spectrum-stiffness.csv" 2>/dev/null ||
-    fail "figures/spectrum-stiffness.csv lacks the model's column"
+expect "wrote figures/spectrum-stiffness-" "p on the spectrum view writes the model's spectrum"
+sp=$(screen | sed -n 's/^wrote \(figures\/spectrum-stiffness-[0-9a-f]*\)\.png.*/\1/p' | head -n 1)
+[ -s "$WORK/$sp.png" ] || fail "no figures/spectrum-stiffness-KEY.png ('$sp')"
+grep -q "amplitude_stiffness" "$WORK/$sp.csv" 2>/dev/null ||
+    fail "$sp.csv lacks the model's column"
 keys o
 expect "overlay: the conventional model" "o in the spectrum view"
 wait_for "running:" absent
 expect "•• conventional" "the spectrum's overlay is in the legend (as points)"
 keys p
-expect "wrote figures/spectrum-stiffness-vs-conventional.png" "the PNG has the overlay, and says so"
-[ -s "$WORK/figures/spectrum-stiffness-vs-conventional.png" ] || fail "no spectrum-stiffness-vs-conventional.png"
+expect "wrote figures/spectrum-stiffness-vs-conventional-" "the PNG has the overlay, and says so"
+sp=$(screen | sed -n 's/^wrote \(figures\/spectrum-stiffness-vs-conventional-[0-9a-f]*\)\.png.*/\1/p' | head -n 1)
+[ -s "$WORK/$sp.png" ] || fail "no spectrum-stiffness-vs-conventional-KEY.png ('$sp')"
 keys q n
 expect "EXITED-0" "quits after the sweeps"
 
