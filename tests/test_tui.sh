@@ -599,6 +599,13 @@ expect "2: rattle resonance" "Tab lists the preset names a prefix leaves"
 keys C-u r a t t l e Enter
 expect "loaded " "l loads a preset by name"
 expect "presets/rattle.ini" "the name found the preset as --preset does"
+# the sweep's PNG: a name with a key of the parameters
+keys B
+expect "conventional model: omega_e sweep" "B sweeps the preset loaded"
+wait_for "running:" absent || fail "the sweep ends"
+keys p
+expect "wrote figures/sweep-omega-e-conventional-" "p on the sweep view: a name of its own"
+ls "$WORK"/figures/.png-* > /dev/null 2>&1 && fail "the sweep's PNG left its directory behind"
 keys q
 expect "EXITED-0" "no unsaved edits after the load: q quits at once"
 
