@@ -67,6 +67,10 @@ typedef struct {
     const td_sweep_result *png_sweep;
     const td_spectrum *png_spectrum, *png_cmp;
     char png_model[64], png_tag[64], png_cmp_label[64], png_cmp_tag[64];
+    const td_map_result *png_map;    /* JOB_PNG: the map on screen (the state's) */
+    struct tui_png_view *png_view;   /* JOB_PNG: a history, phase or Poincare view built by tui_png.c (owned) */
+    /* JOB_PNG: the 3-D view's image on screen (the state's) */
+    struct _cairo_surface *png_image; /* NOLINT(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp) */
     double started_ms;
 } tui_worker;
 
@@ -195,12 +199,24 @@ typedef struct {
     bool help;
     int help_scroll;
     /* the one-line prompt (edit a value, a file name, a question) */
-    enum { PROMPT_NONE, PROMPT_EDIT, PROMPT_SAVE, PROMPT_LOAD, PROMPT_QUIT, PROMPT_SEARCH, PROMPT_MAP } prompt;
+    enum { PROMPT_NONE, PROMPT_EDIT, PROMPT_SAVE, PROMPT_LOAD, PROMPT_QUIT, PROMPT_SEARCH, PROMPT_MAP, PROMPT_ASK } prompt;
     char input[1100];
     int input_len;
 
     char message[512];
     bool message_error;
+    /* a failed run's message: kept by keys that only look around (j/k, /,
+     * views) until a key acts on it (an edit, a toggle, r, l, Esc) */
+    bool message_sticky;
+    /* how the latest run ended: a failed or cancelled one left the previous
+     * result on screen (tui_stale) */
+    enum { RUN_END_OK, RUN_END_FAILED, RUN_END_CANCELLED } last_run_end;
+    /* a question before a file is replaced or edits are lost: the y/n
+     * prompt's file and what y does */
+    enum { ASK_SAVE, ASK_PNG, ASK_SET, ASK_LOAD } ask_what;
+    char ask_path[4200];
+    char saved_path[1024];   /* the file this session saved to (w asks before any other) */
+    char completions[512];   /* what Tab in the load prompt found, when several */
 
     bool utf8, colors;
     bool quit;
@@ -232,12 +248,23 @@ void tui_param_accept(tui *t);
 void tui_preset_save(tui *t, const char *path);
 /* Moves the cursor to the next key whose name contains text. */
 void tui_param_search(tui *t, const char *text);
-void tui_preset_load(tui *t, const char *path);
+void tui_preset_load(tui *t, const char *name);
 
 void tui_draw(tui *t);
 /* Draws the current view into the rectangle (ncurses, main thread). */
 void tui_view_draw(tui *t, int y0, int x0, int rows, int cols);
 void tui_set_message(tui *t, bool error, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+/* The same, for keys that only inform (j/k, /): a failed run's message stays. */
+void tui_set_note(tui *t, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+/* The result on screen was not computed from the parameters on screen (a
+ * failed or cancelled run, an edit not yet run); the line saying which
+ * value it shows and why (NULL when it is current). tui_stale.c */
+bool tui_stale(const tui *t);
+const char *tui_stale_reason(const tui *t, char *buf, size_t size);
+/* Draws that line (one or two rows of width, from y, x) over the plot;
+ * returns the rows it took, 0 when the result is current. */
+int tui_stale_draw(tui *t, int y, int x, int width);
 
 /* Handles one key; returns false when the key means nothing here. */
 bool tui_handle_key(tui *t, int key);
@@ -308,7 +335,31 @@ bool tui_poll_worker(tui *t);
 int tui_help_lines(void);
 void tui_help_line(int i, char *buf, size_t size);
 
-/* Renders the current view (figure of the set) or the whole set to PNG. */
+/* p and P: the view on screen, or the whole figure set, to PNG in
+ * ./figures, after a question when the file is there (tui_png.c). */
 void tui_render_png(tui *t, bool whole_set);
+/* Writes the view on screen to path (built in tui_png.c, or the figure set
+ * when path is ""), without a question. */
+void tui_render_png_to(tui *t, const char *path);
+struct tui_png_view;
+void tui_png_view_free(struct tui_png_view *v);
+/* Saves the view built for the worker (tui_png.c; on the worker's thread). */
+td_status tui_png_view_save(const struct tui_png_view *v, const char *path, double dpi, td_error *err);
+/* Writes an image (the 3-D view's) to path as PNG, atomically. */
+/* NOLINTNEXTLINE(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp) */
+td_status tui_png_image_save(struct _cairo_surface *img, const char *path, double dpi, td_error *err);
+
+/* Files (tui_files.c): w's file name accepted (asks before replacing a file
+ * this session did not save); l (asks before unsaved edits are lost); p's
+ * path: true when it may be written now, else the question is asked (for
+ * the whole set when whole_set); y or n at that question; Tab in the load
+ * prompt (completes preset names and files, lists several below). */
+void tui_save_request(tui *t, const char *path);
+void tui_load_request(tui *t);
+bool tui_png_request(tui *t, const char *path, bool whole_set);
+void tui_ask_key(tui *t, int key);
+void tui_load_complete(tui *t);
+/* The names Tab found, drawn over the status bar while the load prompt is open. */
+void tui_complete_draw(const tui *t, int y, int cols);
 
 #endif

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <string.h>
 
+#include "cli.h"
 #include "td_preset.h"
 #include "tui.h"
 
@@ -29,6 +30,18 @@ void tui_set_message(tui *t, bool error, const char *fmt, ...)
     vsnprintf(t->message, sizeof t->message, fmt, ap);
     va_end(ap);
     t->message_error = error;
+    t->message_sticky = false;
+}
+
+void tui_set_note(tui *t, const char *fmt, ...)
+{
+    if (t->message_sticky)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(t->message, sizeof t->message, fmt, ap);
+    va_end(ap);
+    t->message_error = false;
 }
 
 bool tui_same_params(const td_params *a, const td_params *b)
@@ -143,13 +156,21 @@ void tui_preset_save(tui *t, const char *path)
         return;
     }
     t->saved = t->params;
+    snprintf(t->saved_path, sizeof t->saved_path, "%s", path);
     snprintf(t->preset_path, sizeof t->preset_path, "%s", path);
     snprintf(t->preset_label, sizeof t->preset_label, "%s", path);
     tui_set_message(t, false, "saved %s", path);
 }
 
-void tui_preset_load(tui *t, const char *path)
+void tui_preset_load(tui *t, const char *name)
 {
+    /* a name finds a preset as --preset does (rattle: presets/rattle.ini) */
+    char resolved[1100];
+    const char *path = cli_resolve_preset(name, resolved, sizeof resolved);
+    if (!path[0]) {
+        tui_set_message(t, true, "load: no name given; Tab lists the presets (nothing changed)");
+        return;
+    }
     td_params q;
     td_error err;
     td_preset_origin origin;
@@ -189,7 +210,7 @@ void tui_param_search(tui *t, const char *text)
             char value[64];
             td_param_format(&t->params, key, value, sizeof value);
             /* (in the map view with a map, Enter runs the map's cell) */
-            tui_set_message(t, false, "[%s] %s = %s%s", key->section, key->key, value,
+            tui_set_note(t, "[%s] %s = %s%s", key->section, key->key, value,
                             t->view == VIEW_MAP && t->have_map ? "" : " (Enter edits)");
             return;
         }

@@ -209,17 +209,19 @@ keys t S
 expect "stiffness: spectrum of the steady DTE" "S shows the spectrum of the model on screen"
 wait_for "running:" absent
 keys p
-expect "wrote figures/spectrum-stiffness.png" "p on the spectrum view writes the model's spectrum"
-[ -s "$WORK/figures/spectrum-stiffness.png" ] || fail "no figures/spectrum-stiffness.png"
-grep -q "amplitude_stiffness" "$WORK/figures/spectrum-stiffness.csv" 2>/dev/null ||
-    fail "figures/spectrum-stiffness.csv lacks the model's column"
+expect "wrote figures/spectrum-stiffness-" "p on the spectrum view writes the model's spectrum"
+sp=$(screen | sed -n 's/^wrote \(figures\/spectrum-stiffness-[0-9a-f]*\)\.png.*/\1/p' | head -n 1)
+[ -s "$WORK/$sp.png" ] || fail "no figures/spectrum-stiffness-KEY.png ('$sp')"
+grep -q "amplitude_stiffness" "$WORK/$sp.csv" 2>/dev/null ||
+    fail "$sp.csv lacks the model's column"
 keys o
 expect "overlay: the conventional model" "o in the spectrum view"
 wait_for "running:" absent
 expect "•• conventional" "the spectrum's overlay is in the legend (as points)"
 keys p
-expect "wrote figures/spectrum-stiffness-vs-conventional.png" "the PNG has the overlay, and says so"
-[ -s "$WORK/figures/spectrum-stiffness-vs-conventional.png" ] || fail "no spectrum-stiffness-vs-conventional.png"
+expect "wrote figures/spectrum-stiffness-vs-conventional-" "the PNG has the overlay, and says so"
+sp=$(screen | sed -n 's/^wrote \(figures\/spectrum-stiffness-vs-conventional-[0-9a-f]*\)\.png.*/\1/p' | head -n 1)
+[ -s "$WORK/$sp.png" ] || fail "no spectrum-stiffness-vs-conventional-KEY.png ('$sp')"
 keys q n
 expect "EXITED-0" "quits after the sweeps"
 
@@ -436,6 +438,176 @@ printf '%s\n' wait "key M" wait "dump map.txt" "key q" > "$WORK/map.script"
     --set solver.ehl_nodes=241 > /dev/null 2> "$WORK/map.err") || fail "the scripted map failed ($(cat "$WORK/map.err"))"
 grep -q "conventional: regime map " "$WORK/map.txt" 2>/dev/null || fail "after key M and wait, the dump shows no map"
 grep -q "@ current" "$WORK/map.txt" 2>/dev/null || fail "the scripted map's legend"
+
+# ---- issue 16: never out of date, what you see is what you save ----
+# a failed run: the enhanced model at 99999 N m (the EHL solver diverges);
+# the 250 N m result stays on the plot, marked stale, until a run succeeds
+start xterm-256color C.UTF-8
+keys e
+expect "ready | enhanced" "e: the enhanced model at the paper's torque"
+keys / t o r q u e Enter Enter C-u 9 9 9 9 9 Enter
+expect "stale | enhanced" "a failed run: the status bar says stale, not ready"
+expect "its run failed" "a failed run: the plot's line says why it is stale"
+expect "plot of torque_pinion_nm 250" "the plot's line names the value it shows"
+expect "run of the enhanced model failed" "the failed run's message"
+# (view 2 after them: once it shows, j and k were handled)
+keys j k 2
+expect "v = dx/dt" "j, k, then view 2"
+screen | grep -q "run of the enhanced model failed" || fail "j and k wiped the failed run's message"
+screen | grep -q "stale | enhanced" || fail "the plot is still stale after j and k"
+# p saves the stale plot as shown, and its CSV says whose result it is
+keys p
+expect "wrote figures/v-t-enhanced-" "p on a stale plot writes it"
+fs=$(screen | sed -n 's/^wrote \(figures\/v-t-enhanced-[0-9a-f]*\)\.png.*/\1/p' | head -n 1)
+grep -q "^# stale: plot of torque_pinion_nm 250" "$WORK/$fs.csv" 2>/dev/null ||
+    fail "the stale plot's CSV does not say it is stale ('$fs')"
+keys 1 Enter C-u 2 5 0 Enter
+expect "ready | enhanced" "a run at the parameters on screen succeeds: ready again"
+wait_for "stale:" absent || fail "the stale line goes once the result is current"
+# a long run cancelled: the 200-period result stays, marked
+keys / p e r i o d s Enter Enter C-u 1 0 0 0 0 0 Enter
+expect "running:" "periods 100000 runs"
+keys Escape
+expect "cancelled; the previous results stay" "Esc cancels the long run"
+expect "stale | enhanced" "a cancelled run: stale"
+expect "plot of periods 200" "the plot's line names the 200-period result it shows"
+keys Enter C-u 2 0 0 Enter
+wait_for "stale:" absent || fail "periods back at 200: the result is of the screen again"
+keys q y
+expect "save preset as" "q with the edited periods asks"
+keys Escape
+keys q n
+expect "EXITED-0" "quits after the stale checks"
+
+# a cancelled run is cleared by the next result: a cold film table at ten
+# times the positions (seconds; Esc comes in time), then r builds it
+TUI_ARGS="--set solver.path_positions=2001"
+start xterm-256color C.UTF-8 TRIBODYN_CACHE_DIR="$WORK/cache-stale"
+TUI_ARGS=""
+keys s
+expect "running: oil film table" "s starts the cold film table"
+keys Escape
+expect "cancelled; the previous results stay" "Esc cancels it"
+expect "stale | conventional" "the conventional result, stale: the pane says film stiffness on"
+expect "its run was cancelled" "the plot's line says the run was cancelled"
+keys r
+expect "running: oil film table" "r runs the parameters on screen"
+expect "ready | stiffness" "the run succeeds"
+wait_for "cancelled; the previous results stay" absent || fail "a result clears the cancel's message"
+screen | grep -q "stale" && fail "still stale after a successful run"
+keys q n
+expect "EXITED-0" "quits after the cancel checks"
+
+# p writes the window on screen: T (periods 0-10), + (2.5-7.5), ] (3.75-8.75)
+start xterm-256color C.UTF-8
+keys 1 T + ]
+expect "x = DTE/b" "the displacement view, zoomed and panned"
+keys p
+expect "wrote figures/x-t-conventional-" "p names the view, the model and a key"
+png=$(screen | sed -n 's/^wrote \(figures\/x-t-conventional-[0-9a-f]*\.png\).*/\1/p' | head -n 1)
+csv="$WORK/${png%.png}.csv"
+[ -s "$WORK/$png" ] || fail "no PNG at '$png'"
+range=$(awk -F, '/^#/ || $1 == "t" { next } $1 != "" { if (n++ == 0) lo = $1; hi = $1 } END { print lo, hi }' "$csv" 2>/dev/null)
+near_t() { awk -v a="$1" -v b="$2" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(a != "" && d <= 0.02) }'; }
+near_t "${range% *}" 3.75 && near_t "${range#* }" 8.75 ||
+    fail "the CSV beside $png spans t = '$range' mesh periods, the window on screen 3.75 to 8.75"
+grep -q "window: mesh periods 3.75 to 8.75" "$csv" 2>/dev/null || fail "the CSV's comment names the window"
+# the same view again: asks; n keeps the file, y replaces it
+sum=$(cksum < "$WORK/$png")
+keys p
+expect "$png exists: replace it?" "p onto an existing PNG asks"
+keys n
+expect "not written; $png unchanged" "n keeps the PNG"
+[ "$(cksum < "$WORK/$png")" = "$sum" ] || fail "n changed $png"
+keys p
+expect "exists: replace it?" "p asks again"
+keys y
+expect "wrote $png" "y replaces it"
+# another view, another name; the whole run another key
+keys 4 p
+expect "wrote figures/phase-conventional-" "the phase plane's PNG has a name of its own"
+# the profile view: the mesh position on screen (, and . move it) in the name
+keys 6
+expect "p (GPa)" "the profile view"
+pos=$(screen | sed -n 's/.*s = [0-9.]* mm (\([0-9]*\) of .*/\1/p' | head -n 1)
+keys p
+expect "wrote figures/profiles-conventional-at-$pos-" "p on the profile view writes the position on screen"
+# the stiffness view from the explorer's film table (no study recomputed)
+keys 7
+expect "k_o (N/m)" "the stiffness view"
+keys p
+expect "wrote figures/stiffness-conventional-" "p on the stiffness view"
+f7=$(screen | sed -n 's/^wrote \(figures\/stiffness-conventional-[0-9a-f]*\)\.png.*/\1/p' | head -n 1)
+grep -q "^s_mm,k_o_n_per_m," "$WORK/$f7.csv" 2>/dev/null || fail "the stiffness PNG's CSV lacks s_mm, k_o ('$f7')"
+keys 1 a p
+expect "wrote figures/x-t-conventional-" "the whole run: a PNG"
+screen | grep -q "wrote $png" && fail "the whole run got the zoomed view's name"
+# the model and the overlay on screen: the enhanced model over the conventional
+keys e
+expect "ready | enhanced" "e: the enhanced model"
+keys o
+expect "overlay: the conventional model" "o: the conventional overlay"
+wait_for "running:" absent || fail "the overlay's run ends"
+keys p
+expect "wrote figures/x-t-enhanced-" "p names the model on screen"
+f1=$(screen | sed -n 's/^wrote \(figures\/x-t-enhanced-[0-9a-f]*\)\.png.*/\1/p' | head -n 1)
+grep -q "x_enhanced" "$WORK/$f1.csv" 2>/dev/null && grep -q "x_conventional" "$WORK/$f1.csv" ||
+    fail "the PNG's CSV lacks the model or the overlay on screen ('$f1')"
+keys o o e
+expect "conventional model" "e: back to the conventional model, no overlay"
+wait_for "running:" absent
+
+# the 3-D view: the image on screen
+keys 0
+expect "pressure over the contact" "the 3-D view"
+wait_for "running:" absent || fail "the 3-D view's image is rendered"
+keys p
+expect "wrote figures/pressure-3d-conventional-" "p on the 3-D view writes its image"
+f0=$(screen | sed -n 's/^wrote \(figures\/pressure-3d-conventional-[0-9a-f]*\.png\).*/\1/p' | head -n 1)
+[ -s "$WORK/$f0" ] || fail "no PNG of the 3-D view at '$f0'"
+keys 1
+
+# P twice: the second asks before the set is replaced (scripted, in a directory of its own)
+mkdir -p "$WORK/set"
+printf '%s\n' wait "key P" wait "key P" "dump ask.txt" "key n" "dump no.txt" "key q" > "$WORK/set/set.script"
+(cd "$WORK/set" && TERM=xterm-256color "$BIN" tui --script set.script --set solver.ehl_nodes=241 \
+    > /dev/null 2> "$WORK/set/err") || fail "P twice failed ($(cat "$WORK/set/err"))"
+grep -q "figures/ holds a figure set: replace it?" "$WORK/set/ask.txt" 2>/dev/null ||
+    fail "a second P did not ask before replacing the set"
+grep -q "not written; figures/ unchanged" "$WORK/set/no.txt" 2>/dev/null || fail "n at the question still wrote"
+
+# w onto an existing file asks; l with unsaved edits asks; l by name; Tab
+printf 'keep me\n' > "$WORK/exists.ini"
+keys / s p e e d Enter Enter C-u 1 2 0 0 Enter
+expect "speed_pinion_rpm = 1200" "an edit before w"
+keys w C-u
+tmux -L "$SOCK" send-keys -t tui -l "$WORK/exists.ini"
+keys Enter
+expect "exists.ini exists: replace it?" "w onto an existing file asks"
+keys n
+expect "not saved; $WORK/exists.ini unchanged" "n keeps the file"
+grep -q "keep me" "$WORK/exists.ini" || fail "n replaced the file"
+keys l
+expect "unsaved edits: load another preset and lose them?" "l with unsaved edits asks"
+keys n
+expect "not loading; the edits stay" "n keeps the edits"
+screen | grep -q "speed_pinion_rpm *1200" || fail "the edit is still in the pane"
+keys l y C-u r a Tab
+expect "load preset: rattle" "Tab completes a unique preset name"
+keys C-u r Tab
+expect "2: rattle resonance" "Tab lists the preset names a prefix leaves"
+keys C-u r a t t l e Enter
+expect "loaded " "l loads a preset by name"
+expect "presets/rattle.ini" "the name found the preset as --preset does"
+# the sweep's PNG: a name with a key of the parameters
+keys B
+expect "conventional model: omega_e sweep" "B sweeps the preset loaded"
+wait_for "running:" absent || fail "the sweep ends"
+keys p
+expect "wrote figures/sweep-omega-e-conventional-" "p on the sweep view: a name of its own"
+ls "$WORK"/figures/.png-* > /dev/null 2>&1 && fail "the sweep's PNG left its directory behind"
+keys q
+expect "EXITED-0" "no unsaved edits after the load: q quits at once"
 
 # ---- signals, standard input, a scripted wait ----
 # a scripted wait always returns: key 7 asks for the film table while the
