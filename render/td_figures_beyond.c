@@ -286,7 +286,7 @@ td_status fig_compare(builder *b)
     b->fig.rows = 2;
     b->fig.cols = 2;
     b->fig.share_x = true;
-    b->fig.width_pt = 493; /* 174 mm, a double column */
+    b->fig.width_pt = TD_JOURNAL_DOUBLE_PT;
     b->fig.height_pt = 430;
     static const char *const titles[2][2] = {{"(a) speed up", "(b) speed down"},
                                              {"(c) speed up: film effect", "(d) speed down: film effect"}};
