@@ -1028,9 +1028,9 @@ static void test_draw_files(void **state)
     td_panel st[3] = {
         {.title = "Dynamic response", .x = {NAN, NAN, false, "time (ms)", NULL}, .y = {NAN, NAN, false, "\\delta (m)", NULL},
          .y2 = {NAN, NAN, false, NULL, NULL}, .series = s1, .nseries = 2, .legend = true},
-        {.x = {NAN, NAN, false, "time (ms)", NULL}, .y = {NAN, NAN, false, "k_{o} (N/\\mu m)"},
+        {.x = {NAN, NAN, false, "time (ms)", NULL}, .y = {NAN, NAN, false, "k_{o} (N/\\mu m)", NULL},
          .y2 = {NAN, NAN, false, NULL, NULL}, .series = s2, .nseries = 1},
-        {.x = {NAN, NAN, false, "time (ms)", NULL}, .y = {NAN, NAN, false, "F_{m} (N)"}, .y2 = {NAN, NAN, false, NULL, NULL},
+        {.x = {NAN, NAN, false, "time (ms)", NULL}, .y = {NAN, NAN, false, "F_{m} (N)", NULL}, .y2 = {NAN, NAN, false, NULL, NULL},
          .series = s3, .nseries = 1},
     };
     td_figure stacked = {.title = "Spur pair, \\omega = 3000 rpm", .panels = st, .npanels = 3, .share_x = true};
@@ -1042,8 +1042,8 @@ static void test_draw_files(void **state)
     td_series ss[1] = {{.label = NULL, .x = PX, .y = PY, .n = 2000, .kind = TD_SERIES_SCATTER, .color = -1}};
     td_series sl[1] = {{.label = "|X|", .x = FX, .y = FY, .n = 120, .kind = TD_SERIES_STEM, .color = -1}};
     td_panel gp[4] = {
-        {.title = "EHL contact", .x = {NAN, NAN, false, "x/b", NULL}, .y = {NAN, NAN, false, "p/p_{H}"},
-         .y2 = {NAN, NAN, false, "h/h_{c}"}, .series = sd, .nseries = 2, .legend = true},
+        {.title = "EHL contact", .x = {NAN, NAN, false, "x/b", NULL}, .y = {NAN, NAN, false, "p/p_{H}", NULL},
+         .y2 = {NAN, NAN, false, "h/h_{c}", NULL}, .series = sd, .nseries = 2, .legend = true},
         {.title = "Poincar\xc3\xa9 map", .x = {NAN, NAN, false, "\\delta (\\mu m)", NULL},
          .y = {NAN, NAN, false, "v (m/s)", NULL}, .y2 = {NAN, NAN, false, NULL, NULL}, .series = ss, .nseries = 1,
          .equal_aspect = true},
