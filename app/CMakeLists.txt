@@ -15,6 +15,7 @@ add_executable(tribodyn
   tui_worker.c
   tui_raster.c
   tui_map.c
+  tui_help.c
   cmd_sweep.c
   cmd_map.c
   map_job.c

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "tui.h"
+#include "tui_layout.h"
 
 enum { PAIR_STATUS = 8, PAIR_ERROR = 9, PAIR_TITLE = 10, PAIR_DIM = 11 };
 
@@ -28,6 +29,73 @@ static const char *on_off(bool b)
     return b ? "on" : "off";
 }
 
+/* Short names for the tab bar when the full ones do not fit (cut further
+ * as needed); the current tab always has its full name. */
+static const char *const tab_short[VIEW_COUNT] = {
+    [VIEW_DISPLACEMENT] = "x", [VIEW_VELOCITY] = "v",    [VIEW_ACCELERATION] = "a", [VIEW_PHASE] = "phase",
+    [VIEW_POINCARE] = "Poinc", [VIEW_PROFILES] = "p,h",  [VIEW_STIFFNESS] = "stiff", [VIEW_DAMPING] = "damp",
+    [VIEW_TANGENTIAL] = "c_to", [VIEW_SURFACE] = "3-D",  [VIEW_SPECTRUM] = "spec",  [VIEW_SWEEP] = "sweep",
+    [VIEW_MAP] = "map",
+};
+
+/* A view's name as the terminal can show it: without UTF-8, "Poincare". */
+static const char *tui_view_name(const tui *t, tui_view v)
+{
+    const char *name = tui_view_get(v)->name;
+    if (!t->utf8 && strstr(name, "\xc3\xa9"))
+        return v == VIEW_POINCARE ? "Poincare" : "?";
+    return name;
+}
+
+/* screen columns of a string (UTF-8: the bytes that start a character) */
+static int text_width(const char *s)
+{
+    int w = 0;
+    for (; *s; s++)
+        w += ((unsigned char)*s & 0xC0) != 0x80;
+    return w;
+}
+
+/* Every view gets a tab: the names shrink (to short names, then cut to
+ * fewer letters, at last to the key alone) until the bar fits. */
+static void draw_tabs(const tui *t, int cols)
+{
+    move(1, 0);
+    clrtoeol();
+    char tabs[VIEW_COUNT][48];
+    int cut = 64;
+    for (;; cut--) {
+        int width = 0;
+        for (int v = 0; v < VIEW_COUNT; v++) {
+            const char *key = tui_view_get((tui_view)v)->key;
+            /* the current one padded on both sides (it is highlighted) */
+            if (v == (int)t->view)
+                snprintf(tabs[v], sizeof tabs[v], " %s %s ", key, tui_view_name(t, (tui_view)v));
+            else if (cut >= 64)
+                snprintf(tabs[v], sizeof tabs[v], " %s %s", key, tui_view_name(t, (tui_view)v));
+            else if (cut > 0)
+                snprintf(tabs[v], sizeof tabs[v], " %s %.*s", key, cut, tab_short[v]);
+            else
+                snprintf(tabs[v], sizeof tabs[v], " %s", key);
+            width += text_width(tabs[v]);
+        }
+        if (width <= cols || cut == 0)
+            break;
+        if (cut == 64)
+            cut = 6; /* after the full names: the short ones */
+    }
+    int x = 0;
+    for (int v = 0; v < VIEW_COUNT && x < cols; v++) {
+        int len = text_width(tabs[v]);
+        if (v == (int)t->view)
+            attron(A_REVERSE | A_BOLD);
+        put(1, x, tabs[v], cols - x);
+        if (v == (int)t->view)
+            attroff(A_REVERSE | A_BOLD);
+        x += len;
+    }
+}
+
 static void draw_title(const tui *t, int cols)
 {
     chtype attr = t->colors ? COLOR_PAIR(PAIR_TITLE) : A_REVERSE;
@@ -37,24 +105,7 @@ static void draw_title(const tui *t, int cols)
     snprintf(buf, sizeof buf, " tribodyn  %.1000s%s", t->preset_label, tui_params_dirty(t) ? "  [modified]" : "");
     put(0, 0, buf, cols);
     attroff(attr | A_BOLD);
-    /* the view tabs */
-    int x = 0;
-    move(1, 0);
-    clrtoeol();
-    for (int v = 0; v < VIEW_COUNT; v++) {
-        const tui_view_info *vi = tui_view_get((tui_view)v);
-        char tab[32];
-        snprintf(tab, sizeof tab, " %s %s ", vi->key, vi->name);
-        int len = (int)strlen(tab) - (strstr(tab, "\xc3\xa9") ? 1 : 0);
-        if (x + len > cols)
-            break;
-        if (v == (int)t->view)
-            attron(A_REVERSE | A_BOLD);
-        mvaddstr(1, x, tab);
-        if (v == (int)t->view)
-            attroff(A_REVERSE | A_BOLD);
-        x += len;
-    }
+    draw_tabs(t, cols);
 }
 
 static void draw_params(tui *t, int y0, int rows, int width)
@@ -124,6 +175,52 @@ static void draw_params(tui *t, int y0, int rows, int width)
         mvaddstr(y, width, t->utf8 ? "\xe2\x94\x82" : "|");
 }
 
+/* The status bar's first field: the state of what is on screen. */
+static const char *status_state(const tui *t)
+{
+    (void)t;
+    return "ready";
+}
+
+/* The result's fields by priority (state, model and switches, period, p-p,
+ * mean, regime, time, settling): those that fit the width, the least
+ * important dropped first, shown in this order. */
+static void status_fields(const tui *t, char *buf, size_t size, int cols)
+{
+    const td_steady *s = &t->cur.run.steady;
+    const td_params *p = &t->cur.params;
+    char f[8][64];
+    snprintf(f[0], sizeof f[0], "%s", status_state(t));
+    snprintf(f[1], sizeof f[1], "%s S:%s N:%s T:%s", td_model_name(p), on_off(p->film_stiffness),
+             on_off(p->normal_damping), on_off(p->tangential_damping));
+    if (s->period > 0)
+        snprintf(f[2], sizeof f[2], "period-%d", s->period);
+    else
+        snprintf(f[2], sizeof f[2], "no period");
+    snprintf(f[3], sizeof f[3], "p-p %.4g", s->pp_x);
+    snprintf(f[4], sizeof f[4], "mean %.4g", s->mean_x);
+    snprintf(f[5], sizeof f[5], "%s", td_regime_name(s->regime));
+    snprintf(f[6], sizeof f[6], "%.0f ms", t->cur.ms);
+    if (isfinite(s->settling_periods))
+        snprintf(f[7], sizeof f[7], "settled %.1f", s->settling_periods);
+    else
+        snprintf(f[7], sizeof f[7], "not settled");
+    /* the fields in priority order are the fields in screen order: keep
+     * the longest prefix that fits (" a | b | c") */
+    int n = 0, width = 0;
+    for (int i = 0; i < 8; i++) {
+        int w = (int)strlen(f[i]) + (i ? 3 : 1);
+        if (width + w > cols && i > 0)
+            break;
+        width += w;
+        n = i + 1;
+    }
+    size_t used = 0;
+    buf[0] = '\0';
+    for (int i = 0; i < n && used < size; i++)
+        used += (size_t)snprintf(buf + used, size - used, "%s%s", i ? " | " : " ", f[i]);
+}
+
 static void draw_status(const tui *t, int y, int cols)
 {
     chtype attr = t->colors ? COLOR_PAIR(PAIR_STATUS) : A_REVERSE;
@@ -147,28 +244,24 @@ static void draw_status(const tui *t, int y, int cols)
         snprintf(buf, sizeof buf, " running: %s [%s] %3.0f%%  %.1f s  (Esc cancels)", what, bar,
                  100.0 * f, (td_now_ms() - t->worker.started_ms) / 1e3);
     } else if (t->have_cur) {
-        /* the most useful first: what ran and what it did; the rest as far
-         * as the width allows */
-        const td_steady *s = &t->cur.run.steady;
-        const td_params *p = &t->cur.params;
-        char period[32], settled[32];
-        if (s->period > 0)
-            snprintf(period, sizeof period, "period-%d", s->period);
-        else
-            snprintf(period, sizeof period, "no period");
-        if (isfinite(s->settling_periods))
-            snprintf(settled, sizeof settled, "settled %.2f", s->settling_periods);
-        else
-            snprintf(settled, sizeof settled, "not settled");
-        snprintf(buf, sizeof buf, " ready | %s S:%s N:%s T:%s | %s | p-p %.4f | %s | mean %.4f | %s | %.0f ms",
-                 td_model_name(p), on_off(p->film_stiffness), on_off(p->normal_damping),
-                 on_off(p->tangential_damping), period, s->pp_x, settled, s->mean_x, td_regime_name(s->regime),
-                 t->cur.ms);
+        status_fields(t, buf, sizeof buf, cols);
     } else {
-        snprintf(buf, sizeof buf, " ready | no result (F5 runs)");
+        snprintf(buf, sizeof buf, " %s | no result (F5 runs)", status_state(t));
     }
     put(y, 0, buf, cols);
     attroff(attr);
+}
+
+#define MESSAGE_MAX_LINES 4
+
+/* The rows the message takes (1 when a prompt is open: it has the line). */
+static int message_rows(const tui *t, int cols)
+{
+    if (t->prompt != PROMPT_NONE || cols < 1)
+        return 1;
+    int start[MESSAGE_MAX_LINES], len[MESSAGE_MAX_LINES];
+    int n = tui_wrap(t->message, cols, start, len, MESSAGE_MAX_LINES);
+    return n > 1 ? n : 1;
 }
 
 static void draw_message(const tui *t, int y, int cols)
@@ -202,7 +295,16 @@ static void draw_message(const tui *t, int y, int cols)
     curs_set(0);
     if (t->message_error)
         attron(t->colors ? COLOR_PAIR(PAIR_ERROR) | A_BOLD : A_BOLD);
-    put(y, 0, t->message, cols);
+    /* a long message (a refused value and its valid range) wraps onto the
+     * rows above, which the body gave up for it */
+    int start[MESSAGE_MAX_LINES], len[MESSAGE_MAX_LINES];
+    int n = tui_wrap(t->message, cols, start, len, MESSAGE_MAX_LINES);
+    for (int i = 0; i < n; i++) {
+        int row = y - (n - 1) + i;
+        move(row, 0);
+        clrtoeol();
+        put(row, 0, t->message + start[i], len[i]);
+    }
     if (t->message_error)
         attroff(t->colors ? COLOR_PAIR(PAIR_ERROR) | A_BOLD : A_BOLD);
 }
@@ -230,41 +332,24 @@ static void draw_keybar(const tui *t, int y, int cols)
     }
 }
 
-static void draw_help(tui *t, int rows, int cols)
+/* The "too small" notice in the longest wording whose words all fit. */
+static void draw_too_small(int rows, int cols)
 {
-    int n = tui_help_lines();
-    int w = cols - 4 < 76 ? cols - 4 : 76, h = rows - 4 < n + 4 ? rows - 4 : n + 4;
-    int y0 = (rows - h) / 2, x0 = (cols - w) / 2;
-    if (w < 20 || h < 5)
-        return;
-    if (t->help_scroll > n - (h - 4))
-        t->help_scroll = n - (h - 4) > 0 ? n - (h - 4) : 0;
-    for (int y = y0; y < y0 + h; y++)
-        mvhline(y, x0, ' ', w);
-    attron(A_BOLD);
-    if (t->utf8) {
-        mvhline(y0, x0, ACS_HLINE, w);
-        mvhline(y0 + h - 1, x0, ACS_HLINE, w);
-        mvvline(y0, x0, ACS_VLINE, h);
-        mvvline(y0, x0 + w - 1, ACS_VLINE, h);
-        mvaddch(y0, x0, ACS_ULCORNER);
-        mvaddch(y0, x0 + w - 1, ACS_URCORNER);
-        mvaddch(y0 + h - 1, x0, ACS_LLCORNER);
-        mvaddch(y0 + h - 1, x0 + w - 1, ACS_LRCORNER);
-    } else {
-        mvhline(y0, x0, '-', w);
-        mvhline(y0 + h - 1, x0, '-', w);
-        mvvline(y0, x0, '|', h);
-        mvvline(y0, x0 + w - 1, '|', h);
+    static const char *const texts[] = {"tribodyn: the terminal is too small (at least 40 x 10); q quits",
+                                        "too small: at least 40 x 10; q quits", "too small (40x10); q quits",
+                                        "40x10 needed; q quits", "40x10; q", "small"};
+    for (size_t k = 0; k < sizeof texts / sizeof texts[0]; k++) {
+        int start[8], len[8], total = (int)strlen(texts[k]);
+        int n = tui_wrap(texts[k], cols, start, len, 8);
+        bool fits = n > 0 && n <= rows && start[n - 1] + len[n - 1] == total;
+        for (int i = 0; i < n && fits; i++) /* no word cut */
+            fits = start[i] + len[i] == total || texts[k][start[i] + len[i]] == ' ';
+        if (fits || k + 1 == sizeof texts / sizeof texts[0]) {
+            for (int i = 0; i < n && i < rows; i++)
+                put(i, 0, texts[k] + start[i], len[i]);
+            return;
+        }
     }
-    put(y0, x0 + 2, " tribodyn explorer: keys ", w - 4);
-    attroff(A_BOLD);
-    for (int i = 0; i < h - 4; i++) {
-        char line[256];
-        tui_help_line(t->help_scroll + i, line, sizeof line);
-        put(y0 + 2 + i, x0 + 2, line, w - 4);
-    }
-    put(y0 + h - 2, x0 + 2, "Up/Down scroll, Esc or ? closes", w - 4);
 }
 
 void tui_draw(tui *t)
@@ -275,20 +360,23 @@ void tui_draw(tui *t)
     erase();
     memset(&t->image_want, 0, sizeof t->image_want);
     if (rows < 10 || cols < 40) {
-        put(0, 0, "tribodyn: the terminal is too small (at least 40 x 10); q quits", cols);
+        draw_too_small(rows, cols);
         refresh();
         tui_images_flush(t);
         return;
     }
     draw_title(t, cols);
-    int pane_w = cols / 3 + 6 < 38 ? cols / 3 + 6 : 38, body_y = 2, body_h = rows - 5;
+    int pane_w = cols / 3 + 6 < 38 ? cols / 3 + 6 : 38, body_y = 2;
+    int body_h = rows - 4 - message_rows(t, cols);
+    if (body_h < 6)
+        body_h = 6;
     draw_params(t, body_y, body_h, pane_w);
     tui_view_draw(t, body_y, pane_w + 1, body_h, cols - pane_w - 1);
     draw_message(t, rows - 3, cols);
     draw_status(t, rows - 2, cols);
     draw_keybar(t, rows - 1, cols);
     if (t->help) {
-        draw_help(t, rows, cols);
+        tui_help_draw(t, rows, cols);
         memset(&t->image_want, 0, sizeof t->image_want); /* the help is on top */
     }
     if (t->prompt != PROMPT_NONE && t->prompt != PROMPT_QUIT)

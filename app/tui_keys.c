@@ -6,6 +6,7 @@
 
 #include "td_film.h"
 #include "tui.h"
+#include "tui_layout.h"
 
 typedef void (*action_fn)(tui *t);
 
@@ -372,17 +373,8 @@ void tui_help_line(int i, char *buf, size_t size)
 
 bool tui_handle_key(tui *t, int key)
 {
-    if (t->help && key != 27 && key != '?' && key != KEY_F(1) && key != 'q') {
-        if (key == KEY_DOWN || key == 'j')
-            t->help_scroll++;
-        else if (key == KEY_UP || key == 'k')
-            t->help_scroll = t->help_scroll > 0 ? t->help_scroll - 1 : 0;
-        return true;
-    }
-    if (t->help && key == 'q') {
-        t->help = false;
-        return true;
-    }
+    if (t->help)
+        return tui_help_key(t, key);
     if (t->view == VIEW_MAP && tui_map_key(t, key))
         return true;
     for (int i = 0; i < NBIND; i++)

@@ -402,7 +402,8 @@ want_nm=$(awk -v j=$(((ny - 1) / 2 + 1)) -v n="$ny" 'BEGIN { printf "%.15g", 250
 # near: VALUE TARGET, to 1e-9 relative (the map computes omega_e times rpm per omega_e)
 near() { awk -v a="$1" -v b="$2" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(a != "" && d <= 1e-9 * b) }'; }
 wait_for "running:" absent || fail "the run of the map cell ends"
-screen | grep -q "map cell: speed_pinion_rpm = .*, torque_pinion_nm = " ||
+# (a long message wraps onto the lines above the status bar: joined here)
+screen | tr '\n' ' ' | grep -q "map cell: speed_pinion_rpm = .*, torque_pinion_nm = " ||
     fail "the message line names the cell's values"
 # the pane shows the two keys (/ moves its cursor there, no value changes)
 keys / s p e e d Enter
