@@ -113,6 +113,67 @@ static void window(const tui *t, const td_record *rec, int *first, int *count)
     *count = b >= a ? b - a + 1 : 0;
 }
 
+/* ---- decimated copies of long records ----
+ *
+ * A 100 000-period run holds millions of samples per trace; drawing them
+ * all took half a second for every key. The views draw from a decimated
+ * copy instead (td_decimate_minmax for histories, td_decimate_path for the
+ * phase plane), made once per trace, window and width and kept here until
+ * one of those changes: then a key that does not change the plot costs no
+ * more than after a short run. */
+
+typedef struct {
+    const double *xs, *ys;   /* the trace's arrays, */
+    int first, count, res;   /* the window and resolution it was made for */
+    int kind;                /* 0 min/max, 1 path */
+    double finger[4];        /* and samples of it: a new run in the same memory differs */
+    double *ox, *oy;
+    int m;                   /* points; -1: no copy (draw the original) */
+} decimated;
+
+#define DECIMATED_SLOTS 6
+static decimated deci_cache[DECIMATED_SLOTS];
+static int deci_next;
+
+/* a record longer than this (samples) is drawn from a copy */
+#define DECIMATE_ABOVE 20000
+/* the largest path copy; a path that does not repeat (chaos) is drawn whole */
+#define PATH_COPY_MAX 400000
+
+static void fingerprint(const double *xs, const double *ys, int first, int count, double out[4])
+{
+    out[0] = ys[first];
+    out[1] = ys[first + count - 1];
+    out[2] = ys[first + count / 2];
+    out[3] = xs[first + count / 3];
+}
+
+/* The copy of (xs, ys)[first, first + count); NULL when none can be made. */
+static const decimated *decimate(const double *xs, const double *ys, int first, int count, int res, int kind)
+{
+    double fp[4];
+    fingerprint(xs, ys, first, count, fp);
+    for (int i = 0; i < DECIMATED_SLOTS; i++) {
+        decimated *d = &deci_cache[i];
+        if (d->xs == xs && d->ys == ys && d->first == first && d->count == count && d->res == res &&
+            d->kind == kind && memcmp(d->finger, fp, sizeof fp) == 0)
+            return d->m >= 0 ? d : NULL;
+    }
+    decimated *d = &deci_cache[deci_next];
+    deci_next = (deci_next + 1) % DECIMATED_SLOTS;
+    free(d->ox);
+    free(d->oy);
+    *d = (decimated){xs, ys, first, count, res, kind, {fp[0], fp[1], fp[2], fp[3]}, NULL, NULL, -1};
+    int cap = kind == 0 ? 2 * res : PATH_COPY_MAX;
+    d->ox = malloc((size_t)cap * sizeof(double));
+    d->oy = malloc((size_t)cap * sizeof(double));
+    if (!d->ox || !d->oy)
+        return NULL;
+    d->m = kind == 0 ? td_decimate_minmax(xs + first, ys + first, count, res, d->ox, d->oy)
+                     : td_decimate_path(xs + first, ys + first, count, res, d->ox, d->oy, cap);
+    return d->m >= 0 ? d : NULL;
+}
+
 typedef struct {
     const td_record *rec;
     const char *label;
@@ -146,18 +207,49 @@ static void draw_history(tui *t, int y0, int x0, int rows, int cols)
         const td_record *r = tr[k].rec;
         int first, count;
         window(t, r, &first, &count);
-        double *x = temp_alloc(&tp, count > 0 ? count : 1);
-        if (!x)
-            break;
-        for (int i = 0; i < count; i++)
-            x[i] = r->t[first + i] / r->period_T;
         const double *field = which == 0 ? r->x : which == 1 ? r->v : r->a;
-        s[k] = (td_canvas_series){tr[k].label, x, field + first, count, TD_MARK_LINE, tr[k].color};
+        const decimated *d = count > DECIMATE_ABOVE ? decimate(r->t, field, first, count, 4 * cols, 0) : NULL;
+        int m = d ? d->m : count;
+        double *x = temp_alloc(&tp, m > 0 ? m : 1), *y = d ? temp_alloc(&tp, m > 0 ? m : 1) : NULL;
+        if (!x || (d && !y))
+            break;
+        for (int i = 0; i < m; i++)
+            x[i] = (d ? d->ox[i] : r->t[first + i]) / r->period_T;
+        if (d)
+            memcpy(y, d->oy, (size_t)m * sizeof *y);
+        s[k] = (td_canvas_series){tr[k].label, x, d ? y : field + first, m, TD_MARK_LINE, tr[k].color};
     }
     td_canvas_axes ax = {NULL, "time (mesh periods)", t->utf8 ? ylabels[which] : ylabels_ascii[which], NAN, NAN,
                          NAN, NAN, n > 1};
     plot_into(t, y0, x0, rows, cols, &ax, s, n);
     temp_free(&tp);
+}
+
+/* An axis never narrower than the integration can resolve: the error of a
+ * step is about rtol |value| + atol and the global one grows past it, so a
+ * spread of a thousand times that is noise, not structure (three Poincare
+ * points 1e-9 apart spread over the axis looked like period-3). When the
+ * series' spread on the axis is below it, sets the axis to that span about
+ * the middle and returns true; else leaves it automatic. */
+static bool tolerance_pad(const td_params *p, const td_canvas_series *s, int n, bool x_axis, double *lo, double *hi)
+{
+    double a = INFINITY, b = -INFINITY;
+    for (int k = 0; k < n; k++) {
+        const double *v = x_axis ? s[k].x : s[k].y;
+        for (int i = 0; v && i < s[k].n; i++)
+            if (isfinite(v[i])) {
+                a = fmin(a, v[i]);
+                b = fmax(b, v[i]);
+            }
+    }
+    if (!(a <= b))
+        return false;
+    double mid = 0.5 * (a + b), span = 1e3 * (p->rtol * fmax(fabs(a), fabs(b)) + p->atol);
+    if (b - a >= span)
+        return false;
+    *lo = mid - 0.5 * span;
+    *hi = mid + 0.5 * span;
+    return true;
 }
 
 static void draw_phase(tui *t, int y0, int x0, int rows, int cols, bool poincare)
@@ -184,10 +276,18 @@ static void draw_phase(tui *t, int y0, int x0, int rows, int cols, bool poincare
         } else {
             int first, count;
             window(t, r, &first, &count);
-            s[k] = (td_canvas_series){tr[k].label, r->x + first, r->v + first, count, TD_MARK_LINE, tr[k].color};
+            /* the lattice finer than the dots, 2 across and 4 down a cell */
+            int grid = 8 * (cols > rows * 2 ? cols : rows * 2);
+            const decimated *d = count > DECIMATE_ABOVE ? decimate(r->x, r->v, first, count, grid, 1) : NULL;
+            s[k] = d ? (td_canvas_series){tr[k].label, d->ox, d->oy, d->m, TD_MARK_LINE, tr[k].color}
+                     : (td_canvas_series){tr[k].label, r->x + first, r->v + first, count, TD_MARK_LINE, tr[k].color};
         }
     }
     td_canvas_axes ax = {NULL, "x = DTE/b", "v = dx/dt", NAN, NAN, NAN, NAN, n > 1};
+    bool px = n > 0 && tolerance_pad(&t->cur.params, s, n, true, &ax.xlo, &ax.xhi);
+    bool pv = n > 0 && tolerance_pad(&t->cur.params, s, n, false, &ax.ylo, &ax.yhi);
+    if (px || pv)
+        ax.title = "within the tolerance: axes held wider";
     plot_into(t, y0, x0, rows, cols, &ax, s, n);
 }
 
@@ -219,11 +319,18 @@ static void draw_profiles(tui *t, int y0, int x0, int rows, int cols)
     snprintf(title, sizeof title, "s = %.3f mm (%d of %d; , and . move)  p_max %.3f GPa, h_c %.3f um",
              f->s_m[i] * 1e3, i + 1, f->positions, f->p_max_pa[i] * 1e-9, f->h_c_m[i] * 1e6);
     int top = rows / 2;
+    /* one x range for both, so that a pressure spike and the film's
+     * constriction line up */
+    double xl = x[0], xh = x[0];
+    for (int j = 1; j < n; j++) {
+        xl = fmin(xl, x[j]);
+        xh = fmax(xh, x[j]);
+    }
     td_canvas_series sp = {"pressure", x, p, n, TD_MARK_LINE, 1};
-    td_canvas_axes ap = {title, NULL, "p (GPa)", NAN, NAN, NAN, NAN, false};
+    td_canvas_axes ap = {title, NULL, "p (GPa)", xl, xh, NAN, NAN, false};
     plot_into(t, y0, x0, top, cols, &ap, &sp, 1);
     td_canvas_series sh = {"film", x, h, n, TD_MARK_LINE, 3};
-    td_canvas_axes ah = {NULL, t->utf8 ? "x (\xce\xbcm)" : "x (um)", t->utf8 ? "h (\xce\xbcm)" : "h (um)", NAN, NAN,
+    td_canvas_axes ah = {NULL, t->utf8 ? "x (\xce\xbcm)" : "x (um)", t->utf8 ? "h (\xce\xbcm)" : "h (um)", xl, xh,
                          0.0, 2.0 * hmax, false};
     plot_into(t, y0 + top, x0, rows - top, cols, &ah, &sh, 1);
     temp_free(&tp);

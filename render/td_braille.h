@@ -83,4 +83,29 @@ bool td_canvas_locate(const td_canvas *c, double x, double y, int *col, int *row
  * after the last row. The caller frees it; NULL if out of memory. */
 char *td_canvas_text(const td_canvas *c);
 
+/* ---- decimated copies for long series ----
+ *
+ * A canvas is a few hundred dots wide; a long run has millions of samples.
+ * These make a copy small enough to draw at once that looks the same. */
+
+/* Min/max decimation of a line whose x does not decrease (a time history):
+ * [x[0], x[n-1]] is cut into `bins` equal columns, and each column keeps
+ * its lowest and highest point, in the order they come (one when they are
+ * the same point). Every column's extremes, and so the series', are those
+ * of the original. Non-finite y are left out (x must be finite between
+ * its first and last finite value). Writes at most
+ * 2 * bins points to ox, oy (n points, copied, when n <= 2 * bins) and
+ * returns how many. */
+int td_decimate_minmax(const double *x, const double *y, int n, int bins, double *ox, double *oy);
+
+/* A path (the phase plane: x and y both wander) with its repeats dropped:
+ * the points fall on a grid x grid lattice over their extents, and a
+ * piece between two lattice cells that the path already went along is
+ * left out (a NaN point breaks the line there), as are points in the
+ * cell of the point before. A periodic orbit run for many periods keeps
+ * about one turn. Writes at most cap points to ox, oy and returns how
+ * many; -1 when out of memory or when the copy would need more than cap
+ * (a path that does not repeat: draw the original). */
+int td_decimate_path(const double *x, const double *y, int n, int grid, double *ox, double *oy, int cap);
+
 #endif

@@ -903,6 +903,103 @@ static void random_plots(void **state)
     }
 }
 
+/* ---- decimated copies ---- */
+
+/* the invariant of min/max decimation: every column keeps its extremes, so
+ * the series' own and the plot's automatic range are those of the original */
+static void decimation_keeps_extremes(void **state)
+{
+    (void)state;
+    enum { N = 200000, BINS = 137 };
+    double *x = malloc(N * sizeof *x), *y = malloc(N * sizeof *y);
+    double *ox = malloc(2 * BINS * sizeof *ox), *oy = malloc(2 * BINS * sizeof *oy);
+    assert_true(x && y && ox && oy);
+    double w = 0;
+    for (int i = 0; i < N; i++) {
+        x[i] = 3.0 + 0.01 * i;
+        w += uniform() - 0.5;
+        y[i] = w + (i == 77777 ? 40.0 : 0.0) + (i == 150001 ? -40.0 : 0.0); /* two lone spikes */
+    }
+    int m = td_decimate_minmax(x, y, N, BINS, ox, oy);
+    assert_true(m > BINS && m <= 2 * BINS);
+    double span = x[N - 1] - x[0];
+    double lo[BINS], hi[BINS], dlo[BINS], dhi[BINS];
+    for (int b = 0; b < BINS; b++)
+        lo[b] = dlo[b] = INFINITY, hi[b] = dhi[b] = -INFINITY;
+    for (int i = 0; i < N; i++) {
+        int b = (int)((x[i] - x[0]) / span * BINS);
+        b = b >= BINS ? BINS - 1 : b;
+        lo[b] = fmin(lo[b], y[i]);
+        hi[b] = fmax(hi[b], y[i]);
+    }
+    for (int i = 0; i < m; i++) {
+        if (i > 0)
+            assert_true(ox[i] >= ox[i - 1]); /* still in order: drawn as a line */
+        int b = (int)((ox[i] - x[0]) / span * BINS);
+        b = b >= BINS ? BINS - 1 : b;
+        dlo[b] = fmin(dlo[b], oy[i]);
+        dhi[b] = fmax(dhi[b], oy[i]);
+    }
+    for (int b = 0; b < BINS; b++) {
+        assert_true(dlo[b] == lo[b]);
+        assert_true(dhi[b] == hi[b]);
+    }
+    /* the same plot range as the whole series */
+    td_canvas *c = make(80, 20, true);
+    td_canvas_axes ax = {NULL, "t", "y", NAN, NAN, NAN, NAN, false};
+    td_canvas_series full = {NULL, x, y, N, TD_MARK_LINE, 1}, dec = {NULL, ox, oy, m, TD_MARK_LINE, 1};
+    double r0[4], r1[4];
+    td_canvas_plot(c, &ax, &full, 1);
+    td_canvas_range(c, &r0[0], &r0[1], &r0[2], &r0[3]);
+    td_canvas_plot(c, &ax, &dec, 1);
+    td_canvas_range(c, &r1[0], &r1[1], &r1[2], &r1[3]);
+    for (int k = 0; k < 4; k++)
+        assert_true(r0[k] == r1[k]);
+    /* short series are copied; no data gives none */
+    assert_int_equal(td_decimate_minmax(x, y, 10, BINS, ox, oy), 10);
+    assert_true(ox[9] == x[9] && oy[9] == y[9]);
+    assert_int_equal(td_decimate_minmax(x, y, 0, BINS, ox, oy), 0);
+    td_canvas_free(c);
+    free(x), free(y), free(ox), free(oy);
+}
+
+/* an orbit run round many times: its repeats dropped, it looks the same */
+static void path_decimation_drops_repeats(void **state)
+{
+    (void)state;
+    enum { TURN = 64, TURNS = 500, N = TURN * TURNS + 1 };
+    double *x = malloc(N * sizeof *x), *y = malloc(N * sizeof *y);
+    double *ox = malloc(3 * N * sizeof *ox), *oy = malloc(3 * N * sizeof *oy);
+    assert_true(x && y && ox && oy);
+    for (int i = 0; i < N; i++) {
+        double a = 2 * M_PI * (i % TURN) / TURN;
+        x[i] = 1.0 + 0.3 * cos(a) + 0.1 * cos(2 * a);
+        y[i] = 0.4 * sin(a);
+    }
+    int m = td_decimate_path(x, y, N, 1024, ox, oy, 3 * N);
+    assert_true(m > TURN / 2 && m <= 3 * TURN);
+    td_canvas *c = make(60, 20, true);
+    td_canvas_axes ax = {NULL, "x", "v", NAN, NAN, NAN, NAN, false};
+    td_canvas_series full = {NULL, x, y, N, TD_MARK_LINE, 1}, dec = {NULL, ox, oy, m, TD_MARK_LINE, 1};
+    td_canvas_plot(c, &ax, &full, 1);
+    char *a = td_canvas_text(c);
+    td_canvas_plot(c, &ax, &dec, 1);
+    char *b = td_canvas_text(c);
+    assert_non_null(a);
+    assert_non_null(b);
+    assert_string_equal(a, b);
+    free(a), free(b);
+    /* a NaN in the path still breaks the line: the two halves stay apart */
+    double px[5] = {0, 1, NAN, 2, 3}, py[5] = {0, 1, NAN, 0, 1}, qx[15], qy[15];
+    int k = td_decimate_path(px, py, 5, 64, qx, qy, 15);
+    assert_int_equal(k, 5);
+    assert_true(isnan(qx[2]));
+    /* a copy that would not fit is refused, not cut */
+    assert_int_equal(td_decimate_path(x, y, N, 1024, ox, oy, TURN / 4), -1);
+    td_canvas_free(c);
+    free(x), free(y), free(ox), free(oy);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -914,7 +1011,8 @@ int main(void)
         cmocka_unit_test(no_data),               cmocka_unit_test(bad_ranges),
         cmocka_unit_test(too_small_or_bad_canvas), cmocka_unit_test(last_series_colour_wins),
         cmocka_unit_test(text_dump),             cmocka_unit_test(speed),
-        cmocka_unit_test(random_plots),
+        cmocka_unit_test(random_plots),          cmocka_unit_test(decimation_keeps_extremes),
+        cmocka_unit_test(path_decimation_drops_repeats),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
