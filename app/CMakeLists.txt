@@ -16,6 +16,7 @@ add_executable(tribodyn
   tui_raster.c
   tui_map.c
   tui_help.c
+  tui_classroom.c
   cmd_sweep.c
   cmd_map.c
   map_job.c

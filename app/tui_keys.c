@@ -353,6 +353,9 @@ static const binding bindings[] = {
     {'P', 0, "P", "render the whole figure set to PNG (in ./figures)", png_all},
     {27, 0, "Esc", "close the help; cancel a running computation", cancel},
     {12, 0, "Ctrl-L", "redraw the screen", redraw},
+    /* ---- issue 16: the classroom (tui_classroom.c) ---- */
+    {'d', 0, "d", "views 1-3: the model on screen minus the conventional model, on its own scale", tui_key_difference},
+    {'u', 0, "u", "units: dimensionless x = DTE/b and v, or the DTE in um and um/s", tui_key_units},
 };
 
 #define NBIND ((int)(sizeof bindings / sizeof bindings[0]))

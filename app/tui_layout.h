@@ -16,4 +16,15 @@ bool tui_help_key(tui *t, int key);
  * returns the lines. */
 int tui_wrap(const char *text, int cols, int start[], int len[], int max);
 
+/* The classroom modes of the plot views (tui_views.c): x, v and a in
+ * physical units (DTE in um, um/s, um/s^2) instead of dimensionless; the
+ * histories as the model on screen minus the conventional model. */
+bool tui_units_physical(void);
+void tui_units_toggle(void);
+bool tui_difference_on(void);
+void tui_difference_toggle(void);
+/* The keys of those modes (tui_classroom.c). */
+void tui_key_difference(tui *t);
+void tui_key_units(tui *t);
+
 #endif

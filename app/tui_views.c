@@ -7,6 +7,7 @@
 
 #include "td_braille.h"
 #include "tui.h"
+#include "tui_layout.h"
 
 static const tui_view_info views[VIEW_COUNT] = {
     [VIEW_DISPLACEMENT] = {"1", "x(t)", "conventional-displacement", false},
@@ -194,34 +195,175 @@ static int run_traces(const tui *t, run_trace out[2])
     return n;
 }
 
+/* ---- the classroom modes: physical units, the difference ---- */
+
+/* one explorer per process: its modes need no room in the shared state */
+static bool physical_units, difference;
+
+bool tui_units_physical(void) { return physical_units; }
+void tui_units_toggle(void) { physical_units = !physical_units; }
+bool tui_difference_on(void) { return difference; }
+void tui_difference_toggle(void) { difference = !difference; }
+
+/* The factor from the dimensionless x (0), v (1) or a (2) to micrometres,
+ * per second, per second squared: x = DTE / b, t = omega_n t_bar. */
+static double unit_factor(const tui *t, int which)
+{
+    if (!physical_units)
+        return 1.0;
+    const td_scaling *sc = &t->cur.model.scaling;
+    double f = sc->backlash_m * 1e6;
+    for (int i = 0; i < which; i++)
+        f *= sc->omega_n_rad_s;
+    return f;
+}
+
+static const char *quantity_label(const tui *t, int which)
+{
+    static const char *const dimless[] = {"x = DTE/b", "v = dx/dt", "a = d\xc2\xb2x/dt\xc2\xb2"};
+    static const char *const dimless_ascii[] = {"x = DTE/b", "v = dx/dt", "a = d2x/dt2"};
+    static const char *const phys[] = {"DTE (\xce\xbcm)", "DTE rate (\xce\xbcm/s)", "DTE accel. (\xce\xbcm/s\xc2\xb2)"};
+    static const char *const phys_ascii[] = {"DTE (um)", "DTE rate (um/s)", "DTE accel. (um/s2)"};
+    if (physical_units)
+        return t->utf8 ? phys[which] : phys_ascii[which];
+    return t->utf8 ? dimless[which] : dimless_ascii[which];
+}
+
+static const double *record_field(const td_record *r, int which)
+{
+    return which == 0 ? r->x : which == 1 ? r->v : r->a;
+}
+
+/* The difference of the model on screen from the conventional one at every
+ * sample, kept like the decimated copies (it is as long as the run). */
+static struct {
+    const double *a, *b;
+    int samples;
+    double finger[2];
+    double *d;
+} diff_cache;
+
+static const double *difference_of(const td_record *ra, const td_record *rb, int which)
+{
+    const double *a = record_field(ra, which), *b = record_field(rb, which);
+    int n = ra->samples;
+    double fp[2] = {a[n / 2] - b[n / 3], a[n - 1] + b[n / 5]};
+    if (diff_cache.d && diff_cache.a == a && diff_cache.b == b && diff_cache.samples == n &&
+        memcmp(diff_cache.finger, fp, sizeof fp) == 0)
+        return diff_cache.d;
+    free(diff_cache.d);
+    diff_cache.d = malloc((size_t)n * sizeof(double));
+    if (!diff_cache.d)
+        return NULL;
+    for (int i = 0; i < n; i++)
+        diff_cache.d[i] = a[i] - b[i];
+    diff_cache.a = a;
+    diff_cache.b = b;
+    diff_cache.samples = n;
+    memcpy(diff_cache.finger, fp, sizeof fp);
+    return diff_cache.d;
+}
+
+/* One trace of a history in the window: time in mesh periods and the field
+ * (scaled to the units on screen), from a decimated copy when long. */
+static bool history_series(const tui *t, temp *tp, const td_record *r, const double *field, double scale,
+                           int cols, td_canvas_series *out)
+{
+    int first, count;
+    window(t, r, &first, &count);
+    const decimated *d = count > DECIMATE_ABOVE ? decimate(r->t, field, first, count, 4 * cols, 0) : NULL;
+    int m = d ? d->m : count;
+    double *x = temp_alloc(tp, m > 0 ? m : 1), *y = temp_alloc(tp, m > 0 ? m : 1);
+    if (!x || !y)
+        return false;
+    for (int i = 0; i < m; i++) {
+        x[i] = (d ? d->ox[i] : r->t[first + i]) / r->period_T;
+        y[i] = (d ? d->oy[i] : field[first + i]) * scale;
+    }
+    out->x = x;
+    out->y = y;
+    out->n = m;
+    return true;
+}
+
+/* The model on screen minus the conventional model, on its own scale, and
+ * how large that is against the signal. */
+static void draw_difference(tui *t, int y0, int x0, int rows, int cols, int which)
+{
+    const td_record *ra = &t->cur.run.rec, *rb = &t->cur.conv_run.rec;
+    if (strcmp(td_model_name(&t->cur.params), "conventional") == 0) {
+        centre_text(y0, x0, rows, cols, "difference: this is the conventional model; s, n, t or e switch film terms on");
+        return;
+    }
+    if (!t->cur.have_conv) {
+        centre_text(y0, x0, rows, cols,
+                    t->worker.running ? "difference: computing the conventional model..."
+                                      : "difference: the conventional run is missing; r reruns");
+        return;
+    }
+    if (ra->samples != rb->samples || ra->samples < 2 || ra->t[ra->samples - 1] != rb->t[rb->samples - 1]) {
+        centre_text(y0, x0, rows, cols, "difference: the two runs are not sampled alike");
+        return;
+    }
+    const double *d = difference_of(ra, rb, which);
+    if (!d) {
+        centre_text(y0, x0, rows, cols, "difference: out of memory");
+        return;
+    }
+    temp tp = {0};
+    double scale = unit_factor(t, which);
+    char model[64], title[192], ylabel[96];
+    tui_model_label(&t->cur.params, model, sizeof model);
+    td_canvas_series s = {NULL, NULL, NULL, 0, TD_MARK_LINE, 1};
+    if (!history_series(t, &tp, ra, d, scale, cols, &s)) {
+        temp_free(&tp);
+        return;
+    }
+    /* the scale of the lesson: the largest difference against the swing of
+     * the model's own curve in the same window */
+    double dmax = 0.0;
+    for (int i = 0; i < s.n; i++)
+        dmax = fmax(dmax, fabs(s.y[i]));
+    int first, count;
+    window(t, ra, &first, &count);
+    const double *fa = record_field(ra, which);
+    double lo = INFINITY, hi = -INFINITY;
+    const decimated *dd = count > DECIMATE_ABOVE ? decimate(ra->t, fa, first, count, 4 * cols, 0) : NULL;
+    for (int i = 0; i < (dd ? dd->m : count); i++) {
+        double v = dd ? dd->oy[i] : fa[first + i];
+        lo = fmin(lo, v);
+        hi = fmax(hi, v);
+    }
+    double swing = (hi - lo) * scale;
+    snprintf(title, sizeof title, "%s - conventional: max |diff| %.3g (%.2g %% of its p-p)", model, dmax,
+             swing > 0 ? 100.0 * dmax / swing : 0.0);
+    snprintf(ylabel, sizeof ylabel, "difference in %s", quantity_label(t, which));
+    td_canvas_axes ax = {title, "time (mesh periods)", ylabel, NAN, NAN, NAN, NAN, false};
+    plot_into(t, y0, x0, rows, cols, &ax, &s, 1);
+    temp_free(&tp);
+}
+
 static void draw_history(tui *t, int y0, int x0, int rows, int cols)
 {
+    int which = (int)t->view - VIEW_DISPLACEMENT;
+    if (difference) {
+        draw_difference(t, y0, x0, rows, cols, which);
+        return;
+    }
     run_trace tr[2];
     int n = run_traces(t, tr);
-    static const char *const ylabels[] = {"x = DTE/b", "v = dx/dt", "a = d\xc2\xb2x/dt\xc2\xb2"};
-    static const char *const ylabels_ascii[] = {"x = DTE/b", "v = dx/dt", "a = d2x/dt2"};
-    int which = (int)t->view - VIEW_DISPLACEMENT;
+    double scale = unit_factor(t, which);
     temp tp = {0};
     td_canvas_series s[2];
+    int ns = 0;
     for (int k = 0; k < n; k++) {
-        const td_record *r = tr[k].rec;
-        int first, count;
-        window(t, r, &first, &count);
-        const double *field = which == 0 ? r->x : which == 1 ? r->v : r->a;
-        const decimated *d = count > DECIMATE_ABOVE ? decimate(r->t, field, first, count, 4 * cols, 0) : NULL;
-        int m = d ? d->m : count;
-        double *x = temp_alloc(&tp, m > 0 ? m : 1), *y = d ? temp_alloc(&tp, m > 0 ? m : 1) : NULL;
-        if (!x || (d && !y))
+        s[ns] = (td_canvas_series){tr[k].label, NULL, NULL, 0, TD_MARK_LINE, tr[k].color};
+        if (!history_series(t, &tp, tr[k].rec, record_field(tr[k].rec, which), scale, cols, &s[ns]))
             break;
-        for (int i = 0; i < m; i++)
-            x[i] = (d ? d->ox[i] : r->t[first + i]) / r->period_T;
-        if (d)
-            memcpy(y, d->oy, (size_t)m * sizeof *y);
-        s[k] = (td_canvas_series){tr[k].label, x, d ? y : field + first, m, TD_MARK_LINE, tr[k].color};
+        ns++;
     }
-    td_canvas_axes ax = {NULL, "time (mesh periods)", t->utf8 ? ylabels[which] : ylabels_ascii[which], NAN, NAN,
-                         NAN, NAN, n > 1};
-    plot_into(t, y0, x0, rows, cols, &ax, s, n);
+    td_canvas_axes ax = {NULL, "time (mesh periods)", quantity_label(t, which), NAN, NAN, NAN, NAN, ns > 1};
+    plot_into(t, y0, x0, rows, cols, &ax, s, ns);
     temp_free(&tp);
 }
 
@@ -231,7 +373,8 @@ static void draw_history(tui *t, int y0, int x0, int rows, int cols)
  * points 1e-9 apart spread over the axis looked like period-3). When the
  * series' spread on the axis is below it, sets the axis to that span about
  * the middle and returns true; else leaves it automatic. */
-static bool tolerance_pad(const td_params *p, const td_canvas_series *s, int n, bool x_axis, double *lo, double *hi)
+static bool tolerance_pad(const td_params *p, double scale, const td_canvas_series *s, int n, bool x_axis, double *lo,
+                          double *hi)
 {
     double a = INFINITY, b = -INFINITY;
     for (int k = 0; k < n; k++) {
@@ -244,7 +387,7 @@ static bool tolerance_pad(const td_params *p, const td_canvas_series *s, int n, 
     }
     if (!(a <= b))
         return false;
-    double mid = 0.5 * (a + b), span = 1e3 * (p->rtol * fmax(fabs(a), fabs(b)) + p->atol);
+    double mid = 0.5 * (a + b), span = 1e3 * (p->rtol * fmax(fabs(a), fabs(b)) + p->atol * scale);
     if (b - a >= span)
         return false;
     *lo = mid - 0.5 * span;
@@ -283,12 +426,29 @@ static void draw_phase(tui *t, int y0, int x0, int rows, int cols, bool poincare
                      : (td_canvas_series){tr[k].label, r->x + first, r->v + first, count, TD_MARK_LINE, tr[k].color};
         }
     }
-    td_canvas_axes ax = {NULL, "x = DTE/b", "v = dx/dt", NAN, NAN, NAN, NAN, n > 1};
-    bool px = n > 0 && tolerance_pad(&t->cur.params, s, n, true, &ax.xlo, &ax.xhi);
-    bool pv = n > 0 && tolerance_pad(&t->cur.params, s, n, false, &ax.ylo, &ax.yhi);
+    /* in physical units: scaled copies (short: the window's Poincare points
+     * or the decimated path) */
+    double fx = unit_factor(t, 0), fv = unit_factor(t, 1);
+    temp tp = {0};
+    if (physical_units)
+        for (int k = 0; k < n; k++) {
+            double *sx = temp_alloc(&tp, s[k].n > 0 ? s[k].n : 1), *sv = temp_alloc(&tp, s[k].n > 0 ? s[k].n : 1);
+            if (!sx || !sv)
+                break;
+            for (int i = 0; i < s[k].n; i++) {
+                sx[i] = s[k].x[i] * fx;
+                sv[i] = s[k].y[i] * fv;
+            }
+            s[k].x = sx;
+            s[k].y = sv;
+        }
+    td_canvas_axes ax = {NULL, quantity_label(t, 0), quantity_label(t, 1), NAN, NAN, NAN, NAN, n > 1};
+    bool px = n > 0 && tolerance_pad(&t->cur.params, fx, s, n, true, &ax.xlo, &ax.xhi);
+    bool pv = n > 0 && tolerance_pad(&t->cur.params, fv, s, n, false, &ax.ylo, &ax.yhi);
     if (px || pv)
         ax.title = "within the tolerance: axes held wider";
     plot_into(t, y0, x0, rows, cols, &ax, s, n);
+    temp_free(&tp);
 }
 
 /* ---- the film views ---- */
