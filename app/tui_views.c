@@ -335,7 +335,7 @@ static void draw_difference(tui *t, int y0, int x0, int rows, int cols, int whic
         hi = fmax(hi, v);
     }
     double swing = (hi - lo) * scale;
-    snprintf(title, sizeof title, "%s - conventional: max |diff| %.3g (%.2g %% of its p-p)", model, dmax,
+    snprintf(title, sizeof title, "%s - conventional: max %.3g, %.2g%% of p-p", model, dmax,
              swing > 0 ? 100.0 * dmax / swing : 0.0);
     snprintf(ylabel, sizeof ylabel, "difference in %s", quantity_label(t, which));
     td_canvas_axes ax = {title, "time (mesh periods)", ylabel, NAN, NAN, NAN, NAN, false};
