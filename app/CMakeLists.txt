@@ -17,6 +17,7 @@ add_executable(tribodyn
   tui_map.c
   tui_help.c
   tui_classroom.c
+  tui_snapshot.c
   cmd_sweep.c
   cmd_map.c
   map_job.c

@@ -375,6 +375,10 @@ void tui_draw(tui *t)
     draw_message(t, rows - 3, cols);
     draw_status(t, rows - 2, cols);
     draw_keybar(t, rows - 1, cols);
+    if (tui_snapshot_list_open() && !t->help) {
+        tui_snapshot_draw(t, rows, cols);
+        memset(&t->image_want, 0, sizeof t->image_want);
+    }
     if (t->help) {
         tui_help_draw(t, rows, cols);
         memset(&t->image_want, 0, sizeof t->image_want); /* the help is on top */

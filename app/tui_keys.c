@@ -356,6 +356,8 @@ static const binding bindings[] = {
     /* ---- issue 16: the classroom (tui_classroom.c) ---- */
     {'d', 0, "d", "views 1-3: the model on screen minus the conventional model, on its own scale", tui_key_difference},
     {'u', 0, "u", "units: dimensionless x = DTE/b and v, or the DTE in um and um/s", tui_key_units},
+    {'c', 0, "c", "keep the run on screen as a snapshot (up to 8, named by model and edits)", tui_snapshot_keep},
+    {'C', 0, "C", "list the snapshots; two numbers there overlay them in views 1-5", tui_snapshot_list},
 };
 
 #define NBIND ((int)(sizeof bindings / sizeof bindings[0]))
@@ -378,6 +380,8 @@ bool tui_handle_key(tui *t, int key)
 {
     if (t->help)
         return tui_help_key(t, key);
+    if (tui_snapshot_list_open())
+        return tui_snapshot_key(t, key);
     if (t->view == VIEW_MAP && tui_map_key(t, key))
         return true;
     for (int i = 0; i < NBIND; i++)

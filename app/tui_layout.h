@@ -27,4 +27,16 @@ void tui_difference_toggle(void);
 void tui_key_difference(tui *t);
 void tui_key_units(tui *t);
 
+/* Snapshots (tui_snapshot.c): c keeps the run on screen, C lists them in
+ * a box, where two numbers choose a pair to draw in views 1-5 instead of
+ * the run and its overlay (Backspace: back to the run). */
+#define TUI_SNAPSHOTS 8
+void tui_snapshot_keep(tui *t);
+void tui_snapshot_list(tui *t);
+bool tui_snapshot_list_open(void);
+bool tui_snapshot_key(tui *t, int key);
+void tui_snapshot_draw(tui *t, int rows, int cols);
+/* The pair to draw: 2 and their records and names, or 0. */
+int tui_snapshot_pair(const td_record *rec[2], const char *name[2]);
+
 #endif

@@ -187,6 +187,13 @@ static int run_traces(const tui *t, run_trace out[2])
     int n = 0;
     if (!t->have_cur)
         return 0;
+    const td_record *rec[2];
+    const char *name[2];
+    if (tui_snapshot_pair(rec, name) == 2) {
+        out[0] = (run_trace){rec[0], name[0], 1};
+        out[1] = (run_trace){rec[1], name[1], 2};
+        return 2;
+    }
     out[n++] = (run_trace){&t->cur.run.rec, td_model_name(&t->cur.params), 1};
     if (t->overlay == OVERLAY_CONVENTIONAL && t->cur.have_conv)
         out[n++] = (run_trace){&t->cur.conv_run.rec, "conventional", 2};
