@@ -156,6 +156,32 @@ static int find_from(int from, int w)
     return -1;
 }
 
+void tui_box(const tui *t, int y0, int x0, int h, int w)
+{
+    /* UTF-8 lines, not the alternate character set, which not every
+     * terminal and multiplexer draws (tmux showed "lqqk") */
+    const char *hz = t->utf8 ? "\xe2\x94\x80" : "-", *vt = t->utf8 ? "\xe2\x94\x82" : "|";
+    const char *corner[4] = {"+", "+", "+", "+"};
+    if (t->utf8) {
+        corner[0] = "\xe2\x94\x8c";
+        corner[1] = "\xe2\x94\x90";
+        corner[2] = "\xe2\x94\x94";
+        corner[3] = "\xe2\x94\x98";
+    }
+    for (int x = x0 + 1; x < x0 + w - 1; x++) {
+        mvaddstr(y0, x, hz);
+        mvaddstr(y0 + h - 1, x, hz);
+    }
+    for (int y = y0 + 1; y < y0 + h - 1; y++) {
+        mvaddstr(y, x0, vt);
+        mvaddstr(y, x0 + w - 1, vt);
+    }
+    mvaddstr(y0, x0, corner[0]);
+    mvaddstr(y0, x0 + w - 1, corner[1]);
+    mvaddstr(y0 + h - 1, x0, corner[2]);
+    mvaddstr(y0 + h - 1, x0 + w - 1, corner[3]);
+}
+
 static int last_rows = 24, last_cols = 80;
 
 void tui_help_draw(tui *t, int rows, int cols)
@@ -172,16 +198,7 @@ void tui_help_draw(tui *t, int rows, int cols)
     for (int y = y0; y < y0 + h; y++)
         mvhline(y, x0, ' ', w);
     attron(A_BOLD);
-    mvhline(y0, x0, t->utf8 ? ACS_HLINE : '-', w);
-    mvhline(y0 + h - 1, x0, t->utf8 ? ACS_HLINE : '-', w);
-    mvvline(y0, x0, t->utf8 ? ACS_VLINE : '|', h);
-    mvvline(y0, x0 + w - 1, t->utf8 ? ACS_VLINE : '|', h);
-    if (t->utf8) {
-        mvaddch(y0, x0, ACS_ULCORNER);
-        mvaddch(y0, x0 + w - 1, ACS_URCORNER);
-        mvaddch(y0 + h - 1, x0, ACS_LLCORNER);
-        mvaddch(y0 + h - 1, x0 + w - 1, ACS_LRCORNER);
-    }
+    tui_box(t, y0, x0, h, w);
     mvaddnstr(y0, x0 + 2, " tribodyn explorer: keys ", w - 4);
     attroff(A_BOLD);
     for (int i = 0; i < page && t->help_scroll + i < n; i++) {

@@ -11,6 +11,9 @@ void tui_help_draw(tui *t, int rows, int cols);
  * does: the help is modal). */
 bool tui_help_key(tui *t, int key);
 
+/* A box's frame of h rows and w columns at (y0, x0). */
+void tui_box(const tui *t, int y0, int x0, int h, int w);
+
 /* Breaks text into lines of at most cols columns at spaces (a word wider
  * than a line is cut): each line's start and length, at most max lines;
  * returns the lines. */

@@ -183,10 +183,7 @@ void tui_snapshot_draw(tui *t, int rows, int cols)
     for (int y = y0; y < y0 + h; y++)
         mvhline(y, x0, ' ', w);
     attron(A_BOLD);
-    mvhline(y0, x0, t->utf8 ? ACS_HLINE : '-', w);
-    mvhline(y0 + h - 1, x0, t->utf8 ? ACS_HLINE : '-', w);
-    mvvline(y0, x0, t->utf8 ? ACS_VLINE : '|', h);
-    mvvline(y0, x0 + w - 1, t->utf8 ? ACS_VLINE : '|', h);
+    tui_box(t, y0, x0, h, w);
     mvaddnstr(y0, x0 + 2, " snapshots ", w - 4);
     attroff(A_BOLD);
     for (int i = 0; i < nsnaps && i < h - 4; i++) {

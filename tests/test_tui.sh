@@ -503,6 +503,134 @@ expect "it is a device" "l refuses a device"
 keys C-c
 expect "EXITED-0" "Ctrl-C without unsaved edits quits at once"
 
+# ---- issue 16: 80x24, plots, classroom ----
+# the line of the screen holding TEXT (1-based), or nothing
+line_of() { screen | grep -n -F -- "$1" | head -n 1 | cut -d: -f1; }
+# the screen with its attributes, the colour resets dropped (the tab bar's highlight)
+screen_attrs() { tmux -L "$SOCK" capture-pane -e -p -t tui 2>/dev/null | sed 's/\x1b\[39m//g; s/\x1b\[49m//g'; }
+highlighted_tab() { screen_attrs | sed -n 2p | grep -q "$(printf '\033')\[[0-9;]*7m $1 "; }
+start xterm-256color C.UTF-8
+expect "period-1" "80x24: the paper's case"
+# the status bar keeps whole fields, the most important first, and fits
+status=$(screen | sed -n 23p)
+echo "$status" | grep -E -q '^ ready \| conventional S:off N:off T:off \| period-1 \| p-p [0-9.e-]+ \| mean [0-9.e-]+( \||$)' ||
+    fail "80x24: the status bar keeps state, model, period, p-p and mean whole: '$status'"
+[ "${#status}" -le 80 ] || fail "80x24: the status bar is wider than the screen"
+# every view has a tab, the current one highlighted
+tabs=$(screen | sed -n 2p)
+for k in 1 2 3 4 5 6 7 8 9 0 S B M; do
+    echo "$tabs" | grep -q " $k " || echo "$tabs" | grep -q " $k\$" || fail "80x24: no tab for view $k: '$tabs'"
+done
+wait_until highlighted_tab "1 x(t)" || fail "80x24: the current tab (1 x(t)) is highlighted"
+keys S
+wait_until highlighted_tab "S spectrum" || fail "80x24: S highlights its tab, named in full"
+keys 1
+# a refused value's message and its valid range are whole, wrapped
+keys / t e e t h _ g e a r Enter Enter C-u 3 Enter
+expect "refused, kept 101" "a refused edit"
+screen | tr '\n' ' ' | grep -q "expected an integer in \[5, 10000\]" || fail "the valid range is on the screen whole"
+expect "teeth_gear                 101" "the old value stays"
+# the help: the terminal's size, paged, searched; the look-alike keys said plainly
+keys '?'
+expect "S shows the spectrum view" "the help says what s and S do"
+expect "1-" "the help's footer counts the lines"
+first=$(screen | grep -o '[0-9]*-[0-9]* of [0-9]*' | head -n 1)
+keys Space
+wait_until sh -c "! tmux -L '$SOCK' capture-pane -p -t tui | grep -q -F -- '$first'" || fail "Space pages the help ($first)"
+keys G
+expect "redraw the screen" "G goes to the end of the help"
+keys g
+expect "Upper and lower case" "g goes back to the top"
+keys / r e n d e r Enter
+expect "render the current view to PNG" "/ finds a line of the help"
+keys Escape
+wait_for "tribodyn explorer: keys" absent || fail "Esc closes the help"
+for size in 120x40 40x12 50x10; do
+    tmux -L "$SOCK" resize-window -t tui -x "${size%x*}" -y "${size#*x}"
+    keys '?'
+    expect "tribodyn explorer: keys" "the help at $size"
+    # the box's top right corner is on the screen
+    screen | grep -q "tribodyn explorer: keys .*┐" || fail "the help fits at $size"
+    keys Escape
+    wait_for "tribodyn explorer: keys" absent || fail "Esc closes the help at $size"
+done
+# the too-small notice in words that fit
+tmux -L "$SOCK" resize-window -t tui -x 20 -y 5
+expect "tribodyn: the" "the too-small notice at 20x5"
+expect "10); q quits" "its last words at 20x5"
+tmux -L "$SOCK" resize-window -t tui -x 10 -y 4
+expect "at least" "the too-small notice at 10x4"
+expect "quits" "its last word at 10x4"
+tmux -L "$SOCK" resize-window -t tui -x 80 -y 24
+expect "ready" "back at 80x24"
+# Poincare points within the tolerance are not spread over the axis
+keys e
+expect "enhanced S:on N:on T:on" "e: the enhanced model"
+wait_for "running:" absent
+keys 5 Y
+expect "within the tolerance: axes held wider" "Poincare axes held at the tolerance"
+# the legend sits on the right, off the y axis
+keys o 1
+expect "── conventional" "the overlay's legend"
+col=$(screen | grep -F -- "── conventional" | head -n 1 | awk '{print index($0, "── conventional")}')
+[ "${col:-0}" -gt 56 ] || fail "the legend is in a right-hand corner (column $col)"
+# view 6: p and h over one x range (the same tick labels)
+keys 6
+expect "p (GPa)" "view 6"
+expect "h (μm)" "view 6's film plot"
+ticks=$(screen | grep -A1 '└' | grep -v '└' | grep -v '^--' | awk -F '│' '{print $2}' | tr -s ' ')
+n1=$(echo "$ticks" | sed -n 1p)
+n2=$(echo "$ticks" | sed -n 2p)
+[ -n "$n1" ] && [ "$n1" = "$n2" ] || fail "view 6: p and h share one x range ('$n1' vs '$n2')"
+# the difference view and physical units
+keys 1 d
+expect "enhanced - conventional: max" "d: the difference from the conventional model"
+expect "difference in x = DTE/b" "its axis names what it is"
+keys u
+expect "difference in DTE (μm)" "u: the difference in micrometres"
+keys d
+expect "DTE (μm)" "u: the history in micrometres"
+keys 4
+expect "DTE rate (μm/s)" "u: the phase plane in physical units"
+keys u
+expect "v = dx/dt" "u again: dimensionless"
+# snapshots: keep two runs, list them, overlay them
+keys 1 c
+expect "kept snapshot #1 enhanced" "c keeps the run on screen"
+keys e
+expect "conventional S:off N:off T:off" "e: back to the conventional model"
+wait_for "running:" absent
+keys c
+expect "kept snapshot #2 conventional" "c keeps a second run"
+keys C
+expect "snapshots" "C lists the snapshots"
+expect "2   #2 conventional" "the list names them"
+keys 1 2
+expect "── #1 enhanced" "the pair drawn: the first"
+expect "── #2 conventional" "the pair drawn: the second"
+keys C BSpace
+expect "snapshots off" "Backspace in the list: back to the run"
+keys q
+expect "EXITED-0" "q quits"
+# ASCII: Poincare spelled out, in the tab and the help
+start xterm-256color C
+keys 5
+expect " 5 Poincare " "LANG=C: the Poincare tab"
+keys '?'
+expect "view: Poincare map" "LANG=C: the help"
+keys Escape q
+expect "EXITED-0" "LANG=C: q quits"
+# a long run is drawn whole (from its decimated copy): the time axis to its end
+TUI_ARGS="--set solver.periods=5000"
+start xterm-256color C.UTF-8
+TUI_ARGS=""
+keys a
+expect "5000" "the whole 5000-period run on the time axis"
+keys 4
+expect "v = dx/dt" "the phase plane of the long run"
+keys q
+expect "EXITED-0" "q quits after the long run"
+
 for f in "$WORK"/tsan.*; do
     [ -e "$f" ] || continue
     echo "FAIL: ThreadSanitizer report ($f):"
