@@ -1072,16 +1072,18 @@ int td_decimate_minmax(const double *x, const double *y, int n, int bins, double
             else
                 hi_i = mid;
         }
+        /* the extremes kept in registers (a NaN or an infinity fails both
+         * tests: left out) */
         int end = hi_i, lo = -1, hi = -1;
+        double lov = INFINITY, hiv = -INFINITY;
         for (int k = i; k < end; k++) {
             double v = y[k];
-            if (!isfinite(v))
-                continue;
-            if (lo < 0) {
-                lo = hi = k;
-            } else if (v < y[lo]) {
+            if (v < lov && v > -INFINITY) {
+                lov = v;
                 lo = k;
-            } else if (v > y[hi]) {
+            }
+            if (v > hiv && v < INFINITY) {
+                hiv = v;
                 hi = k;
             }
         }
@@ -1142,15 +1144,29 @@ int td_decimate_path(const double *x, const double *y, int n, int grid, double *
     if (grid > 1 << 15)
         grid = 1 << 15;
     double xl = INFINITY, xh = -INFINITY, yl = INFINITY, yh = -INFINITY;
-    for (int i = 0; i < n; i++)
-        if (isfinite(x[i]) && isfinite(y[i])) {
-            xl = fmin(xl, x[i]);
-            xh = fmax(xh, x[i]);
-            yl = fmin(yl, y[i]);
-            yh = fmax(yh, y[i]);
-        }
+    /* the lattice's extents from every stride-th point, widened: a point
+     * outside them is kept as it is (never dropped as a repeat), so they
+     * need not be exact, and reading a long path once less is a third of
+     * the time. Comparisons, not fmin/fmax: those are calls here. */
+    int stride = n > (1 << 16) ? 8 : 1;
+    for (int i = 0; i < n; i += stride) {
+        double a = x[i], b = y[i];
+        if (!(isfinite(a) && isfinite(b)))
+            continue;
+        xl = a < xl ? a : xl;
+        xh = a > xh ? a : xh;
+        yl = b < yl ? b : yl;
+        yh = b > yh ? b : yh;
+    }
     if (!(xl <= xh))
         return 0;
+    if (stride > 1) {
+        double wx = 0.05 * (xh - xl), wy = 0.05 * (yh - yl);
+        xl -= wx;
+        xh += wx;
+        yl -= wy;
+        yh += wy;
+    }
     double sx = xh > xl ? grid / (xh - xl) : 0.0, sy = yh > yl ? grid / (yh - yl) : 0.0;
     /* the pieces already drawn, by their two cells: open addressing; when
      * it is full, the rest is kept as it is (drawn, only slower) */
@@ -1170,11 +1186,13 @@ int td_decimate_path(const double *x, const double *y, int n, int grid, double *
             have_last = false;
             continue;
         }
-        int64_t cell = (int64_t)lattice(x[i], xl, sx, grid) * grid + lattice(y[i], yl, sy, grid);
-        if (have_last && cell == last_cell)
+        /* -1: outside the lattice */
+        bool inside = x[i] >= xl && x[i] <= xh && y[i] >= yl && y[i] <= yh;
+        int64_t cell = inside ? (int64_t)lattice(x[i], xl, sx, grid) * grid + lattice(y[i], yl, sy, grid) : -1;
+        if (have_last && cell >= 0 && cell == last_cell)
             continue; /* nothing new: the same cell as the point before */
         bool keep = true;
-        if (have_last) {
+        if (have_last && cell >= 0 && last_cell >= 0) {
             /* +1: key 0 marks an empty slot */
             uint64_t key = ((uint64_t)last_cell << 31 | (uint64_t)cell) + 1;
             size_t slot = (size_t)mix64(key) & (slots - 1);
