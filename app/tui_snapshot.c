@@ -58,7 +58,7 @@ static void snapshot_name(const tui *t, int number, char *buf, size_t size)
             strcmp(k->key, "normal_damping") == 0 || strcmp(k->key, "tangential_damping") == 0)
             continue;
         if (++edits > 2) {
-            used += snprintf(buf + used, size - (size_t)used, ", ...");
+            snprintf(buf + used, size - (size_t)used, ", ...");
             break;
         }
         char value[64];
@@ -74,6 +74,10 @@ void tui_snapshot_keep(tui *t)
         return;
     }
     const td_record *r = &t->cur.run.rec;
+    if (r->samples < 2) {
+        tui_set_message(t, true, "snapshot: the run has no sampled history to keep (solver.samples_per_period is 0)");
+        return;
+    }
     if (r->samples > SNAPSHOT_MAX_SAMPLES) {
         tui_set_message(t, true, "snapshot: a run of %d samples is too long to keep; keep runs of up to %d samples "
                                  "(solver.periods x solver.samples_per_period)",

@@ -141,6 +141,15 @@ static int deci_next;
 /* the largest path copy; a path that does not repeat (chaos) is drawn whole */
 #define PATH_COPY_MAX 400000
 
+/* equal samples (NaN as NaN: a run's NaN stays where it is) */
+static bool same_samples(const double *a, const double *b, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!(a[i] == b[i] || (isnan(a[i]) && isnan(b[i]))))
+            return false;
+    return true;
+}
+
 static void fingerprint(const double *xs, const double *ys, int first, int count, double out[4])
 {
     out[0] = ys[first];
@@ -157,7 +166,7 @@ static const decimated *decimate(const double *xs, const double *ys, int first, 
     for (int i = 0; i < DECIMATED_SLOTS; i++) {
         decimated *d = &deci_cache[i];
         if (d->xs == xs && d->ys == ys && d->first == first && d->count == count && d->res == res &&
-            d->kind == kind && memcmp(d->finger, fp, sizeof fp) == 0)
+            d->kind == kind && same_samples(d->finger, fp, 4))
             return d->m >= 0 ? d : NULL;
     }
     decimated *d = &deci_cache[deci_next];
@@ -256,7 +265,7 @@ static const double *difference_of(const td_record *ra, const td_record *rb, int
     int n = ra->samples;
     double fp[2] = {a[n / 2] - b[n / 3], a[n - 1] + b[n / 5]};
     if (diff_cache.d && diff_cache.a == a && diff_cache.b == b && diff_cache.samples == n &&
-        memcmp(diff_cache.finger, fp, sizeof fp) == 0)
+        same_samples(diff_cache.finger, fp, 2))
         return diff_cache.d;
     free(diff_cache.d);
     diff_cache.d = malloc((size_t)n * sizeof(double));
