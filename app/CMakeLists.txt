@@ -18,6 +18,7 @@ add_executable(tribodyn
   tui_help.c
   tui_classroom.c
   tui_snapshot.c
+  tui_mouse.c
   cmd_sweep.c
   cmd_map.c
   map_job.c

@@ -29,6 +29,31 @@ static const char *on_off(bool b)
     return b ? "on" : "off";
 }
 
+/* Where the last frame put things, for the mouse: each tab's columns
+ * [x0, x1), the parameter on each screen row (-1: none), the plot's rectangle. */
+static int tab_x0[VIEW_COUNT], tab_x1[VIEW_COUNT];
+#define MAX_SCREEN_ROWS 512
+static int row_param[MAX_SCREEN_ROWS];
+static int pane_width, plot_y0, plot_y1;
+
+int tui_layout_tab_at(int x)
+{
+    for (int v = 0; v < VIEW_COUNT; v++)
+        if (x >= tab_x0[v] && x < tab_x1[v])
+            return v;
+    return -1;
+}
+
+int tui_layout_param_at(int y, int x)
+{
+    return y >= 0 && y < MAX_SCREEN_ROWS && x < pane_width ? row_param[y] : -1;
+}
+
+bool tui_layout_in_plot(int y, int x)
+{
+    return x > pane_width && y >= plot_y0 && y < plot_y1;
+}
+
 /* Short names for the tab bar when the full ones do not fit (cut further
  * as needed); the current tab always has its full name. */
 static const char *const tab_short[VIEW_COUNT] = {
@@ -85,8 +110,12 @@ static void draw_tabs(const tui *t, int cols)
             cut = 6; /* after the full names: the short ones */
     }
     int x = 0;
+    for (int v = 0; v < VIEW_COUNT; v++)
+        tab_x0[v] = tab_x1[v] = -1;
     for (int v = 0; v < VIEW_COUNT && x < cols; v++) {
         int len = text_width(tabs[v]);
+        tab_x0[v] = x;
+        tab_x1[v] = x + len;
         if (v == (int)t->view)
             attron(A_REVERSE | A_BOLD);
         put(1, x, tabs[v], cols - x);
@@ -111,6 +140,11 @@ static void draw_title(const tui *t, int cols)
 static void draw_params(tui *t, int y0, int rows, int width)
 {
     int n = tui_param_count();
+    for (int y = 0; y < MAX_SCREEN_ROWS; y++)
+        row_param[y] = -1;
+    pane_width = width;
+    plot_y0 = y0;
+    plot_y1 = y0 + rows;
     /* keep the cursor in view, with section headers counted as lines */
     int lines = 0, cursor_line = 0;
     const char *section = "";
@@ -148,6 +182,8 @@ static void draw_params(tui *t, int y0, int rows, int width)
         line++;
         if (y < y0 || y >= y0 + rows)
             continue;
+        if (y < MAX_SCREEN_ROWS)
+            row_param[y] = i;
         char value[64], row[256];
         td_param_format(&t->params, k, value, sizeof value);
         int vw = (int)strlen(value), kw = width - vw - 3;
@@ -365,6 +401,7 @@ void tui_draw(tui *t)
         tui_images_flush(t);
         return;
     }
+    tui_mouse_setup();
     draw_title(t, cols);
     int pane_w = cols / 3 + 6 < 38 ? cols / 3 + 6 : 38, body_y = 2;
     int body_h = rows - 4 - message_rows(t, cols);

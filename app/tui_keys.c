@@ -358,6 +358,8 @@ static const binding bindings[] = {
     {'u', 0, "u", "units: dimensionless x = DTE/b and v, or the DTE in um and um/s", tui_key_units},
     {'c', 0, "c", "keep the run on screen as a snapshot (up to 8, named by model and edits)", tui_snapshot_keep},
     {'C', 0, "C", "list the snapshots; two numbers there overlay them in views 1-5", tui_snapshot_list},
+    {KEY_MOUSE, 0, "Mouse", "click a tab or a parameter (again: edit it); the wheel zooms (TRIBODYN_MOUSE=off: none)",
+     tui_mouse_event},
 };
 
 #define NBIND ((int)(sizeof bindings / sizeof bindings[0]))

@@ -42,4 +42,17 @@ void tui_snapshot_draw(tui *t, int rows, int cols);
 /* The pair to draw: 2 and their records and names, or 0. */
 int tui_snapshot_pair(const td_record *rec[2], const char *name[2]);
 
+/* What the last frame drew where (tui_draw.c), for the mouse: the view of
+ * the tab at column x (-1: none), the parameter on row y of the pane (-1),
+ * and whether (y, x) is in the plot. */
+int tui_layout_tab_at(int x);
+int tui_layout_param_at(int y, int x);
+bool tui_layout_in_plot(int y, int x);
+
+/* The mouse (tui_mouse.c): clicks on a tab or a parameter, the wheel zooms
+ * the time axis; off with TRIBODYN_MOUSE=off. Setup is called by every
+ * frame and acts once. */
+void tui_mouse_setup(void);
+void tui_mouse_event(tui *t);
+
 #endif

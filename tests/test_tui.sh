@@ -620,6 +620,25 @@ keys '?'
 expect "view: Poincare map" "LANG=C: the help"
 keys Escape q
 expect "EXITED-0" "LANG=C: q quits"
+# the mouse (SGR reports, as xterm sends them): a tab, a parameter, the wheel
+click() { tmux -L "$SOCK" send-keys -t tui -l "$(printf '\033[<%d;%d;%dM\033[<%d;%d;%dm' "$1" "$2" "$3" "$1" "$2" "$3")"; }
+start xterm-256color C.UTF-8
+col=$(screen | sed -n 2p | awk '{print index($0, " 5 ")}')
+click 0 $((col + 1)) 2
+wait_until highlighted_tab "5 Poincaré" || fail "a click on tab 5 shows the Poincare view"
+click 0 5 6
+expect "[gear] module_mm (mm): module m" "a click on a parameter selects it"
+click 0 5 6
+expect "module_mm (mm) = 2.5" "a second click edits it"
+keys Escape 1
+expect "x = DTE/b" "back to view 1"
+wait_until sh -c "tmux -L '$SOCK' capture-pane -p -t tui | grep -A1 '└' | grep -q '│ *0  *2.5 '" ||
+    fail "view 1 shows periods 0-10"
+tmux -L "$SOCK" send-keys -t tui -l "$(printf '\033[<64;60;10M')"
+wait_until sh -c "tmux -L '$SOCK' capture-pane -p -t tui | grep -A1 '└' | grep -q '^.*│ *2.5 '" ||
+    fail "the wheel up zooms the time axis in (2.5 at its left end)"
+keys q
+expect "EXITED-0" "q quits after the mouse"
 # a long run is drawn whole (from its decimated copy): the time axis to its end
 TUI_ARGS="--set solver.periods=5000"
 start xterm-256color C.UTF-8
