@@ -67,6 +67,37 @@ static void plot_into(const tui *t, int y0, int x0, int rows, int cols, const td
     td_canvas_free(c);
 }
 
+/* Two plots one above the other (rows_a and rows_b high) with their data
+ * areas lined up: the narrower y margin widened to the other's, so that one
+ * x is one column in both. */
+static void plot_pair(const tui *t, int y0, int x0, int cols, int rows_a, td_canvas_axes *aa,
+                      const td_canvas_series *sa, int na, int rows_b, td_canvas_axes *ab, const td_canvas_series *sb,
+                      int nb)
+{
+    td_error err;
+    td_canvas *a = td_canvas_create(cols, rows_a, t->utf8, &err), *b = td_canvas_create(cols, rows_b, t->utf8, &err);
+    if (!a || !b) {
+        td_canvas_free(a);
+        td_canvas_free(b);
+        mvaddnstr(y0, x0, "(the window is too small for a plot)", cols);
+        return;
+    }
+    td_canvas_plot(a, aa, sa, na);
+    td_canvas_plot(b, ab, sb, nb);
+    int ca, cb, r, w, h;
+    td_canvas_data_area(a, &ca, &r, &w, &h);
+    td_canvas_data_area(b, &cb, &r, &w, &h);
+    if (ca != cb) {
+        aa->min_margin = ab->min_margin = (ca > cb ? ca : cb) - 1;
+        td_canvas_plot(a, aa, sa, na);
+        td_canvas_plot(b, ab, sb, nb);
+    }
+    blit(t, a, y0, x0);
+    blit(t, b, y0 + rows_a, x0);
+    td_canvas_free(a);
+    td_canvas_free(b);
+}
+
 static void centre_text(int y0, int x0, int rows, int cols, const char *text)
 {
     int len = (int)strlen(text);
@@ -354,7 +385,7 @@ static void draw_difference(tui *t, int y0, int x0, int rows, int cols, int whic
     snprintf(title, sizeof title, "%s - conventional: max %.3g, %.2g%% of p-p", model, dmax,
              swing > 0 ? 100.0 * dmax / swing : 0.0);
     snprintf(ylabel, sizeof ylabel, "difference in %s", quantity_label(t, which));
-    td_canvas_axes ax = {title, "time (mesh periods)", ylabel, NAN, NAN, NAN, NAN, false};
+    td_canvas_axes ax = {title, "time (mesh periods)", ylabel, NAN, NAN, NAN, NAN, false, 0};
     plot_into(t, y0, x0, rows, cols, &ax, &s, 1);
     temp_free(&tp);
 }
@@ -378,7 +409,7 @@ static void draw_history(tui *t, int y0, int x0, int rows, int cols)
             break;
         ns++;
     }
-    td_canvas_axes ax = {NULL, "time (mesh periods)", quantity_label(t, which), NAN, NAN, NAN, NAN, ns > 1};
+    td_canvas_axes ax = {NULL, "time (mesh periods)", quantity_label(t, which), NAN, NAN, NAN, NAN, ns > 1, 0};
     plot_into(t, y0, x0, rows, cols, &ax, s, ns);
     temp_free(&tp);
 }
@@ -458,7 +489,7 @@ static void draw_phase(tui *t, int y0, int x0, int rows, int cols, bool poincare
             s[k].x = sx;
             s[k].y = sv;
         }
-    td_canvas_axes ax = {NULL, quantity_label(t, 0), quantity_label(t, 1), NAN, NAN, NAN, NAN, n > 1};
+    td_canvas_axes ax = {NULL, quantity_label(t, 0), quantity_label(t, 1), NAN, NAN, NAN, NAN, n > 1, 0};
     bool px = n > 0 && tolerance_pad(&t->cur.params, fx, s, n, true, &ax.xlo, &ax.xhi);
     bool pv = n > 0 && tolerance_pad(&t->cur.params, fv, s, n, false, &ax.ylo, &ax.yhi);
     if (px || pv)
@@ -503,12 +534,11 @@ static void draw_profiles(tui *t, int y0, int x0, int rows, int cols)
         xh = fmax(xh, x[j]);
     }
     td_canvas_series sp = {"pressure", x, p, n, TD_MARK_LINE, 1};
-    td_canvas_axes ap = {title, NULL, "p (GPa)", xl, xh, NAN, NAN, false};
-    plot_into(t, y0, x0, top, cols, &ap, &sp, 1);
+    td_canvas_axes ap = {title, NULL, "p (GPa)", xl, xh, NAN, NAN, false, 0};
     td_canvas_series sh = {"film", x, h, n, TD_MARK_LINE, 3};
     td_canvas_axes ah = {NULL, t->utf8 ? "x (\xce\xbcm)" : "x (um)", t->utf8 ? "h (\xce\xbcm)" : "h (um)", xl, xh,
-                         0.0, 2.0 * hmax, false};
-    plot_into(t, y0 + top, x0, rows - top, cols, &ah, &sh, 1);
+                         0.0, 2.0 * hmax, false, 0};
+    plot_pair(t, y0, x0, cols, top, &ap, &sp, 1, rows - top, &ah, &sh, 1);
     temp_free(&tp);
 }
 
@@ -541,14 +571,15 @@ static void draw_along(tui *t, int y0, int x0, int rows, int cols, td_pair_quant
     int n = t->film.positions, split = nb ? rows / 2 : rows;
     const char *sl = "s (mm from N1)";
     td_canvas_series st = {top_label, s, top, n, TD_MARK_LINE, 3};
-    td_canvas_axes at = {NULL, nb ? NULL : sl, top_unit, NAN, NAN, NAN, NAN, true};
-    plot_into(t, y0, x0, split, cols, &at, &st, 1);
+    td_canvas_axes at = {NULL, nb ? NULL : sl, top_unit, NAN, NAN, NAN, NAN, true, 0};
     if (nb) {
         td_canvas_series sb[3];
         for (int k = 0; k < nb; k++)
             sb[k] = (td_canvas_series){bottom_labels[k], s, along(t, &tp, bottom_q[k], &s), n, TD_MARK_LINE, 1 + k};
-        td_canvas_axes ab = {NULL, sl, bottom_unit, NAN, NAN, NAN, NAN, true};
-        plot_into(t, y0 + split, x0, rows - split, cols, &ab, sb, nb);
+        td_canvas_axes ab = {NULL, sl, bottom_unit, NAN, NAN, NAN, NAN, true, 0};
+        plot_pair(t, y0, x0, cols, split, &at, &st, 1, rows - split, &ab, sb, nb);
+    } else {
+        plot_into(t, y0, x0, split, cols, &at, &st, 1);
     }
     temp_free(&tp);
 }
@@ -603,7 +634,7 @@ static void draw_spectrum(tui *t, int y0, int x0, int rows, int cols)
         int k = td_spectrum_overlay_points(sp, cmp, cx, cy);
         s[ns++] = (td_canvas_series){cmp_label, cx, cy, k, TD_MARK_POINTS, 2};
     }
-    td_canvas_axes ax = {title, "mesh order", "amplitude of x", 0.0, TD_SPECTRUM_MAX_ORDER, NAN, NAN, ns > 1};
+    td_canvas_axes ax = {title, "mesh order", "amplitude of x", 0.0, TD_SPECTRUM_MAX_ORDER, NAN, NAN, ns > 1, 0};
     plot_into(t, y0, x0, rows, cols, &ax, s, ns);
     temp_free(&tp);
 }
@@ -665,11 +696,10 @@ static void draw_sweep(tui *t, int y0, int x0, int rows, int cols)
         amp[na++] = (td_canvas_series){names[k], r->omega_e, br[k]->amplitude, r->n, TD_MARK_LINE, 1 + k};
     }
     int top = rows / 2;
-    td_canvas_axes at = {NULL, NULL, t->utf8 ? "Poincar\xc3\xa9 x" : "Poincare x", NAN, NAN, NAN, NAN, true};
-    plot_into(t, y0, x0, top, cols, &at, pts, np);
+    td_canvas_axes at = {NULL, NULL, t->utf8 ? "Poincar\xc3\xa9 x" : "Poincare x", NAN, NAN, NAN, NAN, true, 0};
     td_canvas_axes ab = {NULL, "omega_e = mesh / natural frequency", "first-harmonic amplitude", NAN, NAN, NAN, NAN,
-                         true};
-    plot_into(t, y0 + top, x0, rows - top, cols, &ab, amp, na);
+                         true, 0};
+    plot_pair(t, y0, x0, cols, top, &at, pts, np, rows - top, &ab, amp, na);
     temp_free(&tp);
 }
 

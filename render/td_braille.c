@@ -867,7 +867,7 @@ void td_canvas_plot(td_canvas *c, const td_canvas_axes *axes, const td_canvas_se
 {
     if (!c)
         return;
-    static const td_canvas_axes no_axes = {NULL, NULL, NULL, NAN, NAN, NAN, NAN, false};
+    static const td_canvas_axes no_axes = {NULL, NULL, NULL, NAN, NAN, NAN, NAN, false, 0};
     if (!axes)
         axes = &no_axes;
     if (!series || nseries < 0)
@@ -932,6 +932,8 @@ void td_canvas_plot(td_canvas *c, const td_canvas_axes *axes, const td_canvas_se
     for (int i = 0; i < yt.n; i++)
         margin = yt.width[i] > margin ? yt.width[i] : margin;
     int max_margin = c->cols - 2 - MIN_DATA_COLS;
+    if (axes->min_margin > margin)
+        margin = axes->min_margin < max_margin ? axes->min_margin : max_margin;
     if (margin > max_margin) {
         margin = max_margin;
         for (int i = 0; i < yt.n; i++)

@@ -37,6 +37,8 @@ typedef struct {
     const char *xlabel, *ylabel; /* plain UTF-8 with units; ylabel is written above the y axis */
     double xlo, xhi, ylo, yhi;   /* NAN: from the data, widened to nice ticks */
     bool legend;
+    int min_margin;         /* columns left of the frame for the y tick labels at least (0: as they
+                             * need), so that plots stacked one above the other line up in x */
 } td_canvas_axes;
 
 /* A canvas of cols x rows character cells (at least 20 x 6). utf8 = false

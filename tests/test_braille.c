@@ -126,7 +126,7 @@ static void assert_frame(const td_canvas *c)
     assert_true(cell_is(c, r, b, "┘"));
 }
 
-static const td_canvas_axes unit_axes = {NULL, NULL, NULL, 0, 1, 0, 1, false};
+static const td_canvas_axes unit_axes = {NULL, NULL, NULL, 0, 1, 0, 1, false, 0};
 
 /* ---- dots ---- */
 
@@ -354,7 +354,7 @@ static void axes_layout(void **state)
      * 54 columns to the right frame at 59. x in [0, 10] over 54 columns: a tick
      * every ~10 columns, step 2. Dot column of x: x / 10 * 107; cell = dot / 2. */
     td_canvas *c = make(60, 20, true);
-    td_canvas_axes ax = {"Axes test", "x (s)", "y (m)", 0, 10, 0, 1, false};
+    td_canvas_axes ax = {"Axes test", "x (s)", "y (m)", 0, 10, 0, 1, false, 0};
     double x[2] = {0, 10}, y[2] = {0.2, 0.8};
     td_canvas_series s = {NULL, x, y, 2, TD_MARK_LINE, 1};
     td_canvas_plot(c, &ax, &s, 1);
@@ -415,7 +415,7 @@ static void title_truncated(void **state)
     (void)state;
     const char *title = "A very long title that cannot fit in twenty columns";
     td_canvas *c = make(20, 10, true);
-    td_canvas_axes ax = {title, NULL, NULL, NAN, NAN, NAN, NAN, false};
+    td_canvas_axes ax = {title, NULL, NULL, NAN, NAN, NAN, NAN, false, 0};
     td_canvas_plot(c, &ax, NULL, 0);
     assert_true(text_at(c, 0, 0, "A very long title t…"));
     td_canvas_free(c);
@@ -429,7 +429,7 @@ static void auto_ranges(void **state)
 {
     (void)state;
     td_canvas *c = make(60, 20, true);
-    td_canvas_axes ax = {NULL, NULL, NULL, NAN, NAN, NAN, NAN, false};
+    td_canvas_axes ax = {NULL, NULL, NULL, NAN, NAN, NAN, NAN, false, 0};
     double x[3] = {0.13, 0.5, 0.87}, y[3] = {-3.3, 7.1, 2};
     td_canvas_series s = {NULL, x, y, 3, TD_MARK_LINE, 1};
     td_canvas_plot(c, &ax, &s, 1);
@@ -462,7 +462,7 @@ static void auto_ranges(void **state)
     assert_true(cell_bits(c, col, row) > 0);
     /* x zoomed in: the auto y range comes from the points in view */
     double xz[4] = {0, 0.5, 1, 10}, yz[4] = {0, 0.5, 1, 100};
-    td_canvas_axes zoom = {NULL, NULL, NULL, 0, 1, NAN, NAN, false};
+    td_canvas_axes zoom = {NULL, NULL, NULL, 0, 1, NAN, NAN, false, 0};
     td_canvas_series sz = {NULL, xz, yz, 4, TD_MARK_LINE, 1};
     td_canvas_plot(c, &zoom, &sz, 1);
     td_canvas_range(c, &xlo, &xhi, &ylo, &yhi);
@@ -490,7 +490,7 @@ static void legend_placement(void **state)
 {
     (void)state;
     td_canvas *c = make(60, 20, true);
-    td_canvas_axes ax = {"Legend", NULL, NULL, 0, 1, 0, 1, true};
+    td_canvas_axes ax = {"Legend", NULL, NULL, 0, 1, 0, 1, true, 0};
     /* a zigzag filling the left half, top to bottom */
     enum { N = 200 };
     double x[N], y[N];
@@ -553,7 +553,7 @@ static void ascii_fallback(void **state)
     (void)state;
     td_canvas *c = make(50, 16, false);
     td_canvas_axes ax = {"Poincaré map of ω, µm — a title far too long to fit in fifty columns", "t (µs)",
-                         "δ (µm)", NAN, NAN, NAN, NAN, true};
+                         "δ (µm)", NAN, NAN, NAN, NAN, true, 0};
     enum { N = 300 };
     double x[N], y[N], px[20], py[20];
     for (int i = 0; i < N; i++) {
@@ -631,7 +631,7 @@ static void no_data(void **state)
 {
     (void)state;
     td_canvas *c = make(50, 16, true);
-    td_canvas_axes ax = {"empty", "x", "y", NAN, NAN, NAN, NAN, true};
+    td_canvas_axes ax = {"empty", "x", "y", NAN, NAN, NAN, NAN, true, 0};
     double x[4] = {NAN, NAN, INFINITY, 1}, y[4] = {NAN, 2, 1, -INFINITY};
     td_canvas_series s[4] = {{"a", x, y, 4, TD_MARK_LINE, 1},
                              {"b", NULL, y, 4, TD_MARK_LINE, 2},
@@ -670,30 +670,30 @@ static void bad_ranges(void **state)
     td_canvas_series s = {NULL, x, y, 3, TD_MARK_LINE, 1};
     double xlo, xhi, ylo, yhi;
     /* huge values: a finite range around them */
-    td_canvas_axes ax = {NULL, NULL, NULL, NAN, NAN, NAN, NAN, false};
+    td_canvas_axes ax = {NULL, NULL, NULL, NAN, NAN, NAN, NAN, false, 0};
     td_canvas_plot(c, &ax, &s, 1);
     td_canvas_range(c, &xlo, &xhi, &ylo, &yhi);
     assert_true(isfinite(ylo) && isfinite(yhi) && ylo <= -1e300 && yhi >= 1e300);
     assert_nothing_outside(c);
     /* reversed explicit ranges are swapped */
-    td_canvas_axes rev = {NULL, NULL, NULL, 10, 0, 5, -5, false};
+    td_canvas_axes rev = {NULL, NULL, NULL, 10, 0, 5, -5, false, 0};
     td_canvas_plot(c, &rev, &s, 1);
     td_canvas_range(c, &xlo, &xhi, &ylo, &yhi);
     assert_true(xlo == 0 && xhi == 10 && ylo == -5 && yhi == 5);
     /* a zero-width explicit range is widened around its value */
-    td_canvas_axes zero = {NULL, NULL, NULL, 5, 5, 0, 0, false};
+    td_canvas_axes zero = {NULL, NULL, NULL, 5, 5, 0, 0, false, 0};
     td_canvas_plot(c, &zero, &s, 1);
     td_canvas_range(c, &xlo, &xhi, &ylo, &yhi);
     assert_true(xlo < 5 && xhi > 5 && ylo < 0 && yhi > 0);
     /* infinite ends count as not given; one end given, the other from the data */
-    td_canvas_axes half = {NULL, NULL, NULL, -INFINITY, 2.5, 0, NAN, false};
+    td_canvas_axes half = {NULL, NULL, NULL, -INFINITY, 2.5, 0, NAN, false, 0};
     double y2[3] = {0.5, 0.7, 0.9};
     td_canvas_series s2 = {NULL, x, y2, 3, TD_MARK_LINE, 1};
     td_canvas_plot(c, &half, &s2, 1);
     td_canvas_range(c, &xlo, &xhi, &ylo, &yhi);
     assert_true(xlo <= 1 && xhi == 2.5 && ylo == 0 && yhi >= 0.9 && yhi <= 1);
     /* extreme and tiny ranges */
-    td_canvas_axes ext = {NULL, NULL, NULL, -DBL_MAX, DBL_MAX, 1e-310, 2e-310, false};
+    td_canvas_axes ext = {NULL, NULL, NULL, -DBL_MAX, DBL_MAX, 1e-310, 2e-310, false, 0};
     td_canvas_plot(c, &ext, &s, 1);
     td_canvas_range(c, &xlo, &xhi, &ylo, &yhi);
     assert_true(isfinite(xlo) && isfinite(xhi) && xlo < xhi && isfinite(ylo) && isfinite(yhi) && ylo < yhi);
@@ -779,7 +779,7 @@ static void text_dump(void **state)
 {
     (void)state;
     td_canvas *c = make(30, 8, true);
-    td_canvas_axes ax = {"T", NULL, NULL, 0, 1, 0, 1, false};
+    td_canvas_axes ax = {"T", NULL, NULL, 0, 1, 0, 1, false, 0};
     td_canvas_plot(c, &ax, NULL, 0);
     char *t = td_canvas_text(c);
     assert_non_null(t);
@@ -817,7 +817,7 @@ static void speed(void **state)
         y[i] = 1e-5 * exp(-x[i] * 3) * sin(2 * M_PI * 40 * x[i]) + 2e-6 * sin(2 * M_PI * 400 * x[i]);
     }
     td_canvas *c = make(200, 60, true);
-    td_canvas_axes ax = {"history", "t (s)", "x (m)", NAN, NAN, NAN, NAN, true};
+    td_canvas_axes ax = {"history", "t (s)", "x (m)", NAN, NAN, NAN, NAN, true, 0};
     td_canvas_series s = {"x", x, y, N, TD_MARK_LINE, 1};
     double best = 1e9;
     for (int k = 0; k < 5; k++) {
@@ -877,7 +877,7 @@ static void random_plots(void **state)
         }
         const char *title = labels[(int)(uniform() * 5)], *xl = labels[(int)(uniform() * 5)];
         td_canvas_axes ax = {title, xl, labels[(int)(uniform() * 5)], ends[0], ends[1], ends[2], ends[3],
-                             uniform() < 0.7};
+                             uniform() < 0.7, 0};
         td_canvas_plot(c, &ax, s, 1 + (int)(uniform() * 3));
         for (int row = 0; row < rows; row++)
             for (int col = 0; col < cols; col++) {
@@ -946,7 +946,7 @@ static void decimation_keeps_extremes(void **state)
     }
     /* the same plot range as the whole series */
     td_canvas *c = make(80, 20, true);
-    td_canvas_axes ax = {NULL, "t", "y", NAN, NAN, NAN, NAN, false};
+    td_canvas_axes ax = {NULL, "t", "y", NAN, NAN, NAN, NAN, false, 0};
     td_canvas_series full = {NULL, x, y, N, TD_MARK_LINE, 1}, dec = {NULL, ox, oy, m, TD_MARK_LINE, 1};
     double r0[4], r1[4];
     td_canvas_plot(c, &ax, &full, 1);
@@ -961,6 +961,32 @@ static void decimation_keeps_extremes(void **state)
     assert_int_equal(td_decimate_minmax(x, y, 0, BINS, ox, oy), 0);
     td_canvas_free(c);
     free(x), free(y), free(ox), free(oy);
+}
+
+/* stacked plots line up: a wider margin asked for moves the data area */
+static void margin_lines_up(void **state)
+{
+    (void)state;
+    td_canvas *c = make(60, 12, true);
+    double x[2] = {0, 1}, y[2] = {0, 1};
+    td_canvas_series s = {NULL, x, y, 2, TD_MARK_LINE, 1};
+    td_canvas_axes ax = {NULL, "x", "y", NAN, NAN, NAN, NAN, false, 0};
+    td_canvas_plot(c, &ax, &s, 1);
+    int c0, r0, nc, nr;
+    td_canvas_data_area(c, &c0, &r0, &nc, &nr);
+    assert_true(c0 < 8); /* "0.5" and the like need a few columns */
+    ax.min_margin = 9;
+    td_canvas_plot(c, &ax, &s, 1);
+    int c1;
+    td_canvas_data_area(c, &c1, &r0, &nc, &nr);
+    assert_int_equal(c1, 10);
+    assert_frame(c);
+    /* never past what leaves the data its least width */
+    ax.min_margin = 1000;
+    td_canvas_plot(c, &ax, &s, 1);
+    td_canvas_data_area(c, &c1, &r0, &nc, &nr);
+    assert_true(nc >= 8);
+    td_canvas_free(c);
 }
 
 /* an orbit run round many times: its repeats dropped, it looks the same */
@@ -979,7 +1005,7 @@ static void path_decimation_drops_repeats(void **state)
     int m = td_decimate_path(x, y, N, 1024, ox, oy, 3 * N);
     assert_true(m > TURN / 2 && m <= 3 * TURN);
     td_canvas *c = make(60, 20, true);
-    td_canvas_axes ax = {NULL, "x", "v", NAN, NAN, NAN, NAN, false};
+    td_canvas_axes ax = {NULL, "x", "v", NAN, NAN, NAN, NAN, false, 0};
     td_canvas_series full = {NULL, x, y, N, TD_MARK_LINE, 1}, dec = {NULL, ox, oy, m, TD_MARK_LINE, 1};
     td_canvas_plot(c, &ax, &full, 1);
     char *a = td_canvas_text(c);
@@ -1012,7 +1038,7 @@ int main(void)
         cmocka_unit_test(too_small_or_bad_canvas), cmocka_unit_test(last_series_colour_wins),
         cmocka_unit_test(text_dump),             cmocka_unit_test(speed),
         cmocka_unit_test(random_plots),          cmocka_unit_test(decimation_keeps_extremes),
-        cmocka_unit_test(path_decimation_drops_repeats),
+        cmocka_unit_test(path_decimation_drops_repeats), cmocka_unit_test(margin_lines_up),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
