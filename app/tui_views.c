@@ -190,7 +190,8 @@ static void fingerprint(const double *xs, const double *ys, int first, int count
 }
 
 /* The copy of (xs, ys)[first, first + count); NULL when none can be made. */
-static const decimated *decimate(const double *xs, const double *ys, int first, int count, int res, int kind)
+static const decimated *decimate(const double *xs, const double *ys, int first, int count, int res, int kind,
+                                 int period)
 {
     double fp[4];
     fingerprint(xs, ys, first, count, fp);
@@ -211,7 +212,7 @@ static const decimated *decimate(const double *xs, const double *ys, int first, 
     if (!d->ox || !d->oy)
         return NULL;
     d->m = kind == 0 ? td_decimate_minmax(xs + first, ys + first, count, res, d->ox, d->oy)
-                     : td_decimate_path(xs + first, ys + first, count, res, d->ox, d->oy, cap);
+                     : td_decimate_path(xs + first, ys + first, count, res, period, d->ox, d->oy, cap);
     return d->m >= 0 ? d : NULL;
 }
 
@@ -318,7 +319,7 @@ static bool history_series(const tui *t, temp *tp, const td_record *r, const dou
 {
     int first, count;
     window(t, r, &first, &count);
-    const decimated *d = count > DECIMATE_ABOVE ? decimate(r->t, field, first, count, 4 * cols, 0) : NULL;
+    const decimated *d = count > DECIMATE_ABOVE ? decimate(r->t, field, first, count, 4 * cols, 0, 0) : NULL;
     int m = d ? d->m : count;
     double *x = temp_alloc(tp, m > 0 ? m : 1), *y = temp_alloc(tp, m > 0 ? m : 1);
     if (!x || !y)
@@ -375,7 +376,7 @@ static void draw_difference(tui *t, int y0, int x0, int rows, int cols, int whic
     window(t, ra, &first, &count);
     const double *fa = record_field(ra, which);
     double lo = INFINITY, hi = -INFINITY;
-    const decimated *dd = count > DECIMATE_ABOVE ? decimate(ra->t, fa, first, count, 4 * cols, 0) : NULL;
+    const decimated *dd = count > DECIMATE_ABOVE ? decimate(ra->t, fa, first, count, 4 * cols, 0, 0) : NULL;
     for (int i = 0; i < (dd ? dd->m : count); i++) {
         double v = dd ? dd->oy[i] : fa[first + i];
         lo = fmin(lo, v);
@@ -468,7 +469,9 @@ static void draw_phase(tui *t, int y0, int x0, int rows, int cols, bool poincare
             window(t, r, &first, &count);
             /* the lattice finer than the dots, 2 across and 4 down a cell */
             int grid = 8 * (cols > rows * 2 ? cols : rows * 2);
-            const decimated *d = count > DECIMATE_ABOVE ? decimate(r->x, r->v, first, count, grid, 1) : NULL;
+            /* a mesh period's samples: the turn of a periodic orbit */
+            int per = r->poincare > 1 ? (r->samples - 1) / (r->poincare - 1) : 0;
+            const decimated *d = count > DECIMATE_ABOVE ? decimate(r->x, r->v, first, count, grid, 1, per) : NULL;
             s[k] = d ? (td_canvas_series){tr[k].label, d->ox, d->oy, d->m, TD_MARK_LINE, tr[k].color}
                      : (td_canvas_series){tr[k].label, r->x + first, r->v + first, count, TD_MARK_LINE, tr[k].color};
         }

@@ -1137,7 +1137,7 @@ static uint64_t *grow_set(uint64_t *set, size_t slots)
     return b;
 }
 
-int td_decimate_path(const double *x, const double *y, int n, int grid, double *ox, double *oy, int cap)
+int td_decimate_path(const double *x, const double *y, int n, int grid, int period, double *ox, double *oy, int cap)
 {
     if (!x || !y || n <= 0)
         return 0;
@@ -1178,6 +1178,14 @@ int td_decimate_path(const double *x, const double *y, int n, int grid, double *
     uint64_t *set = calloc(slots, sizeof *set);
     if (!set)
         return -1;
+    /* the piece at each of the last `period` samples that is in the set (0:
+     * none): a piece equal to the one a period before is in the set, found
+     * without hashing (most of a periodic orbit) */
+    uint64_t *ring = period > 0 ? calloc((size_t)period, sizeof *ring) : NULL;
+    if (period > 0 && !ring) {
+        free(set);
+        return -1;
+    }
     size_t used = 0;
     int m = 0;
     bool have_last = false, broken = false;
@@ -1197,13 +1205,24 @@ int td_decimate_path(const double *x, const double *y, int n, int grid, double *
         if (have_last && cell >= 0 && last_cell >= 0) {
             /* +1: key 0 marks an empty slot */
             uint64_t key = ((uint64_t)last_cell << 31 | (uint64_t)cell) + 1;
+            uint64_t *same = ring ? &ring[i % period] : NULL;
+            if (same && *same == key) {
+                keep = false;
+                goto decided;
+            }
+            if (same)
+                *same = 0;
             size_t slot = (size_t)mix64(key) & (slots - 1);
             while (set[slot] && set[slot] != key)
                 slot = (slot + 1) & (slots - 1);
             if (set[slot] == key) {
                 keep = false;
+                if (same)
+                    *same = key;
             } else if (used < slots / 2) {
                 set[slot] = key;
+                if (same)
+                    *same = key;
                 if (++used == slots / 2 && slots < ((size_t)1 << 22)) {
                     uint64_t *bigger = grow_set(set, slots);
                     if (bigger) {
@@ -1213,8 +1232,10 @@ int td_decimate_path(const double *x, const double *y, int n, int grid, double *
                 }
             }
         }
+    decided:
         if (keep && m + 3 > cap) {
             free(set);
+            free(ring);
             return -1;
         }
         if (keep) {
@@ -1242,5 +1263,6 @@ int td_decimate_path(const double *x, const double *y, int n, int grid, double *
         have_last = true;
     }
     free(set);
+    free(ring);
     return m;
 }

@@ -105,9 +105,11 @@ int td_decimate_minmax(const double *x, const double *y, int n, int bins, double
  * piece between two lattice cells that the path already went along is
  * left out (a NaN point breaks the line there), as are points in the
  * cell of the point before. A periodic orbit run for many periods keeps
- * about one turn. Writes at most cap points to ox, oy and returns how
+ * about one turn. period > 0: the samples of one turn, if the path has
+ * one (a mesh period): a repeat of the piece a turn before is found
+ * faster; the copy is the same. Writes at most cap points to ox, oy and returns how
  * many; -1 when out of memory or when the copy would need more than cap
  * (a path that does not repeat: draw the original). */
-int td_decimate_path(const double *x, const double *y, int n, int grid, double *ox, double *oy, int cap);
+int td_decimate_path(const double *x, const double *y, int n, int grid, int period, double *ox, double *oy, int cap);
 
 #endif

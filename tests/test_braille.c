@@ -1002,7 +1002,16 @@ static void path_decimation_drops_repeats(void **state)
         x[i] = 1.0 + 0.3 * cos(a) + 0.1 * cos(2 * a);
         y[i] = 0.4 * sin(a);
     }
-    int m = td_decimate_path(x, y, N, 1024, ox, oy, 3 * N);
+    int m = td_decimate_path(x, y, N, 1024, 0, ox, oy, 3 * N);
+    /* the turn's length as a hint: the same copy */
+    double *hx = malloc(3 * N * sizeof *hx), *hy = malloc(3 * N * sizeof *hy);
+    assert_true(hx && hy);
+    assert_int_equal(td_decimate_path(x, y, N, 1024, TURN, hx, hy, 3 * N), m);
+    for (int i = 0; i < m; i++)
+        assert_true((hx[i] == ox[i] && hy[i] == oy[i]) || (isnan(hx[i]) && isnan(ox[i])));
+    /* a wrong hint only costs time */
+    assert_int_equal(td_decimate_path(x, y, N, 1024, TURN - 7, hx, hy, 3 * N), m);
+    free(hx), free(hy);
     assert_true(m > TURN / 2 && m <= 3 * TURN);
     td_canvas *c = make(60, 20, true);
     td_canvas_axes ax = {NULL, "x", "v", NAN, NAN, NAN, NAN, false, 0};
@@ -1017,11 +1026,11 @@ static void path_decimation_drops_repeats(void **state)
     free(a), free(b);
     /* a NaN in the path still breaks the line: the two halves stay apart */
     double px[5] = {0, 1, NAN, 2, 3}, py[5] = {0, 1, NAN, 0, 1}, qx[15], qy[15];
-    int k = td_decimate_path(px, py, 5, 64, qx, qy, 15);
+    int k = td_decimate_path(px, py, 5, 64, 0, qx, qy, 15);
     assert_int_equal(k, 5);
     assert_true(isnan(qx[2]));
     /* a copy that would not fit is refused, not cut */
-    assert_int_equal(td_decimate_path(x, y, N, 1024, ox, oy, TURN / 4), -1);
+    assert_int_equal(td_decimate_path(x, y, N, 1024, 0, ox, oy, TURN / 4), -1);
     td_canvas_free(c);
     free(x), free(y), free(ox), free(oy);
 }
