@@ -6,6 +6,7 @@
 
 #include "td_film.h"
 #include "tui.h"
+#include "tui_layout.h"
 
 typedef void (*action_fn)(tui *t);
 
@@ -350,6 +351,13 @@ static const binding bindings[] = {
     {'P', 0, "P", "render the whole figure set to PNG (in ./figures)", png_all},
     {27, 0, "Esc", "close the help; cancel a running computation", cancel},
     {12, 0, "Ctrl-L", "redraw the screen", redraw},
+    /* ---- issue 16: the classroom (tui_classroom.c) ---- */
+    {'d', 0, "d", "views 1-3: the model on screen minus the conventional model, on its own scale", tui_key_difference},
+    {'u', 0, "u", "units: dimensionless x = DTE/b and v, or the DTE in um and um/s", tui_key_units},
+    {'c', 0, "c", "keep the run on screen as a snapshot (up to 8, named by model and edits)", tui_snapshot_keep},
+    {'C', 0, "C", "list the snapshots; two numbers there overlay them in views 1-5", tui_snapshot_list},
+    {KEY_MOUSE, 0, "Mouse", "click a tab or a parameter (again: edit it); the wheel zooms (TRIBODYN_MOUSE=off: none)",
+     tui_mouse_event},
 };
 
 #define NBIND ((int)(sizeof bindings / sizeof bindings[0]))
@@ -370,17 +378,10 @@ void tui_help_line(int i, char *buf, size_t size)
 
 bool tui_handle_key(tui *t, int key)
 {
-    if (t->help && key != 27 && key != '?' && key != KEY_F(1) && key != 'q') {
-        if (key == KEY_DOWN || key == 'j')
-            t->help_scroll++;
-        else if (key == KEY_UP || key == 'k')
-            t->help_scroll = t->help_scroll > 0 ? t->help_scroll - 1 : 0;
-        return true;
-    }
-    if (t->help && key == 'q') {
-        t->help = false;
-        return true;
-    }
+    if (t->help)
+        return tui_help_key(t, key);
+    if (tui_snapshot_list_open())
+        return tui_snapshot_key(t, key);
     if (t->view == VIEW_MAP && tui_map_key(t, key))
         return true;
     for (int i = 0; i < NBIND; i++)

@@ -7,6 +7,7 @@
 
 #include "td_braille.h"
 #include "tui.h"
+#include "tui_layout.h"
 
 static const tui_view_info views[VIEW_COUNT] = {
     [VIEW_DISPLACEMENT] = {"1", "x(t)", "conventional-displacement", false},
@@ -66,6 +67,37 @@ static void plot_into(const tui *t, int y0, int x0, int rows, int cols, const td
     td_canvas_free(c);
 }
 
+/* Two plots one above the other (rows_a and rows_b high) with their data
+ * areas lined up: the narrower y margin widened to the other's, so that one
+ * x is one column in both. */
+static void plot_pair(const tui *t, int y0, int x0, int cols, int rows_a, td_canvas_axes *aa,
+                      const td_canvas_series *sa, int na, int rows_b, td_canvas_axes *ab, const td_canvas_series *sb,
+                      int nb)
+{
+    td_error err;
+    td_canvas *a = td_canvas_create(cols, rows_a, t->utf8, &err), *b = td_canvas_create(cols, rows_b, t->utf8, &err);
+    if (!a || !b) {
+        td_canvas_free(a);
+        td_canvas_free(b);
+        mvaddnstr(y0, x0, "(the window is too small for a plot)", cols);
+        return;
+    }
+    td_canvas_plot(a, aa, sa, na);
+    td_canvas_plot(b, ab, sb, nb);
+    int ca, cb, r, w, h;
+    td_canvas_data_area(a, &ca, &r, &w, &h);
+    td_canvas_data_area(b, &cb, &r, &w, &h);
+    if (ca != cb) {
+        aa->min_margin = ab->min_margin = (ca > cb ? ca : cb) - 1;
+        td_canvas_plot(a, aa, sa, na);
+        td_canvas_plot(b, ab, sb, nb);
+    }
+    blit(t, a, y0, x0);
+    blit(t, b, y0 + rows_a, x0);
+    td_canvas_free(a);
+    td_canvas_free(b);
+}
+
 static void centre_text(int y0, int x0, int rows, int cols, const char *text)
 {
     int len = (int)strlen(text);
@@ -113,6 +145,77 @@ static void window(const tui *t, const td_record *rec, int *first, int *count)
     *count = b >= a ? b - a + 1 : 0;
 }
 
+/* ---- decimated copies of long records ----
+ *
+ * A 100 000-period run holds millions of samples per trace; drawing them
+ * all took half a second for every key. The views draw from a decimated
+ * copy instead (td_decimate_minmax for histories, td_decimate_path for the
+ * phase plane), made once per trace, window and width and kept here until
+ * one of those changes: then a key that does not change the plot costs no
+ * more than after a short run. */
+
+typedef struct {
+    const double *xs, *ys;   /* the trace's arrays, */
+    int first, count, res;   /* the window and resolution it was made for */
+    int kind;                /* 0 min/max, 1 path */
+    double finger[4];        /* and samples of it: a new run in the same memory differs */
+    double *ox, *oy;
+    int m;                   /* points; -1: no copy (draw the original) */
+} decimated;
+
+#define DECIMATED_SLOTS 6
+static decimated deci_cache[DECIMATED_SLOTS];
+static int deci_next;
+
+/* a record longer than this (samples) is drawn from a copy */
+#define DECIMATE_ABOVE 20000
+/* the largest path copy; a path that does not repeat (chaos) is drawn whole */
+#define PATH_COPY_MAX 400000
+
+/* equal samples (NaN as NaN: a run's NaN stays where it is) */
+static bool same_samples(const double *a, const double *b, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!(a[i] == b[i] || (isnan(a[i]) && isnan(b[i]))))
+            return false;
+    return true;
+}
+
+static void fingerprint(const double *xs, const double *ys, int first, int count, double out[4])
+{
+    out[0] = ys[first];
+    out[1] = ys[first + count - 1];
+    out[2] = ys[first + count / 2];
+    out[3] = xs[first + count / 3];
+}
+
+/* The copy of (xs, ys)[first, first + count); NULL when none can be made. */
+static const decimated *decimate(const double *xs, const double *ys, int first, int count, int res, int kind,
+                                 int period)
+{
+    double fp[4];
+    fingerprint(xs, ys, first, count, fp);
+    for (int i = 0; i < DECIMATED_SLOTS; i++) {
+        decimated *d = &deci_cache[i];
+        if (d->xs == xs && d->ys == ys && d->first == first && d->count == count && d->res == res &&
+            d->kind == kind && same_samples(d->finger, fp, 4))
+            return d->m >= 0 ? d : NULL;
+    }
+    decimated *d = &deci_cache[deci_next];
+    deci_next = (deci_next + 1) % DECIMATED_SLOTS;
+    free(d->ox);
+    free(d->oy);
+    *d = (decimated){xs, ys, first, count, res, kind, {fp[0], fp[1], fp[2], fp[3]}, NULL, NULL, -1};
+    int cap = kind == 0 ? 2 * res : PATH_COPY_MAX;
+    d->ox = malloc((size_t)cap * sizeof(double));
+    d->oy = malloc((size_t)cap * sizeof(double));
+    if (!d->ox || !d->oy)
+        return NULL;
+    d->m = kind == 0 ? td_decimate_minmax(xs + first, ys + first, count, res, d->ox, d->oy)
+                     : td_decimate_path(xs + first, ys + first, count, res, period, d->ox, d->oy, cap);
+    return d->m >= 0 ? d : NULL;
+}
+
 typedef struct {
     const td_record *rec;
     const char *label;
@@ -125,6 +228,13 @@ static int run_traces(const tui *t, run_trace out[2])
     int n = 0;
     if (!t->have_cur)
         return 0;
+    const td_record *rec[2];
+    const char *name[2];
+    if (tui_snapshot_pair(rec, name) == 2) {
+        out[0] = (run_trace){rec[0], name[0], 1};
+        out[1] = (run_trace){rec[1], name[1], 2};
+        return 2;
+    }
     out[n++] = (run_trace){&t->cur.run.rec, td_model_name(&t->cur.params), 1};
     if (t->overlay == OVERLAY_CONVENTIONAL && t->cur.have_conv)
         out[n++] = (run_trace){&t->cur.conv_run.rec, "conventional", 2};
@@ -133,31 +243,204 @@ static int run_traces(const tui *t, run_trace out[2])
     return n;
 }
 
+/* ---- the classroom modes: physical units, the difference ---- */
+
+/* one explorer per process: its modes need no room in the shared state */
+static bool physical_units, difference;
+
+bool tui_units_physical(void) { return physical_units; }
+void tui_units_toggle(void) { physical_units = !physical_units; }
+bool tui_difference_on(void) { return difference; }
+void tui_difference_toggle(void) { difference = !difference; }
+
+/* The factor from the dimensionless x (0), v (1) or a (2) to micrometres,
+ * per second, per second squared: x = DTE / b, t = omega_n t_bar. */
+static double unit_factor(const tui *t, int which)
+{
+    if (!physical_units)
+        return 1.0;
+    const td_scaling *sc = &t->cur.model.scaling;
+    double f = sc->backlash_m * 1e6;
+    for (int i = 0; i < which; i++)
+        f *= sc->omega_n_rad_s;
+    return f;
+}
+
+static const char *quantity_label(const tui *t, int which)
+{
+    static const char *const dimless[] = {"x = DTE/b", "v = dx/dt", "a = d\xc2\xb2x/dt\xc2\xb2"};
+    static const char *const dimless_ascii[] = {"x = DTE/b", "v = dx/dt", "a = d2x/dt2"};
+    static const char *const phys[] = {"DTE (\xce\xbcm)", "DTE rate (\xce\xbcm/s)", "DTE accel. (\xce\xbcm/s\xc2\xb2)"};
+    static const char *const phys_ascii[] = {"DTE (um)", "DTE rate (um/s)", "DTE accel. (um/s2)"};
+    if (physical_units)
+        return t->utf8 ? phys[which] : phys_ascii[which];
+    return t->utf8 ? dimless[which] : dimless_ascii[which];
+}
+
+static const double *record_field(const td_record *r, int which)
+{
+    return which == 0 ? r->x : which == 1 ? r->v : r->a;
+}
+
+/* The difference of the model on screen from the conventional one at every
+ * sample, kept like the decimated copies (it is as long as the run). */
+static struct {
+    const double *a, *b;
+    int samples;
+    double finger[2];
+    double *d;
+} diff_cache;
+
+static const double *difference_of(const td_record *ra, const td_record *rb, int which)
+{
+    const double *a = record_field(ra, which), *b = record_field(rb, which);
+    int n = ra->samples;
+    double fp[2] = {a[n / 2] - b[n / 3], a[n - 1] + b[n / 5]};
+    if (diff_cache.d && diff_cache.a == a && diff_cache.b == b && diff_cache.samples == n &&
+        same_samples(diff_cache.finger, fp, 2))
+        return diff_cache.d;
+    free(diff_cache.d);
+    diff_cache.d = malloc((size_t)n * sizeof(double));
+    if (!diff_cache.d)
+        return NULL;
+    for (int i = 0; i < n; i++)
+        diff_cache.d[i] = a[i] - b[i];
+    diff_cache.a = a;
+    diff_cache.b = b;
+    diff_cache.samples = n;
+    memcpy(diff_cache.finger, fp, sizeof fp);
+    return diff_cache.d;
+}
+
+/* One trace of a history in the window: time in mesh periods and the field
+ * (scaled to the units on screen), from a decimated copy when long. */
+static bool history_series(const tui *t, temp *tp, const td_record *r, const double *field, double scale,
+                           int cols, td_canvas_series *out)
+{
+    int first, count;
+    window(t, r, &first, &count);
+    const decimated *d = count > DECIMATE_ABOVE ? decimate(r->t, field, first, count, 4 * cols, 0, 0) : NULL;
+    int m = d ? d->m : count;
+    double *x = temp_alloc(tp, m > 0 ? m : 1), *y = temp_alloc(tp, m > 0 ? m : 1);
+    if (!x || !y)
+        return false;
+    for (int i = 0; i < m; i++) {
+        x[i] = (d ? d->ox[i] : r->t[first + i]) / r->period_T;
+        y[i] = (d ? d->oy[i] : field[first + i]) * scale;
+    }
+    out->x = x;
+    out->y = y;
+    out->n = m;
+    return true;
+}
+
+/* The model on screen minus the conventional model, on its own scale, and
+ * how large that is against the signal. */
+static void draw_difference(tui *t, int y0, int x0, int rows, int cols, int which)
+{
+    const td_record *ra = &t->cur.run.rec, *rb = &t->cur.conv_run.rec;
+    if (strcmp(td_model_name(&t->cur.params), "conventional") == 0) {
+        centre_text(y0, x0, rows, cols, "difference: this is the conventional model; s, n, t or e switch film terms on");
+        return;
+    }
+    if (!t->cur.have_conv) {
+        centre_text(y0, x0, rows, cols,
+                    t->worker.running ? "difference: computing the conventional model..."
+                                      : "difference: the conventional run is missing; r reruns");
+        return;
+    }
+    if (ra->samples != rb->samples || ra->samples < 2 || ra->t[ra->samples - 1] != rb->t[rb->samples - 1]) {
+        centre_text(y0, x0, rows, cols, "difference: the two runs are not sampled alike");
+        return;
+    }
+    const double *d = difference_of(ra, rb, which);
+    if (!d) {
+        centre_text(y0, x0, rows, cols, "difference: out of memory");
+        return;
+    }
+    temp tp = {0};
+    double scale = unit_factor(t, which);
+    char model[64], title[192], ylabel[96];
+    tui_model_label(&t->cur.params, model, sizeof model);
+    td_canvas_series s = {NULL, NULL, NULL, 0, TD_MARK_LINE, 1};
+    if (!history_series(t, &tp, ra, d, scale, cols, &s)) {
+        temp_free(&tp);
+        return;
+    }
+    /* the scale of the lesson: the largest difference against the swing of
+     * the model's own curve in the same window */
+    double dmax = 0.0;
+    for (int i = 0; i < s.n; i++)
+        dmax = fmax(dmax, fabs(s.y[i]));
+    int first, count;
+    window(t, ra, &first, &count);
+    const double *fa = record_field(ra, which);
+    double lo = INFINITY, hi = -INFINITY;
+    const decimated *dd = count > DECIMATE_ABOVE ? decimate(ra->t, fa, first, count, 4 * cols, 0, 0) : NULL;
+    for (int i = 0; i < (dd ? dd->m : count); i++) {
+        double v = dd ? dd->oy[i] : fa[first + i];
+        lo = fmin(lo, v);
+        hi = fmax(hi, v);
+    }
+    double swing = (hi - lo) * scale;
+    snprintf(title, sizeof title, "%s - conventional: max %.3g, %.2g%% of p-p", model, dmax,
+             swing > 0 ? 100.0 * dmax / swing : 0.0);
+    snprintf(ylabel, sizeof ylabel, "difference in %s", quantity_label(t, which));
+    td_canvas_axes ax = {title, "time (mesh periods)", ylabel, NAN, NAN, NAN, NAN, false, 0};
+    plot_into(t, y0, x0, rows, cols, &ax, &s, 1);
+    temp_free(&tp);
+}
+
 static void draw_history(tui *t, int y0, int x0, int rows, int cols)
 {
+    int which = (int)t->view - VIEW_DISPLACEMENT;
+    if (difference) {
+        draw_difference(t, y0, x0, rows, cols, which);
+        return;
+    }
     run_trace tr[2];
     int n = run_traces(t, tr);
-    static const char *const ylabels[] = {"x = DTE/b", "v = dx/dt", "a = d\xc2\xb2x/dt\xc2\xb2"};
-    static const char *const ylabels_ascii[] = {"x = DTE/b", "v = dx/dt", "a = d2x/dt2"};
-    int which = (int)t->view - VIEW_DISPLACEMENT;
+    double scale = unit_factor(t, which);
     temp tp = {0};
     td_canvas_series s[2];
+    int ns = 0;
     for (int k = 0; k < n; k++) {
-        const td_record *r = tr[k].rec;
-        int first, count;
-        window(t, r, &first, &count);
-        double *x = temp_alloc(&tp, count > 0 ? count : 1);
-        if (!x)
+        s[ns] = (td_canvas_series){tr[k].label, NULL, NULL, 0, TD_MARK_LINE, tr[k].color};
+        if (!history_series(t, &tp, tr[k].rec, record_field(tr[k].rec, which), scale, cols, &s[ns]))
             break;
-        for (int i = 0; i < count; i++)
-            x[i] = r->t[first + i] / r->period_T;
-        const double *field = which == 0 ? r->x : which == 1 ? r->v : r->a;
-        s[k] = (td_canvas_series){tr[k].label, x, field + first, count, TD_MARK_LINE, tr[k].color};
+        ns++;
     }
-    td_canvas_axes ax = {NULL, "time (mesh periods)", t->utf8 ? ylabels[which] : ylabels_ascii[which], NAN, NAN,
-                         NAN, NAN, n > 1};
-    plot_into(t, y0, x0, rows, cols, &ax, s, n);
+    td_canvas_axes ax = {NULL, "time (mesh periods)", quantity_label(t, which), NAN, NAN, NAN, NAN, ns > 1, 0};
+    plot_into(t, y0, x0, rows, cols, &ax, s, ns);
     temp_free(&tp);
+}
+
+/* An axis never narrower than the integration can resolve: the error of a
+ * step is about rtol |value| + atol and the global one grows past it, so a
+ * spread of a thousand times that is noise, not structure (three Poincare
+ * points 1e-9 apart spread over the axis looked like period-3). When the
+ * series' spread on the axis is below it, sets the axis to that span about
+ * the middle and returns true; else leaves it automatic. */
+static bool tolerance_pad(const td_params *p, double scale, const td_canvas_series *s, int n, bool x_axis, double *lo,
+                          double *hi)
+{
+    double a = INFINITY, b = -INFINITY;
+    for (int k = 0; k < n; k++) {
+        const double *v = x_axis ? s[k].x : s[k].y;
+        for (int i = 0; v && i < s[k].n; i++)
+            if (isfinite(v[i])) {
+                a = fmin(a, v[i]);
+                b = fmax(b, v[i]);
+            }
+    }
+    if (!(a <= b))
+        return false;
+    double mid = 0.5 * (a + b), span = 1e3 * (p->rtol * fmax(fabs(a), fabs(b)) + p->atol * scale);
+    if (b - a >= span)
+        return false;
+    *lo = mid - 0.5 * span;
+    *hi = mid + 0.5 * span;
+    return true;
 }
 
 static void draw_phase(tui *t, int y0, int x0, int rows, int cols, bool poincare)
@@ -184,11 +467,38 @@ static void draw_phase(tui *t, int y0, int x0, int rows, int cols, bool poincare
         } else {
             int first, count;
             window(t, r, &first, &count);
-            s[k] = (td_canvas_series){tr[k].label, r->x + first, r->v + first, count, TD_MARK_LINE, tr[k].color};
+            /* the lattice finer than the dots, 2 across and 4 down a cell */
+            int grid = 8 * (cols > rows * 2 ? cols : rows * 2);
+            /* a mesh period's samples: the turn of a periodic orbit */
+            int per = r->poincare > 1 ? (r->samples - 1) / (r->poincare - 1) : 0;
+            const decimated *d = count > DECIMATE_ABOVE ? decimate(r->x, r->v, first, count, grid, 1, per) : NULL;
+            s[k] = d ? (td_canvas_series){tr[k].label, d->ox, d->oy, d->m, TD_MARK_LINE, tr[k].color}
+                     : (td_canvas_series){tr[k].label, r->x + first, r->v + first, count, TD_MARK_LINE, tr[k].color};
         }
     }
-    td_canvas_axes ax = {NULL, "x = DTE/b", "v = dx/dt", NAN, NAN, NAN, NAN, n > 1};
+    /* in physical units: scaled copies (short: the window's Poincare points
+     * or the decimated path) */
+    double fx = unit_factor(t, 0), fv = unit_factor(t, 1);
+    temp tp = {0};
+    if (physical_units)
+        for (int k = 0; k < n; k++) {
+            double *sx = temp_alloc(&tp, s[k].n > 0 ? s[k].n : 1), *sv = temp_alloc(&tp, s[k].n > 0 ? s[k].n : 1);
+            if (!sx || !sv)
+                break;
+            for (int i = 0; i < s[k].n; i++) {
+                sx[i] = s[k].x[i] * fx;
+                sv[i] = s[k].y[i] * fv;
+            }
+            s[k].x = sx;
+            s[k].y = sv;
+        }
+    td_canvas_axes ax = {NULL, quantity_label(t, 0), quantity_label(t, 1), NAN, NAN, NAN, NAN, n > 1, 0};
+    bool px = n > 0 && tolerance_pad(&t->cur.params, fx, s, n, true, &ax.xlo, &ax.xhi);
+    bool pv = n > 0 && tolerance_pad(&t->cur.params, fv, s, n, false, &ax.ylo, &ax.yhi);
+    if (px || pv)
+        ax.title = "within the tolerance: axes held wider";
     plot_into(t, y0, x0, rows, cols, &ax, s, n);
+    temp_free(&tp);
 }
 
 /* ---- the film views ---- */
@@ -219,13 +529,19 @@ static void draw_profiles(tui *t, int y0, int x0, int rows, int cols)
     snprintf(title, sizeof title, "s = %.3f mm (%d of %d; , and . move)  p_max %.3f GPa, h_c %.3f um",
              f->s_m[i] * 1e3, i + 1, f->positions, f->p_max_pa[i] * 1e-9, f->h_c_m[i] * 1e6);
     int top = rows / 2;
+    /* one x range for both, so that a pressure spike and the film's
+     * constriction line up */
+    double xl = x[0], xh = x[0];
+    for (int j = 1; j < n; j++) {
+        xl = fmin(xl, x[j]);
+        xh = fmax(xh, x[j]);
+    }
     td_canvas_series sp = {"pressure", x, p, n, TD_MARK_LINE, 1};
-    td_canvas_axes ap = {title, NULL, "p (GPa)", NAN, NAN, NAN, NAN, false};
-    plot_into(t, y0, x0, top, cols, &ap, &sp, 1);
+    td_canvas_axes ap = {title, NULL, "p (GPa)", xl, xh, NAN, NAN, false, 0};
     td_canvas_series sh = {"film", x, h, n, TD_MARK_LINE, 3};
-    td_canvas_axes ah = {NULL, t->utf8 ? "x (\xce\xbcm)" : "x (um)", t->utf8 ? "h (\xce\xbcm)" : "h (um)", NAN, NAN,
-                         0.0, 2.0 * hmax, false};
-    plot_into(t, y0 + top, x0, rows - top, cols, &ah, &sh, 1);
+    td_canvas_axes ah = {NULL, t->utf8 ? "x (\xce\xbcm)" : "x (um)", t->utf8 ? "h (\xce\xbcm)" : "h (um)", xl, xh,
+                         0.0, 2.0 * hmax, false, 0};
+    plot_pair(t, y0, x0, cols, top, &ap, &sp, 1, rows - top, &ah, &sh, 1);
     temp_free(&tp);
 }
 
@@ -258,14 +574,15 @@ static void draw_along(tui *t, int y0, int x0, int rows, int cols, td_pair_quant
     int n = t->film.positions, split = nb ? rows / 2 : rows;
     const char *sl = "s (mm from N1)";
     td_canvas_series st = {top_label, s, top, n, TD_MARK_LINE, 3};
-    td_canvas_axes at = {NULL, nb ? NULL : sl, top_unit, NAN, NAN, NAN, NAN, true};
-    plot_into(t, y0, x0, split, cols, &at, &st, 1);
+    td_canvas_axes at = {NULL, nb ? NULL : sl, top_unit, NAN, NAN, NAN, NAN, true, 0};
     if (nb) {
         td_canvas_series sb[3];
         for (int k = 0; k < nb; k++)
             sb[k] = (td_canvas_series){bottom_labels[k], s, along(t, &tp, bottom_q[k], &s), n, TD_MARK_LINE, 1 + k};
-        td_canvas_axes ab = {NULL, sl, bottom_unit, NAN, NAN, NAN, NAN, true};
-        plot_into(t, y0 + split, x0, rows - split, cols, &ab, sb, nb);
+        td_canvas_axes ab = {NULL, sl, bottom_unit, NAN, NAN, NAN, NAN, true, 0};
+        plot_pair(t, y0, x0, cols, split, &at, &st, 1, rows - split, &ab, sb, nb);
+    } else {
+        plot_into(t, y0, x0, split, cols, &at, &st, 1);
     }
     temp_free(&tp);
 }
@@ -320,7 +637,7 @@ static void draw_spectrum(tui *t, int y0, int x0, int rows, int cols)
         int k = td_spectrum_overlay_points(sp, cmp, cx, cy);
         s[ns++] = (td_canvas_series){cmp_label, cx, cy, k, TD_MARK_POINTS, 2};
     }
-    td_canvas_axes ax = {title, "mesh order", "amplitude of x", 0.0, TD_SPECTRUM_MAX_ORDER, NAN, NAN, ns > 1};
+    td_canvas_axes ax = {title, "mesh order", "amplitude of x", 0.0, TD_SPECTRUM_MAX_ORDER, NAN, NAN, ns > 1, 0};
     plot_into(t, y0, x0, rows, cols, &ax, s, ns);
     temp_free(&tp);
 }
@@ -382,11 +699,10 @@ static void draw_sweep(tui *t, int y0, int x0, int rows, int cols)
         amp[na++] = (td_canvas_series){names[k], r->omega_e, br[k]->amplitude, r->n, TD_MARK_LINE, 1 + k};
     }
     int top = rows / 2;
-    td_canvas_axes at = {NULL, NULL, t->utf8 ? "Poincar\xc3\xa9 x" : "Poincare x", NAN, NAN, NAN, NAN, true};
-    plot_into(t, y0, x0, top, cols, &at, pts, np);
+    td_canvas_axes at = {NULL, NULL, t->utf8 ? "Poincar\xc3\xa9 x" : "Poincare x", NAN, NAN, NAN, NAN, true, 0};
     td_canvas_axes ab = {NULL, "omega_e = mesh / natural frequency", "first-harmonic amplitude", NAN, NAN, NAN, NAN,
-                         true};
-    plot_into(t, y0 + top, x0, rows - top, cols, &ab, amp, na);
+                         true, 0};
+    plot_pair(t, y0, x0, cols, top, &at, pts, np, rows - top, &ab, amp, na);
     temp_free(&tp);
 }
 

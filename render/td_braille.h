@@ -37,6 +37,8 @@ typedef struct {
     const char *xlabel, *ylabel; /* plain UTF-8 with units; ylabel is written above the y axis */
     double xlo, xhi, ylo, yhi;   /* NAN: from the data, widened to nice ticks */
     bool legend;
+    int min_margin;         /* columns left of the frame for the y tick labels at least (0: as they
+                             * need), so that plots stacked one above the other line up in x */
 } td_canvas_axes;
 
 /* A canvas of cols x rows character cells (at least 20 x 6). utf8 = false
@@ -82,5 +84,32 @@ bool td_canvas_locate(const td_canvas *c, double x, double y, int *col, int *row
  * plain-text dump of a view), trailing spaces of each row trimmed, no '\n'
  * after the last row. The caller frees it; NULL if out of memory. */
 char *td_canvas_text(const td_canvas *c);
+
+/* ---- decimated copies for long series ----
+ *
+ * A canvas is a few hundred dots wide; a long run has millions of samples.
+ * These make a copy small enough to draw at once that looks the same. */
+
+/* Min/max decimation of a line whose x does not decrease (a time history):
+ * [x[0], x[n-1]] is cut into `bins` equal columns, and each column keeps
+ * its lowest and highest point, in the order they come (one when they are
+ * the same point). Every column's extremes, and so the series', are those
+ * of the original. Non-finite y are left out (x must be finite between
+ * its first and last finite value). Writes at most
+ * 2 * bins points to ox, oy (n points, copied, when n <= 2 * bins) and
+ * returns how many. */
+int td_decimate_minmax(const double *x, const double *y, int n, int bins, double *ox, double *oy);
+
+/* A path (the phase plane: x and y both wander) with its repeats dropped:
+ * the points fall on a grid x grid lattice over their extents, and a
+ * piece between two lattice cells that the path already went along is
+ * left out (a NaN point breaks the line there), as are points in the
+ * cell of the point before. A periodic orbit run for many periods keeps
+ * about one turn. period > 0: the samples of one turn, if the path has
+ * one (a mesh period): a repeat of the piece a turn before is found
+ * faster; the copy is the same. Writes at most cap points to ox, oy and returns how
+ * many; -1 when out of memory or when the copy would need more than cap
+ * (a path that does not repeat: draw the original). */
+int td_decimate_path(const double *x, const double *y, int n, int grid, int period, double *ox, double *oy, int cap);
 
 #endif
