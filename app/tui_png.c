@@ -19,20 +19,22 @@
 #include "td_figures.h"
 #include "td_plot.h"
 #include "tui.h"
+#include "tui_layout.h"
 
 struct tui_png_view {
     td_figure fig;
     td_panel panel, panel2;  /* panel2: the film under the pressure (the profile view) */
     td_series series[2], series2[2];
-    double *mem[4];
+    double *mem[8];
     char title[256], label[2][64], column[2][96], comment[1400];
+    char ylabel[64], xlabel[64];
 };
 
 void tui_png_view_free(struct tui_png_view *v)
 {
     if (!v)
         return;
-    for (int i = 0; i < 4; i++)
+    for (int i = 0; i < 8; i++)
         free(v->mem[i]);
     free(v);
 }
@@ -64,8 +66,9 @@ static unsigned long key_of(const tui *t, const td_params *p, const char *more)
     uint64_t h = 1469598103934665603ULL;
     size_t n;
     const td_param_key *k = td_param_keys(&n);
-    double vals[3] = {t->t_lo, t->t_hi, (double)t->overlay};
-    for (size_t i = 0; i < n + 3; i++) {
+    /* the classroom modes change what the figure shows: they are in the key */
+    double vals[5] = {t->t_lo, t->t_hi, (double)t->overlay, (double)tui_difference_on(), (double)tui_units_physical()};
+    for (size_t i = 0; i < n + 5; i++) {
         double v = i < n ? td_param_get(p, &k[i]) : vals[i - n];
         unsigned char b[sizeof v];
         memcpy(b, &v, sizeof v);
@@ -301,17 +304,69 @@ static struct tui_png_view *build_data(const tui *t, char *err, size_t err_size)
         }
         se->column = v->column[s];
     }
+    /* the classroom modes as the screen has them: the difference from the
+     * conventional run (views 1-3, both runs sampled at the same times),
+     * physical units */
+    bool phase = t->view == VIEW_PHASE || t->view == VIEW_POINCARE;
+    bool diff = !phase && tui_difference_on() && ns == 2 && t->overlay == OVERLAY_CONVENTIONAL &&
+                recs[1]->samples == recs[0]->samples;
+    const double *base = which == 0 ? recs[1]->x : which == 1 ? recs[1]->v : recs[1]->a;
+    if (diff) {
+        td_series *se = &v->series[0];
+        double *d = v->mem[4] = malloc((size_t)(se->n > 0 ? se->n : 1) * sizeof *d);
+        if (!d) {
+            tui_png_view_free(v);
+            snprintf(err, err_size, "out of memory");
+            return NULL;
+        }
+        ptrdiff_t off = se->y - (which == 0 ? recs[0]->x : which == 1 ? recs[0]->v : recs[0]->a);
+        for (int i = 0; i < se->n; i++)
+            d[i] = se->y[i] - base[off + i];
+        se->y = d;
+        snprintf(v->label[0], sizeof v->label[0], "%.40s minus conventional", model);
+        char tag[64];
+        tui_model_tag(&t->cur.params, tag, sizeof tag);
+        snprintf(v->column[0], sizeof v->column[0], "delta_%s_%.40s", ycols[which], tag);
+        ns = 1;
+    }
+    bool physical = tui_units_physical();
+    if (physical) {
+        const td_scaling *sc = &t->cur.model.scaling;
+        double fx = sc->backlash_m * 1e6, f[3] = {fx, fx * sc->omega_n_rad_s, fx * sc->omega_n_rad_s * sc->omega_n_rad_s};
+        for (int s = 0; s < ns; s++) {
+            td_series *se = &v->series[s];
+            int n = se->n > 0 ? se->n : 1;
+            double *y = v->mem[5 + s] = malloc((size_t)n * sizeof *y), *x = NULL;
+            if (y && phase)
+                x = v->mem[2 + s] = malloc((size_t)n * sizeof *x);
+            if (!y || (phase && !x)) {
+                tui_png_view_free(v);
+                snprintf(err, err_size, "out of memory");
+                return NULL;
+            }
+            for (int i = 0; i < se->n; i++) {
+                y[i] = se->y[i] * (phase ? f[1] : f[which]);
+                if (phase)
+                    x[i] = se->x[i] * f[0];
+            }
+            se->y = y;
+            if (phase)
+                se->x = x;
+        }
+    }
+    static const char *const phys_labels[] = {"DTE (\\mu m)", "DTE rate (\\mu m/s)", "DTE acceleration (\\mu m/s^{2})"};
+    const char *yl = phase ? (physical ? phys_labels[1] : "v = dx/dt") : physical ? phys_labels[which] : ylabels[which];
+    snprintf(v->ylabel, sizeof v->ylabel, "%s%s", diff ? "\\Delta " : "", yl);
+    snprintf(v->xlabel, sizeof v->xlabel, "%s", phase ? (physical ? phys_labels[0] : "x = DTE/b") : "time (mesh periods)");
     td_panel *pa = &v->panel;
     pa->series = v->series;
     pa->nseries = ns;
-    pa->legend = ns > 1;
-    if (t->view == VIEW_PHASE || t->view == VIEW_POINCARE) {
-        pa->x = (td_axis){NAN, NAN, false, "x = DTE/b", "x"};
-        pa->y = (td_axis){NAN, NAN, false, "v = dx/dt", NULL};
-    } else {
-        pa->x = (td_axis){lo, hi, false, "time (mesh periods)", "t"};
-        pa->y = (td_axis){NAN, NAN, false, ylabels[which], NULL};
-    }
+    pa->legend = ns > 1 || diff;
+    if (phase)
+        pa->x = (td_axis){NAN, NAN, false, v->xlabel, physical ? "dte_um" : "x"};
+    else
+        pa->x = (td_axis){lo, hi, false, v->xlabel, "t"};
+    pa->y = (td_axis){NAN, NAN, false, v->ylabel, NULL};
     static const char *const what[] = {"displacement", "velocity", "acceleration", "phase plane",
                                        "Poincar\xc3\xa9 map"};
     snprintf(v->title, sizeof v->title, "%s model: %s, mesh periods %.6g to %.6g", model, what[which], lo, hi);
@@ -319,8 +374,11 @@ static struct tui_png_view *build_data(const tui *t, char *err, size_t err_size)
     v->fig.panels = pa;
     v->fig.npanels = 1;
     snprintf(v->comment, sizeof v->comment,
-             "tribodyn explorer: the view on screen (%s)\npreset: %.1000s%s\nwindow: mesh periods %.6g to %.6g; "
-             "t in mesh periods", v->title, t->preset_label, tui_params_dirty(t) ? " with edits" : "", lo, hi);
+             "tribodyn explorer: the view on screen (%s)\npreset: %.900s%s\nwindow: mesh periods %.6g to %.6g; "
+             "t in mesh periods; %s%s",
+             v->title, t->preset_label, tui_params_dirty(t) ? " with edits" : "", lo, hi,
+             physical ? "physical units (um, um/s, um/s^2)" : "dimensionless (x = DTE/b, t = omega_n time)",
+             diff ? "; the model minus the conventional run" : "");
     v->fig.csv_comment = v->comment;
     return v;
 }

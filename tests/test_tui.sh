@@ -554,6 +554,27 @@ expect "wrote figures/x-t-enhanced-" "p names the model on screen"
 f1=$(screen | sed -n 's/^wrote \(figures\/x-t-enhanced-[0-9a-f]*\)\.png.*/\1/p' | head -n 1)
 grep -q "x_enhanced" "$WORK/$f1.csv" 2>/dev/null && grep -q "x_conventional" "$WORK/$f1.csv" ||
     fail "the PNG's CSV lacks the model or the overlay on screen ('$f1')"
+# the classroom modes on screen are in the PNG: d (the difference from the
+# conventional run) and u (physical units); delta_x is x_enhanced minus
+# x_conventional of the overlay's CSV above (t, x_enhanced, p1_t,
+# x_conventional), times b = 20 um in physical units
+keys d
+expect "difference in x = DTE/b" "d: the difference view"
+keys u
+expect "units: physical" "u: physical units"
+keys p
+expect "wrote figures/x-t-enhanced-" "p in the difference view, physical units"
+fd=$(screen | sed -n 's/^wrote \(figures\/x-t-enhanced-[0-9a-f]*\)\.png.*/\1/p' | head -n 1)
+grep -q "^t,delta_x_enhanced$" "$WORK/$fd.csv" 2>/dev/null || fail "the difference view's CSV lacks delta_x ('$fd')"
+grep -q "physical units (um" "$WORK/$fd.csv" 2>/dev/null || fail "the difference view's CSV does not say its units ('$fd')"
+awk -F, 'FNR == 1 { f++ } /^#/ || $1 == "t" || $1 == "" { next }
+         f == 1 { d[$1] = ($2 - $4) * 20 } f == 2 && ($1 in d) { n++; e = $2 - d[$1]; if (e < 0) e = -e; if (e > 1e-6 * (1 + (d[$1] < 0 ? -d[$1] : d[$1]))) bad++ }
+         END { exit !(n > 100 && bad == 0) }' "$WORK/$f1.csv" "$WORK/$fd.csv" ||
+    fail "delta_x in um is not 20 um x (x_enhanced - x_conventional) of the overlay's CSV"
+keys u
+expect "units: dimensionless" "u: back to dimensionless"
+keys d
+expect "x = DTE/b" "d again: the curves"
 keys o o e
 expect "conventional model" "e: back to the conventional model, no overlay"
 wait_for "running:" absent
