@@ -400,7 +400,7 @@ void tui_draw(tui *t)
         tui_images_flush(t);
         return;
     }
-    tui_mouse_setup();
+    tui_mouse_setup(t);
     draw_title(t, cols);
     int pane_w = cols / 3 + 6 < 38 ? cols / 3 + 6 : 38, body_y = 2;
     int body_h = rows - 4 - message_rows(t, cols);

@@ -52,7 +52,7 @@ bool tui_layout_in_plot(int y, int x);
 /* The mouse (tui_mouse.c): clicks on a tab or a parameter, the wheel zooms
  * the time axis; off with TRIBODYN_MOUSE=off. Setup is called by every
  * frame and acts once. */
-void tui_mouse_setup(void);
+void tui_mouse_setup(const tui *t);
 void tui_mouse_event(tui *t);
 
 #endif

@@ -2,23 +2,25 @@
  * view, a click on a parameter selects it (a second click on it edits it,
  * as Enter does), and the wheel over the plot zooms the time axis. Every
  * action goes through the key table, so the mouse does nothing a key does
- * not. TRIBODYN_MOUSE=off leaves the mouse to the terminal (to select text). */
+ * not. TRIBODYN_MOUSE=off or the preset's [output] mouse = off leave the
+ * mouse to the terminal (to select text). */
 #include <ncurses.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "tui_layout.h"
 
-void tui_mouse_setup(void)
+void tui_mouse_setup(const tui *t)
 {
-    static bool done;
-    if (done)
-        return;
-    done = true;
+    /* -1: not set yet; the preset's key can change with l, the variable cannot */
+    static int taken = -1;
     const char *env = getenv("TRIBODYN_MOUSE");
-    if (env && (strcmp(env, "off") == 0 || strcmp(env, "0") == 0 || strcmp(env, "no") == 0))
+    bool off = env && (strcmp(env, "off") == 0 || strcmp(env, "0") == 0 || strcmp(env, "no") == 0);
+    int want = !off && t->params.output_mouse;
+    if (want == taken)
         return;
-    mousemask(BUTTON1_PRESSED | BUTTON4_PRESSED | BUTTON5_PRESSED, NULL);
+    taken = want;
+    mousemask(want ? BUTTON1_PRESSED | BUTTON4_PRESSED | BUTTON5_PRESSED : 0, NULL);
     mouseinterval(0); /* presses at once, no waiting to tell a click from a drag */
 }
 

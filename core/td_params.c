@@ -145,6 +145,9 @@ static const td_param_key keys[] = {
      "file format of tribodyn figures (--format overrides it; the explorer's p and P keys write PNG)"},
     {"output", "dpi", TD_KEY_INT, OFF(output_dpi), 72, 600, 0, NULL, "dots per inch",
      "resolution of PNG figures (--dpi overrides it)"},
+    {"output", "mouse", TD_KEY_BOOL, OFF(output_mouse), 0, 1, 0, NULL, "",
+     "the explorer takes the mouse where the terminal reports it (a click on a tab or a parameter, the wheel "
+     "zooms); off leaves it to the terminal, to select text (TRIBODYN_MOUSE=off does the same)"},
 
     {"oscillator", "enabled", TD_KEY_BOOL, OFF(osc_enabled), 0, 1, 0, NULL, "",
      "use the dimensionless Kahraman-Singh oscillator of this section instead of the gear pair"},
@@ -239,6 +242,7 @@ void td_params_default(td_params *p)
     p->integrator = TD_INTEGRATOR_AUTO;
     p->output_format = TD_OUTPUT_PNG;
     p->output_dpi = 150;
+    p->output_mouse = true;
 
     /* Kahraman & Singh's (1990) typical values; off: the gear pair of Table 1 */
     p->osc_enabled = false;

@@ -109,6 +109,7 @@ typedef struct {
     /* [output] defaults of the figure options (--format, --dpi override them) */
     td_output_format output_format;
     int output_dpi;                /* PNG resolution */
+    bool output_mouse;             /* the explorer takes the mouse (clicks, wheel) */
 
     /* [oscillator] the dimensionless Kahraman-Singh form, used instead of the
      * gear sections when enabled: x'' + 2 zeta x' + k(t) f(x) = f_m

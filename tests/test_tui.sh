@@ -843,6 +843,25 @@ expect "v = dx/dt" "the phase plane of the long run"
 keys q
 expect "EXITED-0" "q quits after the long run"
 
+# the mouse: taken where the terminal reports it (xterm's mouse reporting,
+# ESC [ ? ... 1000 h, asked for); [output] mouse = off and TRIBODYN_MOUSE=off
+# leave it to the terminal
+printf '%s\n' wait "key q" > "$WORK/mouse.script"
+esc=$(printf '\033')
+for mode in on preset env; do
+    set -- ; extra=""
+    [ $mode = preset ] && set -- --set output.mouse=off
+    [ $mode = env ] && extra="TRIBODYN_MOUSE=off"
+    (cd "$WORK" && env $extra TERM=xterm-256color "$BIN" tui --script mouse.script --set solver.ehl_nodes=241 "$@" \
+        > "$WORK/mouse-$mode.out" 2> /dev/null) || fail "the scripted explorer failed (mouse $mode)"
+    asked=$(grep -a -c "$esc\[?[0-9;]*1000h" "$WORK/mouse-$mode.out")
+    if [ $mode = on ]; then
+        [ "$asked" -ge 1 ] || fail "the mouse is on by default, but no mouse reporting was asked for"
+    else
+        [ "$asked" -eq 0 ] || fail "mouse off ($mode), yet mouse reporting was asked for"
+    fi
+done
+
 for f in "$WORK"/tsan.*; do
     [ -e "$f" ] || continue
     echo "FAIL: ThreadSanitizer report ($f):"
