@@ -232,8 +232,15 @@ static void status_fields(const tui *t, char *buf, size_t size, int cols)
         snprintf(f[2], sizeof f[2], "period-%d", s->period);
     else
         snprintf(f[2], sizeof f[2], "no period");
-    snprintf(f[3], sizeof f[3], "p-p %.4g", s->pp_x);
-    snprintf(f[4], sizeof f[4], "mean %.4g", s->mean_x);
+    /* in the units the plots are in (u) */
+    if (tui_units_physical()) {
+        double um = t->cur.model.scaling.backlash_m * 1e6;
+        snprintf(f[3], sizeof f[3], "p-p %.4g %s", s->pp_x * um, t->utf8 ? "\xce\xbcm" : "um");
+        snprintf(f[4], sizeof f[4], "mean %.4g %s", s->mean_x * um, t->utf8 ? "\xce\xbcm" : "um");
+    } else {
+        snprintf(f[3], sizeof f[3], "p-p %.4g", s->pp_x);
+        snprintf(f[4], sizeof f[4], "mean %.4g", s->mean_x);
+    }
     snprintf(f[5], sizeof f[5], "%s", td_regime_name(s->regime));
     snprintf(f[6], sizeof f[6], "%.0f ms", t->cur.ms);
     if (isfinite(s->settling_periods))

@@ -785,8 +785,13 @@ keys d
 expect "DTE (μm)" "u: the history in micrometres"
 keys 4
 expect "DTE rate (μm/s)" "u: the phase plane in physical units"
+# the status bar too: p-p times b = 20 um
+pp_um=$(screen | sed -n 's/.*| p-p \([0-9.]*\) μm |.*/\1/p' | head -n 1)
 keys u
 expect "v = dx/dt" "u again: dimensionless"
+pp=$(screen | sed -n 's/.*| p-p \([0-9.]*\) |.*/\1/p' | head -n 1)
+awk -v a="$pp_um" -v b="$pp" 'BEGIN { d = a - 20 * b; if (d < 0) d = -d; exit !(a != "" && b != "" && d <= 1e-3 * a) }' ||
+    fail "the status bar's p-p under u ('$pp_um' um) is not 20 um times the dimensionless one ('$pp')"
 # snapshots: keep two runs, list them, overlay them
 keys 1 c
 expect "kept snapshot #1 enhanced" "c keeps the run on screen"
