@@ -310,8 +310,8 @@ static struct tui_png_view *build_data(const tui *t, char *err, size_t err_size)
     bool phase = t->view == VIEW_PHASE || t->view == VIEW_POINCARE;
     bool diff = !phase && tui_difference_on() && ns == 2 && t->overlay == OVERLAY_CONVENTIONAL &&
                 recs[1]->samples == recs[0]->samples;
-    const double *base = which == 0 ? recs[1]->x : which == 1 ? recs[1]->v : recs[1]->a;
     if (diff) {
+        const double *base = which == 0 ? recs[1]->x : which == 1 ? recs[1]->v : recs[1]->a;
         td_series *se = &v->series[0];
         double *d = v->mem[4] = malloc((size_t)(se->n > 0 ? se->n : 1) * sizeof *d);
         if (!d) {
