@@ -23,6 +23,10 @@ int tui_wrap(const char *text, int cols, int start[], int len[], int max);
  * physical units (DTE in um, um/s, um/s^2) instead of dimensionless; the
  * histories as the model on screen minus the conventional model. */
 bool tui_units_physical(void);
+/* The factor from the dimensionless x (0), v (1) or a (2) to micrometres,
+ * per second, per second squared in physical units (x = DTE / b, t =
+ * omega_n t_bar); 1 in dimensionless ones. */
+double tui_unit_factor(const tui *t, int which);
 void tui_units_toggle(void);
 bool tui_difference_on(void);
 void tui_difference_toggle(void);

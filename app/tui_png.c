@@ -331,8 +331,7 @@ static struct tui_png_view *build_data(const tui *t, char *err, size_t err_size)
     }
     bool physical = tui_units_physical();
     if (physical) {
-        const td_scaling *sc = &t->cur.model.scaling;
-        double fx = sc->backlash_m * 1e6, f[3] = {fx, fx * sc->omega_n_rad_s, fx * sc->omega_n_rad_s * sc->omega_n_rad_s};
+        const double f[3] = {tui_unit_factor(t, 0), tui_unit_factor(t, 1), tui_unit_factor(t, 2)};
         for (int s = 0; s < ns; s++) {
             td_series *se = &v->series[s];
             int n = se->n > 0 ? se->n : 1;

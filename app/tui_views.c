@@ -253,9 +253,7 @@ void tui_units_toggle(void) { physical_units = !physical_units; }
 bool tui_difference_on(void) { return difference; }
 void tui_difference_toggle(void) { difference = !difference; }
 
-/* The factor from the dimensionless x (0), v (1) or a (2) to micrometres,
- * per second, per second squared: x = DTE / b, t = omega_n t_bar. */
-static double unit_factor(const tui *t, int which)
+double tui_unit_factor(const tui *t, int which)
 {
     if (!physical_units)
         return 1.0;
@@ -359,7 +357,7 @@ static void draw_difference(tui *t, int y0, int x0, int rows, int cols, int whic
         return;
     }
     temp tp = {0};
-    double scale = unit_factor(t, which);
+    double scale = tui_unit_factor(t, which);
     char model[64], title[192], ylabel[96];
     tui_model_label(&t->cur.params, model, sizeof model);
     td_canvas_series s = {NULL, NULL, NULL, 0, TD_MARK_LINE, 1};
@@ -400,7 +398,7 @@ static void draw_history(tui *t, int y0, int x0, int rows, int cols)
     }
     run_trace tr[2];
     int n = run_traces(t, tr);
-    double scale = unit_factor(t, which);
+    double scale = tui_unit_factor(t, which);
     temp tp = {0};
     td_canvas_series s[2];
     int ns = 0;
@@ -478,7 +476,7 @@ static void draw_phase(tui *t, int y0, int x0, int rows, int cols, bool poincare
     }
     /* in physical units: scaled copies (short: the window's Poincare points
      * or the decimated path) */
-    double fx = unit_factor(t, 0), fv = unit_factor(t, 1);
+    double fx = tui_unit_factor(t, 0), fv = tui_unit_factor(t, 1);
     temp tp = {0};
     if (physical_units)
         for (int k = 0; k < n; k++) {

@@ -19,7 +19,9 @@ add_library(tdrender STATIC
   td_figures_contact.c
   td_film_surface.c
   td_figures_beyond.c
+  td_figures_map.c
   td_braille.c
+  td_decimate.c
 )
 target_include_directories(tdrender PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # OSMesa's headers only: the library is opened at the first 3-D view (td_gl.h)
