@@ -105,6 +105,40 @@ static void get_delta(reader *r, td_sweep_delta *d, int n)
 }
 
 /* What the branches are: up, down, compare_up, compare_down. */
+void td_sweep_param_pack(const td_sweep_param *sp, unsigned char out[TD_SWEEP_PARAM_BYTES])
+{
+    size_t count;
+    const td_param_key *keys = td_param_keys(&count);
+    const int64_t key = sp->key ? (int64_t)(sp->key - keys) : -1;
+    const int32_t kind = (int32_t)sp->kind;
+    writer w = {out, TD_SWEEP_PARAM_BYTES, 0, false};
+    put(&w, &key, sizeof key);
+    put(&w, sp->name, sizeof sp->name);
+    put(&w, &kind, sizeof kind);
+    put(&w, &sp->per_unit, sizeof sp->per_unit);
+    put(&w, sp->label, sizeof sp->label);
+}
+
+bool td_sweep_param_unpack(const unsigned char in[TD_SWEEP_PARAM_BYTES], td_sweep_param *sp)
+{
+    size_t count;
+    const td_param_key *keys = td_param_keys(&count);
+    int64_t key = -2;
+    int32_t kind = -1;
+    reader r = {in, TD_SWEEP_PARAM_BYTES, 0, false};
+    get(&r, &key, sizeof key);
+    get(&r, sp->name, sizeof sp->name);
+    get(&r, &kind, sizeof kind);
+    get(&r, &sp->per_unit, sizeof sp->per_unit);
+    get(&r, sp->label, sizeof sp->label);
+    sp->name[sizeof sp->name - 1] = sp->label[sizeof sp->label - 1] = '\0';
+    if (key < -1 || key >= (int64_t)count || kind < TD_SWEEP_KEY || kind > TD_SWEEP_F_E)
+        return false;
+    sp->key = key >= 0 ? &keys[key] : NULL;
+    sp->kind = (td_sweep_kind)kind;
+    return true;
+}
+
 static unsigned branch_bits(const td_sweep_result *r)
 {
     return (r->has_up ? 1u : 0u) | (r->has_down ? 2u : 0u) | (r->has_compare && r->has_up ? 4u : 0u) |
@@ -115,14 +149,9 @@ static void pack(const td_sweep_result *r, writer *w)
 {
     const uint32_t head[2] = {PACK_MAGIC, PACK_VERSION};
     put(w, head, sizeof head);
-    size_t count;
-    const td_param_key *keys = td_param_keys(&count);
-    int64_t key = r->param.key ? (int64_t)(r->param.key - keys) : -1;
-    put(w, &key, sizeof key);
-    put(w, r->param.name, sizeof r->param.name);
-    put(w, &r->param.kind, sizeof r->param.kind);
-    put(w, &r->param.per_unit, sizeof r->param.per_unit);
-    put(w, r->param.label, sizeof r->param.label);
+    unsigned char param[TD_SWEEP_PARAM_BYTES];
+    td_sweep_param_pack(&r->param, param);
+    put(w, param, sizeof param);
     put(w, &r->opts, sizeof r->opts);
     const int32_t ints[3] = {r->n, r->points, (int32_t)branch_bits(r)};
     put(w, ints, sizeof ints);
@@ -167,30 +196,23 @@ td_status td_sweep_unpack(const void *buf, size_t size, td_sweep_result *r, td_e
     get(&rd, head, sizeof head);
     if (rd.bad || head[0] != PACK_MAGIC || head[1] != PACK_VERSION)
         return td_fail(err, TD_ERR_INVALID, "not a packed sweep of this version (%zu bytes)", size);
-    size_t count;
-    const td_param_key *keys = td_param_keys(&count);
-    int64_t key;
-    get(&rd, &key, sizeof key);
-    get(&rd, r->param.name, sizeof r->param.name);
-    get(&rd, &r->param.kind, sizeof r->param.kind);
-    get(&rd, &r->param.per_unit, sizeof r->param.per_unit);
-    get(&rd, r->param.label, sizeof r->param.label);
+    unsigned char param[TD_SWEEP_PARAM_BYTES] = {0};
+    get(&rd, param, sizeof param);
+    const bool param_ok = td_sweep_param_unpack(param, &r->param);
     get(&rd, &r->opts, sizeof r->opts);
     int32_t ints[3];
     get(&rd, ints, sizeof ints);
     get(&rd, r->model, sizeof r->model);
     get(&rd, r->compare_model, sizeof r->compare_model);
     get(&rd, &r->sweep_ms, sizeof r->sweep_ms);
-    r->param.name[sizeof r->param.name - 1] = r->param.label[sizeof r->param.label - 1] = '\0';
     r->model[sizeof r->model - 1] = r->compare_model[sizeof r->compare_model - 1] = '\0';
     const int n = ints[0], points = ints[1];
     const unsigned bits = (unsigned)ints[2];
     /* the branches a sweep can have: up and/or down, compared ones only beside them */
     const bool bits_ok = bits < 16u && (bits & 3u) && ((bits >> 2) == 0 || (bits >> 2) == (bits & 3u));
-    if (rd.bad || key < -1 || key >= (int64_t)count || n < 1 || points < 1 || !bits_ok)
+    if (rd.bad || !param_ok || n < 1 || points < 1 || !bits_ok)
         return td_fail(err, TD_ERR_INVALID, "a packed sweep with an inconsistent header (%zu bytes)", size);
     /* the sizes the header claims must be the buffer's before anything is allocated */
-    r->param.key = key >= 0 ? &keys[key] : NULL;
     r->n = n;
     r->points = points;
     r->has_up = bits & 1u;

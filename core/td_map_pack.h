@@ -10,9 +10,22 @@
 #ifndef TD_MAP_PACK_H
 #define TD_MAP_PACK_H
 
+#include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "td_sweep.h"
+
+/* A swept parameter as TD_SWEEP_PARAM_BYTES bytes: the key as its index
+ * in the key table (a pointer means nothing in another process or run),
+ * the name, the kind, per_unit and the label. The unpack gives false,
+ * and *sp unusable, for an index or kind that is not one. (td_sweep_pack
+ * and the study cache's map both use it.) */
+#define TD_SWEEP_PARAM_BYTES \
+    (sizeof(int64_t) + sizeof(((td_sweep_param *)0)->name) + sizeof(int32_t) + sizeof(double) + \
+     sizeof(((td_sweep_param *)0)->label))
+void td_sweep_param_pack(const td_sweep_param *sp, unsigned char out[TD_SWEEP_PARAM_BYTES]);
+bool td_sweep_param_unpack(const unsigned char in[TD_SWEEP_PARAM_BYTES], td_sweep_param *sp);
 
 /* Bytes td_sweep_pack writes for r. */
 size_t td_sweep_pack_size(const td_sweep_result *r);

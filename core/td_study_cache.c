@@ -359,38 +359,20 @@ static bool unpack_basin(buffer *b, td_basin *bs)
     return ok;
 }
 
-/* A swept parameter: its key as an index into the key table, as td_sweep_pack does. */
+/* A swept parameter as td_sweep_pack writes it */
 static void put_param(buffer *b, const td_sweep_param *sp)
 {
-    size_t count;
-    const td_param_key *keys = td_param_keys(&count);
-    const int64_t key = sp->key ? (int64_t)(sp->key - keys) : -1;
-    const int32_t kind = (int32_t)sp->kind;
-    put(b, &key, sizeof key);
-    put(b, sp->name, sizeof sp->name);
-    put(b, &kind, sizeof kind);
-    put(b, &sp->per_unit, sizeof sp->per_unit);
-    put(b, sp->label, sizeof sp->label);
+    unsigned char bytes[TD_SWEEP_PARAM_BYTES];
+    td_sweep_param_pack(sp, bytes);
+    put(b, bytes, sizeof bytes);
 }
 
 static void get_param(buffer *b, td_sweep_param *sp)
 {
-    size_t count;
-    const td_param_key *keys = td_param_keys(&count);
-    int64_t key = -2;
-    int32_t kind = -1;
-    get(b, &key, sizeof key);
-    get(b, sp->name, sizeof sp->name);
-    get(b, &kind, sizeof kind);
-    get(b, &sp->per_unit, sizeof sp->per_unit);
-    get(b, sp->label, sizeof sp->label);
-    sp->name[sizeof sp->name - 1] = sp->label[sizeof sp->label - 1] = '\0';
-    if (key < -1 || key >= (int64_t)count || kind < TD_SWEEP_KEY || kind > TD_SWEEP_F_E) {
+    unsigned char bytes[TD_SWEEP_PARAM_BYTES] = {0};
+    get(b, bytes, sizeof bytes);
+    if (!td_sweep_param_unpack(bytes, sp))
         b->bad = true;
-        return;
-    }
-    sp->key = key >= 0 ? &keys[key] : NULL;
-    sp->kind = (td_sweep_kind)kind;
 }
 
 static void pack_map(buffer *b, const td_map_result *m)
