@@ -111,12 +111,16 @@ void td_sweep_param_pack(const td_sweep_param *sp, unsigned char out[TD_SWEEP_PA
     const td_param_key *keys = td_param_keys(&count);
     const int64_t key = sp->key ? (int64_t)(sp->key - keys) : -1;
     const int32_t kind = (int32_t)sp->kind;
-    writer w = {out, TD_SWEEP_PARAM_BYTES, 0, false};
-    put(&w, &key, sizeof key);
-    put(&w, sp->name, sizeof sp->name);
-    put(&w, &kind, sizeof kind);
-    put(&w, &sp->per_unit, sizeof sp->per_unit);
-    put(&w, sp->label, sizeof sp->label);
+    unsigned char *at = out;
+    memcpy(at, &key, sizeof key);
+    at += sizeof key;
+    memcpy(at, sp->name, sizeof sp->name);
+    at += sizeof sp->name;
+    memcpy(at, &kind, sizeof kind);
+    at += sizeof kind;
+    memcpy(at, &sp->per_unit, sizeof sp->per_unit);
+    at += sizeof sp->per_unit;
+    memcpy(at, sp->label, sizeof sp->label);
 }
 
 bool td_sweep_param_unpack(const unsigned char in[TD_SWEEP_PARAM_BYTES], td_sweep_param *sp)
