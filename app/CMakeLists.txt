@@ -26,6 +26,11 @@ add_executable(tribodyn
   cmd_map.c
   map_job.c
 )
+# presets by name: share/tribodyn/presets found from the binary's own
+# directory, so that an installed or unpacked tree works wherever it is
+include(GNUInstallDirs)
+file(RELATIVE_PATH TD_BIN_TO_DATADIR ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR})
+target_compile_definitions(tribodyn PRIVATE TD_BIN_TO_DATADIR="${TD_BIN_TO_DATADIR}")
 pkg_check_modules(NCURSESW REQUIRED IMPORTED_TARGET ncursesw)
 pkg_check_modules(CHAFA REQUIRED IMPORTED_TARGET chafa)
 target_link_libraries(tribodyn PRIVATE tdcore tdrender tdbench PkgConfig::NCURSESW PkgConfig::CHAFA)
@@ -41,6 +46,7 @@ find_package(MPI COMPONENTS C)
 if(MPI_C_FOUND)
   add_executable(tribodyn-mpi mpi_main.c cli.c json.c map_job.c cmd_sweep.c)
   target_link_libraries(tribodyn-mpi PRIVATE tdcore MPI::MPI_C)
+  target_compile_definitions(tribodyn-mpi PRIVATE TD_BIN_TO_DATADIR="${TD_BIN_TO_DATADIR}")
   set_target_properties(tribodyn-mpi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 else()
   message(STATUS "MPI not found: tribodyn-mpi is not built (scripts/setup-deps installs libopenmpi-dev)")

@@ -207,19 +207,84 @@ int cli_check_files(const td_cli *cli, const cli_option *opts, const char *const
     return TD_EXIT_OK;
 }
 
-const char *cli_resolve_preset(const char *arg, char *buf, size_t size)
+/* The directory of the running binary (/proc/self/exe), without the name;
+ * false if it cannot be read. */
+static bool exe_dir(char *buf, size_t size)
+{
+    ssize_t n = readlink("/proc/self/exe", buf, size - 1);
+    if (n <= 0 || (size_t)n >= size - 1)
+        return false;
+    buf[n] = '\0';
+    char *slash = strrchr(buf, '/');
+    if (!slash)
+        return false;
+    *slash = '\0';
+    return true;
+}
+
+static bool is_dir(const char *path)
 {
     struct stat st;
-    if (stat(arg, &st) == 0 || strchr(arg, '/'))
+    return stat(path, &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+int cli_preset_dirs(char dirs[][CLI_PATH_MAX], int max)
+{
+    int n = 0;
+#define ADD(...)                                                                                              \
+    do {                                                                                                      \
+        if (n < max) {                                                                                        \
+            int len_ = snprintf(dirs[n], CLI_PATH_MAX, __VA_ARGS__);                                          \
+            if (len_ > 0 && len_ < CLI_PATH_MAX)                                                              \
+                n++;                                                                                          \
+        }                                                                                                     \
+    } while (0)
+    const char *env = getenv("TRIBODYN_PRESETS");
+    if (env && env[0])
+        ADD("%s", env);
+    const char *xdg = getenv("XDG_CONFIG_HOME");
+    const char *home = getenv("HOME");
+    /* the XDG base directory rule: a relative XDG_CONFIG_HOME is ignored */
+    if (xdg && xdg[0] == '/')
+        ADD("%s/tribodyn/presets", xdg);
+    else if (home && home[0])
+        ADD("%s/.config/tribodyn/presets", home);
+    /* installed: share/tribodyn/presets beside the binary's bin/ (so that an
+     * unpacked package works wherever it is); from the build tree, the source
+     * tree's presets/ */
+    char exe[CLI_PATH_MAX];
+    char installed[CLI_PATH_MAX + 64];
+    bool have_installed = false;
+    if (exe_dir(exe, sizeof exe)) {
+        int len = snprintf(installed, sizeof installed, "%s/%s/tribodyn/presets", exe, TD_BIN_TO_DATADIR);
+        have_installed = len > 0 && (size_t)len < sizeof installed && is_dir(installed);
+    }
+    if (have_installed)
+        ADD("%s", installed);
+    else
+        ADD("%s", TD_SOURCE_DIR "/presets");
+    ADD(".");
+#undef ADD
+    return n;
+}
+
+const char *cli_resolve_preset(const char *arg, char *buf, size_t size)
+{
+    /* a path is used as given */
+    if (strchr(arg, '/'))
         return arg;
-    const char *dir = getenv("TRIBODYN_PRESETS");
-    if (!dir || !dir[0])
-        dir = TD_SOURCE_DIR "/presets";
     size_t n = strlen(arg);
     bool has_ext = n > 4 && strcmp(arg + n - 4, ".ini") == 0;
-    int len = snprintf(buf, size, "%s/%s%s", dir, arg, has_ext ? "" : ".ini");
-    if (len > 0 && (size_t)len < size && stat(buf, &st) == 0)
-        return buf;
+    char dirs[CLI_PRESET_DIRS][CLI_PATH_MAX];
+    int nd = cli_preset_dirs(dirs, CLI_PRESET_DIRS);
+    struct stat st;
+    for (int d = 0; d < nd; d++)
+        for (int ext = has_ext ? 0 : 1; ext >= 0; ext--) {
+            /* NAME.ini first, then NAME as it is (a file without the suffix) */
+            int len = snprintf(buf, size, "%s/%s%s", dirs[d], arg, ext ? ".ini" : "");
+            if (len > 0 && (size_t)len < size && stat(buf, &st) == 0 && !S_ISDIR(st.st_mode))
+                return strcmp(dirs[d], ".") == 0 ? arg : buf;
+        }
     return arg; /* let the loader report the original name */
 }
 

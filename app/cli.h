@@ -62,8 +62,21 @@ bool cli_is_option(const char *arg, const char *name);
  * and returns TD_EXIT_FAIL, else TD_EXIT_OK. */
 int cli_load_params(const td_cli *cli, td_params *p, char *preset_label, size_t label_size);
 
-/* Resolves a preset argument: an existing path, or NAME / NAME.ini in the
- * presets directory ($TRIBODYN_PRESETS, else the source tree's presets/). */
+/* Longest directory or file name the preset search handles. */
+#define CLI_PATH_MAX 4096
+/* Most directories in the preset search path. */
+#define CLI_PRESET_DIRS 4
+
+/* The directories searched for a preset by name, in order: $TRIBODYN_PRESETS
+ * (when set), $XDG_CONFIG_HOME/tribodyn/presets (default
+ * ~/.config/tribodyn/presets), the installed share/tribodyn/presets found
+ * beside the running binary (from the build tree: the source tree's
+ * presets/), then ".". Returns how many (at most max). */
+int cli_preset_dirs(char dirs[][CLI_PATH_MAX], int max);
+
+/* Resolves a preset argument: a name with a '/' is a path, used as given;
+ * else NAME.ini or NAME in the first directory of cli_preset_dirs that has
+ * it. Not found: arg itself, for the loader to report. */
 const char *cli_resolve_preset(const char *arg, char *buf, size_t size);
 
 /* The film-table cache for this command: `tables` kept in memory plus the

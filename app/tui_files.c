@@ -8,6 +8,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "cli.h"
 #include "tui.h"
 
 static bool exists(const char *path)
@@ -104,12 +105,6 @@ void tui_ask_key(tui *t, int key)
 
 /* ---- Tab in the load prompt ---- */
 
-static const char *presets_dir(void)
-{
-    const char *dir = getenv("TRIBODYN_PRESETS");
-    return dir && dir[0] ? dir : TD_SOURCE_DIR "/presets";
-}
-
 typedef struct {
     char names[64][256];
     int n, total;
@@ -174,7 +169,12 @@ void tui_load_complete(tui *t)
         snprintf(dir, sizeof dir, "%.*s", slash == t->input ? 1 : (int)(slash - t->input), t->input);
         prefix = slash + 1;
     } else {
-        scan(&c, presets_dir(), "", prefix, true); /* names, as --preset takes them */
+        /* names, as --preset takes them, from every directory it searches */
+        char dirs[CLI_PRESET_DIRS][CLI_PATH_MAX];
+        int nd = cli_preset_dirs(dirs, CLI_PRESET_DIRS);
+        for (int d = 0; d < nd; d++)
+            if (strcmp(dirs[d], ".") != 0)
+                scan(&c, dirs[d], "", prefix, true);
     }
     scan(&c, dir, shown, prefix, false);
     t->completions[0] = '\0';
