@@ -19,6 +19,21 @@
 
 /* ---- results the worker hands over ---- */
 
+/* A long run's whole phase path (x, v), decimated on a lattice finer than
+ * any screen: the worker makes it with the run, so that the phase plane of
+ * the whole run is drawn from it and not from millions of samples (the
+ * first frame after the run, or after `a`, in a few ms). x NULL: none (a
+ * short run, or a path too long to copy, as chaos is). */
+typedef struct {
+    double *x, *y;
+    int m;
+    int grid;                /* the lattice it was made on (cells across) */
+} tui_phase_path;
+
+/* The phase path of rec (none when rec is short or the copy too long). */
+void tui_phase_path_make(tui_phase_path *p, const td_record *rec);
+void tui_phase_path_free(tui_phase_path *p);
+
 typedef struct {
     td_params params;        /* what was computed */
     td_model model;          /* the model the switches select */
@@ -26,6 +41,7 @@ typedef struct {
     bool have_conv;          /* the conventional model at the same point, for the overlay */
     td_model conv;
     td_run_result conv_run;
+    tui_phase_path phase, conv_phase; /* of run and conv_run */
     double ms;               /* wall time of the job */
 } tui_result;
 

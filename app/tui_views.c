@@ -216,10 +216,47 @@ static const decimated *decimate(const double *xs, const double *ys, int first, 
     return d->m >= 0 ? d : NULL;
 }
 
+/* The lattices of a run's phase path, finest first: 4096 is finer than the
+ * drawing lattice of a 512-column terminal (8 per column), so that drawing
+ * the path is drawing the run to a fraction of a dot; a path that does not
+ * repeat at that (chaos) is tried at 1024, which a 128-column terminal
+ * still draws from. */
+static const int phase_path_grids[] = {4096, 1024};
+
+void tui_phase_path_make(tui_phase_path *p, const td_record *rec)
+{
+    *p = (tui_phase_path){NULL, NULL, 0, 0};
+    if (!rec->x || !rec->v || rec->samples <= DECIMATE_ABOVE)
+        return;
+    double *x = malloc(PATH_COPY_MAX * sizeof *x), *y = malloc(PATH_COPY_MAX * sizeof *y);
+    int per = rec->poincare > 1 ? (rec->samples - 1) / (rec->poincare - 1) : 0;
+    int m = -1, grid = 0;
+    for (size_t g = 0; x && y && m <= 0 && g < sizeof phase_path_grids / sizeof phase_path_grids[0]; g++) {
+        grid = phase_path_grids[g];
+        m = td_decimate_path(rec->x, rec->v, rec->samples, grid, per, x, y, PATH_COPY_MAX);
+    }
+    if (m <= 0) {
+        free(x);
+        free(y);
+        return;
+    }
+    /* only what it holds: a periodic orbit's path is a few thousand points */
+    double *sx = realloc(x, (size_t)m * sizeof *x), *sy = realloc(y, (size_t)m * sizeof *y);
+    *p = (tui_phase_path){sx ? sx : x, sy ? sy : y, m, grid};
+}
+
+void tui_phase_path_free(tui_phase_path *p)
+{
+    free(p->x);
+    free(p->y);
+    *p = (tui_phase_path){NULL, NULL, 0, 0};
+}
+
 typedef struct {
     const td_record *rec;
     const char *label;
     int color;
+    const tui_phase_path *phase; /* the record's whole phase path, or NULL */
 } run_trace;
 
 /* the records to draw: the current model, and the overlay if any */
@@ -231,15 +268,15 @@ static int run_traces(const tui *t, run_trace out[2])
     const td_record *rec[2];
     const char *name[2];
     if (tui_snapshot_pair(rec, name) == 2) {
-        out[0] = (run_trace){rec[0], name[0], 1};
-        out[1] = (run_trace){rec[1], name[1], 2};
+        out[0] = (run_trace){rec[0], name[0], 1, NULL};
+        out[1] = (run_trace){rec[1], name[1], 2, NULL};
         return 2;
     }
-    out[n++] = (run_trace){&t->cur.run.rec, td_model_name(&t->cur.params), 1};
+    out[n++] = (run_trace){&t->cur.run.rec, td_model_name(&t->cur.params), 1, &t->cur.phase};
     if (t->overlay == OVERLAY_CONVENTIONAL && t->cur.have_conv)
-        out[n++] = (run_trace){&t->cur.conv_run.rec, "conventional", 2};
+        out[n++] = (run_trace){&t->cur.conv_run.rec, "conventional", 2, &t->cur.conv_phase};
     else if (t->overlay == OVERLAY_PREVIOUS && t->have_prev)
-        out[n++] = (run_trace){&t->prev.run.rec, "previous run", 2};
+        out[n++] = (run_trace){&t->prev.run.rec, "previous run", 2, &t->prev.phase};
     return n;
 }
 
@@ -469,7 +506,12 @@ static void draw_phase(tui *t, int y0, int x0, int rows, int cols, bool poincare
             int grid = 8 * (cols > rows * 2 ? cols : rows * 2);
             /* a mesh period's samples: the turn of a periodic orbit */
             int per = r->poincare > 1 ? (r->samples - 1) / (r->poincare - 1) : 0;
-            const decimated *d = count > DECIMATE_ABOVE ? decimate(r->x, r->v, first, count, grid, 1, per) : NULL;
+            const tui_phase_path *pp = tr[k].phase;
+            const decimated *d = NULL;
+            if (pp && pp->x && pp->grid >= grid && first == 0 && count == r->samples)
+                d = decimate(pp->x, pp->y, 0, pp->m, grid, 1, 0); /* the whole run, from its path */
+            else if (count > DECIMATE_ABOVE)
+                d = decimate(r->x, r->v, first, count, grid, 1, per);
             s[k] = d ? (td_canvas_series){tr[k].label, d->ox, d->oy, d->m, TD_MARK_LINE, tr[k].color}
                      : (td_canvas_series){tr[k].label, r->x + first, r->v + first, count, TD_MARK_LINE, tr[k].color};
         }

@@ -14,6 +14,8 @@ void tui_result_free(tui_result *r)
 {
     td_run_result_free(&r->run);
     td_model_free(&r->model);
+    tui_phase_path_free(&r->phase);
+    tui_phase_path_free(&r->conv_phase);
     if (r->have_conv) {
         td_run_result_free(&r->conv_run);
         td_model_free(&r->conv);
@@ -79,6 +81,12 @@ static td_status run_job(tui_worker *w)
             return st;
         }
     }
+    /* here, off the input loop: the first phase plane of a long run would
+     * otherwise read all of its samples while a key waits */
+    set_what(w, "phase path");
+    tui_phase_path_make(&r->phase, &r->run.rec);
+    if (r->have_conv)
+        tui_phase_path_make(&r->conv_phase, &r->conv_run.rec);
     return TD_OK;
 }
 

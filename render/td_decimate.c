@@ -166,6 +166,11 @@ int td_decimate_path(const double *x, const double *y, int n, int grid, int peri
     }
     size_t used = 0;
     int m = 0;
+    /* the samples at the extremes of x and y, and whether each was kept: a
+     * plot's autoscaled axes must come out as they do from the whole path */
+    int ext[4] = {-1, -1, -1, -1};
+    double extv[4] = {INFINITY, -INFINITY, INFINITY, -INFINITY};
+    bool ext_kept[4] = {false, false, false, false};
     bool have_last = false, broken = false;
     int64_t last_cell = -1;
     double lx = 0, ly = 0;
@@ -173,6 +178,17 @@ int td_decimate_path(const double *x, const double *y, int n, int grid, int peri
         if (!(isfinite(x[i]) && isfinite(y[i]))) {
             have_last = false;
             continue;
+        }
+        int is_ext = 0; /* bits: this sample is the extreme so far of 0 x lo, 1 x hi, 2 y lo, 3 y hi */
+        if (x[i] < extv[0] || x[i] > extv[1] || y[i] < extv[2] || y[i] > extv[3]) {
+            double v[4] = {x[i], x[i], y[i], y[i]};
+            for (int e = 0; e < 4; e++)
+                if (e % 2 ? v[e] > extv[e] : v[e] < extv[e]) {
+                    extv[e] = v[e];
+                    ext[e] = i;
+                    ext_kept[e] = false;
+                    is_ext |= 1 << e;
+                }
         }
         /* -1: outside the lattice */
         bool inside = x[i] >= xl && x[i] <= xh && y[i] >= yl && y[i] <= yh;
@@ -232,6 +248,9 @@ int td_decimate_path(const double *x, const double *y, int n, int grid, int peri
             ox[m] = x[i];
             oy[m++] = y[i];
             broken = false;
+            for (int e = 0; e < 4; e++)
+                if (is_ext >> e & 1)
+                    ext_kept[e] = true;
         } else {
             broken = true;
         }
@@ -239,6 +258,26 @@ int td_decimate_path(const double *x, const double *y, int n, int grid, int peri
         lx = x[i];
         ly = y[i];
         have_last = true;
+    }
+    /* an extreme that was dropped (its cell drawn already) as a point of its
+     * own at the end */
+    for (int e = 0; e < 4; e++) {
+        bool dup = false;
+        for (int f = 0; f < e; f++)
+            dup |= ext[f] == ext[e];
+        if (ext[e] < 0 || ext_kept[e] || dup)
+            continue;
+        if (m + 2 > cap) {
+            free(set);
+            free(ring);
+            return -1;
+        }
+        if (m > 0 && !isnan(ox[m - 1])) {
+            ox[m] = oy[m] = NAN;
+            m++;
+        }
+        ox[m] = x[ext[e]];
+        oy[m++] = y[ext[e]];
     }
     free(set);
     free(ring);

@@ -989,6 +989,105 @@ static void margin_lines_up(void **state)
     td_canvas_free(c);
 }
 
+/* The dots two braille drawings of the same size differ in, and the dots
+ * the first has (UTF-8 decoded: a cell is one code point in both). */
+static int braille_dot_difference(const char *a, const char *b, int *lit)
+{
+    int diff = 0;
+    *lit = 0;
+    while (*a && *b) {
+        unsigned ca = (unsigned char)*a, cb = (unsigned char)*b;
+        int la = ca < 0x80 ? 1 : ca < 0xe0 ? 2 : ca < 0xf0 ? 3 : 4, lb = cb < 0x80 ? 1 : cb < 0xe0 ? 2 : cb < 0xf0 ? 3 : 4;
+        /* U+2800..U+28FF is E2 A0..A3 xx: the low 8 bits are the dots */
+        unsigned da = la == 3 && ca == 0xe2 && ((unsigned char)a[1] & 0xfc) == 0xa0
+                          ? (((unsigned char)a[1] & 3u) << 6 | ((unsigned char)a[2] & 0x3fu))
+                          : 0;
+        unsigned db = lb == 3 && cb == 0xe2 && ((unsigned char)b[1] & 0xfc) == 0xa0
+                          ? (((unsigned char)b[1] & 3u) << 6 | ((unsigned char)b[2] & 0x3fu))
+                          : 0;
+        diff += __builtin_popcount(da ^ db);
+        *lit += __builtin_popcount(da);
+        a += la;
+        b += lb;
+    }
+    return diff;
+}
+
+/* The explorer keeps a long run's phase path decimated on a lattice finer
+ * than any screen (4096 cells), and draws the phase plane of the whole run
+ * from that: decimated again at the screen's lattice, it must draw what the
+ * whole run draws, as closely as the screen's own decimation does. A
+ * transient settling onto a kinked orbit (the turn of an impact), a path
+ * that never repeats (two incommensurate frequencies), and an orbit growing
+ * too slowly to leave its cells. */
+static void path_of_a_path_draws_the_same(void **state)
+{
+    (void)state;
+    enum { TURN = 64, TURNS = 3000, N = TURN * TURNS + 1, CAP = 400000, COLS = 78, ROWS = 22 };
+    double *x = malloc(N * sizeof *x), *y = malloc(N * sizeof *y);
+    double *fx = malloc(CAP * sizeof *fx), *fy = malloc(CAP * sizeof *fy);
+    double *ox = malloc(CAP * sizeof *ox), *oy = malloc(CAP * sizeof *oy);
+    double *dx = malloc(CAP * sizeof *dx), *dy = malloc(CAP * sizeof *dy);
+    assert_true(x && y && fx && fy && ox && oy && dx && dy);
+    td_canvas *c = make(COLS, ROWS, true);
+    td_canvas_axes ax = {NULL, "x", "v", NAN, NAN, NAN, NAN, false, 0};
+    for (int kind = 0; kind < 3; kind++) {
+        for (int i = 0; i < N; i++) {
+            double a = 2 * M_PI * i / TURN, settle = 1.0 + 0.5 * exp(-(double)i / (5.0 * TURN));
+            if (kind == 2) { /* growing by less than a cell: its extremes are in the last turn, its cells drawn in the first */
+                x[i] = (1.0 + 1e-9 * i) * cos(a);
+                y[i] = (1.0 + 1e-9 * i) * sin(a);
+            } else if (kind == 0) {
+                x[i] = settle * (fabs(cos(0.5 * a)) - 0.5);
+                y[i] = settle * sin(a) * (sin(a) > 0.8 ? 1.3 : 1.0);
+            } else {
+                x[i] = cos(a) + 0.3 * cos(a * M_SQRT2);
+                y[i] = sin(a) + 0.3 * sin(a * M_SQRT2);
+            }
+        }
+        int grid = 8 * COLS; /* the explorer's lattice for a plot this wide */
+        int mf = td_decimate_path(x, y, N, 4096, kind == 1 ? 0 : TURN, fx, fy, CAP);
+        assert_true(mf > 0);
+        if (kind != 1)
+            assert_true(mf < N / 20); /* a periodic orbit's path is short */
+        /* the extremes are kept, so that autoscaled axes come out the same */
+        double lo[2][2] = {{INFINITY, INFINITY}, {INFINITY, INFINITY}}, hi[2][2] = {{-INFINITY, -INFINITY}, {-INFINITY, -INFINITY}};
+        for (int k = 0; k < 2; k++)
+            for (int i = 0; i < (k ? mf : N); i++) {
+                double u = k ? fx[i] : x[i], w = k ? fy[i] : y[i];
+                if (isnan(u))
+                    continue;
+                lo[k][0] = fmin(lo[k][0], u), hi[k][0] = fmax(hi[k][0], u);
+                lo[k][1] = fmin(lo[k][1], w), hi[k][1] = fmax(hi[k][1], w);
+            }
+        for (int q = 0; q < 2; q++) {
+            assert_true(lo[1][q] == lo[0][q]);
+            assert_true(hi[1][q] == hi[0][q]);
+        }
+        int mo = td_decimate_path(fx, fy, mf, grid, 0, ox, oy, CAP);
+        int md = td_decimate_path(x, y, N, grid, 0, dx, dy, CAP);
+        assert_true(mo > 0 && md > 0);
+        td_canvas_series full = {NULL, x, y, N, TD_MARK_LINE, 1}, twice = {NULL, ox, oy, mo, TD_MARK_LINE, 1},
+                         direct = {NULL, dx, dy, md, TD_MARK_LINE, 1};
+        td_canvas_plot(c, &ax, &full, 1);
+        char *a = td_canvas_text(c);
+        td_canvas_plot(c, &ax, &twice, 1);
+        char *b = td_canvas_text(c);
+        td_canvas_plot(c, &ax, &direct, 1);
+        char *d = td_canvas_text(c);
+        assert_true(a && b && d);
+        int lit, lit2;
+        int off_twice = braille_dot_difference(a, b, &lit), off_direct = braille_dot_difference(a, d, &lit2);
+        /* a few dots, where a line crosses a cell's edge */
+        assert_true(lit > 200);
+        assert_true(off_twice <= 2 + lit / 200);
+        assert_true(off_twice <= off_direct + lit / 500);
+        free(a), free(b), free(d);
+    }
+    td_canvas_free(c);
+    free(x), free(y), free(fx), free(fy), free(ox), free(oy), free(dx), free(dy);
+}
+
 /* an orbit run round many times: its repeats dropped, it looks the same */
 static void path_decimation_drops_repeats(void **state)
 {
@@ -1047,7 +1146,7 @@ int main(void)
         cmocka_unit_test(too_small_or_bad_canvas), cmocka_unit_test(last_series_colour_wins),
         cmocka_unit_test(text_dump),             cmocka_unit_test(speed),
         cmocka_unit_test(random_plots),          cmocka_unit_test(decimation_keeps_extremes),
-        cmocka_unit_test(path_decimation_drops_repeats), cmocka_unit_test(margin_lines_up),
+        cmocka_unit_test(path_decimation_drops_repeats), cmocka_unit_test(path_of_a_path_draws_the_same), cmocka_unit_test(margin_lines_up),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
