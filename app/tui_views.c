@@ -213,6 +213,12 @@ static const decimated *decimate(const double *xs, const double *ys, int first, 
         return NULL;
     d->m = kind == 0 ? td_decimate_minmax(xs + first, ys + first, count, res, d->ox, d->oy)
                      : td_decimate_path(xs + first, ys + first, count, res, period, d->ox, d->oy, cap);
+    /* a path that hardly repeats at the fine lattice (chaos, zoomed in: a
+     * copy as long as a fifth of the samples) is decimated at the dots'
+     * own lattice instead: drawing its millions of samples would take four
+     * times as long */
+    if (kind == 1 && d->m < 0 && res >= 8)
+        d->m = td_decimate_path(xs + first, ys + first, count, res / 4, period, d->ox, d->oy, cap);
     return d->m >= 0 ? d : NULL;
 }
 
