@@ -81,6 +81,7 @@ typedef struct {
      * state's, not freed while running): a sweep, else a spectrum and the
      * one compared with it (NULL: none); labels and file-name tags */
     const td_sweep_result *png_sweep;
+    double png_operating_omega_e; /* the sweep's operating point (NaN: not known) */
     const td_spectrum *png_spectrum, *png_cmp;
     char png_model[64], png_tag[64], png_cmp_label[64], png_cmp_tag[64];
     const td_map_result *png_map;    /* JOB_PNG: the map on screen (the state's) */
@@ -100,6 +101,7 @@ void tui_worker_what(const tui_worker *w, char *buf, size_t size);
 bool tui_worker_join(tui_worker *w);
 /* The values of omega_e the sweep of the model p selects takes. */
 int tui_sweep_steps(const td_params *p);
+
 
 /* ---- the views ---- */
 
@@ -294,6 +296,9 @@ void tui_request_surface(tui *t);
 /* asked: by the B key (starts again a sweep that was cancelled or failed);
  * else on the way (a new result in the sweep view) */
 void tui_request_sweep(tui *t, bool asked);
+/* The omega_e of the sweep's parameters (its operating point), known when
+ * the run on screen is of them; NaN otherwise. */
+double tui_sweep_operating_point(const tui *t);
 /* The map view (tui_map.c). A map takes TUI_MAP_TRANSIENT + TUI_MAP_SAMPLED
  * mesh periods per cell; a film model's map is refused when it would take
  * more than TUI_MAP_MAX_S seconds (td_map_estimate_s). */

@@ -526,6 +526,7 @@ void tui_render_png_to(tui *t, const char *path)
         }
     } else if (t->view == VIEW_SWEEP) {
         w->png_sweep = &t->sweep;
+        w->png_operating_omega_e = tui_sweep_operating_point(t);
         of = &t->sweep_params;
     } else if (t->view == VIEW_MAP) {
         w->png_map = &t->map;

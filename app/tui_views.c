@@ -688,6 +688,13 @@ static void draw_spectrum(tui *t, int y0, int x0, int rows, int cols)
     temp_free(&tp);
 }
 
+double tui_sweep_operating_point(const tui *t)
+{
+    if (!t->have_sweep || !t->have_cur || !tui_same_params(&t->cur.params, &t->sweep_params))
+        return NAN;
+    return t->cur.model.scaling.omega_e;
+}
+
 /* The sweep on screen is of the model and parameters on screen, or it is
  * the previous one, marked so, with what happens to the one asked for. */
 static void draw_sweep(tui *t, int y0, int x0, int rows, int cols)
@@ -712,7 +719,11 @@ static void draw_sweep(tui *t, int y0, int x0, int rows, int cols)
     char shown[64], head[192];
     tui_model_label(&t->sweep_params, shown, sizeof shown);
     bool current = tui_same_params(&t->sweep_params, &t->params);
-    if (current)
+    double op_w = tui_sweep_operating_point(t);
+    if (current && isfinite(op_w))
+        snprintf(head, sizeof head, "%s model: omega_e sweep, %d values; operating point %.3g (vertical line)", shown,
+                 r->n, op_w);
+    else if (current)
         snprintf(head, sizeof head, "%s model: omega_e sweep, %d values", shown, r->n);
     else if (strcmp(shown, want) == 0)
         snprintf(head, sizeof head, "previous sweep: %s, other parameters", shown);
@@ -727,7 +738,7 @@ static void draw_sweep(tui *t, int y0, int x0, int rows, int cols)
     y0 += lines;
     rows -= lines;
     temp tp = {0};
-    td_canvas_series pts[2], amp[2];
+    td_canvas_series pts[2], amp[3];
     int np = 0, na = 0;
     const td_sweep_branch *br[2] = {r->has_up ? &r->up : NULL, r->has_down ? &r->down : NULL};
     static const char *const names[2] = {"up", "down"};
@@ -743,6 +754,23 @@ static void draw_sweep(tui *t, int y0, int x0, int rows, int cols)
                 x[i * r->points + j] = r->omega_e[i];
         pts[np++] = (td_canvas_series){names[k], x, br[k]->poincare_x, n, TD_MARK_POINTS, 1 + k};
         amp[na++] = (td_canvas_series){names[k], r->omega_e, br[k]->amplitude, r->n, TD_MARK_LINE, 1 + k};
+    }
+    /* the operating point, a vertical line over the amplitudes where the
+     * sweep reaches it */
+    double op = tui_sweep_operating_point(t), lo = INFINITY, hi = -INFINITY;
+    for (int k = 0; k < na; k++)
+        for (int i = 0; i < amp[k].n; i++)
+            if (isfinite(amp[k].y[i])) {
+                lo = fmin(lo, amp[k].y[i]);
+                hi = fmax(hi, amp[k].y[i]);
+            }
+    static double op_x[2], op_y[2];
+    if (isfinite(op) && r->n > 0 && op >= fmin(r->omega_e[0], r->omega_e[r->n - 1]) &&
+        op <= fmax(r->omega_e[0], r->omega_e[r->n - 1]) && lo <= hi) {
+        op_x[0] = op_x[1] = op;
+        op_y[0] = lo;
+        op_y[1] = hi;
+        amp[na++] = (td_canvas_series){"operating point", op_x, op_y, 2, TD_MARK_LINE, 3};
     }
     int top = rows / 2;
     td_canvas_axes at = {NULL, NULL, t->utf8 ? "Poincar\xc3\xa9 x" : "Poincare x", NAN, NAN, NAN, NAN, true, 0};

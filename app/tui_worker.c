@@ -304,8 +304,8 @@ static td_status png_write_named(tui_worker *w)
         st = td_figures_write_map(w->png_map, w->png_tag, dir, TD_FORMAT_PNG, w->params.output_dpi, written,
                                   sizeof written, &w->err);
     else if (w->png_sweep)
-        st = td_figures_write_sweep(w->png_sweep, w->png_model, w->png_tag, dir, TD_FORMAT_PNG, w->params.output_dpi,
-                                    written, sizeof written, &w->err);
+        st = td_figures_write_sweep(w->png_sweep, w->png_model, w->png_tag, w->png_operating_omega_e, dir,
+                                    TD_FORMAT_PNG, w->params.output_dpi, written, sizeof written, &w->err);
     else
         st = td_figures_write_spectrum(w->png_spectrum, w->png_model, w->png_tag, w->png_cmp, w->png_cmp_label,
                                        w->png_cmp_tag, dir, TD_FORMAT_PNG, w->params.output_dpi, written,

@@ -368,8 +368,9 @@ static td_status fig_sweep_pair(builder *b)
     return st;
 }
 
-td_status td_figures_write_sweep(const td_sweep_result *r, const char *model, const char *tag, const char *dir,
-                                 td_format fmt, double dpi, char *path, size_t path_size, td_error *err)
+td_status td_figures_write_sweep(const td_sweep_result *r, const char *model, const char *tag,
+                                 double operating_omega_e, const char *dir, td_format fmt, double dpi, char *path,
+                                 size_t path_size, td_error *err)
 {
     if (!plain_tag(tag))
         return td_fail(err, TD_ERR_INVALID, "sweep figure: a model tag must be letters, digits and '-'");
@@ -377,7 +378,8 @@ td_status td_figures_write_sweep(const td_sweep_result *r, const char *model, co
         return td_fail(err, TD_ERR_INVALID, "sweep figure: the sweep is over %s, not omega_e", r->param.name);
     char name[256];
     snprintf(name, sizeof name, "sweep-omega-e-%s", tag);
-    const builder fill = {.sweep = r, .model = model, .tag = tag, .opt = {fmt, dpi, true, NULL}};
+    const builder fill = {.sweep = r, .operating_omega_e = operating_omega_e, .model = model, .tag = tag,
+                          .opt = {fmt, dpi, true, NULL}};
     return write_figure(&fill, fig_sweep_pair, name, dir, path, path_size, err);
 }
 

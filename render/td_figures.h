@@ -72,13 +72,15 @@ td_status td_figures_write_set(const td_study *s, const bool *want, const char *
  *   dir/spectrum-<tag>.<ext>, with another spectrum as markers on its stem
  *   tops when cmp is not NULL (dir/spectrum-<tag>-vs-<cmp_tag>.<ext>);
  * - a sweep over omega_e, its Poincare points and first-harmonic amplitude
- *   up and down, to dir/sweep-omega-e-<tag>.<ext>.
+ *   up and down, to dir/sweep-omega-e-<tag>.<ext>, operating_omega_e
+ *   marked as the operating point where the sweep reaches it (NaN: none).
  * Tags are letters, digits and '-'. Written atomically, the CSV beside. */
 td_status td_figures_write_spectrum(const td_spectrum *sp, const char *model, const char *tag, const td_spectrum *cmp,
                                     const char *cmp_label, const char *cmp_tag, const char *dir, td_format fmt,
                                     double dpi, char *path, size_t path_size, td_error *err);
-td_status td_figures_write_sweep(const td_sweep_result *r, const char *model, const char *tag, const char *dir,
-                                 td_format fmt, double dpi, char *path, size_t path_size, td_error *err);
+td_status td_figures_write_sweep(const td_sweep_result *r, const char *model, const char *tag,
+                                 double operating_omega_e, const char *dir, td_format fmt, double dpi, char *path,
+                                 size_t path_size, td_error *err);
 
 /* A 2-D map (td_map_run) as a figure, to dir/map-<tag>.<ext>: (a) the
  * impact regime of each cell in discrete colours with a legend, (b) the

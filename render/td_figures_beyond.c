@@ -7,13 +7,11 @@
 
 static const char *const omega_label = "\\omega_{e} = mesh frequency / natural frequency";
 
-/* The study's operating point on the omega_e axis, marked where the
- * sweep reaches it; a caller's sweep has none. */
+/* The operating point on the omega_e axis (the study's, or the one a
+ * caller's sweep gives), marked where the sweep reaches it. */
 static void mark_operating_point(const builder *b, td_panel *p, double lo, double hi)
 {
-    if (!b->s)
-        return;
-    double w = b->s->model[CONVENTIONAL].scaling.omega_e;
+    double w = b->s ? b->s->model[CONVENTIONAL].scaling.omega_e : b->operating_omega_e;
     if (isfinite(w) && w >= lo && w <= hi && p->nmarks < 8) {
         p->mark[p->nmarks].x = w;
         p->mark[p->nmarks++].label = "operating point";

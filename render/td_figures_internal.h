@@ -74,6 +74,7 @@ typedef struct {
      * (td_figures_write_spectrum, td_figures_write_sweep), whose model the
      * titles and the CSV columns then name */
     const td_sweep_result *sweep;
+    double operating_omega_e;     /* a caller's sweep's operating point (NaN: none) */
     const td_spectrum *spectrum, *spectrum_cmp;
     const char *model, *tag;     /* NULL: the set's (conventional) titles and columns */
     const char *cmp_label, *cmp_tag;

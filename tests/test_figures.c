@@ -372,8 +372,8 @@ static void caller_data_figures(void **state)
     cairo_surface_t *img = cairo_image_surface_create_from_png(path);
     assert_int_equal(cairo_surface_status(img), CAIRO_STATUS_SUCCESS);
     cairo_surface_destroy(img);
-    assert_int_equal(td_figures_write_sweep(&S.sweep, "stiffness", "stiffness", dir, TD_FORMAT_PNG, 72, path,
-                                            sizeof path, &err),
+    assert_int_equal(td_figures_write_sweep(&S.sweep, "stiffness", "stiffness", NAN, dir, TD_FORMAT_PNG, 72,
+                                            path, sizeof path, &err),
                      TD_OK);
     snprintf(want, sizeof want, "%s/sweep-omega-e-stiffness.png", dir);
     assert_string_equal(path, want);
@@ -382,7 +382,7 @@ static void caller_data_figures(void **state)
     assert_true(file_has(csv, "amplitude_down_stiffness"));
     assert_true(file_has(csv, "stiffness model"));
     /* a tag that is not a plain file-name part */
-    assert_int_equal(td_figures_write_sweep(&S.sweep, "x", "../x", dir, TD_FORMAT_PNG, 72, path, sizeof path, &err),
+    assert_int_equal(td_figures_write_sweep(&S.sweep, "x", "../x", NAN, dir, TD_FORMAT_PNG, 72, path, sizeof path, &err),
                      TD_ERR_INVALID);
 }
 
@@ -1420,14 +1420,21 @@ static void sweeps_mark_operating_point(void **state)
         }
         scratch_free(&b->sc);
     }
-    /* a caller's sweep has no operating point to mark */
-    memset(b, 0, sizeof *b);
-    b->sweep = &S.sweep;
-    b->model = "conventional";
-    b->tag = "conventional";
-    assert_int_equal(fig_bifurcation(b), TD_OK);
-    assert_int_equal(b->panel[0].nmarks, 0);
-    scratch_free(&b->sc);
+    /* a caller's sweep (the explorer's) marks the operating point it gives,
+     * and none when it gives none or one outside the sweep */
+    const double given[3] = {NAN, w, 1e3};
+    for (int g = 0; g < 3; g++) {
+        memset(b, 0, sizeof *b);
+        b->sweep = &S.sweep;
+        b->operating_omega_e = given[g];
+        b->model = "conventional";
+        b->tag = "conventional";
+        assert_int_equal(fig_bifurcation(b), TD_OK);
+        assert_int_equal(b->panel[0].nmarks, g == 1 ? 1 : 0);
+        if (g == 1)
+            assert_true(b->panel[0].mark[0].x == w);
+        scratch_free(&b->sc);
+    }
     free(b);
 }
 
