@@ -720,10 +720,7 @@ static void draw_sweep(tui *t, int y0, int x0, int rows, int cols)
     tui_model_label(&t->sweep_params, shown, sizeof shown);
     bool current = tui_same_params(&t->sweep_params, &t->params);
     double op_w = tui_sweep_operating_point(t);
-    if (current && isfinite(op_w))
-        snprintf(head, sizeof head, "%s model: omega_e sweep, %d values; operating point %.3g (vertical line)", shown,
-                 r->n, op_w);
-    else if (current)
+    if (current)
         snprintf(head, sizeof head, "%s model: omega_e sweep, %d values", shown, r->n);
     else if (strcmp(shown, want) == 0)
         snprintf(head, sizeof head, "previous sweep: %s, other parameters", shown);
@@ -735,6 +732,11 @@ static void draw_sweep(tui *t, int y0, int x0, int rows, int cols)
     int lines = 1;
     if (!current)
         mvaddnstr(y0 + lines++, x0, state, cols);
+    else if (isfinite(op_w)) {
+        char op_line[96];
+        snprintf(op_line, sizeof op_line, "operating point omega_e %.3g (vertical line)", op_w);
+        mvaddnstr(y0 + lines++, x0, op_line, cols);
+    }
     y0 += lines;
     rows -= lines;
     temp tp = {0};

@@ -234,6 +234,8 @@ start xterm-256color C.UTF-8 TRIBODYN_CACHE_DIR="$WORK/cache-sweep"
 TUI_ARGS=""
 keys B
 expect "conventional model: omega_e sweep, 100 values" "B sweeps the conventional model at start"
+# Table 1's omega_e: 2 pi 1016.67 Hz / 26278.5 rad/s (run --json's mesh_frequency_hz, omega_n_rad_s)
+expect "operating point omega_e 0.243 (vertical line)" "the sweep names the operating point it marks"
 wait_for "running:" absent || fail "the conventional sweep ends"
 keys s
 expect "sweep: oil film table" "s in the sweep view: the run, then the sweep of the stiffness model"
