@@ -1,5 +1,17 @@
 cmake_minimum_required(VERSION 3.25)
-project(tribodyn VERSION 0.1.0 LANGUAGES C)
+# The version, the one place: --version (TD_VERSION), the CSV and figure
+# headers, tribodyn.pc, the CMake package, the shared library's file name and
+# SONAME, and the .deb (CHANGELOG.md says what each version brought).
+project(tribodyn VERSION 0.2.0 LANGUAGES C
+        DESCRIPTION "Spur gear tribo-dynamics: EHL line contacts, oil film stiffness and damping, gear dynamics")
+# The ABI number in libtribodyn's SONAME (libtribodyn.so.TD_SOVERSION): the
+# major version from 1.0 on; before it, the public structs may change with
+# any minor release, so the SONAME carries the minor too (0.2: libtribodyn.so.0.2).
+if(PROJECT_VERSION_MAJOR EQUAL 0)
+  set(TD_SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+else()
+  set(TD_SOVERSION ${PROJECT_VERSION_MAJOR})
+endif()
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -28,10 +40,16 @@ find_library(SUNDIALS_ARKODE sundials_arkode REQUIRED)
 find_library(SUNDIALS_NVECSERIAL sundials_nvecserial REQUIRED)
 find_library(MATH_LIBRARY m REQUIRED)
 
+include(GNUInstallDirs)
+
 add_subdirectory(core)
 add_subdirectory(render)
 add_subdirectory(bench)
 add_subdirectory(app)
+
+# install rules of everything but the programs (app/) and the library (core/),
+# the pkg-config file, the CMake package and the .deb
+include(cmake/TribodynInstall.cmake)
 
 enable_testing()
 add_subdirectory(tests)

@@ -48,6 +48,11 @@ if(MPI_C_FOUND)
   target_link_libraries(tribodyn-mpi PRIVATE tdcore MPI::MPI_C)
   target_compile_definitions(tribodyn-mpi PRIVATE TD_BIN_TO_DATADIR="${TD_BIN_TO_DATADIR}")
   set_target_properties(tribodyn-mpi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+  install(TARGETS tribodyn-mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 else()
   message(STATUS "MPI not found: tribodyn-mpi is not built (scripts/setup-deps installs libopenmpi-dev)")
 endif()
+
+# bin/tribodyn links the physics statically (tdcore): it needs no RPATH and
+# no LD_LIBRARY_PATH in the installed tree
+install(TARGETS tribodyn RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -64,3 +64,9 @@ if(TARGET tribodyn-mpi)
     "TD_BINARY=$<TARGET_FILE:tribodyn>;TD_MPI_BINARY=$<TARGET_FILE:tribodyn-mpi>;MPIEXEC=${MPIEXEC_EXECUTABLE}"
     TIMEOUT 600 LABELS mpi)
 endif()
+
+# libtribodyn.so exports exactly the functions of the public headers
+# (TD_PUBLIC_HEADERS, core/CMakeLists.txt), as core/libtribodyn.map lists them
+add_test(NAME test_exports
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_exports.sh ${CMAKE_NM} $<TARGET_FILE:tribodyn_shared>
+                 ${PROJECT_SOURCE_DIR}/core/libtribodyn.map ${TD_PUBLIC_HEADERS})
