@@ -22,6 +22,10 @@ install(FILES ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_SOURCE_DIR}/CHANGELOG.md
               ${PROJECT_SOURCE_DIR}/docs/guide.md ${PROJECT_SOURCE_DIR}/docs/model.md
         DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/docs/api.md OPTIONAL DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# the two example programs, with their CMakeLists.txt and Makefile
+install(FILES ${PROJECT_SOURCE_DIR}/examples/enhanced_table1.c ${PROJECT_SOURCE_DIR}/examples/ehl_contact.c
+              ${PROJECT_SOURCE_DIR}/examples/CMakeLists.txt ${PROJECT_SOURCE_DIR}/examples/Makefile
+        DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
 
 # ---- pkg-config: tribodyn.pc with the prefix of the install (--prefix P, or
 # /usr in the package), which is known only when the install runs
@@ -67,20 +71,21 @@ set(CPACK_DEBIAN_PACKAGE_MAINTAINER
     "tribodyn maintainers <maintainers@users.noreply.tribodyn.example>")
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
-# (the first line is the summary; the rest, each line indented by one space,
-# the long description, "." for an empty line)
-set(CPACK_DEBIAN_PACKAGE_DESCRIPTION "${CPACK_PACKAGE_DESCRIPTION_SUMMARY}
- tribodyn computes the enhanced spur gear dynamic model of \"Effects of oil
- film stiffness and damping on spur gear dynamics\": involute geometry, mesh
- stiffness (Ishikawa, ISO 6336, potential energy), a transient non-Newtonian
- EHL line-contact solver, the oil film stiffness and damping along the mesh
- cycle, and the nonlinear backlash dynamics with Poincare sections, period
- detection, sweeps, maps, spectra and Lyapunov exponents.
- .
- The package has the command-line tool and terminal explorer (tribodyn), the
- MPI map and sweep runner (tribodyn-mpi) when it was built, the presets, the
- shared library libtribodyn with its headers, pkg-config file and CMake
- package, and the user guide.")
+# (CPack puts the summary above this long description and indents it; an
+# empty line becomes " .")
+set(CPACK_DEBIAN_PACKAGE_DESCRIPTION
+    "tribodyn computes the enhanced spur gear dynamic model of the paper
+Effects of oil film stiffness and damping on spur gear dynamics (Nonlinear
+Dynamics): involute geometry, mesh stiffness (Ishikawa, ISO 6336, potential
+energy), a transient non-Newtonian EHL line-contact solver, the oil film
+stiffness and damping along the mesh cycle, and the nonlinear backlash
+dynamics with Poincare sections, period detection, sweeps, maps, spectra and
+Lyapunov exponents.
+
+The package holds the command-line tool and terminal explorer (tribodyn),
+the MPI map and sweep runner (tribodyn-mpi) when it was built, the presets,
+the shared library libtribodyn with its headers, pkg-config file and CMake
+package, the man pages, the bash completion and the user guide.")
 # Depends from dpkg-shlibdeps on every ELF file of the package; libtribodyn
 # is itself in the package and the programs link the physics statically, so
 # no private library directory is needed
