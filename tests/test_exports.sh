@@ -67,11 +67,12 @@ declared() {
 for h in "$@"; do
     [ -f "$h" ] || fail "public header $h is missing"
     # includes in quotes name headers beside it: each must be public too
-    for inc in $(sed -n 's/^[ \t]*#[ \t]*include[ \t]*"\([^"]*\)".*/\1/p' "$h"); do
+    sed -n 's/^[ \t]*#[ \t]*include[ \t]*"\([^"]*\)".*/\1/p' "$h" > "$T/includes"
+    while read -r inc; do
         public=no
         for p in "$@"; do [ "${p##*/}" = "$inc" ] && public=yes; done
         [ $public = yes ] || fail "public header ${h##*/} includes $inc, which is not public (not installed)"
-    done
+    done < "$T/includes"
     declared "$h" >> "$T/declared"
 done
 sort -u "$T/declared" -o "$T/declared"
