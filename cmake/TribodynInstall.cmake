@@ -7,11 +7,19 @@
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/presets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/tribodyn/presets
         FILES_MATCHING PATTERN "*.ini")
 
-# man pages: every man/*.1 of the source tree (none is not an error)
-file(GLOB TD_MAN_PAGES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/man/*.1)
-if(TD_MAN_PAGES)
-  install(FILES ${TD_MAN_PAGES} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+# man pages: every man/*.1 of the source tree, globbed when the install runs
+# (a page added since the configure is installed too; none is not an error)
+if(IS_ABSOLUTE "${CMAKE_INSTALL_MANDIR}")
+  set(TD_MAN1_DIR "${CMAKE_INSTALL_MANDIR}/man1")
+else()
+  set(TD_MAN1_DIR "\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_MANDIR}/man1")
 endif()
+install(CODE "
+  file(GLOB td_man_pages \"${PROJECT_SOURCE_DIR}/man/*.1\")
+  if(td_man_pages)
+    file(INSTALL DESTINATION \"${TD_MAN1_DIR}\" TYPE FILE FILES \${td_man_pages})
+  endif()
+")
 
 # bash completion, where bash-completion looks for it by the command's name
 install(FILES ${PROJECT_SOURCE_DIR}/completions/tribodyn OPTIONAL
