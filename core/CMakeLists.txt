@@ -93,8 +93,13 @@ set_target_properties(tribodyn_shared PROPERTIES
   LINK_DEPENDS ${TD_VERSION_SCRIPT})
 target_link_options(tribodyn_shared PRIVATE "LINKER:--version-script=${TD_VERSION_SCRIPT}")
 target_link_libraries(tribodyn_shared PRIVATE ${TD_CORE_DEPS})
-# users include <tribodyn/td_ehl.h> (or <tribodyn/tribodyn.h>)
-target_include_directories(tribodyn_shared INTERFACE $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# users include <tribodyn/td_ehl.h> (or <tribodyn/tribodyn.h>): installed,
+# from include/; in this build (tribodyn::tribodyn), through a link named
+# tribodyn to this directory
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/include)
+file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/include/tribodyn SYMBOLIC)
+target_include_directories(tribodyn_shared INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+                                                     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
 install(TARGETS tribodyn_shared EXPORT tribodynTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
