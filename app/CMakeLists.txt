@@ -25,6 +25,7 @@ add_executable(tribodyn
   cmd_sweep.c
   cmd_map.c
   map_job.c
+  cmd_complete.c
 )
 # presets by name: share/tribodyn/presets found from the binary's own
 # directory, so that an installed or unpacked tree works wherever it is

@@ -11,5 +11,6 @@ int cmd_figures(int argc, char **argv);
 int cmd_tui(int argc, char **argv);
 int cmd_sweep(int argc, char **argv);
 int cmd_map(int argc, char **argv);
+int cmd_complete(int argc, char **argv);
 
 #endif

@@ -48,6 +48,7 @@ static const struct {
     {"map", cmd_map},
     {"figures", cmd_figures},
     {"tui", cmd_tui},
+    {"complete", cmd_complete}, /* for the shell's completion; not in the usage (tribodyn(1)) */
 };
 
 int main(int argc, char **argv)
