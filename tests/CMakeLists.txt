@@ -64,3 +64,10 @@ if(TARGET tribodyn-mpi)
     "TD_BINARY=$<TARGET_FILE:tribodyn>;TD_MPI_BINARY=$<TARGET_FILE:tribodyn-mpi>;MPIEXEC=${MPIEXEC_EXECUTABLE}"
     TIMEOUT 600 LABELS mpi)
 endif()
+
+# issue 17, documentation: the man pages and the guide against each command's
+# --help, the bash completion driven through COMP_WORDS, and every public
+# header compiled on its own as C11 and as C++
+add_test(NAME test_completion COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_completion.sh)
+set_tests_properties(test_completion PROPERTIES ENVIRONMENT
+  "TD_BINARY=$<TARGET_FILE:tribodyn>;TD_SOURCE_DIR=${PROJECT_SOURCE_DIR}" TIMEOUT 120)
