@@ -71,3 +71,7 @@ endif()
 add_test(NAME test_completion COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_completion.sh)
 set_tests_properties(test_completion PROPERTIES ENVIRONMENT
   "TD_BINARY=$<TARGET_FILE:tribodyn>;TD_SOURCE_DIR=${PROJECT_SOURCE_DIR}" TIMEOUT 120)
+find_program(GROFF groff)
+add_test(NAME test_manpages COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_manpages.sh)
+set_tests_properties(test_manpages PROPERTIES ENVIRONMENT
+  "TD_BINARY=$<TARGET_FILE:tribodyn>;TD_SOURCE_DIR=${PROJECT_SOURCE_DIR};GROFF=${GROFF}" TIMEOUT 300)
