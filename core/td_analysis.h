@@ -6,6 +6,10 @@
 
 #include "td_dynamics.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define TD_MAX_PERIOD 16
 
 /* Settling, as a reader would define it: the motion has settled from the
@@ -73,5 +77,9 @@ int td_settling_poincare(const double *px, int n, int lag, double tol);
 bool td_first_peak(const td_record *rec, double *x, double *periods);
 
 const char *td_regime_name(td_regime r);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

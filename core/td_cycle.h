@@ -14,6 +14,10 @@
 #include "td_mesh.h"
 #include "td_pwgrid.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct {
     double m_e_kg;           /* equivalent mass */
     double k_ref_n_per_m;    /* reference stiffness: mean conventional mesh stiffness */
@@ -143,5 +147,9 @@ int td_cycle_zone(const td_cycle *cy, double tau);
 /* The first zone edge after the absolute phase tau_abs (mesh cycles): its
  * phase in *tau_edge, and its time (tau_edge - phase0) T returned. */
 double td_cycle_next_edge(const td_cycle *cy, double tau_abs, double phase0, double T, double *tau_edge);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -19,6 +19,10 @@
 
 #include "td_cycle.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct {
     double rtol, atol;
     int periods;             /* mesh periods to integrate */
@@ -163,5 +167,9 @@ void td_stepper_set_state(td_stepper *s, const double *y);
 
 /* x'' at (t, x, v) in the mode of the last interval; *k the stiffness. */
 double td_stepper_acceleration(const td_stepper *s, double t, double x, double v, double *k);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

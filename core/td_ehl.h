@@ -27,6 +27,10 @@
 
 #include "td_status.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct td_ehl td_ehl;
 
 typedef enum { TD_VISCOSITY_ROELANDS = 0, TD_VISCOSITY_BARUS, TD_VISCOSITY_CONSTANT } td_viscosity_law;
@@ -173,5 +177,9 @@ td_status td_ehl_load_sensitivity(td_ehl *s, double dt_s, td_ehl_sensitivity *ou
 
 /* Checks a case (positive load, radius, speeds, viscosity...). */
 td_status td_ehl_check_case(const td_ehl_case *c, td_error *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

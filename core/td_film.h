@@ -17,6 +17,10 @@
 #include "td_ehl.h"
 #include "td_mesh.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Bumped whenever the computation of the table changes (a cached table of
  * another version is rebuilt). */
 #define TD_FILM_ALGORITHM 2
@@ -97,5 +101,9 @@ int td_film_invalid(const td_film_table *t);
 
 /* Number of positions whose EHL solve did not converge. */
 int td_film_unconverged(const td_film_table *t);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

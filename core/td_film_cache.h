@@ -16,6 +16,10 @@
 
 #include "td_film.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define TD_FILM_CACHE_VERSION 2
 
 typedef enum {
@@ -97,5 +101,9 @@ td_status td_film_cache_open_read(const char *path, const char *what, FILE **out
 /* FNV-1a over n bytes, continuing from h (start: TD_FNV_START). */
 #define TD_FNV_START 14695981039346656037ull
 uint64_t td_fnv_add(uint64_t h, const void *data, size_t n);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

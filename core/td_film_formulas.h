@@ -5,6 +5,10 @@
 #ifndef TD_FILM_FORMULAS_H
 #define TD_FILM_FORMULAS_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Moes (1992), as in Venner & Lubrecht (2000): central film H_M = (h/R)(2U)^-1/2
  * (Barus viscosity, incompressible). */
 double td_moes_central(double m, double l);
@@ -24,5 +28,9 @@ double td_dowson_higginson_minimum_m(double w_n_per_m, double r_m, double u_m_s,
  * x = 0.475 sqrt(2 R h0) downstream of the centre. */
 double td_martin_load_n_per_m(double eta0_pa_s, double u_sum_m_s, double r_m, double h0_m);
 double td_martin_cavitation_m(double r_m, double h0_m);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

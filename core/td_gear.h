@@ -9,6 +9,10 @@
 
 #include "td_params.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define TD_MAX_PAIRS 4 /* tooth pairs in contact at once (contact ratio < 4) */
 
 typedef struct {
@@ -85,5 +89,9 @@ int td_gear_pairs_at_phase(const td_gear *g, double phase, double s_m[TD_MAX_PAI
 int td_gear_path_breaks(const td_gear *g, double *s_m, int max);
 
 double td_involute(double angle_rad);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

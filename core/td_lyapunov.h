@@ -13,6 +13,10 @@
 
 #include "td_dynamics.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct {
     double rtol, atol;
     double x0, v0, t0;       /* start, normally on the attractor (after a transient); t0 a multiple of T */
@@ -39,5 +43,9 @@ void td_lyapunov_opts_default(td_lyapunov_opts *o, const td_params *p);
 td_status td_lyapunov(const td_cycle *cy, const td_scaling *sc, const td_lyapunov_opts *o, td_lyapunov_result *r,
                       const td_progress *progress, td_error *err);
 void td_lyapunov_result_free(td_lyapunov_result *r);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -10,6 +10,10 @@
 
 #include "td_sweep.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct {
     char x_name[96], y_name[96];  /* as given: omega_e, f_m, f_e or section.key */
     double x_from, x_to, y_from, y_to;
@@ -93,5 +97,9 @@ int td_map_hysteresis_cells(const td_map_result *m);
  * units and options, then one row per direction and cell: direction, ix,
  * iy, x, y, the quantities by name, hysteresis (1/0), validity (quoted). */
 td_status td_map_write_csv(const char *path, const td_map_result *m, const char *title, td_error *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

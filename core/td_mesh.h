@@ -15,6 +15,10 @@
 #include "td_gear.h"
 #include "td_pwgrid.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Ishikawa's equivalent tooth of one gear: a rectangle of width S_F from
  * the root circle up to h_r, under a trapezoid whose flanks meet at h_i.
  * Heights along the tooth centre line, from the root circle. */
@@ -91,5 +95,9 @@ void td_path_free(td_path *path);
 /* Interpolates one of the path's fields at s on the given grid zone. */
 double td_path_eval(const td_path *path, const double *field, const double *slope, int zone,
                     double s_m);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

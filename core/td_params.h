@@ -13,6 +13,10 @@
 
 #include "td_status.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define TD_PRESET_VERSION 1
 
 typedef enum {
@@ -229,5 +233,9 @@ const char *td_ehl_domain_name(td_ehl_domain d);
 const char *td_film_displacement_name(td_film_displacement d);
 /* "png", "svg", "pdf" */
 const char *td_output_format_name(td_output_format f);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

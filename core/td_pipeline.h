@@ -13,6 +13,10 @@
 #include "td_gear.h"
 #include "td_mesh.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define TD_CYCLE_NODES 512
 #define TD_OSCILLATOR_NODES 1024
 
@@ -77,5 +81,9 @@ void td_model_blame(const td_model *m, td_error *err);
  * (td_model_blame names the key), never a result. */
 td_status td_model_run(const td_model *m, td_run_result *r, const td_progress *progress, td_error *err);
 void td_run_result_free(td_run_result *r);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

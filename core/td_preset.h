@@ -11,6 +11,10 @@
 
 #include "td_params.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define TD_PRESET_NAME_MAX 512
 
 /* Where each key's value came from, for error messages. */
@@ -51,5 +55,9 @@ char *td_preset_format(const td_params *p, const char *title);
  * and then all sections; NULL if nothing is close. *found_section receives
  * the section of the suggestion. */
 const char *td_preset_suggest(const char *section, const char *key, const char **found_section);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

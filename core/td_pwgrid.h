@@ -13,6 +13,10 @@
 
 #include "td_status.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define TD_PW_MAX_ZONES 16
 
 typedef struct {
@@ -45,5 +49,9 @@ double td_pwgrid_eval(const td_pwgrid *g, const double *v, const double *dv, int
 /* Two functions on the same grid at once (one locate, shared weights). */
 void td_pwgrid_eval2(const td_pwgrid *g, const double *v1, const double *dv1, const double *v2,
                      const double *dv2, int zone, double x, double *out1, double *out2);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

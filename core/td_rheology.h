@@ -9,6 +9,10 @@
 #ifndef TD_RHEOLOGY_H
 #define TD_RHEOLOGY_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Roelands' pressure-viscosity index from the pressure-viscosity coefficient,
  * matching the slope at p = 0: z0 = alpha / (5.1e-9 (ln eta0 + 9.67)). */
 double td_roelands_z0(double alpha_per_pa, double eta0_pa_s);
@@ -73,5 +77,9 @@ typedef struct {
 } td_yang_wen_factors;
 
 void td_yang_wen_factor_derivatives(const td_film_point *f, td_yang_wen_factors *out);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -15,6 +15,10 @@
 
 #include "td_dynamics.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct {
     int bins;                /* n/2 + 1 for n = periods * samples_per_period */
     int periods;             /* whole mesh periods transformed */
@@ -80,5 +84,9 @@ void td_mesh_force_free(td_mesh_force *f);
 
 /* CSV of a spectrum (order, amplitude, phase_rad), written atomically. */
 td_status td_spectrum_write_csv(const char *path, const td_spectrum *s, const char *title, td_error *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

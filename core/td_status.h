@@ -9,6 +9,10 @@
 
 #include <stddef.h>
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef enum {
     TD_OK = 0,
     TD_ERR_INVALID = -1,   /* a parameter value is out of range or meaningless */
@@ -83,5 +87,9 @@ int td_progress_report(const td_progress *progress, double fraction, const char 
 
 /* Monotonic wall time in milliseconds, for the timings reported with results. */
 double td_now_ms(void);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -28,6 +28,10 @@
 #include "td_film_cache.h"
 #include "td_pipeline.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef enum { TD_SWEEP_UP = 1, TD_SWEEP_DOWN = 2, TD_SWEEP_BOTH = 3 } td_sweep_direction;
 
 typedef enum {
@@ -232,5 +236,9 @@ void td_basin_free(td_basin *b);
 
 /* CSV: x0, v0, attractor per cell, the attractors in comment lines. */
 td_status td_basin_write_csv(const char *path, const td_basin *b, const char *title, td_error *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -75,3 +75,17 @@ find_program(GROFF groff)
 add_test(NAME test_manpages COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_manpages.sh)
 set_tests_properties(test_manpages PROPERTIES ENVIRONMENT
   "TD_BINARY=$<TARGET_FILE:tribodyn>;TD_SOURCE_DIR=${PROJECT_SOURCE_DIR};GROFF=${GROFF}" TIMEOUT 300)
+# the public headers (core/CMakeLists.txt defines TD_PUBLIC_HEADERS with the
+# install rules; this list stands in until it does)
+if(NOT DEFINED TD_PUBLIC_HEADERS)
+  set(TD_PUBLIC_HEADERS)
+  foreach(h td_status td_params td_preset td_gear td_pwgrid td_mesh td_rheology td_ehl td_film
+            td_film_cache td_film_formulas td_cycle td_dynamics td_analysis td_pipeline td_sweep
+            td_map td_spectrum td_lyapunov)
+    list(APPEND TD_PUBLIC_HEADERS ${PROJECT_SOURCE_DIR}/core/${h}.h)
+  endforeach()
+endif()
+find_program(TD_CXX_FOR_HEADERS NAMES c++ g++ clang++)
+add_test(NAME test_headers COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_headers.sh ${TD_PUBLIC_HEADERS})
+set_tests_properties(test_headers PROPERTIES ENVIRONMENT
+  "CC=${CMAKE_C_COMPILER};CXX=${TD_CXX_FOR_HEADERS};TD_CORE_DIR=${PROJECT_SOURCE_DIR}/core" TIMEOUT 300)
