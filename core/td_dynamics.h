@@ -11,7 +11,7 @@
  * are known instants where the integration is stopped exactly (tstop), and
  * at each of these the integrator is restarted in the new mode or zone.
  * Output is sampled at a fixed rate from the dense output; Poincare points
- * are taken exactly at the mesh period instants t_k = 2 pi k / w_e. */
+ * are taken exactly at the mesh period instants t_k = t0 + 2 pi k / w_e. */
 #ifndef TD_DYNAMICS_H
 #define TD_DYNAMICS_H
 
@@ -28,7 +28,8 @@ typedef struct {
     int periods;             /* mesh periods to integrate */
     int samples_per_period;  /* 0: no sampled output (Poincare points only) */
     double x0, v0;           /* initial state (the paper: 0, 0) */
-    double t0;               /* start time; Poincare instants stay at multiples of 2 pi / w_e */
+    double t0;               /* start time; Poincare points at t0 + k T (a multiple of T keeps them on
+                              * the mesh period instants 2 pi k / w_e, as a continued sweep does) */
     td_integrator integrator;/* ARKODE: SUNDIALS ARKODE; AUTO and DP45: td_stepper */
 } td_run_opts;
 

@@ -19,7 +19,10 @@
  * sums for the cells of a stretched inlet (docs/model.md, section 5).
  *
  * A td_ehl is a solver object (grids, FFT plans, the current and previous
- * solution), like a SUNDIALS memory block: create once, solve many times. */
+ * solution), like a SUNDIALS memory block: create once, solve many times.
+ * One solver belongs to one thread at a time; separate solvers run on
+ * separate threads at once (the FFTW planner, which is not re-entrant, is
+ * serialised inside td_ehl_create and td_ehl_free). */
 #ifndef TD_EHL_H
 #define TD_EHL_H
 
@@ -54,9 +57,11 @@ typedef struct {
 } td_ehl_case;
 
 typedef struct {
-    int nodes;                 /* uniform nodes over [x_in, x_out]; (nodes - 1) divisible by 4 nests the grids */
+    int nodes;                 /* uniform nodes over [x_in, x_out]; with nodes - 1 even (and nodes >= 121)
+                                * cold starts go through a coarse grid of half the cells, and so on down
+                                * (961: 481, 241, 121, 61) */
     double x_in, x_out;        /* the uniform part, in Hertz half-widths: the paper's domain -4.5, 1.5 */
-    int max_cycles;
+    int max_cycles;            /* Newton iterations at most per solve (the name is older than the solver) */
     double tol;                /* relative residual of the Reynolds equation */
     double load_tol;           /* relative error of the load balance */
     /* A stretched inlet (a flooded contact): far_cells more cells before
@@ -90,7 +95,7 @@ typedef struct {
     double friction_coefficient;       /* |traction| / load */
 
     /* the solve */
-    int cycles;
+    int cycles;                        /* Newton iterations taken */
     double residual, load_error;
     bool converged;
     double solve_ms;

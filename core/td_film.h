@@ -3,11 +3,16 @@
  * A tooth pair is marched from A to E over the nodes of the path table
  * with the transient EHL solver: at each position the quasi-static load of
  * that pair, the local radius and surface speeds, and the squeeze term from
- * the previous position (dt = the time between positions). A load
- * increment at each position gives the oil film normal stiffness k_o
- * (Eq. 23), normal damping c_no (Eq. 24) and tangential damping c_to
- * (Eq. 25); docs/model.md states the readings. The coupling is one-way: the
- * dynamic mesh force is not fed back into the EHL. */
+ * the previous position (dt = the time between positions). The oil film
+ * normal damping c_no (Eq. 24) and tangential damping c_to (Eq. 25) come at
+ * every position from the load derivative of the converged solution
+ * (film_increment = 0, td_ehl_load_sensitivity) or, as in the paper, from a
+ * finite load increment (film_increment > 0); the normal stiffness k_o
+ * (Eq. 23), smooth inside each contact zone, from a steady solve at about
+ * one position in ten, interpolated between them (k_o_solved, k_o_error).
+ * The march and the derivatives run on two threads. docs/model.md, section
+ * 6, states the readings. The coupling is one-way: the dynamic mesh force
+ * is not fed back into the EHL. */
 #ifndef TD_FILM_H
 #define TD_FILM_H
 
@@ -73,7 +78,9 @@ int td_film_profile_first(const td_film_table *t);
 
 /* The inputs the table depends on, in canonical text: geometry, material,
  * stiffness model (load sharing), torque, speed, lubricant, positions, EHL
- * grid and increment. Not the dynamics-only parameters. */
+ * grid and domain, increment and film displacement, and the versions of the
+ * algorithm (TD_FILM_ALGORITHM) and of the program. Not the dynamics-only
+ * parameters. */
 void td_film_key(const td_params *p, char *key, size_t size);
 
 /* Marches the pair from A to E. Progress per position; cancellation leaves

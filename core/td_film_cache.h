@@ -1,7 +1,8 @@
 /* The film table cache, in memory and on disk.
  *
- * A film table depends only on geometry, load, speed, lubricant and the
- * EHL settings (td_film_key); a switch of the model or a dynamics-only
+ * A film table depends only on geometry, load (with the stiffness model's
+ * load sharing), speed, lubricant, the EHL settings and the program's
+ * version (td_film_key); a switch of the model or a dynamics-only
  * parameter never rebuilds it. The memory cache holds the last few tables;
  * the disk cache one file per key under $TRIBODYN_CACHE_DIR, else
  * $XDG_CACHE_HOME/tribodyn, else ~/.cache/tribodyn. A file is trusted only

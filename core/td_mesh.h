@@ -8,7 +8,11 @@
  *   potential - potential energy (Yang & Lin 1987, Tian 2004): bending, shear
  *              and axial compression of the generated tooth (involute and
  *              trochoidal fillet), Sainsot et al. (2004) fillet foundation
- * All are linear: stiffness does not depend on the load. */
+ * All are linear in the deflection: the dynamic load does not change the
+ * stiffness. ISO 6336 sets its level from the nominal line load (below
+ * 100 N/mm c' is reduced by (F_t/b / 100 N/mm)^0.25), so with it the
+ * stiffness depends on the torque; Ishikawa's and the potential-energy
+ * stiffness do not. */
 #ifndef TD_MESH_H
 #define TD_MESH_H
 

@@ -3,8 +3,9 @@
  * Defaults are the paper's Table 1 plus the readings of what the paper leaves
  * implicit (docs/model.md). One key table describes every field (preset
  * section and key, type, valid range, unit, help); the preset reader/writer,
- * the --set overrides, the explorer's parameter pane and the guide's preset
- * reference are all driven by it. */
+ * the --set overrides, the explorer's parameter pane and the shell's
+ * completion of the keys are driven by it, and tests/test_guide.c holds the
+ * guide's (hand-written) preset reference to it. */
 #ifndef TD_PARAMS_H
 #define TD_PARAMS_H
 
@@ -36,7 +37,8 @@ typedef enum {
 /* [solver] ehl_domain: the EHL grid of the film table and of tribodyn ehl */
 typedef enum {
     TD_EHL_DOMAIN_PAPER = 0,  /* uniform over [ehl_inlet, ehl_outlet], the paper's [-4.5, 1.5] */
-    TD_EHL_DOMAIN_FLOODED = 1 /* uniform over [-4, 2], a stretched inlet to -40 (td_ehl_opts_flooded) */
+    TD_EHL_DOMAIN_FLOODED = 1 /* uniform over [-3, max(2, 1.2 + 0.7/M)], a stretched inlet to -40 max(1, 1/M),
+                               * M the lightest contact's Moes load (td_ehl_opts_flooded) */
 } td_ehl_domain;
 
 /* [model] film_displacement: the film's normal displacement of Eqs. (23)-(24) */
@@ -185,7 +187,7 @@ void td_param_list_format(const td_params *p, const td_param_list_key *k, char *
  * minimum the increment is lost in the EHL solver's tolerance; the maximum
  * (0.02, the paper's 2 %) is where the first-order error of the increment
  * still keeps k_o within 2 % of the derivatives' (Table 1, 961 nodes: 1.9 %
- * at worst; 0.03 gives 5 %, 0.5 gives 48 %). docs/model.md, section 5. */
+ * at worst; 0.03 gives 5 %, 0.5 gives 48 %). docs/model.md, section 6. */
 #define TD_FILM_INCREMENT_MIN 1e-3
 
 /* The key table, in preset order; *count receives its length. */

@@ -1,6 +1,8 @@
 /* The pipeline from a parameter set to a dynamic response:
- * params -> gear geometry -> tooth-pair table along the path -> scaling and
- * mesh-cycle coefficients -> integration -> steady-state analysis.
+ * params -> gear geometry -> tooth-pair table along the path (mesh
+ * stiffness, load sharing) -> oil film table (with a film switch on, from
+ * the cache) -> scaling and mesh-cycle coefficients -> integration ->
+ * steady-state analysis.
  * A td_model is plain data that render/ and app/ read; they never recompute
  * physics. */
 #ifndef TD_PIPELINE_H

@@ -48,7 +48,9 @@ double td_ree_eyring_velocity(const td_film_point *f, double tau_p, double z);
 double td_ree_eyring_flow(const td_film_point *f);
 
 /* Yang-Wen coefficients (isothermal, rho uniform across the film), from the
- * integrals I_k = int_0^h z^k / eta* dz by 16-point Gauss-Legendre:
+ * integrals I_k = int_0^h z^k / eta* dz by 16-point Gauss-Legendre (8
+ * points where |h p_x / tau0| <= 2, which already integrate the entire
+ * integrand to round-off):
  *   1/eta_e = I0/h, 1/eta'_e = I1/h^2, rho'_e = rho (h I0 - I1)/h^2,
  *   rho''_e = rho (h I1 - I2)/h^3,
  *   (rho/eta)_e = 12 (eta_e rho'_e/eta'_e - rho''_e) = 12 rho (I2 - I1^2/I0)/h^3,

@@ -124,10 +124,12 @@ typedef struct {
 } td_sweep_result;
 
 /* Resolves a --param name against p: a numeric key "section.key" (not an
- * on/off switch, a choice or a list, not the [solver] keys the sweep sets
- * itself, and of the part of the model in use: [oscillator] keys only with
- * the oscillator on, gear keys only with it off), or omega_e, f_m, f_e.
- * Errors name what works. */
+ * on/off switch, a choice or a list, not an [output] key, of [solver] only
+ * the numerics (rtol, atol, path_positions, the EHL grid) and not the keys
+ * the sweep sets itself, and of the part of the model in use: [oscillator]
+ * keys only with the oscillator on, gear keys only with it off, a key that
+ * reaches the motion only through the film only with a film term on), or
+ * omega_e, f_m, f_e. Errors name what works. */
 td_status td_sweep_resolve(const td_params *p, const char *name, td_sweep_param *out, td_error *err);
 
 /* p with the swept quantity set to `value`, checked (range, relations,
