@@ -264,10 +264,11 @@ static bool starts_with(const char *s, const char *prefix)
     return strncmp(s, prefix, strlen(prefix)) == 0;
 }
 
-static void offer(const char *word, const char *prefix)
+/* candidate, if it continues what was typed */
+static void offer(const char *candidate, const char *typed)
 {
-    if (starts_with(word, prefix))
-        puts(word);
+    if (starts_with(candidate, typed))
+        puts(candidate);
 }
 
 static int by_name(const void *a, const void *b)

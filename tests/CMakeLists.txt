@@ -89,3 +89,35 @@ find_program(TD_CXX_FOR_HEADERS NAMES c++ g++ clang++)
 add_test(NAME test_headers COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_headers.sh ${TD_PUBLIC_HEADERS})
 set_tests_properties(test_headers PROPERTIES ENVIRONMENT
   "CC=${CMAKE_C_COMPILER};CXX=${TD_CXX_FOR_HEADERS};TD_CORE_DIR=${PROJECT_SOURCE_DIR}/core" TIMEOUT 300)
+# docs/api.md's examples, compiled as C11 against the library and run: the
+# page's code is what a user copies, so it has to build and succeed. The
+# examples include <tribodyn/td_NAME.h>, the installed layout: a directory
+# "tribodyn" linking to core/ stands in for include/tribodyn here.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/api.md)
+file(READ ${PROJECT_SOURCE_DIR}/docs/api.md td_api_md)
+# a ; would split the list of examples: kept out while they are listed
+string(REPLACE ";" "@TD_SEMICOLON@" td_api_md "${td_api_md}")
+string(REGEX MATCHALL "```c\n[^`]*```" td_api_examples "${td_api_md}")
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/api_include)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/core ${CMAKE_CURRENT_BINARY_DIR}/api_include/tribodyn SYMBOLIC)
+set(td_api_n 0)
+foreach(block IN LISTS td_api_examples)
+  math(EXPR td_api_n "${td_api_n} + 1")
+  string(REGEX REPLACE "^```c\n" "" code "${block}")
+  string(REGEX REPLACE "```$" "" code "${code}")
+  string(REPLACE "@TD_SEMICOLON@" ";" code "${code}")
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/api_example_${td_api_n}.c.new "${code}")
+  # rewritten only when it changed: a reconfigure does not rebuild them all
+  file(COPY_FILE ${CMAKE_CURRENT_BINARY_DIR}/api_example_${td_api_n}.c.new
+       ${CMAKE_CURRENT_BINARY_DIR}/api_example_${td_api_n}.c ONLY_IF_DIFFERENT)
+  add_executable(api_example_${td_api_n} ${CMAKE_CURRENT_BINARY_DIR}/api_example_${td_api_n}.c)
+  target_include_directories(api_example_${td_api_n} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/api_include)
+  target_compile_options(api_example_${td_api_n} PRIVATE -pedantic)
+  target_link_libraries(api_example_${td_api_n} PRIVATE tdcore)
+  add_test(NAME test_api_example_${td_api_n} COMMAND api_example_${td_api_n})
+  set_tests_properties(test_api_example_${td_api_n} PROPERTIES TIMEOUT 300
+                       ENVIRONMENT "TRIBODYN_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/api_cache")
+endforeach()
+if(td_api_n LESS 8)
+  message(FATAL_ERROR "docs/api.md: ${td_api_n} C examples found, expected one per header group (8)")
+endif()
