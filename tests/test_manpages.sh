@@ -148,7 +148,8 @@ if [ -n "${GROFF:-}" ] && [ -x "$GROFF" ]; then
             fails=$((fails + 1))
         fi
     done
-    echo "ok: $(ls "$man"/*.1 | wc -l) pages render without a groff warning"
+    set -- "$man"/*.1
+    echo "ok: $# pages render without a groff warning"
 else
     echo "note: groff not found: the rendering is not checked (scripts/setup-deps installs groff-base)"
 fi
