@@ -139,6 +139,18 @@ for o in $(comm -23 "$tmp/toppage" "$tmp/all"); do
 done
 [ -s "$tmp/toppage" ] && echo "ok: tribodyn.1: $(wc -l <"$tmp/toppage") options, each of tribodyn or of a command"
 
+# tribodyn(1)'s ENVIRONMENT names every variable the program reads
+vars=$(cat "$TD_SOURCE_DIR"/app/*.c "$TD_SOURCE_DIR"/core/*.c "$TD_SOURCE_DIR"/render/*.c |
+    grep -o 'getenv("[A-Za-z_][A-Za-z0-9_]*")' | sed 's/getenv("\(.*\)")/\1/' | sort -u)
+awk '/^\.SH /{ins = ($0 ~ /^\.SH ENVIRONMENT/)} ins' "$man/tribodyn.1" >"$tmp/env"
+for v in $vars; do
+    if ! grep -q "\(^\|[ \"]\)$v\([ \",]\|\$\)" "$tmp/env"; then
+        echo "FAIL: tribodyn(1) ENVIRONMENT does not name $v, which the program reads (getenv)" >&2
+        fails=$((fails + 1))
+    fi
+done
+[ -n "$vars" ] && echo "ok: tribodyn.1 names the $(echo "$vars" | wc -l) environment variables the program reads"
+
 # every page renders, without a warning
 if [ -n "${GROFF:-}" ] && [ -x "$GROFF" ]; then
     for p in "$man"/*.1; do
