@@ -1,7 +1,8 @@
 /* The film table cache, in memory and on disk.
  *
- * A film table depends only on geometry, load, speed, lubricant and the
- * EHL settings (td_film_key); a switch of the model or a dynamics-only
+ * A film table depends only on geometry, load (with the stiffness model's
+ * load sharing), speed, lubricant, the EHL settings and the program's
+ * version (td_film_key); a switch of the model or a dynamics-only
  * parameter never rebuilds it. The memory cache holds the last few tables;
  * the disk cache one file per key under $TRIBODYN_CACHE_DIR, else
  * $XDG_CACHE_HOME/tribodyn, else ~/.cache/tribodyn. A file is trusted only
@@ -15,6 +16,10 @@
 #include <stdio.h>
 
 #include "td_film.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 #define TD_FILM_CACHE_VERSION 2
 
@@ -97,5 +102,9 @@ td_status td_film_cache_open_read(const char *path, const char *what, FILE **out
 /* FNV-1a over n bytes, continuing from h (start: TD_FNV_START). */
 #define TD_FNV_START 14695981039346656037ull
 uint64_t td_fnv_add(uint64_t h, const void *data, size_t n);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -8,12 +8,20 @@
  *   potential - potential energy (Yang & Lin 1987, Tian 2004): bending, shear
  *              and axial compression of the generated tooth (involute and
  *              trochoidal fillet), Sainsot et al. (2004) fillet foundation
- * All are linear: stiffness does not depend on the load. */
+ * All are linear in the deflection: the dynamic load does not change the
+ * stiffness. ISO 6336 sets its level from the nominal line load (below
+ * 100 N/mm c' is reduced by (F_t/b / 100 N/mm)^0.25), so with it the
+ * stiffness depends on the torque; Ishikawa's and the potential-energy
+ * stiffness do not. */
 #ifndef TD_MESH_H
 #define TD_MESH_H
 
 #include "td_gear.h"
 #include "td_pwgrid.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 /* Ishikawa's equivalent tooth of one gear: a rectangle of width S_F from
  * the root circle up to h_r, under a trapezoid whose flanks meet at h_i.
@@ -91,5 +99,9 @@ void td_path_free(td_path *path);
 /* Interpolates one of the path's fields at s on the given grid zone. */
 double td_path_eval(const td_path *path, const double *field, const double *slope, int zone,
                     double s_m);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -1,6 +1,8 @@
 /* The pipeline from a parameter set to a dynamic response:
- * params -> gear geometry -> tooth-pair table along the path -> scaling and
- * mesh-cycle coefficients -> integration -> steady-state analysis.
+ * params -> gear geometry -> tooth-pair table along the path (mesh
+ * stiffness, load sharing) -> oil film table (with a film switch on, from
+ * the cache) -> scaling and mesh-cycle coefficients -> integration ->
+ * steady-state analysis.
  * A td_model is plain data that render/ and app/ read; they never recompute
  * physics. */
 #ifndef TD_PIPELINE_H
@@ -12,6 +14,10 @@
 #include "td_film_cache.h"
 #include "td_gear.h"
 #include "td_mesh.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 #define TD_CYCLE_NODES 512
 #define TD_OSCILLATOR_NODES 1024
@@ -77,5 +83,9 @@ void td_model_blame(const td_model *m, td_error *err);
  * (td_model_blame names the key), never a result. */
 td_status td_model_run(const td_model *m, td_run_result *r, const td_progress *progress, td_error *err);
 void td_run_result_free(td_run_result *r);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

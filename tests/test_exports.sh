@@ -18,16 +18,19 @@ T=$(mktemp -d /tmp/td-test-exports.XXXXXX) || exit 1
 trap 'rm -rf "$T"' EXIT
 
 # The names of the functions a header declares, one a line: comments,
-# string literals and preprocessor lines (macros, include guards, extern "C")
-# dropped, then every {...} block (struct bodies, the bodies of static inline
+# string literals, preprocessor lines (macros, include guards) and the
+# #ifdef __cplusplus blocks (extern "C" { and its }) dropped, then every {...} block (struct bodies, the bodies of static inline
 # functions), then in each declaration left (text up to a ';' or a block) the
 # first td_NAME followed by '(' unless the declaration is static (an inline
 # function, compiled into the caller, not exported).
 declared() {
     awk '
-    BEGIN { incomment = 0; directive = 0 }
+    BEGIN { incomment = 0; directive = 0; cplusplus = 0 }
     {
         line = $0
+        # #ifdef __cplusplus ... #endif holds the extern "C" { and its }: not declarations
+        if (line ~ /^[ \t]*#[ \t]*if(def)?[ \t]+(defined[ \t]*\(?[ \t]*)?__cplusplus/) { cplusplus = 1; next }
+        if (cplusplus) { if (line ~ /^[ \t]*#[ \t]*endif/) cplusplus = 0; next }
         # a preprocessor line, with its continuations
         if (!incomment && (directive || line ~ /^[ \t]*#/)) { directive = (line ~ /\\$/); next }
         out = ""
