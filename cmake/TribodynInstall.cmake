@@ -24,6 +24,15 @@ install(CODE "
 # bash completion, where bash-completion looks for it by the command's name
 install(FILES ${PROJECT_SOURCE_DIR}/completions/tribodyn OPTIONAL
         DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions)
+# bash-completion loads a command's file by its name on first use: tribodyn-mpi
+# is completed by the same script, through a link
+if(TARGET tribodyn-mpi AND EXISTS ${PROJECT_SOURCE_DIR}/completions/tribodyn)
+  install(CODE "
+    set(td_completions \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/bash-completion/completions\")
+    message(STATUS \"Installing: \${td_completions}/tribodyn-mpi -> tribodyn\")
+    file(CREATE_LINK tribodyn \"\${td_completions}/tribodyn-mpi\" SYMBOLIC)
+  ")
+endif()
 
 # documentation (docs/api.md when it is there) and the licence
 install(FILES ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_SOURCE_DIR}/CHANGELOG.md ${PROJECT_SOURCE_DIR}/LICENSE

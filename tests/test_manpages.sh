@@ -151,6 +151,17 @@ for v in $vars; do
 done
 [ -n "$vars" ] && echo "ok: tribodyn.1 names the $(echo "$vars" | wc -l) environment variables the program reads"
 
+# every page names the version the program reports (CMakeLists.txt's
+# project VERSION, through tribodyn --version), in its .TH line
+version=$("$bin" --version | sed -n 's/^tribodyn //p')
+for p in "$man"/*.1; do
+    if ! grep -q "^\.TH [^ ]* 1 [^ ]* \"tribodyn $version\" " "$p"; then
+        echo "FAIL: $p: its .TH line does not name tribodyn $version (tribodyn --version): $(grep '^\.TH' "$p")" >&2
+        fails=$((fails + 1))
+    fi
+done
+echo "ok: every page is of tribodyn $version"
+
 # every page renders, without a warning
 if [ -n "${GROFF:-}" ] && [ -x "$GROFF" ]; then
     for p in "$man"/*.1; do
