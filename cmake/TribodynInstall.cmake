@@ -107,6 +107,12 @@ package, the man pages, the bash completion and the user guide.")
 # is itself in the package and the programs link the physics statically, so
 # no private library directory is needed
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+# what dpkg-shlibdeps cannot see: the 3-D views load Mesa's offscreen GL at
+# run time (dlopen, render/td_glctx_osmesa.c); the figures' text wants the
+# fonts the tests draw with; tribodyn-mpi is started by mpirun
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libosmesa6")
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "fonts-dejavu-core")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "openmpi-bin, bash-completion")
 # a shlibs file, so that packages built against libtribodyn depend on this one
 set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS ON)
 set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS_POLICY ">=")
