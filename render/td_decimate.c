@@ -124,12 +124,13 @@ int td_decimate_path(const double *x, const double *y, int n, int grid, int peri
     if (grid > 1 << 15)
         grid = 1 << 15;
     double xl = INFINITY, xh = -INFINITY, yl = INFINITY, yh = -INFINITY;
-    /* the lattice's extents from every stride-th point, widened: a point
-     * outside them is kept as it is (never dropped as a repeat), so they
-     * need not be exact, and reading a long path once less is a third of
-     * the time. Comparisons, not fmin/fmax: those are calls here. */
-    int stride = n > (1 << 16) ? 8 : 1;
-    for (int i = 0; i < n; i += stride) {
+    /* the lattice's extents from every point: a point outside them would be
+     * kept as it is, never dropped as a repeat, and extents from every 8th
+     * point (a third faster) miss the sharp turn of an impact by more than
+     * any margin: a periodic orbit's window then kept its turns in every
+     * period and came out over the cap (drawn whole: 200 ms). Comparisons,
+     * not fmin/fmax: those are calls here. */
+    for (int i = 0; i < n; i++) {
         double a = x[i], b = y[i];
         if (!(isfinite(a) && isfinite(b)))
             continue;
@@ -140,13 +141,6 @@ int td_decimate_path(const double *x, const double *y, int n, int grid, int peri
     }
     if (!(xl <= xh))
         return 0;
-    if (stride > 1) {
-        double wx = 0.05 * (xh - xl), wy = 0.05 * (yh - yl);
-        xl -= wx;
-        xh += wx;
-        yl -= wy;
-        yh += wy;
-    }
     double sx = xh > xl ? grid / (xh - xl) : 0.0, sy = yh > yl ? grid / (yh - yl) : 0.0;
     /* the pieces already drawn, by their two cells: open addressing; when
      * it is full, the rest is kept as it is (drawn, only slower) */

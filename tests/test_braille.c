@@ -989,6 +989,33 @@ static void margin_lines_up(void **state)
     td_canvas_free(c);
 }
 
+/* An orbit with the sharp turn of an impact, one sample in a period wide,
+ * run round long enough (more than 65536 samples) that the lattice's
+ * extents were once taken from every 8th sample: the turn fell outside
+ * them, was kept in every period, and the copy grew past its cap. Its
+ * repeats are dropped as any orbit's are. */
+static void path_decimation_keeps_sharp_turns_once(void **state)
+{
+    (void)state;
+    enum { TURN = 64, TURNS = 2000, N = TURN * TURNS + 1, CAP = 4 * TURN };
+    double *x = malloc(N * sizeof *x), *y = malloc(N * sizeof *y);
+    double *ox = malloc(CAP * sizeof *ox), *oy = malloc(CAP * sizeof *oy);
+    assert_true(x && y && ox && oy);
+    for (int i = 0; i < N; i++) {
+        double a = 2 * M_PI * (i % TURN) / TURN;
+        x[i] = cos(a) + (i % TURN == 3 ? 0.6 : 0.0); /* the turn: off every 8th sample */
+        y[i] = sin(a);
+    }
+    int m = td_decimate_path(x, y, N, 640, TURN, ox, oy, CAP);
+    assert_true(m > TURN / 2 && m <= CAP);
+    double hi = -INFINITY;
+    for (int i = 0; i < m; i++)
+        if (!isnan(ox[i]))
+            hi = fmax(hi, ox[i]);
+    assert_true(hi == x[3]); /* and the turn is in it */
+    free(x), free(y), free(ox), free(oy);
+}
+
 /* The dots two braille drawings of the same size differ in, and the dots
  * the first has (UTF-8 decoded: a cell is one code point in both). */
 static int braille_dot_difference(const char *a, const char *b, int *lit)
@@ -1146,7 +1173,8 @@ int main(void)
         cmocka_unit_test(too_small_or_bad_canvas), cmocka_unit_test(last_series_colour_wins),
         cmocka_unit_test(text_dump),             cmocka_unit_test(speed),
         cmocka_unit_test(random_plots),          cmocka_unit_test(decimation_keeps_extremes),
-        cmocka_unit_test(path_decimation_drops_repeats), cmocka_unit_test(path_of_a_path_draws_the_same), cmocka_unit_test(margin_lines_up),
+        cmocka_unit_test(path_decimation_drops_repeats), cmocka_unit_test(path_of_a_path_draws_the_same),
+        cmocka_unit_test(path_decimation_keeps_sharp_turns_once), cmocka_unit_test(margin_lines_up),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
