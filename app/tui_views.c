@@ -171,6 +171,9 @@ static int deci_next;
 #define DECIMATE_ABOVE 20000
 /* the largest path copy; a path that does not repeat (chaos) is drawn whole */
 #define PATH_COPY_MAX 400000
+/* the samples of a long path that tell whether it repeats (a thousand mesh
+ * periods at 64 samples each) */
+#define PATH_PROBE 65536
 
 /* equal samples (NaN as NaN: a run's NaN stays where it is) */
 static bool same_samples(const double *a, const double *b, int n)
@@ -211,13 +214,19 @@ static const decimated *decimate(const double *xs, const double *ys, int first, 
     d->oy = malloc((size_t)cap * sizeof(double));
     if (!d->ox || !d->oy)
         return NULL;
+    /* A path that hardly repeats at the fine lattice (chaos, zoomed in: a
+     * copy of a fifth of the samples or more) is decimated at the dots' own
+     * lattice (a quarter of the cells) instead: drawing its millions of
+     * samples takes four times as long as the copy, and decimating it at
+     * the fine lattice first, only to find it too long, twice as long. Its
+     * first samples tell: a periodic orbit's repeat within them. */
+    int lattice = res;
+    if (kind == 1 && count > 4 * PATH_PROBE && res >= 8 &&
+        td_decimate_path(xs + first, ys + first, PATH_PROBE, res, period, d->ox, d->oy, PATH_PROBE / 8) < 0)
+        lattice = res / 4;
     d->m = kind == 0 ? td_decimate_minmax(xs + first, ys + first, count, res, d->ox, d->oy)
-                     : td_decimate_path(xs + first, ys + first, count, res, period, d->ox, d->oy, cap);
-    /* a path that hardly repeats at the fine lattice (chaos, zoomed in: a
-     * copy as long as a fifth of the samples) is decimated at the dots'
-     * own lattice instead: drawing its millions of samples would take four
-     * times as long */
-    if (kind == 1 && d->m < 0 && res >= 8)
+                     : td_decimate_path(xs + first, ys + first, count, lattice, period, d->ox, d->oy, cap);
+    if (kind == 1 && d->m < 0 && lattice == res && res >= 8)
         d->m = td_decimate_path(xs + first, ys + first, count, res / 4, period, d->ox, d->oy, cap);
     return d->m >= 0 ? d : NULL;
 }
