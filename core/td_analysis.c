@@ -214,6 +214,28 @@ static double range_scale(double lo, double hi, double mean)
     return s > floor_ ? s : floor_;
 }
 
+/* The extremes of x over the last `steady` periods from the integrator's
+ * (td_record.x_max, x_min: the turning points and the step ends in each
+ * period) and the Poincare points that bound the window; a record without
+ * them (made by hand) keeps what the caller found in its samples. */
+static void exact_extremes(const td_record *rec, int steady, double *mn, double *mx)
+{
+    if (!rec->x_max || !rec->x_min)
+        return;
+    int periods = rec->poincare - 1;
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (int k = periods - steady; k < periods; k++) {
+        lo = fmin(lo, rec->x_min[k]);
+        hi = fmax(hi, rec->x_max[k]);
+    }
+    for (int k = periods - steady; k <= periods; k++) {
+        lo = fmin(lo, rec->px[k]);
+        hi = fmax(hi, rec->px[k]);
+    }
+    *mn = lo;
+    *mx = hi;
+}
+
 td_status td_analyse(const td_record *rec, int steady_periods, td_steady *out, td_error *err)
 {
     int periods = rec->poincare - 1;
@@ -253,6 +275,7 @@ td_status td_analyse(const td_record *rec, int steady_periods, td_steady *out, t
         out->mean_v = meanv;
         out->rms_v = sqrt(ssv / n);
         out->rms_a = sqrt(ssa / n);
+        exact_extremes(rec, steady_periods, &mn, &mx);
         out->min_x = mn;
         out->max_x = mx;
         out->pp_x = mx - mn;
@@ -277,6 +300,7 @@ td_status td_analyse(const td_record *rec, int steady_periods, td_steady *out, t
         for (int i = first; i < rec->poincare; i++)
             ss += (rec->px[i] - out->mean_x) * (rec->px[i] - out->mean_x);
         out->rms_x = sqrt(ss / steady_periods);
+        exact_extremes(rec, steady_periods, &mn, &mx);
         out->min_x = mn;
         out->max_x = mx;
         out->pp_x = mx - mn;

@@ -18,6 +18,11 @@ void td_scaling_init(td_scaling *sc, const td_gear *g, const td_path *path, cons
     sc->f_e = p->ste_amplitude_um / p->backlash_um;
     sc->f_a = 0.0;
     sc->phase0 = p->mesh_phase_start;
+    sc->ste_count = p->ste_harmonic_count;
+    for (int r = 0; r < p->ste_harmonic_count; r++) {
+        sc->ste_f[r] = p->ste_harmonics_um[r] / p->backlash_um;
+        sc->ste_phase_deg[r] = r < p->ste_phase_count ? p->ste_phases_deg[r] : 0.0;
+    }
 }
 
 /* Decades from 1; not finite or not positive counts as the furthest. */
@@ -285,6 +290,11 @@ void td_scaling_oscillator(td_scaling *sc, const td_params *p)
     sc->f_e = p->osc_f_e;
     sc->f_a = p->osc_f_a;
     sc->phase0 = 0.0;
+    sc->ste_count = p->osc_ste_count;
+    for (int r = 0; r < p->osc_ste_count; r++) {
+        sc->ste_f[r] = p->osc_ste_harmonics[r];
+        sc->ste_phase_deg[r] = r < p->osc_ste_phase_count ? p->osc_ste_phases_deg[r] : 0.0;
+    }
 }
 
 td_status td_cycle_oscillator(td_cycle *cy, const td_params *p, int nodes, td_error *err)

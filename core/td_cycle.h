@@ -1,6 +1,7 @@
 /* The dimensionless form of Eq. (7) over one mesh cycle:
  *
  *   x'' + c(tau) x' + k(tau) f(x) = F_m + F_e w_e^2 sin(w_e t) + F_a cos(w_e t)
+ *                                     + sum_r F_r (r w_e)^2 cos(r w_e t + phi_r)
  *
  * with x = x_bar / b, t = omega_n t_bar, tau the mesh phase in cycles, and
  * c = 2 xi + 2 zeta the total damping coefficient. A td_scaling holds the
@@ -24,6 +25,10 @@ typedef struct {
     double f_m;              /* F_m bar / (b k_ref) */
     double f_e;              /* e~ / b, STE form: F_e w_e^2 sin(w_e t) */
     double f_a;              /* constant-amplitude force F_a cos(w_e t) (0 for gears) */
+    /* transmission-error harmonics e_r / b: the force sum_r F_r (r w_e)^2 cos(r w_e t + phi_r) */
+    int ste_count;
+    double ste_f[TD_OSC_MAX_HARMONICS];
+    double ste_phase_deg[TD_OSC_MAX_HARMONICS];
     double phase0;           /* mesh phase at t = 0, cycles */
 } td_scaling;
 

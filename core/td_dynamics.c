@@ -30,6 +30,42 @@ int td_contact_mode(double x, double v)
     return 0;
 }
 
+/* cos and sin of a phase in degrees; exact at the multiples of 90 */
+static void cos_sin_deg(double deg, double *c, double *sn)
+{
+    double q = deg / 90.0;
+    if (q == floor(q)) {
+        static const double cq[4] = {1.0, 0.0, -1.0, 0.0}, sq[4] = {0.0, 1.0, 0.0, -1.0};
+        int i = (int)(((long)q % 4 + 4) % 4);
+        *c = cq[i];
+        *sn = sq[i];
+        return;
+    }
+    *c = cos(deg * M_PI / 180.0);
+    *sn = sin(deg * M_PI / 180.0);
+}
+
+int td_forcing_coefficients(const td_scaling *sc, double *a_sin, double *a_cos, double *c, double *s)
+{
+    const double w2 = sc->omega_e * sc->omega_e;
+    *a_sin = sc->f_e * w2;
+    *a_cos = sc->f_a;
+    int n = sc->ste_count < TD_OSC_MAX_HARMONICS ? sc->ste_count : TD_OSC_MAX_HARMONICS;
+    for (int r = 1; r <= n; r++) {
+        /* F_r (r w)^2 cos(r theta + phi) = F_r (r w)^2 (cos phi cos(r theta) - sin phi sin(r theta)) */
+        double cp, sp, amp = sc->ste_f[r - 1] * (double)(r * r) * w2;
+        cos_sin_deg(sc->ste_phase_deg[r - 1], &cp, &sp);
+        if (r == 1) {
+            *a_cos += amp * cp;
+            *a_sin -= amp * sp;
+        } else {
+            c[r - 2] = amp * cp;
+            s[r - 2] = -amp * sp;
+        }
+    }
+    return n > 1 ? n - 1 : 0;
+}
+
 void td_run_opts_default(td_run_opts *o, const td_params *p)
 {
     memset(o, 0, sizeof *o);
@@ -47,6 +83,8 @@ void td_record_free(td_record *rec)
     free(rec->px);
     free(rec->crossings);
     free(rec->mode_time);
+    free(rec->x_max);
+    rec->x_max = rec->x_min = NULL;
     rec->crossings = NULL;
     rec->mode_time = NULL;
     rec->t = rec->x = rec->v = rec->a = rec->k = rec->px = rec->pv = NULL;
@@ -61,7 +99,11 @@ typedef struct {
     int mode;              /* +1 tooth contact, 0 free, -1 back contact */
     double t_zone, tau_zone; /* phase is tau_zone + (t - t_zone) / T within the zone */
     double inv_T, w, amp_sin, amp_cos;
+    int harmonics;         /* of td_forcing_coefficients */
+    double harm_cos[TD_OSC_MAX_HARMONICS], harm_sin[TD_OSC_MAX_HARMONICS];
     double t_last_step, h_min, h_max;
+    td_record *rec;        /* the extremes of x go here (td_record.x_max, x_min) */
+    double t0;
     long steps;
     long crossings[2];     /* of x = 1 and x = -1 since the last Poincare instant */
     double mode_acc[3];    /* time in free flight, contact, back contact since the last Poincare instant */
@@ -93,7 +135,33 @@ static inline double acceleration(const rhs_ctx *c, double t, double x, double v
     double forcing = c->sc->f_m + c->amp_sin * sin(wt);
     if (c->amp_cos != 0.0)
         forcing += c->amp_cos * cos(wt);
+    if (c->harmonics > 0) {
+        double sn = sin(wt), cs = cos(wt), c_prev = 1.0, s_prev = 0.0, c_r = cs, s_r = sn;
+        for (int r = 0; r < c->harmonics; r++) {
+            double c_next = 2.0 * cs * c_r - c_prev, s_next = 2.0 * cs * s_r - s_prev;
+            forcing += c->harm_cos[r] * c_next + c->harm_sin[r] * s_next;
+            c_prev = c_r;
+            s_prev = s_r;
+            c_r = c_next;
+            s_r = s_next;
+        }
+    }
     return forcing - cc * v - k * stiffness_force(c->mode, x);
+}
+
+/* x at time t as a candidate extreme of its mesh period (td_record.x_max, x_min) */
+static inline void note_extreme(td_record *rec, double t0, double inv_T, double t, double x)
+{
+    long k = (long)((t - t0) * inv_T);
+    int periods = rec->poincare - 1;
+    if (k < 0)
+        k = 0;
+    if (k >= periods)
+        k = periods - 1;
+    if (x > rec->x_max[k])
+        rec->x_max[k] = x;
+    if (x < rec->x_min[k])
+        rec->x_min[k] = x;
 }
 
 static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user)
@@ -113,13 +181,14 @@ static int contact_roots(sunrealtype t, N_Vector y, sunrealtype *g, void *user)
     const double *Y = N_VGetArrayPointer(y);
     g[0] = Y[0] - 1.0;
     g[1] = Y[0] + 1.0;
+    g[2] = Y[1]; /* the turning points of x: its exact extremes */
     return 0;
 }
 
 static int after_step(sunrealtype t, N_Vector y, void *user)
 {
-    (void)y;
     rhs_ctx *c = user;
+    note_extreme(c->rec, c->t0, c->inv_T, t, N_VGetArrayPointer(y)[0]);
     double h = t - c->t_last_step;
     c->steps++;
     if (h > 0.0) {
@@ -178,8 +247,16 @@ static td_status advance(integrator *in, double target, double t_stop, td_run_st
                            ERKStepGetReturnFlagName(flag), in->ctx->arkode_msg);
         *t_now = tret;
         if (flag == ARK_ROOT_RETURN) {
-            int found[2] = {0, 0};
+            int found[3] = {0, 0, 0};
             ERKStepGetRootInfo(in->mem, found);
+            if (found[2])
+                note_extreme(in->ctx->rec, in->ctx->t0, in->ctx->inv_T, tret, N_VGetArrayPointer(in->y)[0]);
+            if (!found[0] && !found[1]) {
+                /* a turning point only: the step sequence goes on, no restart */
+                if (tret >= target)
+                    return TD_OK;
+                continue;
+            }
             int mode = in->ctx->mode;
             account_mode(in->ctx->mode_acc, &in->ctx->t_mark, mode, tret);
             if (found[0] > 0)
@@ -226,7 +303,7 @@ double td_record_bytes(double periods, double samples_per_period)
 {
     double samples = samples_per_period > 0 ? periods * samples_per_period + 1.0 : 0.0;
     return samples * (5.0 * sizeof(double) + 1.0) +
-           periods * (2.0 * sizeof(double) + 2.0 * sizeof(int) + 3.0 * sizeof(double)) + 2.0 * sizeof(double);
+           periods * (2.0 * sizeof(double) + 2.0 * sizeof(int) + 5.0 * sizeof(double)) + 2.0 * sizeof(double);
 }
 
 td_status td_dynamics_check_memory(long periods, int samples_per_period, const char *periods_name,
@@ -258,6 +335,7 @@ static td_status alloc_record(td_record *rec, const td_run_opts *opts, double T,
     rec->px = malloc((size_t)rec->poincare * 2 * sizeof *rec->px);
     rec->crossings = calloc((size_t)opts->periods * 2, sizeof *rec->crossings);
     rec->mode_time = calloc((size_t)opts->periods * 3, sizeof *rec->mode_time);
+    rec->x_max = malloc((size_t)opts->periods * 2 * sizeof *rec->x_max);
     /* check_opts kept the record below TD_RECORD_MAX_BYTES: the count fits an int */
     const long samples = spp > 0 ? (long)opts->periods * spp + 1 : 0;
     if (spp > 0) {
@@ -265,13 +343,18 @@ static td_status alloc_record(td_record *rec, const td_run_opts *opts, double T,
         rec->t = malloc((size_t)samples * 5 * sizeof *rec->t);
         rec->mode = malloc((size_t)samples);
     }
-    if (!rec->px || !rec->crossings || !rec->mode_time || (spp > 0 && (!rec->t || !rec->mode))) {
+    if (!rec->px || !rec->crossings || !rec->mode_time || !rec->x_max || (spp > 0 && (!rec->t || !rec->mode))) {
         td_record_free(rec);
         td_fail(err, TD_ERR_NOMEM, "out of memory for %ld samples (%.3g GB of records)", samples,
                 td_record_bytes(opts->periods, spp) / 1e9);
         return TD_ERR_NOMEM; /* spelled out: the callers rely on a failure here */
     }
     rec->pv = rec->px + rec->poincare;
+    rec->x_min = rec->x_max + opts->periods;
+    for (int k = 0; k < opts->periods; k++) {
+        rec->x_max[k] = -HUGE_VAL;
+        rec->x_min[k] = HUGE_VAL;
+    }
     if (spp > 0) {
         rec->x = rec->t + rec->samples;
         rec->v = rec->t + 2 * rec->samples;
@@ -387,9 +470,10 @@ td_status td_dynamics_run(const td_cycle *cy, const td_scaling *sc, const td_run
     if ((st = alloc_record(rec, opts, T, err)) != TD_OK)
         return st;
 
-    rhs_ctx ctx = {.cy = cy, .sc = sc, .inv_T = 1.0 / T, .w = sc->omega_e,
-                   .amp_sin = sc->f_e * sc->omega_e * sc->omega_e, .amp_cos = sc->f_a,
-                   .h_min = HUGE_VAL, .h_max = 0.0};
+    rhs_ctx ctx = {.cy = cy, .sc = sc, .inv_T = 1.0 / T, .w = sc->omega_e, .h_min = HUGE_VAL, .h_max = 0.0,
+                   .rec = rec, .t0 = opts->t0};
+    ctx.harmonics = td_forcing_coefficients(sc, &ctx.amp_sin, &ctx.amp_cos, ctx.harm_cos, ctx.harm_sin);
+    note_extreme(rec, opts->t0, ctx.inv_T, opts->t0, opts->x0);
     double tau_abs = sc->phase0 + opts->t0 / T;
     ctx.zone = td_cycle_zone(cy, tau_abs);
     ctx.t_zone = opts->t0;
@@ -422,7 +506,7 @@ td_status td_dynamics_run(const td_cycle *cy, const td_scaling *sc, const td_run
     ERKStepSetTableNum(mem, ARKODE_DORMAND_PRINCE_7_4_5);
     ERKStepSStolerances(mem, opts->rtol, opts->atol);
     ERKStepSetMaxNumSteps(mem, 1000000);
-    ERKStepRootInit(mem, 2, contact_roots);
+    ERKStepRootInit(mem, 3, contact_roots);
     ERKStepSetNoInactiveRootWarn(mem);
     ERKStepSetPostprocessStepFn(mem, after_step);
     /* no step longer than a tenth of a natural period keeps root finding
@@ -542,9 +626,16 @@ static td_status run_dp45(const td_cycle *cy, const td_scaling *sc, const td_run
     double acc[3] = {0.0, 0.0, 0.0}, mark = opts->t0;
     long cross[2] = {0, 0};
     long i = 1;
+    note_extreme(rec, opts->t0, s.inv_T, opts->t0, opts->x0);
     while (i <= n_stream) {
         if ((st = td_stepper_step(&s, t_end, err)) != TD_OK)
             goto fail;
+        /* the extremes of x from the dense output: the samples stay for plotting only */
+        double turn_t[TD_STEPPER_MAX_TURNS], turn_x[TD_STEPPER_MAX_TURNS];
+        int turns = td_stepper_turns(&s, turn_t, turn_x);
+        for (int q = 0; q < turns; q++)
+            note_extreme(rec, opts->t0, s.inv_T, turn_t[q], turn_x[q]);
+        note_extreme(rec, opts->t0, s.inv_T, s.t, s.y[0]);
         /* the stream instants in this interval, in the interval's mode */
         while (i <= n_stream) {
             double ti = i == n_stream ? t_end : opts->t0 + i * dt_stream;

@@ -48,6 +48,9 @@ typedef struct {
     int *crossings;          /* per mesh period k (0-based): [2k] crossings of x = 1, [2k+1] of x = -1 */
     double *mode_time;       /* per mesh period k: time in [3k] free flight (|x| < 1), [3k+1] tooth
                               * contact (x > 1), [3k+2] back contact (x < -1), from the located events */
+    double *x_max, *x_min;   /* per mesh period k: the extremes of x over [t_k, t_k+1), from the
+                              * integrator's dense output (the turning points v = 0 located in each
+                              * step, and the step ends and events), not from the samples */
     double period_T;         /* mesh period, dimensionless: 2 pi / w_e */
     double t_end, x_end, v_end;
     td_run_stats stats;
@@ -128,6 +131,10 @@ typedef struct {
     int n;                      /* 2 + 2 * tangents */
     double rtol, atol, h_max;
     double T, inv_T, w, amp_sin, amp_cos;
+    /* transmission-error harmonics r = 2 .. harmonics + 1 of the forcing (the first is in amp_sin
+     * and amp_cos): force += harm_cos[r-2] cos(r phase) + harm_sin[r-2] sin(r phase) */
+    int harmonics;
+    double harm_cos[TD_OSC_MAX_HARMONICS], harm_sin[TD_OSC_MAX_HARMONICS];
     bool wrap;                  /* one smooth periodic zone: the phase wraps, no restart per period */
     /* the current point; the next step starts here */
     double t, y[TD_STEPPER_MAX_DIM], f[TD_STEPPER_MAX_DIM];
@@ -163,5 +170,25 @@ void td_stepper_set_state(td_stepper *s, const double *y);
 
 /* x'' at (t, x, v) in the mode of the last interval; *k the stiffness. */
 double td_stepper_acceleration(const td_stepper *s, double t, double x, double v, double *k);
+
+/* Most turning points td_stepper_turns reports for one interval. */
+#define TD_STEPPER_MAX_TURNS 4
+
+/* The turning points of x inside the last interval (t_prev, t): the roots
+ * of v on the dense output, each located as the contact events are (to
+ * rounding), in TD_STEPPER_MAX_TURNS equal parts of the interval so that
+ * two roots close together are both seen. Their times and x values; the
+ * count returned. The interval's ends are not included (the caller has
+ * them: s->t, s->y). */
+int td_stepper_turns(const td_stepper *s, double *t, double *x);
+
+/* The forcing of sc as Fourier coefficients in the phase theta = w_e t:
+ * F_m + a_sin sin(theta) + a_cos cos(theta) + sum_{r >= 2} (c[r-2] cos(r theta)
+ * + s[r-2] sin(r theta)). The f_e and f_a terms and the first
+ * transmission-error harmonic make the first; returns the count of higher
+ * ones (0 .. TD_OSC_MAX_HARMONICS - 1). A phase that is a multiple of 90
+ * degrees gives exact zeros and ones, so that a harmonic that restates the
+ * f_e term (F_1 = f_e, phi_1 = -90) reproduces it bit for bit. */
+int td_forcing_coefficients(const td_scaling *sc, double *a_sin, double *a_cos, double *c, double *s);
 
 #endif

@@ -164,10 +164,20 @@ static const td_param_key keys[] = {
 };
 
 static const td_param_list_key list_keys[] = {
+    {"operating", "ste_harmonics_um", OFF(ste_harmonics_um), OFF(ste_harmonic_count), TD_OSC_MAX_HARMONICS, -1e4,
+     1e4, "um", "static transmission error harmonics e_1, e_2, ...: e(t) = e~ sin(w_e t) + sum e_r cos(r w_e t + "
+     "phi_r), w_e the mesh frequency; empty = the single e~ sin(w_e t)"},
+    {"operating", "ste_phases_deg", OFF(ste_phases_deg), OFF(ste_phase_count), TD_OSC_MAX_HARMONICS, -360, 360, "deg",
+     "phases phi_r of the transmission error harmonics; empty = all 0, else one per harmonic"},
     {"oscillator", "stiffness_harmonics", OFF(osc_stiffness_harmonics), OFF(osc_harmonics), TD_OSC_MAX_HARMONICS,
      -1, 1, "", "stiffness harmonics a_1, a_2, ...: k(t) = 1 + sum a_j cos(j omega t + phi_j); empty = constant"},
     {"oscillator", "stiffness_phases_deg", OFF(osc_stiffness_phases_deg), OFF(osc_phases), TD_OSC_MAX_HARMONICS,
      -360, 360, "deg", "phases phi_j of the stiffness harmonics; empty = all 0, else one per harmonic"},
+    {"oscillator", "ste_harmonics", OFF(osc_ste_harmonics), OFF(osc_ste_count), TD_OSC_MAX_HARMONICS, -100, 100, "",
+     "transmission-error harmonics F_1, F_2, ... over the backlash: the force sum F_r (r omega)^2 cos(r omega t + "
+     "phi_r), added to the f_e and f_a terms; empty = none"},
+    {"oscillator", "ste_phases_deg", OFF(osc_ste_phases_deg), OFF(osc_ste_phase_count), TD_OSC_MAX_HARMONICS, -360,
+     360, "deg", "phases phi_r of the transmission-error harmonics; empty = all 0, else one per harmonic"},
 };
 
 const td_param_key *td_param_keys(size_t *count)
@@ -253,6 +263,8 @@ void td_params_default(td_params *p)
     p->osc_omega = 0.8;
     p->osc_harmonics = 0;
     p->osc_phases = 0;
+    p->osc_ste_count = 0;
+    p->osc_ste_phase_count = 0;
 }
 
 double td_param_get(const td_params *p, const td_param_key *k)
@@ -506,12 +518,25 @@ td_status td_params_check_relations(const td_params *p, td_error *err)
         td_error_blame(err, "solver.atol");
         return TD_ERR_INVALID;
     }
-    if (p->osc_phases > 0 && p->osc_phases != p->osc_harmonics) {
+    /* each phase list: empty, or one entry per harmonic of its amplitude list */
+    const struct {
+        int phases, harmonics;
+        const char *section, *phase_key, *amp_key;
+    } lists[] = {
+        {p->osc_phases, p->osc_harmonics, "oscillator", "stiffness_phases_deg", "stiffness_harmonics"},
+        {p->osc_ste_phase_count, p->osc_ste_count, "oscillator", "ste_phases_deg", "ste_harmonics"},
+        {p->ste_phase_count, p->ste_harmonic_count, "operating", "ste_phases_deg", "ste_harmonics_um"},
+    };
+    for (size_t i = 0; i < sizeof lists / sizeof lists[0]; i++) {
+        if (lists[i].phases == 0 || lists[i].phases == lists[i].harmonics)
+            continue;
         td_fail(err, TD_ERR_INVALID,
-                "[oscillator] stiffness_phases_deg has %d entries but stiffness_harmonics has %d; give one "
-                "phase per harmonic, or leave the phases empty for all 0",
-                p->osc_phases, p->osc_harmonics);
-        td_error_blame(err, "oscillator.stiffness_phases_deg");
+                "[%s] %s has %d entries but %s has %d; give one phase per harmonic, or leave the phases empty "
+                "for all 0",
+                lists[i].section, lists[i].phase_key, lists[i].phases, lists[i].amp_key, lists[i].harmonics);
+        char blame[64];
+        snprintf(blame, sizeof blame, "%s.%s", lists[i].section, lists[i].phase_key);
+        td_error_blame(err, blame);
         return TD_ERR_INVALID;
     }
     if (p->film_increment > 0.0 && p->film_increment < TD_FILM_INCREMENT_MIN) {

@@ -44,7 +44,8 @@ typedef enum {
 /* [output] format of the figures (tribodyn figures, the explorer's P key) */
 typedef enum { TD_OUTPUT_PNG = 0, TD_OUTPUT_SVG = 1, TD_OUTPUT_PDF = 2 } td_output_format;
 
-/* Most stiffness harmonics of the dimensionless oscillator. */
+
+/* Most stiffness or transmission-error harmonics of a list key. */
 #define TD_OSC_MAX_HARMONICS 16
 
 typedef struct {
@@ -72,6 +73,10 @@ typedef struct {
     double speed_pinion_rpm;
     double backlash_um;            /* b: HALF the clearance along the LOA */
     double ste_amplitude_um;       /* e~: amplitude of e(t) = e~ sin(w_e t) */
+    int ste_harmonic_count;        /* entries of ste_harmonics_um (0: e~ sin(w_e t) alone) */
+    double ste_harmonics_um[TD_OSC_MAX_HARMONICS]; /* e_r: e(t) += sum_r e_r cos(r w_e t + phi_r) */
+    int ste_phase_count;           /* entries of ste_phases_deg (0: all phases 0) */
+    double ste_phases_deg[TD_OSC_MAX_HARMONICS];   /* phi_r, degrees */
 
     /* [lubricant] */
     double temperature_k;          /* fixes eta0 only: the model is isothermal */
@@ -125,6 +130,12 @@ typedef struct {
     double osc_stiffness_harmonics[TD_OSC_MAX_HARMONICS];   /* a_j */
     int osc_phases;                /* entries of osc_stiffness_phases_deg (0: all phases 0) */
     double osc_stiffness_phases_deg[TD_OSC_MAX_HARMONICS];  /* phi_j, degrees */
+    /* transmission-error harmonics: the force sum_r F_r (r omega)^2 cos(r omega t + phi_r),
+     * in addition to the f_e and f_a terms (the same convention as [operating] ste_harmonics_um) */
+    int osc_ste_count;             /* entries of osc_ste_harmonics (0: none) */
+    double osc_ste_harmonics[TD_OSC_MAX_HARMONICS];       /* F_r */
+    int osc_ste_phase_count;       /* entries of osc_ste_phases_deg (0: all phases 0) */
+    double osc_ste_phases_deg[TD_OSC_MAX_HARMONICS];        /* phi_r, degrees */
 } td_params;
 
 typedef enum { TD_KEY_INT, TD_KEY_REAL, TD_KEY_BOOL, TD_KEY_ENUM } td_key_type;
@@ -148,7 +159,7 @@ typedef struct {
 } td_param_key;
 
 /* A key whose value is a comma-separated list of numbers (empty allowed):
- * the oscillator's stiffness harmonics and phases. Kept out of the scalar
+ * the stiffness and transmission-error harmonics and their phases. Kept out of the scalar
  * table so that everything driven by it (the explorer's pane, --param of a
  * sweep) keeps reading plain numbers. The values are a double array at
  * `offset`, their count an int at `count_offset`. */

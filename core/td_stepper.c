@@ -87,12 +87,22 @@ static inline stage_coeffs stepper_coeffs(const td_stepper *s, double t)
         tau -= (double)(long)tau;
     td_cycle_eval_inline(s->cy, s->zone, tau, &q.k, &q.c);
     /* the forcing's phase omega t / 2 pi = t / T is the mesh phase less phase0 */
-    if (s->amp_cos == 0.0) {
+    if (s->amp_cos == 0.0 && s->harmonics == 0) {
         q.force = s->sc->f_m + s->amp_sin * sin_2pi(tau - s->sc->phase0);
     } else {
         double sn, cs;
         sincos_2pi(tau - s->sc->phase0, &sn, &cs);
         q.force = s->sc->f_m + s->amp_sin * sn + s->amp_cos * cs;
+        /* cos and sin of r theta by the Chebyshev recurrence: no further trigonometry */
+        double c_prev = 1.0, s_prev = 0.0, c_r = cs, s_r = sn;
+        for (int r = 0; r < s->harmonics; r++) {
+            double c_next = 2.0 * cs * c_r - c_prev, s_next = 2.0 * cs * s_r - s_prev;
+            q.force += s->harm_cos[r] * c_next + s->harm_sin[r] * s_next;
+            c_prev = c_r;
+            s_prev = s_r;
+            c_r = c_next;
+            s_r = s_next;
+        }
     }
     return q;
 }
@@ -166,8 +176,7 @@ td_status td_stepper_init(td_stepper *s, const td_cycle *cy, const td_scaling *s
     s->T = 2.0 * M_PI / sc->omega_e;
     s->inv_T = 1.0 / s->T;
     s->w = sc->omega_e;
-    s->amp_sin = sc->f_e * sc->omega_e * sc->omega_e;
-    s->amp_cos = sc->f_a;
+    s->harmonics = td_forcing_coefficients(sc, &s->amp_sin, &s->amp_cos, s->harm_cos, s->harm_sin);
     s->wrap = cycle_is_periodic_smooth(cy);
     s->t = s->t_prev = t0;
     for (int i = 0; i < s->n; i++) {
@@ -290,6 +299,32 @@ static double first_exit(const td_stepper *s, double level, double side)
     if (side * (dense_component(s, 0, tm) - level) > 0.0)
         return locate(s, 0, level, side, 0.0, tm);
     return 2.0;
+}
+
+int td_stepper_turns(const td_stepper *s, double *t, double *x)
+{
+    if (!(s->t > s->t_prev) || !(s->h_dense > 0.0))
+        return 0;
+    const double end = (s->t - s->t_prev) / s->h_dense; /* 1, or the event's theta */
+    int n = 0;
+    double a = 0.0, va = s->dense[0][1];
+    for (int part = 1; part <= TD_STEPPER_MAX_TURNS; part++) {
+        double b = end * part / TD_STEPPER_MAX_TURNS;
+        double vb = part == TD_STEPPER_MAX_TURNS ? s->y[1] : dense_component(s, 1, b);
+        double root = -1.0;
+        if ((va < 0.0 && vb > 0.0) || (va > 0.0 && vb < 0.0))
+            root = locate(s, 1, 0.0, vb > 0.0 ? 1.0 : -1.0, a, b);
+        else if (vb == 0.0 && part < TD_STEPPER_MAX_TURNS)
+            root = b; /* v is 0 on a division point: x turns there */
+        if (root >= 0.0 && root < end && n < TD_STEPPER_MAX_TURNS) {
+            t[n] = s->t_prev + root * s->h_dense;
+            x[n] = dense_component(s, 0, root);
+            n++;
+        }
+        a = b;
+        va = vb;
+    }
+    return n;
 }
 
 static inline double wrms(const td_stepper *s, const double *err, const double *y0, const double *y1, int n)

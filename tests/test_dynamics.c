@@ -12,6 +12,7 @@
 
 #include <cmocka.h>
 
+#include "spawn.h"
 #include "td_pipeline.h"
 #include "td_preset.h"
 
@@ -442,12 +443,13 @@ static void records_that_cannot_be_held_are_refused(void **state)
     assert_int_equal(td_dynamics_check_memory(1000000, 2000, "solver.periods", "solver.samples_per_period", &err),
                      TD_ERR_INVALID);
     assert_non_null(strstr(err.msg, "2e+09 samples"));
-    assert_non_null(strstr(err.msg, "82 GB"));
+    /* 41 bytes a sample, 64 a period (Poincare point, crossings, mode times, extremes of x) */
+    assert_non_null(strstr(err.msg, "82.1 GB"));
     assert_non_null(strstr(err.msg, "solver.samples_per_period"));
     assert_string_equal(err.key, "solver.periods");
-    /* 600 samples: 6e8 samples, 24.6 GB (before: allocated, and the run went on) */
+    /* 600 samples: 6e8 samples, 24.7 GB (before: allocated, and the run went on) */
     assert_int_equal(td_dynamics_check_memory(1000000, 600, "p", "s", &err), TD_ERR_INVALID);
-    assert_non_null(strstr(err.msg, "24.6 GB"));
+    assert_non_null(strstr(err.msg, "24.7 GB"));
     /* the integrator itself refuses it */
     td_cycle cy;
     assert_int_equal(td_cycle_constant(&cy, 1.0, 0.1, &err), TD_OK);
@@ -558,6 +560,262 @@ static void validity_of_a_response(void **state)
     td_model_free(&m);
 }
 
+/* ---- Kahraman and Singh (1991): an integration written here ----
+ *
+ * x'' + 2 zeta x' + k(t) f(x) = F_m + sum_r F_r (r W)^2 cos(r W t), k(t) = 1 + sum_r a_r cos(r W t),
+ * f the dead zone of half width 1. Classical RK4 with a fixed step of T / KS_STEPS; a step across
+ * x = +-1 is cut at the crossing (its length found by bisection, each trial an RK4 step from the
+ * step's start in the old mode) and the rest taken in the new mode; the turning points v = 0 are
+ * found the same way for the extremes. Nothing of tribodyn's integrator or forcing is used. */
+#define KS_STEPS 4000
+
+typedef struct {
+    double zeta, fm, w, a[3], f[3];
+    int mode; /* +1 contact, 0 free flight, -1 back contact */
+} ks_case;
+
+static void ks_rhs(const ks_case *c, double t, const double *y, double *d)
+{
+    double k = 1.0, force = c->fm;
+    for (int r = 1; r <= 3; r++) {
+        double ph = r * c->w * t;
+        k += c->a[r - 1] * cos(ph);
+        force += c->f[r - 1] * (r * c->w) * (r * c->w) * cos(ph);
+    }
+    double fx = c->mode > 0 ? y[0] - 1.0 : (c->mode < 0 ? y[0] + 1.0 : 0.0);
+    d[0] = y[1];
+    d[1] = force - 2.0 * c->zeta * y[1] - k * fx;
+}
+
+static void ks_rk4(const ks_case *c, double t, const double *y, double h, double *out)
+{
+    double k1[2], k2[2], k3[2], k4[2], yt[2];
+    ks_rhs(c, t, y, k1);
+    for (int i = 0; i < 2; i++)
+        yt[i] = y[i] + 0.5 * h * k1[i];
+    ks_rhs(c, t + 0.5 * h, yt, k2);
+    for (int i = 0; i < 2; i++)
+        yt[i] = y[i] + 0.5 * h * k2[i];
+    ks_rhs(c, t + 0.5 * h, yt, k3);
+    for (int i = 0; i < 2; i++)
+        yt[i] = y[i] + h * k3[i];
+    ks_rhs(c, t + h, yt, k4);
+    for (int i = 0; i < 2; i++)
+        out[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+}
+
+static int ks_mode_of(double x)
+{
+    return x > 1.0 ? 1 : (x < -1.0 ? -1 : 0);
+}
+
+/* The largest h' in (0, h] over which `same` holds for the RK4 step from (t, y): bisection to rounding. */
+static double ks_cut(const ks_case *c, double t, const double *y, double h, int what, double *out)
+{
+    double lo = 0.0, hi = h, ys[2];
+    for (int it = 0; it < 200 && hi - lo > 1e-15 * (1.0 + t); it++) {
+        double m = 0.5 * (lo + hi);
+        ks_rk4(c, t, y, m, ys);
+        bool same = what == 0 ? ks_mode_of(ys[0]) == c->mode : (ys[1] > 0.0) == (y[1] > 0.0);
+        if (same)
+            lo = m;
+        else
+            hi = m;
+    }
+    ks_rk4(c, t, y, hi, out);
+    return hi;
+}
+
+typedef struct {
+    double mean, max, min, px, pv; /* over the last period; the Poincare point at its start */
+} ks_result;
+
+static ks_result ks_integrate(ks_case c, int periods)
+{
+    const double T = 2.0 * M_PI / c.w, h = T / KS_STEPS;
+    double y[2] = {0.0, 0.0}, t = 0.0, sum = 0.0;
+    ks_result res = {0.0, -HUGE_VAL, HUGE_VAL, 0.0, 0.0};
+    c.mode = ks_mode_of(0.0);
+    for (int p = 0; p < periods; p++) {
+        bool last = p == periods - 1;
+        if (last) {
+            res.px = y[0];
+            res.pv = y[1];
+        }
+        for (int i = 0; i < KS_STEPS; i++) {
+            double t1 = p * T + (i + 1) * h, x_prev = y[0];
+            while (t1 - t > 1e-13 * T) {
+                double y1[2], part = t1 - t;
+                ks_rk4(&c, t, y, part, y1);
+                if (ks_mode_of(y1[0]) != c.mode) {
+                    part = ks_cut(&c, t, y, part, 0, y1);
+                    c.mode = c.mode == 0 ? (y1[0] > 0.0 ? 1 : -1) : 0;
+                } else if (last && (y1[1] > 0.0) != (y[1] > 0.0)) {
+                    part = ks_cut(&c, t, y, part, 1, y1); /* a turning point */
+                    res.max = fmax(res.max, y1[0]);
+                    res.min = fmin(res.min, y1[0]);
+                }
+                t += part;
+                y[0] = y1[0];
+                y[1] = y1[1];
+            }
+            t = t1;
+            if (last) {
+                sum += 0.5 * (x_prev + y[0]); /* trapezoid rule over the period */
+                res.max = fmax(res.max, y[0]);
+                res.min = fmin(res.min, y[0]);
+            }
+        }
+    }
+    res.mean = sum / KS_STEPS;
+    return res;
+}
+
+static void kahraman_singh_1991_against_an_independent_integration(void **state)
+{
+    (void)state;
+    char path[4096];
+    td_params p;
+    td_error err;
+    if (td_preset_load(td_source_path("presets/kahraman-singh-1991.ini", path, sizeof path), &p, NULL, &err) != TD_OK)
+        fail_msg("%s", err.msg);
+    /* the preset states the paper's case */
+    assert_true(p.osc_enabled);
+    assert_int_equal(p.osc_harmonics, 3);
+    assert_int_equal(p.osc_ste_count, 3);
+    const ks_case c = {.zeta = p.osc_zeta, .fm = p.osc_f_m, .w = p.osc_omega,
+                       .a = {p.osc_stiffness_harmonics[0], p.osc_stiffness_harmonics[1], p.osc_stiffness_harmonics[2]},
+                       .f = {p.osc_ste_harmonics[0], p.osc_ste_harmonics[1], p.osc_ste_harmonics[2]}};
+    assert_true(c.zeta == 0.05 && c.fm == 0.1 && c.w == 0.5 && c.a[0] == -0.2 && c.a[1] == -0.1 &&
+                c.a[2] == -0.05 && c.f[0] == 0.01 && c.f[1] == 0.004 && c.f[2] == 0.002);
+    assert_true(p.osc_f_a == 0.0 && p.osc_f_e == 0.0 && p.osc_phases == 0 && p.osc_ste_phase_count == 0);
+    assert_int_equal(p.periods, 80);
+
+    ks_result ind = ks_integrate(c, 80);
+    /* tribodyn at the preset, its own tolerances */
+    td_model m;
+    if (td_model_build(&m, &p, NULL, NULL, &err) != TD_OK)
+        fail_msg("%s", err.msg);
+    td_run_result r;
+    if (td_model_run(&m, &r, NULL, &err) != TD_OK)
+        fail_msg("%s", err.msg);
+    const td_steady *s = &r.steady;
+    const double px = r.rec.px[79], pv = r.rec.pv[79];
+    printf("# Kahraman & Singh 1991      mean x       max x        min x        P(79T) x     P(79T) v\n");
+    printf("# tribodyn              %12.9f %12.9f %12.9f %12.9f %12.9f\n", s->mean_x, s->max_x, s->min_x, px, pv);
+    printf("# RK4 in the test       %12.9f %12.9f %12.9f %12.9f %12.9f\n", ind.mean, ind.max, ind.min, ind.px,
+           ind.pv);
+    printf("# reference             %12.6f %12.6f %12.6f %12.6f %12.6f\n", 1.092864, 1.242393, 0.951038, 1.038253,
+           0.088574);
+    printf("# tribodyn - RK4        %12.3g %12.3g %12.3g %12.3g %12.3g\n", s->mean_x - ind.mean, s->max_x - ind.max,
+           s->min_x - ind.min, px - ind.px, pv - ind.pv);
+    /* the period-1 single-sided response of the paper */
+    assert_int_equal(s->period, 1);
+    assert_int_equal(s->regime, TD_REGIME_SINGLE_SIDED);
+    assert_true(ind.min < 1.0 && ind.max > 1.0);
+    /* tribodyn (rtol 1e-8) against the independent integration: 1.6e-8 at most when written */
+    assert_true(fabs(s->mean_x - ind.mean) < 5e-8);
+    assert_true(fabs(s->max_x - ind.max) < 5e-8);
+    assert_true(fabs(s->min_x - ind.min) < 5e-8);
+    assert_true(fabs(px - ind.px) < 5e-8);
+    assert_true(fabs(pv - ind.pv) < 5e-8);
+    /* both against the published values, given to 6 decimals */
+    const double ref[5] = {1.092864, 1.242393, 0.951038, 1.038253, 0.088574};
+    const double got[2][5] = {{s->mean_x, s->max_x, s->min_x, px, pv}, {ind.mean, ind.max, ind.min, ind.px, ind.pv}};
+    for (int q = 0; q < 2; q++)
+        for (int i = 0; i < 5; i++)
+            assert_true(fabs(got[q][i] - ref[i]) <= 5e-7);
+    td_run_result_free(&r);
+    td_model_free(&m);
+}
+
+/* The first transmission-error harmonic at phase -90 degrees is the f_e term, bit for bit, with either
+ * integrator; an oscillator preset and a gear preset alike. */
+static void ste_harmonic_restates_f_e(void **state)
+{
+    (void)state;
+    for (int gear = 0; gear < 2; gear++)
+        for (int arkode = 0; arkode < 2; arkode++) {
+            td_params a, b;
+            td_params_default(&a);
+            a.periods = 40;
+            a.steady_periods = 10;
+            a.integrator = arkode ? TD_INTEGRATOR_ARKODE : TD_INTEGRATOR_DP45;
+            if (!gear) {
+                a.osc_enabled = true;
+                a.osc_f_e = 0.1;
+                a.osc_f_a = 0.0;
+            }
+            b = a;
+            if (gear) {
+                b.ste_amplitude_um = 0.0;
+                b.ste_harmonic_count = b.ste_phase_count = 1;
+                b.ste_harmonics_um[0] = a.ste_amplitude_um;
+                b.ste_phases_deg[0] = -90.0;
+            } else {
+                b.osc_f_e = 0.0;
+                b.osc_ste_count = b.osc_ste_phase_count = 1;
+                b.osc_ste_harmonics[0] = 0.1;
+                b.osc_ste_phases_deg[0] = -90.0;
+            }
+            td_model ma, mb;
+            td_run_result ra, rb;
+            td_error err;
+            if (td_model_build(&ma, &a, NULL, NULL, &err) != TD_OK || td_model_build(&mb, &b, NULL, NULL, &err) != TD_OK)
+                fail_msg("%s", err.msg);
+            if (td_model_run(&ma, &ra, NULL, &err) != TD_OK || td_model_run(&mb, &rb, NULL, &err) != TD_OK)
+                fail_msg("%s", err.msg);
+            assert_int_equal(ra.rec.samples, rb.rec.samples);
+            assert_memory_equal(ra.rec.x, rb.rec.x, (size_t)ra.rec.samples * sizeof *ra.rec.x);
+            assert_memory_equal(ra.rec.v, rb.rec.v, (size_t)ra.rec.samples * sizeof *ra.rec.v);
+            assert_true(ra.steady.pp_x == rb.steady.pp_x && ra.steady.pp_x > 0.0);
+            td_run_result_free(&ra);
+            td_run_result_free(&rb);
+            td_model_free(&ma);
+            td_model_free(&mb);
+        }
+}
+
+/* Linear limit with three transmission-error harmonics at phases: always in contact, constant stiffness,
+ * the steady response is the sum of the harmonics' forced responses,
+ * x = 1 + F_m + sum_r F_r (r w)^2 / |1 - (r w)^2 + 2 i zeta r w| cos(r w t + phi_r - psi_r). */
+static void ste_harmonics_linear_limit(void **state)
+{
+    (void)state;
+    const double zeta = 0.05, fm = 3.0, w = 0.37;
+    const double F[3] = {0.05, 0.02, 0.01}, phi_deg[3] = {10.0, -40.0, 75.0};
+    for (int arkode = 0; arkode < 2; arkode++) {
+        td_cycle cy;
+        td_error err;
+        assert_int_equal(td_cycle_constant(&cy, 1.0, 2.0 * zeta, &err), TD_OK);
+        td_scaling sc = plain_scaling(fm, 0.0, w);
+        sc.ste_count = 3;
+        for (int r = 0; r < 3; r++) {
+            sc.ste_f[r] = F[r];
+            sc.ste_phase_deg[r] = phi_deg[r];
+        }
+        td_run_opts o = opts(150, 32, 1.0 + fm, 0.0);
+        o.integrator = arkode ? TD_INTEGRATOR_ARKODE : TD_INTEGRATOR_DP45;
+        td_record rec;
+        if (td_dynamics_run(&cy, &sc, &o, &rec, NULL, &err) != TD_OK)
+            fail_msg("%s", err.msg);
+        double worst = 0.0;
+        for (int i = rec.samples - 32 * 20; i < rec.samples; i++) {
+            double t = rec.t[i], x = 1.0 + fm;
+            for (int r = 1; r <= 3; r++) {
+                double rw = r * w, amp = F[r - 1] * rw * rw / hypot(1.0 - rw * rw, 2.0 * zeta * rw);
+                double psi = atan2(2.0 * zeta * rw, 1.0 - rw * rw);
+                x += amp * cos(rw * t + phi_deg[r - 1] * M_PI / 180.0 - psi);
+            }
+            worst = fmax(worst, fabs(rec.x[i] - x));
+        }
+        printf("# %s, linear limit with 3 STE harmonics: worst deviation %.3g\n", arkode ? "ARKODE" : "DP45", worst);
+        assert_true(worst < 1e-7);
+        td_record_free(&rec);
+        td_cycle_free(&cy);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -575,6 +833,9 @@ int main(void)
         cmocka_unit_test(a_response_that_overflows_names_the_key),
         cmocka_unit_test(a_scaling_that_cannot_be_formed_names_a_key),
         cmocka_unit_test(validity_of_a_response),
+        cmocka_unit_test(kahraman_singh_1991_against_an_independent_integration),
+        cmocka_unit_test(ste_harmonic_restates_f_e),
+        cmocka_unit_test(ste_harmonics_linear_limit),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -211,6 +211,52 @@ static void samples_per_period_floor(void **state)
     assert_int_equal(parse("solver", "samples_per_period", "16", &v, &err), TD_OK);
 }
 
+/* The transmission-error lists parse and validate as stiffness_harmonics does. */
+static void ste_harmonic_lists(void **state)
+{
+    (void)state;
+    const char *const names[][2] = {{"oscillator", "ste_harmonics"}, {"operating", "ste_harmonics_um"},
+                                    {"oscillator", "ste_phases_deg"}, {"operating", "ste_phases_deg"}};
+    for (int i = 0; i < 4; i++) {
+        const td_param_list_key *k = td_param_list_find(names[i][0], names[i][1]);
+        assert_non_null(k);
+        assert_int_equal(k->max_count, TD_OSC_MAX_HARMONICS);
+        double v[TD_OSC_MAX_HARMONICS];
+        int n = -1;
+        td_error err;
+        assert_int_equal(td_param_list_parse(k, " 0.01, 0.004 ,0.002", v, &n, &err), TD_OK);
+        assert_int_equal(n, 3);
+        assert_true(v[0] == 0.01 && v[1] == 0.004 && v[2] == 0.002);
+        assert_int_equal(td_param_list_parse(k, "", v, &n, &err), TD_OK);
+        assert_int_equal(n, 0);
+        assert_int_equal(td_param_list_parse(k, "0.1,,0.2", v, &n, &err), TD_ERR_PARSE);
+        assert_non_null(strstr(err.msg, "entry 2 is empty"));
+        assert_int_equal(td_param_list_parse(k, "0,1", v, &n, &err), TD_OK); /* two entries */
+        assert_int_equal(td_param_list_parse(k, "0.1, 1e5", v, &n, &err), TD_ERR_INVALID);
+        assert_non_null(strstr(err.msg, "entry 2, 1e5, is out of range"));
+        assert_int_equal(td_param_list_parse(k, "0x1", v, &n, &err), TD_ERR_PARSE);
+        assert_non_null(strstr(err.msg, "hexadecimal"));
+    }
+    /* one phase per harmonic, or none: the same message as for the stiffness */
+    td_params p;
+    td_params_default(&p);
+    td_error err;
+    p.osc_ste_count = 2;
+    p.osc_ste_phase_count = 1;
+    assert_int_equal(td_params_check_relations(&p, &err), TD_ERR_INVALID);
+    assert_non_null(strstr(err.msg, "[oscillator] ste_phases_deg has 1 entries but ste_harmonics has 2"));
+    assert_string_equal(err.key, "oscillator.ste_phases_deg");
+    p.osc_ste_phase_count = 2;
+    assert_int_equal(td_params_check_relations(&p, &err), TD_OK);
+    p.ste_harmonic_count = 1;
+    p.ste_phase_count = 3;
+    assert_int_equal(td_params_check_relations(&p, &err), TD_ERR_INVALID);
+    assert_non_null(strstr(err.msg, "[operating] ste_phases_deg has 3 entries but ste_harmonics_um has 1"));
+    assert_string_equal(err.key, "operating.ste_phases_deg");
+    p.ste_phase_count = 0;
+    assert_int_equal(td_params_check_relations(&p, &err), TD_OK);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -221,6 +267,7 @@ int main(void)
         cmocka_unit_test(relations),
         cmocka_unit_test(sizes_and_loads_have_a_floor),
         cmocka_unit_test(samples_per_period_floor),
+        cmocka_unit_test(ste_harmonic_lists),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

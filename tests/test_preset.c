@@ -267,6 +267,13 @@ static void write_round_trip_and_atomicity(void **state)
     p.osc_stiffness_phases_deg[0] = 12.5;
     p.osc_stiffness_phases_deg[1] = -360.0;
     p.osc_stiffness_phases_deg[2] = 0.1;
+    p.osc_ste_count = 2;
+    p.osc_ste_harmonics[0] = 0.01;
+    p.osc_ste_harmonics[1] = -2.0 / 3.0;
+    p.ste_harmonic_count = 1;
+    p.ste_harmonics_um[0] = 1.0 / 7.0;
+    p.ste_phase_count = 1;
+    p.ste_phases_deg[0] = -90.0;
     assert_int_equal(td_preset_write(path, &p, "round trip", &err), TD_OK);
     assert_int_equal(td_preset_load(path, &q, NULL, &err), TD_OK);
     size_t n;
@@ -277,7 +284,7 @@ static void write_round_trip_and_atomicity(void **state)
     /* the lists, exactly */
     size_t nl;
     const td_param_list_key *lists = td_param_list_keys(&nl);
-    assert_int_equal(nl, 2);
+    assert_int_equal(nl, 6); /* stiffness and transmission-error harmonics, phases */
     for (size_t i = 0; i < nl; i++) {
         const double *a, *b;
         int na = td_param_list_get(&p, &lists[i], &a), nb = td_param_list_get(&q, &lists[i], &b);
