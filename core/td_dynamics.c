@@ -396,6 +396,13 @@ static td_status record_period(recorder *r, long i, double t, double x, double v
     long kp = i / r->stream;
     rec->px[kp] = x;
     rec->pv[kp] = v;
+    /* x at t_kp bounds the periods on both sides of it */
+    rec->x_max[kp - 1] = fmax(rec->x_max[kp - 1], x);
+    rec->x_min[kp - 1] = fmin(rec->x_min[kp - 1], x);
+    if (kp < rec->poincare - 1) {
+        rec->x_max[kp] = fmax(rec->x_max[kp], x);
+        rec->x_min[kp] = fmin(rec->x_min[kp], x);
+    }
     rec->crossings[2 * (kp - 1)] = (int)crossings[0];
     rec->crossings[2 * (kp - 1) + 1] = (int)crossings[1];
     crossings[0] = crossings[1] = 0;
@@ -632,10 +639,9 @@ static td_status run_dp45(const td_cycle *cy, const td_scaling *sc, const td_run
             goto fail;
         /* the extremes of x from the dense output: the samples stay for plotting only */
         double turn_t[TD_STEPPER_MAX_TURNS], turn_x[TD_STEPPER_MAX_TURNS];
-        int turns = td_stepper_turns(&s, turn_t, turn_x);
+        int turns = td_stepper_may_turn(&s) ? td_stepper_turns(&s, turn_t, turn_x) : 0;
         for (int q = 0; q < turns; q++)
             note_extreme(rec, opts->t0, s.inv_T, turn_t[q], turn_x[q]);
-        note_extreme(rec, opts->t0, s.inv_T, s.t, s.y[0]);
         /* the stream instants in this interval, in the interval's mode */
         while (i <= n_stream) {
             double ti = i == n_stream ? t_end : opts->t0 + i * dt_stream;

@@ -15,6 +15,7 @@
 #ifndef TD_DYNAMICS_H
 #define TD_DYNAMICS_H
 
+#include <math.h>
 #include <stdbool.h>
 
 #include "td_cycle.h"
@@ -48,9 +49,9 @@ typedef struct {
     int *crossings;          /* per mesh period k (0-based): [2k] crossings of x = 1, [2k+1] of x = -1 */
     double *mode_time;       /* per mesh period k: time in [3k] free flight (|x| < 1), [3k+1] tooth
                               * contact (x > 1), [3k+2] back contact (x < -1), from the located events */
-    double *x_max, *x_min;   /* per mesh period k: the extremes of x over [t_k, t_k+1), from the
+    double *x_max, *x_min;   /* per mesh period k: the extremes of x over [t_k, t_k+1], from the
                               * integrator's dense output (the turning points v = 0 located in each
-                              * step, and the step ends and events), not from the samples */
+                              * step, and x at t_k and t_k+1), not from the samples */
     double period_T;         /* mesh period, dimensionless: 2 pi / w_e */
     double t_end, x_end, v_end;
     td_run_stats stats;
@@ -174,13 +175,31 @@ double td_stepper_acceleration(const td_stepper *s, double t, double x, double v
 /* Most turning points td_stepper_turns reports for one interval. */
 #define TD_STEPPER_MAX_TURNS 4
 
-/* The turning points of x inside the last interval (t_prev, t): the roots
- * of v on the dense output, each located as the contact events are (to
+/* The turning points of x in the last interval (t_prev, t]: the roots of
+ * v on the dense output, each located as the contact events are (to
  * rounding), in TD_STEPPER_MAX_TURNS equal parts of the interval so that
- * two roots close together are both seen. Their times and x values; the
- * count returned. The interval's ends are not included (the caller has
- * them: s->t, s->y). */
+ * two roots close together are both seen; a root at the end (v = 0 there,
+ * or located within rounding of it) is the end point. Their times and x
+ * values; the count returned. With the ends of a window they give the
+ * extremes of x over it: x is C1 (f is continuous), so an interior
+ * extreme has v = 0. */
 int td_stepper_turns(const td_stepper *s, double *t, double *x);
+
+/* false when v cannot vanish inside the last interval, from the dense
+ * output's coefficients alone: v(theta) = d0 + theta d1 + theta (1 - theta)
+ * (d2 + theta (d3 + (1 - theta) d4)) departs from the chord d0 + theta d1 by
+ * at most B = (|d2| + |d3| + |d4|) / 4 on the whole step, so on [0, theta]
+ * (theta < 1 after an event) v keeps the sign of its ends when they share
+ * it and |v| exceeds 2 B at both. Inline: it runs after every step, and
+ * td_stepper_turns only near a turning point. */
+static inline bool td_stepper_may_turn(const td_stepper *s)
+{
+    double v0 = s->dense[0][1], v1 = s->y[1];
+    if ((v0 < 0.0) != (v1 < 0.0) || v0 == 0.0 || v1 == 0.0)
+        return true;
+    double bound = 0.5 * (fabs(s->dense[2][1]) + fabs(s->dense[3][1]) + fabs(s->dense[4][1]));
+    return fabs(v0) <= bound || fabs(v1) <= bound;
+}
 
 /* The forcing of sc as Fourier coefficients in the phase theta = w_e t:
  * F_m + a_sin sin(theta) + a_cos cos(theta) + sum_{r >= 2} (c[r-2] cos(r theta)

@@ -314,9 +314,14 @@ int td_stepper_turns(const td_stepper *s, double *t, double *x)
         double root = -1.0;
         if ((va < 0.0 && vb > 0.0) || (va > 0.0 && vb < 0.0))
             root = locate(s, 1, 0.0, vb > 0.0 ? 1.0 : -1.0, a, b);
-        else if (vb == 0.0 && part < TD_STEPPER_MAX_TURNS)
-            root = b; /* v is 0 on a division point: x turns there */
-        if (root >= 0.0 && root < end && n < TD_STEPPER_MAX_TURNS) {
+        else if (vb == 0.0)
+            root = b; /* v is 0 on a division point or at the end: x turns there */
+        if (root >= end) {
+            /* at the end (to rounding): the end point, which the next interval starts from */
+            t[n] = s->t;
+            x[n] = s->y[0];
+            n++;
+        } else if (root >= 0.0) {
             t[n] = s->t_prev + root * s->h_dense;
             x[n] = dense_component(s, 0, root);
             n++;

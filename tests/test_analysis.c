@@ -427,6 +427,88 @@ static void statistics_that_are_not_finite_are_an_error(void **state)
     assert_true(fabs(s.rms_x - 1.0 / sqrt(2.0)) < 1e-12);
 }
 
+static td_steady run_at(const td_params *p0, int spp, double *sample_pp)
+{
+    td_params p = *p0;
+    p.samples_per_period = spp;
+    td_model m;
+    td_run_result r;
+    td_error err;
+    assert_int_equal(td_model_build(&m, &p, NULL, NULL, &err), TD_OK);
+    assert_int_equal(td_model_run(&m, &r, NULL, &err), TD_OK);
+    td_steady s = r.steady;
+    /* what the samples alone give */
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (int i = s.first_sample; i < r.rec.samples; i++) {
+        lo = fmin(lo, r.rec.x[i]);
+        hi = fmax(hi, r.rec.x[i]);
+    }
+    *sample_pp = hi - lo;
+    td_run_result_free(&r);
+    td_model_free(&m);
+    return s;
+}
+
+/* max, min and p-p of x come from the integrator's dense output, not from the samples: the same at 16
+ * and at 1024 samples per period (both integrators, the oscillator and the gear pair), never below what
+ * the samples show, and the closed form in the linear limit. */
+static void extremes_do_not_depend_on_the_sampling(void **state)
+{
+    (void)state;
+    for (int q = 0; q < 4; q++) {
+        td_params p;
+        td_params_default(&p);
+        p.periods = 120;
+        p.steady_periods = 40;
+        p.integrator = q % 2 ? TD_INTEGRATOR_ARKODE : TD_INTEGRATOR_DP45;
+        if (q < 2) {
+            p.osc_enabled = true; /* single-sided impacts, period 1 */
+            p.osc_omega = 0.8;
+        }
+        double pp16, pp1024;
+        td_steady a = run_at(&p, 16, &pp16), b = run_at(&p, 1024, &pp1024);
+        printf("# %s %s: p-p %.12f (16 samples) %.12f (1024); the samples alone %.12f, %.12f\n",
+               q < 2 ? "oscillator" : "gear pair", q % 2 ? "ARKODE" : "DP45", a.pp_x, b.pp_x, pp16, pp1024);
+        /* DP45 takes the same steps whatever the sampling: the same extremes to rounding. ARKODE's own
+         * step sequence moves with the output times (5768 and 5771 steps here, before this change too) and
+         * its turning points are on its interpolant: 1e-9 apart at most when written */
+        const double tol = q % 2 ? 3e-9 : 1e-12;
+        assert_true(fabs(a.pp_x - b.pp_x) < tol);
+        assert_true(fabs(a.max_x - b.max_x) < tol);
+        assert_true(fabs(a.min_x - b.min_x) < tol);
+        assert_true(a.pp_x >= pp1024 - 1e-12 && pp1024 >= pp16);
+        assert_true(a.pp_x - pp16 > 1e-4); /* 16 samples miss the peaks by more */
+        assert_true(a.pp_x - pp1024 < 1e-5); /* 1024 come close: O(1/n^2) */
+    }
+    /* the linear limit: x = 1 + F_m + X sin(w t - phi) in permanent contact, p-p = 2 X */
+    const double zeta = 0.05, fm = 3.0, fe = 0.1, w = 0.9;
+    td_cycle cy;
+    td_error err;
+    assert_int_equal(td_cycle_constant(&cy, 1.0, 2.0 * zeta, &err), TD_OK);
+    td_scaling sc;
+    memset(&sc, 0, sizeof sc);
+    sc.f_m = fm;
+    sc.f_e = fe;
+    sc.omega_e = w;
+    td_run_opts o;
+    memset(&o, 0, sizeof o);
+    o.rtol = 1e-11;
+    o.atol = 1e-13;
+    o.periods = 200;
+    o.samples_per_period = 16;
+    o.x0 = 1.0 + fm;
+    td_record rec;
+    assert_int_equal(td_dynamics_run(&cy, &sc, &o, &rec, NULL, &err), TD_OK);
+    td_steady s;
+    assert_int_equal(td_analyse(&rec, 20, &s, &err), TD_OK);
+    double X = fe * w * w / hypot(1.0 - w * w, 2.0 * zeta * w);
+    printf("# linear limit: p-p %.12f, closed form 2 X = %.12f\n", s.pp_x, 2.0 * X);
+    assert_true(fabs(s.pp_x - 2.0 * X) < 1e-8);
+    assert_true(fabs(s.max_x - (1.0 + fm + X)) < 1e-8);
+    td_record_free(&rec);
+    td_cycle_free(&cy);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -438,6 +520,7 @@ int main(void)
         cmocka_unit_test(chaos_never_settles),
         cmocka_unit_test(regime_from_a_record),
         cmocka_unit_test(statistics_that_are_not_finite_are_an_error),
+        cmocka_unit_test(extremes_do_not_depend_on_the_sampling),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -761,10 +761,10 @@ static void ste_harmonic_restates_f_e(void **state)
             td_model ma, mb;
             td_run_result ra, rb;
             td_error err;
-            if (td_model_build(&ma, &a, NULL, NULL, &err) != TD_OK || td_model_build(&mb, &b, NULL, NULL, &err) != TD_OK)
-                fail_msg("%s", err.msg);
-            if (td_model_run(&ma, &ra, NULL, &err) != TD_OK || td_model_run(&mb, &rb, NULL, &err) != TD_OK)
-                fail_msg("%s", err.msg);
+            assert_int_equal(td_model_build(&ma, &a, NULL, NULL, &err), TD_OK);
+            assert_int_equal(td_model_build(&mb, &b, NULL, NULL, &err), TD_OK);
+            assert_int_equal(td_model_run(&ma, &ra, NULL, &err), TD_OK);
+            assert_int_equal(td_model_run(&mb, &rb, NULL, &err), TD_OK);
             assert_int_equal(ra.rec.samples, rb.rec.samples);
             assert_memory_equal(ra.rec.x, rb.rec.x, (size_t)ra.rec.samples * sizeof *ra.rec.x);
             assert_memory_equal(ra.rec.v, rb.rec.v, (size_t)ra.rec.samples * sizeof *ra.rec.v);
