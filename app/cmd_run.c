@@ -50,6 +50,38 @@ static int set_switch(const td_cli *cli, const char *opt, const char *key, const
     return 0;
 }
 
+/* "a, b, c" of a list key, for the CSV header and the summary */
+static const char *list_text(const td_params *p, const char *section, const char *key, char *buf, size_t size)
+{
+    td_param_list_format(p, td_param_list_find(section, key), buf, size);
+    return buf;
+}
+
+/* The oscillator's CSV: dimensionless throughout (no backlash, no time in ms, no DTE in um: it has
+ * no dimensional scale), the gear pair's keys left out because they did not run. */
+static void write_csv_oscillator(FILE *f, const td_model *m, const td_record *rec)
+{
+    const td_params *p = &m->params;
+    char a[TD_OSC_MAX_HARMONICS * 26 + 8], ph[sizeof a], e[sizeof a], eph[sizeof a];
+    fprintf(f, "# mode=oscillator (dimensionless Kahraman-Singh form; the gear sections are not used)\n");
+    fprintf(f, "# zeta=%.12g\n# f_m=%.12g\n# f_a=%.12g\n# f_e=%.12g\n# omega=%.12g\n", p->osc_zeta, p->osc_f_m,
+            p->osc_f_a, p->osc_f_e, p->osc_omega);
+    fprintf(f, "# stiffness_harmonics=%s\n# stiffness_phases_deg=%s\n# ste_harmonics=%s\n# ste_phases_deg=%s\n",
+            list_text(p, "oscillator", "stiffness_harmonics", a, sizeof a),
+            list_text(p, "oscillator", "stiffness_phases_deg", ph, sizeof ph),
+            list_text(p, "oscillator", "ste_harmonics", e, sizeof e),
+            list_text(p, "oscillator", "ste_phases_deg", eph, sizeof eph));
+    fprintf(f, "# rtol=%.3g\n# periods=%d\n# samples_per_period=%d\n", p->rtol, p->periods, p->samples_per_period);
+    fprintf(f, "# columns (all dimensionless): t = natural time omega_n t, t_periods = t / T in excitation "
+               "periods T = 2 pi / omega, x = displacement over the half clearance, v = dx/dt, a = d2x/dt2, "
+               "k = stiffness k(t)\n");
+    fprintf(f, "t,t_periods,x,v,a,k\n");
+    const double inv_T = 1.0 / rec->period_T;
+    for (int i = 0; i < rec->samples; i++)
+        fprintf(f, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n", rec->t[i], rec->t[i] * inv_T, rec->x[i], rec->v[i],
+                rec->a[i], rec->k[i]);
+}
+
 static td_status write_csv(const char *path, const td_model *m, const td_run_result *r,
                            const char *preset_label, td_error *err)
 {
@@ -63,6 +95,10 @@ static td_status write_csv(const char *path, const td_model *m, const td_run_res
     fprintf(f, "# tribodyn %s run\n", TD_VERSION);
     fprintf(f, "# preset=%s\n", preset_label);
     fprintf(f, "# model=%s\n", td_model_name(p));
+    if (p->osc_enabled) {
+        write_csv_oscillator(f, m, &r->rec);
+        return td_atomic_commit(&af, err);
+    }
     fprintf(f, "# film_stiffness=%s\n# normal_damping=%s\n# tangential_damping=%s\n",
             p->film_stiffness ? "on" : "off", p->normal_damping ? "on" : "off",
             p->tangential_damping ? "on" : "off");
@@ -84,6 +120,25 @@ static td_status write_csv(const char *path, const td_model *m, const td_run_res
     return td_atomic_commit(&af, err);
 }
 
+/* key: value, or key: null when the quantity does not apply */
+static void kv_number_if(td_json *j, const char *key, bool applies, double v)
+{
+    json_key(j, key);
+    if (applies)
+        json_number(j, v);
+    else
+        json_null(j);
+}
+
+static void kv_bool_if(td_json *j, const char *key, bool applies, bool v)
+{
+    json_key(j, key);
+    if (applies)
+        json_bool(j, v);
+    else
+        json_null(j);
+}
+
 static void json_run_fields(td_json *j, const td_model *m, const td_run_result *r)
 {
     const td_params *p = &m->params;
@@ -91,18 +146,42 @@ static void json_run_fields(td_json *j, const td_model *m, const td_run_result *
     const td_steady *s = &r->steady;
     td_iso6336 iso;
     td_iso6336_stiffness(&m->gear, p, &iso);
+    /* In oscillator mode the gear pair did not run: its keys stay (the JSON contract lists them) and
+     * are null, and "mode" says why (docs/guide.md, tribodyn run). */
+    const bool gear = !p->osc_enabled;
+    json_kv_string(j, "mode", gear ? "gear" : "oscillator");
     json_kv_string(j, "model", td_model_name(p));
-    json_kv_bool(j, "film_stiffness", p->film_stiffness);
-    json_kv_bool(j, "normal_damping", p->normal_damping);
-    json_kv_bool(j, "tangential_damping", p->tangential_damping);
-    json_kv_string(j, "mesh_stiffness", td_stiffness_model_name(p->mesh_stiffness));
-    json_kv_number(j, "contact_ratio", m->gear.contact_ratio);
-    json_kv_number(j, "k_g_mean_n_per_m", m->path.k_mean_n_per_m);
-    json_kv_number(j, "k_iso6336_mean_n_per_m", iso.c_gamma_n_per_m);
-    json_kv_number(j, "k_ratio_to_iso6336", m->path.k_mean_n_per_m / iso.c_gamma_n_per_m);
-    json_kv_number(j, "m_e_kg", sc->m_e_kg);
-    json_kv_number(j, "omega_n_rad_s", sc->omega_n_rad_s);
-    json_kv_number(j, "mesh_frequency_hz", m->gear.mesh_frequency_hz);
+    kv_bool_if(j, "film_stiffness", gear, p->film_stiffness);
+    kv_bool_if(j, "normal_damping", gear, p->normal_damping);
+    kv_bool_if(j, "tangential_damping", gear, p->tangential_damping);
+    json_key(j, "mesh_stiffness");
+    if (gear)
+        json_string(j, td_stiffness_model_name(p->mesh_stiffness));
+    else
+        json_null(j);
+    kv_number_if(j, "contact_ratio", gear, m->gear.contact_ratio);
+    kv_number_if(j, "k_g_mean_n_per_m", gear, m->path.k_mean_n_per_m);
+    kv_number_if(j, "k_iso6336_mean_n_per_m", gear, iso.c_gamma_n_per_m);
+    kv_number_if(j, "k_ratio_to_iso6336", gear, m->path.k_mean_n_per_m / iso.c_gamma_n_per_m);
+    kv_number_if(j, "m_e_kg", gear, sc->m_e_kg);
+    kv_number_if(j, "omega_n_rad_s", gear, sc->omega_n_rad_s);
+    kv_number_if(j, "mesh_frequency_hz", gear, m->gear.mesh_frequency_hz);
+    json_key(j, "oscillator");
+    if (gear) {
+        json_null(j);
+    } else {
+        json_begin_object(j);
+        json_kv_number(j, "zeta", p->osc_zeta);
+        json_kv_number(j, "f_m", p->osc_f_m);
+        json_kv_number(j, "f_a", p->osc_f_a);
+        json_kv_number(j, "f_e", p->osc_f_e);
+        json_kv_number(j, "omega", p->osc_omega);
+        json_kv_numbers(j, "stiffness_harmonics", p->osc_stiffness_harmonics, p->osc_harmonics);
+        json_kv_numbers(j, "stiffness_phases_deg", p->osc_stiffness_phases_deg, p->osc_phases);
+        json_kv_numbers(j, "ste_harmonics", p->osc_ste_harmonics, p->osc_ste_count);
+        json_kv_numbers(j, "ste_phases_deg", p->osc_ste_phases_deg, p->osc_ste_phase_count);
+        json_end_object(j);
+    }
     json_kv_number(j, "omega_e", sc->omega_e);
     json_kv_number(j, "f_m", sc->f_m);
     json_kv_number(j, "f_e", sc->f_e);
@@ -145,7 +224,7 @@ static void json_run_fields(td_json *j, const td_model *m, const td_run_result *
     json_kv_number(j, "h_min", r->rec.stats.h_min);
     json_kv_number(j, "h_max", r->rec.stats.h_max);
     json_kv_number(j, "rtol", p->rtol);
-    json_kv_number(j, "k_m_mean_n_per_m", m->cycle.k_mean * sc->k_ref_n_per_m);
+    kv_number_if(j, "k_m_mean_n_per_m", gear, m->cycle.k_mean * sc->k_ref_n_per_m);
     json_key(j, "film_table");
     if (m->has_film) {
         json_begin_object(j);
@@ -193,8 +272,13 @@ static void print_summary(const td_model *m, const td_run_result *r, const char 
                td_stiffness_model_name(p->mesh_stiffness), m->path.k_mean_n_per_m, iso.c_gamma_n_per_m,
                m->path.k_mean_n_per_m / iso.c_gamma_n_per_m);
     }
-    printf("  scaling         m_e = %.4g kg, omega_n = %.6g rad/s, omega_e = %.4f, F_m = %.4f, F_e = %.3g\n",
-           sc->m_e_kg, sc->omega_n_rad_s, sc->omega_e, sc->f_m, sc->f_e);
+    if (p->osc_enabled)
+        printf("  forcing         F_m = %g, f_a = %g, f_e = %g, %d transmission-error harmonic%s "
+               "(dimensionless: x over the half clearance, t = omega_n t)\n",
+               p->osc_f_m, p->osc_f_a, p->osc_f_e, p->osc_ste_count, p->osc_ste_count == 1 ? "" : "s");
+    else
+        printf("  scaling         m_e = %.4g kg, omega_n = %.6g rad/s, omega_e = %.4f, F_m = %.4f, F_e = %.3g\n",
+               sc->m_e_kg, sc->omega_n_rad_s, sc->omega_e, sc->f_m, sc->f_e);
     printf("  steady state    last %d periods: mean x %.5f, rms %.5f, p-p %.5f (min %.4f, max %.4f)\n",
            s->steady_periods, s->mean_x, s->rms_x, s->pp_x, s->min_x, s->max_x);
     if (!r->valid)
@@ -310,6 +394,13 @@ int cmd_run(int argc, char **argv)
             return TD_EXIT_USAGE;
     if (model && strcmp(model, "all") == 0 && (switches[0] || switches[1] || switches[2] || csv)) {
         cli_error(&cli, "--model all runs the five models; it cannot be combined with a switch option or --csv");
+        return TD_EXIT_USAGE;
+    }
+    if (p.osc_enabled && (model || switches[0] || switches[1] || switches[2])) {
+        cli_error(&cli, "--%s: the preset has [oscillator] enabled = on, one dimensionless model without an oil "
+                        "film; --model and the film switches choose between the gear pair's models (set "
+                        "oscillator.enabled=off for those)",
+                  model ? "model" : switch_opts[switches[0] ? 0 : (switches[1] ? 1 : 2)]);
         return TD_EXIT_USAGE;
     }
     if (periods) {

@@ -692,6 +692,93 @@ static void no_inf_in_a_summary_and_valid_in_json(void **state)
     td_spawn_free(&r);
 }
 
+/* In oscillator mode run reports only what applies: the gear pair's keys are present and null, "mode"
+ * says why; the CSV is dimensionless (no backlash, no ms, no um); --model is refused. */
+static void run_in_oscillator_mode_reports_only_what_applies(void **state)
+{
+    (void)state;
+    const char *a[] = {"tribodyn", "run", "--preset", "kahraman-singh", "--periods", "40", "--set",
+                       "oscillator.omega=0.8", "--json", NULL};
+    td_spawn_result r = run(a);
+    assert_int_equal(r.status, 0);
+    mj_value *j = parse_or_fail(r.out);
+    assert_string_equal(mj_str(j, "mode"), "oscillator");
+    assert_string_equal(mj_str(j, "model"), "oscillator");
+    const char *gear_keys[] = {"film_stiffness", "normal_damping", "tangential_damping", "mesh_stiffness",
+                               "contact_ratio", "k_g_mean_n_per_m", "k_iso6336_mean_n_per_m", "k_ratio_to_iso6336",
+                               "m_e_kg", "omega_n_rad_s", "mesh_frequency_hz", "k_m_mean_n_per_m"};
+    for (size_t i = 0; i < sizeof gear_keys / sizeof gear_keys[0]; i++) {
+        const mj_value *v = mj_get(j, gear_keys[i]);
+        if (!v || v->type != MJ_NULL)
+            fail_msg("oscillator JSON: '%s' is %s (it stays, null)", gear_keys[i], v ? "not null" : "missing");
+    }
+    const mj_value *osc = mj_get(j, "oscillator");
+    assert_true(osc && osc->type == MJ_OBJECT);
+    assert_true(mj_num(osc, "omega") == 0.8 && mj_num(osc, "zeta") == 0.05);
+    assert_true(mj_num(j, "omega_e") == 0.8);
+    assert_true(mj_num(j, "steady_pp_x") > 0.0);
+    mj_free(j);
+    td_spawn_free(&r);
+
+    /* the gear pair: "mode" gear, its keys numbers, "oscillator" null */
+    const char *g[] = {"tribodyn", "run", "--periods", "20", "--json", NULL};
+    r = run(g);
+    assert_int_equal(r.status, 0);
+    j = parse_or_fail(r.out);
+    assert_string_equal(mj_str(j, "mode"), "gear");
+    const mj_value *mf = mj_get(j, "mesh_frequency_hz"), *on = mj_get(j, "oscillator");
+    assert_true(mf && mf->type == MJ_NUMBER);
+    assert_true(on && on->type == MJ_NULL);
+    mj_free(j);
+    td_spawn_free(&r);
+
+    char csv[512];
+    snprintf(csv, sizeof csv, "%s/osc.csv", tmpdir);
+    const char *c[] = {"tribodyn", "run", "--preset", "kahraman-singh", "--periods", "10", "--set",
+                       "solver.samples_per_period=16", "--csv", csv, NULL};
+    r = run(c);
+    if (r.status != 0)
+        fail_msg("run --csv in oscillator mode: exit %d: %s", r.status, r.err);
+    assert_null(strstr(r.out, "kg"));
+    assert_null(strstr(r.out, "rad/s"));
+    td_spawn_free(&r);
+    FILE *f = fopen(csv, "r");
+    assert_non_null(f);
+    char line[1024];
+    int rows = 0, header = 0;
+    while (fgets(line, sizeof line, f)) {
+        if (line[0] == '#') {
+            if (strstr(line, "backlash") || strstr(line, "_um") || strstr(line, "time_ms") ||
+                strstr(line, "m_e_kg") || strstr(line, "mesh_stiffness") || strstr(line, "omega_n_rad_s"))
+                fail_msg("oscillator CSV header names a gear quantity: %s", line);
+            continue;
+        }
+        if (!header) {
+            assert_string_equal(line, "t,t_periods,x,v,a,k\n");
+            header = 1;
+            continue;
+        }
+        double t, tp, x, v, acc, k;
+        assert_int_equal(sscanf(line, "%lf,%lf,%lf,%lf,%lf,%lf", &t, &tp, &x, &v, &acc, &k), 6);
+        assert_true(fabs(tp - t * 0.36 / (2.0 * M_PI)) < 1e-8 * (1.0 + tp)); /* omega = 0.36 in the preset */
+        rows++;
+    }
+    fclose(f);
+    assert_int_equal(rows, 10 * 16 + 1);
+
+    /* the gear pair's model choices do not apply */
+    const char *m[] = {"tribodyn", "run", "--preset", "kahraman-singh", "--model", "all", NULL};
+    r = run(m);
+    assert_int_equal(r.status, 2);
+    ASSERT_HAS(r.err, "[oscillator] enabled = on");
+    td_spawn_free(&r);
+    const char *sw[] = {"tribodyn", "run", "--preset", "kahraman-singh", "--film-stiffness", "on", NULL};
+    r = run(sw);
+    assert_int_equal(r.status, 2);
+    ASSERT_HAS(r.err, "--film-stiffness");
+    td_spawn_free(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -707,6 +794,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(output_section_sets_the_figure_defaults, make_tmpdir, remove_tmpdir),
         cmocka_unit_test(bench_json),
         cmocka_unit_test(no_inf_in_a_summary_and_valid_in_json),
+        cmocka_unit_test_setup_teardown(run_in_oscillator_mode_reports_only_what_applies, make_tmpdir, remove_tmpdir),
     };
     return cmocka_run_group_tests(tests, make_tmpdir, remove_tmpdir);
 }
