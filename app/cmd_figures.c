@@ -191,6 +191,14 @@ int cmd_figures(int argc, char **argv)
     char label[PATH_MAX + 64];
     if (rc == TD_EXIT_OK)
         rc = cli_load_params(&cli, &p, label, sizeof label);
+    if (rc == TD_EXIT_OK && p.osc_enabled) {
+        /* every figure of the set is of the gear pair (its five models, the film, the EHL contact) */
+        cli_error(&cli, "the preset has [oscillator] enabled = on: the figure set draws the gear pair (the five "
+                        "models, the oil film, the EHL contact), which the oscillator does not have; for the "
+                        "oscillator use tribodyn run --csv, sweep and map (or the explorer), or set "
+                        "oscillator.enabled=off");
+        rc = TD_EXIT_FAIL;
+    }
     if (rc == TD_EXIT_OK) {
         /* the preset's [output] unless the command line says otherwise */
         if (!format && td_format_parse(td_output_format_name(p.output_format), &fmt, &err) != TD_OK) {

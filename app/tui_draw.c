@@ -226,14 +226,18 @@ static void status_fields(const tui *t, char *buf, size_t size, int cols)
     const td_params *p = &t->cur.params;
     char f[8][64];
     snprintf(f[0], sizeof f[0], "%s", status_state(t));
-    snprintf(f[1], sizeof f[1], "%s S:%s N:%s T:%s", td_model_name(p), on_off(p->film_stiffness),
-             on_off(p->normal_damping), on_off(p->tangential_damping));
+    /* the oscillator has no oil-film switches and no dimensional scale (its b is a nominal 1 m) */
+    if (p->osc_enabled)
+        snprintf(f[1], sizeof f[1], "oscillator omega %.4g", p->osc_omega);
+    else
+        snprintf(f[1], sizeof f[1], "%s S:%s N:%s T:%s", td_model_name(p), on_off(p->film_stiffness),
+                 on_off(p->normal_damping), on_off(p->tangential_damping));
     if (s->period > 0)
         snprintf(f[2], sizeof f[2], "period-%d", s->period);
     else
         snprintf(f[2], sizeof f[2], "no period");
     /* in the units the plots are in (u) */
-    if (tui_units_physical()) {
+    if (tui_units_physical() && !p->osc_enabled) {
         double um = tui_unit_factor(t, 0);
         snprintf(f[3], sizeof f[3], "p-p %.4g %s", s->pp_x * um, t->utf8 ? "\xce\xbcm" : "um");
         snprintf(f[4], sizeof f[4], "mean %.4g %s", s->mean_x * um, t->utf8 ? "\xce\xbcm" : "um");

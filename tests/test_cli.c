@@ -777,6 +777,18 @@ static void run_in_oscillator_mode_reports_only_what_applies(void **state)
     assert_int_equal(r.status, 2);
     ASSERT_HAS(r.err, "--film-stiffness");
     td_spawn_free(&r);
+
+    /* the figure set is the gear pair's: refused before any work, no directory made */
+    char out[600];
+    snprintf(out, sizeof out, "%s/figs", tmpdir);
+    const char *fg[] = {"tribodyn", "figures", "--preset", "kahraman-singh", "--out", out, NULL};
+    r = run(fg);
+    assert_int_equal(r.status, 1);
+    ASSERT_HAS(r.err, "[oscillator] enabled = on");
+    ASSERT_HAS(r.err, "oscillator.enabled=off");
+    td_spawn_free(&r);
+    struct stat st;
+    assert_int_not_equal(stat(out, &st), 0);
 }
 
 int main(void)

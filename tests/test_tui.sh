@@ -867,6 +867,20 @@ for mode in on preset env; do
     fi
 done
 
+# the oscillator: the status bar names it without the gear pair's film
+# switches, and its p-p stays dimensionless under u (it has no backlash in um)
+TUI_ARGS="--preset kahraman-singh --set oscillator.omega=0.8"
+start xterm-256color C.UTF-8
+TUI_ARGS=""
+expect "oscillator omega 0.8" "the status bar names the oscillator"
+expect "p-p 0.8347" "the oscillator's exact p-p, dimensionless"
+on_screen "S:off" && fail "the oscillator's status bar shows the gear pair's film switches"
+keys u
+expect "units: physical" "u in oscillator mode"
+wait_for "p-p 0.8347" || fail "u put the oscillator's p-p in um"
+keys q
+expect "EXITED-0" "q quits the oscillator"
+
 for f in "$WORK"/tsan.*; do
     [ -e "$f" ] || continue
     echo "FAIL: ThreadSanitizer report ($f):"
