@@ -19,7 +19,7 @@
 #include "td_map.h"
 #include "td_sweep.h"
 
-#define TD_STUDY_CACHE_VERSION 1
+#define TD_STUDY_CACHE_VERSION 2 /* 2: p-p, min and max of x from the dense output, not the samples */
 
 typedef enum {
     TD_STUDY_PART_SWEEP = 0,  /* the conventional model's omega_e sweep */

@@ -661,9 +661,9 @@ static const cat_case cases[] = {
      {"not finite", "operating.backlash_um"}},
     /* records refused by count before allocating (before: "out of memory for 0 samples"; 600: 25 GB allocated) */
     {"num_records_2000", NULL, 0, 1, {"run", "--periods", "1000000", "--set", "solver.samples_per_period=2000"},
-     {"2e+09 samples", "82 GB", "fewer samples per period"}},
+     {"2e+09 samples", "82.1 GB", "fewer samples per period"}},
     {"num_records_600", NULL, 0, 1, {"run", "--periods", "1000000", "--set", "solver.samples_per_period=600",
-     "--json"}, {"6e+08 samples", "24.6 GB", "integrate fewer periods"}},
+     "--json"}, {"6e+08 samples", "24.7 GB", "integrate fewer periods"}},
     /* floors where the derived numbers underflowed (before: "the load is -nan", "w_e = -nan") */
     {"num_face_width_tiny", NULL, 0, 1, {"ehl", "--set", "gear.face_width_mm=1e-320"},
      {"face_width_mm", "[0.001, 5000]"}},

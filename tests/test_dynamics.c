@@ -776,6 +776,36 @@ static void ste_harmonic_restates_f_e(void **state)
         }
 }
 
+/* The gear pair's harmonics in um become the scaling's F_r = e_r / b, their phases as given. */
+static void gear_ste_harmonics_scale_by_the_backlash(void **state)
+{
+    (void)state;
+    td_params p;
+    td_params_default(&p);
+    p.ste_harmonic_count = 2;
+    p.ste_harmonics_um[0] = 10.0;
+    p.ste_harmonics_um[1] = -4.0;
+    p.ste_phase_count = 2;
+    p.ste_phases_deg[0] = 30.0;
+    p.ste_phases_deg[1] = 270.0;
+    td_model m;
+    td_error err;
+    assert_int_equal(td_model_build(&m, &p, NULL, NULL, &err), TD_OK);
+    assert_int_equal(m.scaling.ste_count, 2);
+    assert_true(m.scaling.ste_f[0] == 10.0 / 20.0 && m.scaling.ste_f[1] == -4.0 / 20.0);
+    assert_true(m.scaling.ste_phase_deg[0] == 30.0 && m.scaling.ste_phase_deg[1] == 270.0);
+    assert_true(m.scaling.f_e == 1.5); /* e~ = 30 um stays */
+    /* the Fourier coefficients: w^2 F_1 cos 30 deg, and the second at 270 deg exactly a sine */
+    double as, ac, c[TD_OSC_MAX_HARMONICS], sn[TD_OSC_MAX_HARMONICS];
+    int higher = td_forcing_coefficients(&m.scaling, &as, &ac, c, sn);
+    const double w2 = m.scaling.omega_e * m.scaling.omega_e;
+    assert_int_equal(higher, 1);
+    assert_true(fabs(ac - 0.5 * w2 * cos(M_PI / 6.0)) < 1e-15);
+    assert_true(fabs(as - (1.5 * w2 - 0.5 * w2 * sin(M_PI / 6.0))) < 1e-15);
+    assert_true(c[0] == 0.0 && sn[0] == -0.2 * 4.0 * w2); /* -F_2 (2 w)^2 sin 270 deg */
+    td_model_free(&m);
+}
+
 /* Linear limit with three transmission-error harmonics at phases: always in contact, constant stiffness,
  * the steady response is the sum of the harmonics' forced responses,
  * x = 1 + F_m + sum_r F_r (r w)^2 / |1 - (r w)^2 + 2 i zeta r w| cos(r w t + phi_r - psi_r). */
@@ -836,6 +866,7 @@ int main(void)
         cmocka_unit_test(kahraman_singh_1991_against_an_independent_integration),
         cmocka_unit_test(ste_harmonic_restates_f_e),
         cmocka_unit_test(ste_harmonics_linear_limit),
+        cmocka_unit_test(gear_ste_harmonics_scale_by_the_backlash),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
