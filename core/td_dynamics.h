@@ -136,6 +136,7 @@ typedef struct {
      * and amp_cos): force += harm_cos[r-2] cos(r phase) + harm_sin[r-2] sin(r phase) */
     int harmonics;
     double harm_cos[TD_OSC_MAX_HARMONICS], harm_sin[TD_OSC_MAX_HARMONICS];
+    bool sin_only;              /* amp_cos = 0 and no harmonics: the forcing is f_m + amp_sin sin */
     bool wrap;                  /* one smooth periodic zone: the phase wraps, no restart per period */
     /* the current point; the next step starts here */
     double t, y[TD_STEPPER_MAX_DIM], f[TD_STEPPER_MAX_DIM];

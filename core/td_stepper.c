@@ -87,7 +87,7 @@ static inline stage_coeffs stepper_coeffs(const td_stepper *s, double t)
         tau -= (double)(long)tau;
     td_cycle_eval_inline(s->cy, s->zone, tau, &q.k, &q.c);
     /* the forcing's phase omega t / 2 pi = t / T is the mesh phase less phase0 */
-    if (s->amp_cos == 0.0 && s->harmonics == 0) {
+    if (s->sin_only) {
         q.force = s->sc->f_m + s->amp_sin * sin_2pi(tau - s->sc->phase0);
     } else {
         double sn, cs;
@@ -177,6 +177,7 @@ td_status td_stepper_init(td_stepper *s, const td_cycle *cy, const td_scaling *s
     s->inv_T = 1.0 / s->T;
     s->w = sc->omega_e;
     s->harmonics = td_forcing_coefficients(sc, &s->amp_sin, &s->amp_cos, s->harm_cos, s->harm_sin);
+    s->sin_only = s->amp_cos == 0.0 && s->harmonics == 0;
     s->wrap = cycle_is_periodic_smooth(cy);
     s->t = s->t_prev = t0;
     for (int i = 0; i < s->n; i++) {
@@ -253,14 +254,14 @@ void td_stepper_dense(const td_stepper *s, double t, double *y)
  * positive, given that it is not positive at a and positive at b: the
  * Illinois variant of regula falsi on the dense output, to rounding. The
  * point returned is just past the crossing. */
-static double locate(const td_stepper *s, int comp, double level, double side, double a, double b)
+static double locate_to(const td_stepper *s, int comp, double level, double side, double a, double b, double rel)
 {
     double ga = side * (dense_component(s, comp, a) - level);
     double gb = side * (dense_component(s, comp, b) - level);
     if (ga > 0.0)
         ga = 0.0;
     int last = 0;
-    for (int it = 0; it < 200 && b - a > 4.0 * DBL_EPSILON * b; it++) {
+    for (int it = 0; it < 200 && b - a > rel * b; it++) {
         double m = gb - ga != 0.0 ? b - gb * (b - a) / (gb - ga) : 0.5 * (a + b);
         if (!(m > a && m < b))
             m = 0.5 * (a + b);
@@ -280,6 +281,11 @@ static double locate(const td_stepper *s, int comp, double level, double side, d
         }
     }
     return b;
+}
+
+static double locate(const td_stepper *s, int comp, double level, double side, double a, double b)
+{
+    return locate_to(s, comp, level, side, a, b, 4.0 * DBL_EPSILON);
 }
 
 /* Earliest theta in (0, 1] where x leaves the domain of mode s->mode through
@@ -313,7 +319,8 @@ int td_stepper_turns(const td_stepper *s, double *t, double *x)
         double vb = part == TD_STEPPER_MAX_TURNS ? s->y[1] : dense_component(s, 1, b);
         double root = -1.0;
         if ((va < 0.0 && vb > 0.0) || (va > 0.0 && vb < 0.0))
-            root = locate(s, 1, 0.0, vb > 0.0 ? 1.0 : -1.0, a, b);
+            /* x is flat at its turning point: theta to 1e-10 puts x within 1e-20 h^2 |a| of it */
+            root = locate_to(s, 1, 0.0, vb > 0.0 ? 1.0 : -1.0, a, b, 1e-10);
         else if (vb == 0.0)
             root = b; /* v is 0 on a division point or at the end: x turns there */
         if (root >= end) {
