@@ -365,7 +365,9 @@ static void a_dynamics_key_is_a_miss(void **state)
         differs |= s.compare.up.pp_x[i] != first.compare.up.pp_x[i];
     assert_true(differs);
     td_study_free(&s);
-    assert_int_equal(count_files(TD_STUDY_CACHE_PREFIX "1-compare-"), 2);
+    char prefix[64];
+    snprintf(prefix, sizeof prefix, "%s%d-compare-", TD_STUDY_CACHE_PREFIX, TD_STUDY_CACHE_VERSION);
+    assert_int_equal(count_files(prefix), 2);
 }
 
 /* A file under the part's name that holds another key (a hash collision,
