@@ -15,6 +15,7 @@
 #ifndef TD_DYNAMICS_H
 #define TD_DYNAMICS_H
 
+#include <math.h>
 #include <stdbool.h>
 
 #include "td_cycle.h"
@@ -53,6 +54,9 @@ typedef struct {
     int *crossings;          /* per mesh period k (0-based): [2k] crossings of x = 1, [2k+1] of x = -1 */
     double *mode_time;       /* per mesh period k: time in [3k] free flight (|x| < 1), [3k+1] tooth
                               * contact (x > 1), [3k+2] back contact (x < -1), from the located events */
+    double *x_max, *x_min;   /* per mesh period k: the extremes of x over [t_k, t_k+1], from the
+                              * integrator's dense output (the turning points v = 0 located in each
+                              * step, and x at t_k and t_k+1), not from the samples */
     double period_T;         /* mesh period, dimensionless: 2 pi / w_e */
     double t_end, x_end, v_end;
     td_run_stats stats;
@@ -133,6 +137,11 @@ typedef struct {
     int n;                      /* 2 + 2 * tangents */
     double rtol, atol, h_max;
     double T, inv_T, w, amp_sin, amp_cos;
+    /* transmission-error harmonics r = 2 .. harmonics + 1 of the forcing (the first is in amp_sin
+     * and amp_cos): force += harm_cos[r-2] cos(r phase) + harm_sin[r-2] sin(r phase) */
+    int harmonics;
+    double harm_cos[TD_OSC_MAX_HARMONICS], harm_sin[TD_OSC_MAX_HARMONICS];
+    bool sin_only;              /* amp_cos = 0 and no harmonics: the forcing is f_m + amp_sin sin */
     bool wrap;                  /* one smooth periodic zone: the phase wraps, no restart per period */
     /* the current point; the next step starts here */
     double t, y[TD_STEPPER_MAX_DIM], f[TD_STEPPER_MAX_DIM];
@@ -168,6 +177,44 @@ void td_stepper_set_state(td_stepper *s, const double *y);
 
 /* x'' at (t, x, v) in the mode of the last interval; *k the stiffness. */
 double td_stepper_acceleration(const td_stepper *s, double t, double x, double v, double *k);
+
+/* Most turning points td_stepper_turns reports for one interval. */
+#define TD_STEPPER_MAX_TURNS 4
+
+/* The turning points of x in the last interval (t_prev, t]: the roots of
+ * v on the dense output, each located as the contact events are (to
+ * rounding), in TD_STEPPER_MAX_TURNS equal parts of the interval so that
+ * two roots close together are both seen; a root at the end (v = 0 there,
+ * or located within rounding of it) is the end point. Their times and x
+ * values; the count returned. With the ends of a window they give the
+ * extremes of x over it: x is C1 (f is continuous), so an interior
+ * extreme has v = 0. */
+int td_stepper_turns(const td_stepper *s, double *t, double *x);
+
+/* false when v cannot vanish inside the last interval, from the dense
+ * output's coefficients alone: v(theta) = d0 + theta d1 + theta (1 - theta)
+ * (d2 + theta (d3 + (1 - theta) d4)) departs from the chord d0 + theta d1 by
+ * at most B = (|d2| + |d3| + |d4|) / 4 on the whole step, so on [0, theta]
+ * (theta < 1 after an event) v keeps the sign of its ends when they share
+ * it and |v| exceeds 2 B at both. Inline: it runs after every step, and
+ * td_stepper_turns only near a turning point. */
+static inline bool td_stepper_may_turn(const td_stepper *s)
+{
+    double v0 = s->dense[0][1], v1 = s->y[1];
+    if ((v0 < 0.0) != (v1 < 0.0) || v0 == 0.0 || v1 == 0.0)
+        return true;
+    double bound = 0.5 * (fabs(s->dense[2][1]) + fabs(s->dense[3][1]) + fabs(s->dense[4][1]));
+    return fabs(v0) <= bound || fabs(v1) <= bound;
+}
+
+/* The forcing of sc as Fourier coefficients in the phase theta = w_e t:
+ * F_m + a_sin sin(theta) + a_cos cos(theta) + sum_{r >= 2} (c[r-2] cos(r theta)
+ * + s[r-2] sin(r theta)). The f_e and f_a terms and the first
+ * transmission-error harmonic make the first; returns the count of higher
+ * ones (0 .. TD_OSC_MAX_HARMONICS - 1). A phase that is a multiple of 90
+ * degrees gives exact zeros and ones, so that a harmonic that restates the
+ * f_e term (F_1 = f_e, phi_1 = -90) reproduces it bit for bit. */
+int td_forcing_coefficients(const td_scaling *sc, double *a_sin, double *a_cos, double *c, double *s);
 
 #ifdef __cplusplus
 }
