@@ -25,7 +25,10 @@ void tui_key_difference(tui *t)
 void tui_key_units(tui *t)
 {
     tui_units_toggle();
-    if (tui_units_physical())
+    if (t->have_cur && t->cur.params.osc_enabled)
+        tui_set_message(t, false, "units: the oscillator is dimensionless (no backlash b, no omega_n); u applies to the "
+                                  "gear pair");
+    else if (tui_units_physical(t))
         tui_set_message(t, false, "units: physical, the DTE in um and its rates in um/s and um/s^2 (u: dimensionless)");
     else
         tui_set_message(t, false, "units: dimensionless, x = DTE/b and v = dx/dt in omega_n t (u: physical)");

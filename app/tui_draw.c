@@ -237,7 +237,7 @@ static void status_fields(const tui *t, char *buf, size_t size, int cols)
     else
         snprintf(f[2], sizeof f[2], "no period");
     /* in the units the plots are in (u) */
-    if (tui_units_physical() && !p->osc_enabled) {
+    if (tui_units_physical(t)) {
         double um = tui_unit_factor(t, 0);
         snprintf(f[3], sizeof f[3], "p-p %.4g %s", s->pp_x * um, t->utf8 ? "\xce\xbcm" : "um");
         snprintf(f[4], sizeof f[4], "mean %.4g %s", s->mean_x * um, t->utf8 ? "\xce\xbcm" : "um");

@@ -22,7 +22,7 @@ int tui_wrap(const char *text, int cols, int start[], int len[], int max);
 /* The classroom modes of the plot views (tui_views.c): x, v and a in
  * physical units (DTE in um, um/s, um/s^2) instead of dimensionless; the
  * histories as the model on screen minus the conventional model. */
-bool tui_units_physical(void);
+bool tui_units_physical(const tui *t);
 /* The factor from the dimensionless x (0), v (1) or a (2) to micrometres,
  * per second, per second squared in physical units (x = DTE / b, t =
  * omega_n t_bar); 1 in dimensionless ones. */

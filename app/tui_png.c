@@ -67,7 +67,7 @@ static unsigned long key_of(const tui *t, const td_params *p, const char *more)
     size_t n;
     const td_param_key *k = td_param_keys(&n);
     /* the classroom modes change what the figure shows: they are in the key */
-    double vals[5] = {t->t_lo, t->t_hi, (double)t->overlay, (double)tui_difference_on(), (double)tui_units_physical()};
+    double vals[5] = {t->t_lo, t->t_hi, (double)t->overlay, (double)tui_difference_on(), (double)tui_units_physical(t)};
     for (size_t i = 0; i < n + 5; i++) {
         double v = i < n ? td_param_get(p, &k[i]) : vals[i - n];
         unsigned char b[sizeof v];
@@ -329,7 +329,7 @@ static struct tui_png_view *build_data(const tui *t, char *err, size_t err_size)
         snprintf(v->column[0], sizeof v->column[0], "delta_%s_%.40s", ycols[which], tag);
         ns = 1;
     }
-    bool physical = tui_units_physical();
+    bool physical = tui_units_physical(t);
     if (physical) {
         const double f[3] = {tui_unit_factor(t, 0), tui_unit_factor(t, 1), tui_unit_factor(t, 2)};
         for (int s = 0; s < ns; s++) {

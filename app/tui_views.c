@@ -300,14 +300,16 @@ static int run_traces(const tui *t, run_trace out[2])
 /* one explorer per process: its modes need no room in the shared state */
 static bool physical_units, difference;
 
-bool tui_units_physical(void) { return physical_units; }
+/* the oscillator is dimensionless: it has no b and no omega_n (its scaling's
+ * are a nominal 1), so u leaves its plots as they are */
+bool tui_units_physical(const tui *t) { return physical_units && !(t->have_cur && t->cur.params.osc_enabled); }
 void tui_units_toggle(void) { physical_units = !physical_units; }
 bool tui_difference_on(void) { return difference; }
 void tui_difference_toggle(void) { difference = !difference; }
 
 double tui_unit_factor(const tui *t, int which)
 {
-    if (!physical_units)
+    if (!tui_units_physical(t))
         return 1.0;
     const td_scaling *sc = &t->cur.model.scaling;
     double f = sc->backlash_m * 1e6;
@@ -322,7 +324,7 @@ static const char *quantity_label(const tui *t, int which)
     static const char *const dimless_ascii[] = {"x = DTE/b", "v = dx/dt", "a = d2x/dt2"};
     static const char *const phys[] = {"DTE (\xce\xbcm)", "DTE rate (\xce\xbcm/s)", "DTE accel. (\xce\xbcm/s\xc2\xb2)"};
     static const char *const phys_ascii[] = {"DTE (um)", "DTE rate (um/s)", "DTE accel. (um/s2)"};
-    if (physical_units)
+    if (tui_units_physical(t))
         return t->utf8 ? phys[which] : phys_ascii[which];
     return t->utf8 ? dimless[which] : dimless_ascii[which];
 }
@@ -535,7 +537,7 @@ static void draw_phase(tui *t, int y0, int x0, int rows, int cols, bool poincare
      * or the decimated path) */
     double fx = tui_unit_factor(t, 0), fv = tui_unit_factor(t, 1);
     temp tp = {0};
-    if (physical_units)
+    if (tui_units_physical(t))
         for (int k = 0; k < n; k++) {
             double *sx = temp_alloc(&tp, s[k].n > 0 ? s[k].n : 1), *sv = temp_alloc(&tp, s[k].n > 0 ? s[k].n : 1);
             if (!sx || !sv)

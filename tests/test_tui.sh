@@ -878,8 +878,10 @@ expect "oscillator omega 0.8" "the status bar names the oscillator"
 expect "p-p 0.8347" "the oscillator's exact p-p, dimensionless"
 on_screen "S:off" && fail "the oscillator's status bar shows the gear pair's film switches"
 keys u
-expect "units: physical" "u in oscillator mode"
+expect "units: the oscillator is dimensionless" "u in oscillator mode says it does not apply"
 wait_for "p-p 0.8347" || fail "u put the oscillator's p-p in um"
+expect "x = DTE/b" "u in oscillator mode leaves the plot's axis dimensionless"
+on_screen "DTE (" && fail "u in oscillator mode labelled the plot in um"
 keys q
 expect "EXITED-0" "q quits the oscillator"
 
