@@ -32,8 +32,20 @@ static void help(tui *t)
     t->help_scroll = 0;
 }
 
+/* the oscillator has no oil film: a switch would change nothing but the label */
+static bool film_applies(tui *t)
+{
+    if (!t->params.osc_enabled)
+        return true;
+    tui_set_message(t, true, "the oscillator has no oil film: s, n, t and e switch the gear pair's film terms "
+                             "(set oscillator.enabled = off); nothing changed");
+    return false;
+}
+
 static void toggle(tui *t, bool *field, const char *name)
 {
+    if (!film_applies(t))
+        return;
     *field = !*field;
     tui_set_message(t, false, "%s %s", name, *field ? "on" : "off");
     tui_request_run(t);
@@ -45,6 +57,8 @@ static void toggle_tangential(tui *t) { toggle(t, &t->params.tangential_damping,
 
 static void toggle_all(tui *t)
 {
+    if (!film_applies(t))
+        return;
     bool on = !(t->params.film_stiffness && t->params.normal_damping && t->params.tangential_damping);
     t->params.film_stiffness = t->params.normal_damping = t->params.tangential_damping = on;
     tui_set_message(t, false, "%s model", on ? "enhanced" : "conventional");
@@ -73,7 +87,7 @@ static void cycle_overlay(tui *t)
 static void set_view(tui *t, tui_view v)
 {
     t->view = v;
-    if (tui_view_get(v)->needs_film && !t->have_film && !t->film_failed)
+    if (tui_view_get(v)->needs_film && !t->have_film && !t->film_failed && !t->params.osc_enabled)
         tui_request_film(t);
 }
 
@@ -92,7 +106,8 @@ VIEW_ACTION(9, VIEW_TANGENTIAL)
 static void view_0(tui *t)
 {
     set_view(t, VIEW_SURFACE);
-    tui_request_surface(t);
+    if (!t->params.osc_enabled)
+        tui_request_surface(t);
 }
 
 static void view_spectrum(tui *t) { set_view(t, VIEW_SPECTRUM); }

@@ -337,7 +337,9 @@ bool tui_poll_worker(tui *t)
         else if (t->cur.model.film_note[0])
             tui_set_message(t, false, "note: %s", t->cur.model.film_note);
         else if (strncmp(t->message, "computing", 9) == 0 || t->message_sticky)
-            tui_set_message(t, false, "s, n, t toggle the oil film terms; 1-9 views; ? shows every key");
+            tui_set_message(t, false, t->cur.params.osc_enabled
+                                          ? "oscillator mode: its keys in the pane's [oscillator]; 1-5 views; ? shows every key"
+                                          : "s, n, t toggle the oil film terms; 1-9 views; ? shows every key");
     } else if (w->status == TD_OK && w->kind == JOB_FILM) {
         take_film(t, &w->film, &w->params);
     } else if (w->kind == JOB_PNG && w->status == TD_OK) {
@@ -405,6 +407,8 @@ bool tui_poll_worker(tui *t)
     }
     if (t->pending_run)
         tui_request_run(t);
+    else if (t->params.osc_enabled && tui_view_get(t->view)->needs_film)
+        ; /* the oscillator has no oil film: its views say so */
     else if (t->pending_film || (tui_view_get(t->view)->needs_film && !t->have_film && !t->film_failed))
         tui_request_film(t);
     else if (t->view == VIEW_SURFACE)

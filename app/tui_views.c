@@ -98,11 +98,16 @@ static void plot_pair(const tui *t, int y0, int x0, int cols, int rows_a, td_can
     td_canvas_free(b);
 }
 
+/* text in the middle of the area, wrapped at spaces (never cut at a narrow
+ * pane's edge) */
 static void centre_text(int y0, int x0, int rows, int cols, const char *text)
 {
-    int len = (int)strlen(text);
-    int x = x0 + (cols - len) / 2;
-    mvaddnstr(y0 + rows / 2, x < x0 ? x0 : x, text, cols);
+    int start[6], len[6];
+    int n = tui_wrap(text, cols, start, len, rows < 6 ? (rows > 0 ? rows : 1) : 6);
+    for (int i = 0; i < n; i++) {
+        int x = x0 + (cols - len[i]) / 2;
+        mvaddnstr(y0 + rows / 2 - n / 2 + i, x < x0 ? x0 : x, text + start[i], len[i]);
+    }
 }
 
 /* ---- time histories and the phase plane ---- */
@@ -801,6 +806,11 @@ void tui_view_draw(tui *t, int y0, int x0, int rows, int cols)
     }
     if (!t->have_cur) {
         centre_text(y0, x0, rows, cols, t->worker.running ? "computing..." : "no result yet (F5 runs)");
+        return;
+    }
+    if (views[t->view].needs_film && t->params.osc_enabled) {
+        centre_text(y0, x0, rows, cols,
+                    "the oscillator has no oil film: views 6-9 and 0 are of the gear pair (oscillator.enabled = off)");
         return;
     }
     if (views[t->view].needs_film && !t->have_film) {

@@ -882,6 +882,13 @@ expect "units: the oscillator is dimensionless" "u in oscillator mode says it do
 wait_for "p-p 0.8347" || fail "u put the oscillator's p-p in um"
 expect "x = DTE/b" "u in oscillator mode leaves the plot's axis dimensionless"
 on_screen "DTE (" && fail "u in oscillator mode labelled the plot in um"
+keys s
+expect "the oscillator has no oil film" "s in oscillator mode says the film does not apply"
+expect "nothing changed" "s in oscillator mode changes nothing"
+on_screen "S:on" && fail "s in oscillator mode switched the film stiffness on"
+keys 7
+expect "are of the gear pair" "view 7 in oscillator mode says it is of the gear pair, wrapped to the pane"
+on_screen "oil film table" && fail "view 7 in oscillator mode computed the gear pair's film table"
 keys q
 expect "EXITED-0" "q quits the oscillator"
 
