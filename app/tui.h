@@ -266,6 +266,10 @@ void tui_param_accept(tui *t);
 void tui_preset_save(tui *t, const char *path);
 /* Moves the cursor to the next key whose name contains text. */
 void tui_param_search(tui *t, const char *text);
+/* The cursor on the section the parameters use: the first [oscillator] key
+ * in oscillator mode (the gear sections are not used there); the top for
+ * the gear pair when it was on [oscillator]; else left. */
+void tui_param_cursor_to_mode(tui *t);
 void tui_preset_load(tui *t, const char *name);
 
 void tui_draw(tui *t);

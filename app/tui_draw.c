@@ -162,6 +162,9 @@ static void draw_params(tui *t, int y0, int rows, int width)
         t->scroll = cursor_line > 0 ? cursor_line - 1 : 0;
     if (cursor_line >= t->scroll + rows)
         t->scroll = cursor_line - rows + 1;
+    /* never scrolled past the last key: no blank lines below it */
+    if (t->scroll > lines - rows)
+        t->scroll = lines - rows > 0 ? lines - rows : 0;
     int line = 0;
     section = "";
     for (int i = 0; i < n; i++) {

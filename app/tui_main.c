@@ -338,7 +338,7 @@ bool tui_poll_worker(tui *t)
             tui_set_message(t, false, "note: %s", t->cur.model.film_note);
         else if (strncmp(t->message, "computing", 9) == 0 || t->message_sticky)
             tui_set_message(t, false, t->cur.params.osc_enabled
-                                          ? "oscillator mode: its keys in the pane's [oscillator]; 1-5 views; ? shows every key"
+                                          ? "oscillator mode: edit its keys in [oscillator]; 1-5 views; ? shows every key"
                                           : "s, n, t toggle the oil film terms; 1-9 views; ? shows every key");
     } else if (w->status == TD_OK && w->kind == JOB_FILM) {
         take_film(t, &w->film, &w->params);
@@ -657,6 +657,7 @@ int cmd_tui(int argc, char **argv)
     if (rc != TD_EXIT_OK)
         return rc;
     t.saved = t.params;
+    tui_param_cursor_to_mode(&t);
     t.images = (tui_images)images;
     if (cli.preset)
         cli_resolve_preset(cli.preset, t.preset_path, sizeof t.preset_path);

@@ -196,7 +196,24 @@ void tui_preset_load(tui *t, const char *name)
     snprintf(t->preset_path, sizeof t->preset_path, "%s", path);
     snprintf(t->preset_label, sizeof t->preset_label, "%s", path);
     tui_set_message(t, false, "loaded %s", path);
+    tui_param_cursor_to_mode(t);
     tui_request_run(t);
+}
+
+void tui_param_cursor_to_mode(tui *t)
+{
+    if (!t->params.osc_enabled) {
+        /* a gear preset after an oscillator one: back to the gear sections */
+        if (strcmp(tui_param_key(t->cursor)->section, "oscillator") == 0)
+            t->cursor = t->scroll = 0;
+        return;
+    }
+    for (int i = 0; i < tui_param_count(); i++)
+        if (strcmp(tui_param_key(i)->section, "oscillator") == 0) {
+            t->cursor = i;
+            t->scroll = 1 << 20; /* the pane then scrolls the section's header to its top */
+            return;
+        }
 }
 
 void tui_param_search(tui *t, const char *text)

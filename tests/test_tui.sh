@@ -875,6 +875,8 @@ TUI_ARGS="--preset kahraman-singh --set oscillator.omega=0.8"
 start xterm-256color C.UTF-8
 TUI_ARGS=""
 expect "oscillator omega 0.8" "the status bar names the oscillator"
+expect " zeta " "the pane shows the [oscillator] keys in oscillator mode, not the unused [gear]"
+on_screen "teeth_pinion" && fail "the pane starts at the gear pair's keys in oscillator mode"
 expect "p-p 0.8347" "the oscillator's exact p-p, dimensionless"
 on_screen "S:off" && fail "the oscillator's status bar shows the gear pair's film switches"
 keys u
