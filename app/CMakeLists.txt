@@ -10,6 +10,7 @@ add_executable(tribodyn
   tui_main.c
   tui_draw.c
   tui_views.c
+  tui_decimated.c
   tui_keys.c
   tui_params.c
   tui_worker.c

@@ -198,59 +198,64 @@ static int parse_help(const char *text, help_option *opts)
     return n;
 }
 
-/* Is cmd one of the binary's commands (from tribodyn --help)? Guards what
- * is passed to the child. */
-static bool is_command(const char *cmd, char *help, size_t size)
+/* tribodyn --help's command list (the lines after "commands:" up to a blank
+ * line): its commands (an indented word not starting with '-') and the
+ * --words that open a line (--version). */
+typedef struct {
+    char cmd[OPTIONS_MAX][WORD_MAX];
+    int ncmd;
+    help_option opt[OPTIONS_MAX];
+    int nopt;
+} command_list;
+
+/* false if the binary's help could not be read */
+static bool read_command_list(command_list *cl)
 {
+    static char help[HELP_MAX];
     const char *args[] = {"--help", NULL};
-    if (!own_output(args, help, size))
+    cl->ncmd = cl->nopt = 0;
+    if (!own_output(args, help, sizeof help))
         return false;
     const char *sec = strstr(help, "\ncommands:\n");
-    if (!sec)
-        return false;
-    for (const char *line = sec + 11; *line && *line != '\n';) {
+    for (const char *line = sec ? sec + 11 : ""; *line && *line != '\n';) {
         const char *end = strchr(line, '\n');
         if (!end)
             end = line + strlen(line);
         size_t len;
         int blanks;
         const char *w = next_word(line, end, &len, &blanks);
-        if (blanks > 0 && len > 0 && w[0] != '-' && strlen(cmd) == len && strncmp(w, cmd, len) == 0)
-            return true;
+        if (len > 2 && strncmp(w, "--", 2) == 0) {
+            char name[WORD_MAX];
+            copy_word(name, w + 2, len - 2, "");
+            cl->nopt = add_option(cl->opt, cl->nopt, name, "");
+        } else if (blanks > 0 && len > 0 && w[0] != '-' && cl->ncmd < OPTIONS_MAX) {
+            copy_word(cl->cmd[cl->ncmd++], w, len, "");
+        }
         line = *end ? end + 1 : end;
     }
-    return false;
+    return true;
 }
 
 /* The options of CMD's --help (NULL: tribodyn's own, --help and the
- * --words of the command list); -1 if CMD is not a command. */
+ * --words of the command list); -1 if CMD is not a command (checked before
+ * it is passed to the child). */
 static int command_options(const char *cmd, help_option *opts)
 {
-    static char help[HELP_MAX];
+    static command_list cl;
+    if (!read_command_list(&cl))
+        return -1;
     if (!cmd) {
-        const char *args[] = {"--help", NULL};
-        if (!own_output(args, help, sizeof help))
-            return -1;
         int n = add_option(opts, 0, "help", "");
-        const char *sec = strstr(help, "\ncommands:\n");
-        for (const char *line = sec ? sec + 11 : ""; *line && *line != '\n';) {
-            const char *end = strchr(line, '\n');
-            if (!end)
-                end = line + strlen(line);
-            size_t len;
-            int blanks;
-            const char *w = next_word(line, end, &len, &blanks);
-            if (len > 2 && strncmp(w, "--", 2) == 0) {
-                char name[WORD_MAX];
-                copy_word(name, w + 2, len - 2, "");
-                n = add_option(opts, n, name, "");
-            }
-            line = *end ? end + 1 : end;
-        }
+        for (int i = 0; i < cl.nopt; i++)
+            n = add_option(opts, n, cl.opt[i].name, "");
         return n;
     }
-    if (!is_command(cmd, help, sizeof help))
+    bool known = false;
+    for (int i = 0; i < cl.ncmd && !known; i++)
+        known = strcmp(cl.cmd[i], cmd) == 0;
+    if (!known)
         return -1;
+    static char help[HELP_MAX];
     const char *args[] = {cmd, "--help", NULL};
     if (!own_output(args, help, sizeof help))
         return -1;
@@ -495,23 +500,12 @@ int cmd_complete(int argc, char **argv)
         return argc < 2 ? TD_EXIT_USAGE : TD_EXIT_OK;
     }
     const char *what = argv[1];
-    static char help[HELP_MAX];
     if (strcmp(what, "commands") == 0 && argc == 2) {
-        const char *args[] = {"--help", NULL};
-        if (!own_output(args, help, sizeof help))
+        static command_list cl;
+        if (!read_command_list(&cl))
             return TD_EXIT_FAIL;
-        const char *sec = strstr(help, "\ncommands:\n");
-        for (const char *line = sec ? sec + 11 : ""; *line && *line != '\n';) {
-            const char *end = strchr(line, '\n');
-            if (!end)
-                end = line + strlen(line);
-            size_t len;
-            int blanks;
-            const char *w = next_word(line, end, &len, &blanks);
-            if (blanks > 0 && len > 0 && w[0] != '-')
-                printf("%.*s\n", (int)len, w);
-            line = *end ? end + 1 : end;
-        }
+        for (int i = 0; i < cl.ncmd; i++)
+            printf("%s\n", cl.cmd[i]);
         return TD_EXIT_OK;
     }
     if (strcmp(what, "options") == 0 && argc <= 3) {

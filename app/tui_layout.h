@@ -11,6 +11,26 @@ void tui_help_draw(tui *t, int rows, int cols);
  * does: the help is modal). */
 bool tui_help_key(tui *t, int key);
 
+/* ---- the decimated copies of long records (tui_decimated.c) ---- */
+
+/* Points to draw. */
+typedef struct {
+    const double *x, *y;
+    int n;
+} tui_points;
+
+/* What to draw of (t, y)[first, first + count) in a plot of `bins` columns
+ * of resolution: the trace itself when short, else its lowest and highest
+ * sample per column, kept until the trace, window or width changes. */
+tui_points tui_decimated_history(const double *t, const double *y, int first, int count, int bins);
+/* The same of the phase path (x, v) on a lattice `grid` cells across, its
+ * repeats dropped (period: the samples of a turn, 0 unknown); from `whole`
+ * (the whole run's path, or NULL) when it is fine enough. */
+tui_points tui_decimated_path(const double *x, const double *y, int first, int count, int grid, int period,
+                              const tui_phase_path *whole);
+/* Equal samples, NaN as NaN (a run's NaN stays where it is). */
+bool tui_same_samples(const double *a, const double *b, int n);
+
 /* A box's frame of h rows and w columns at (y0, x0). */
 void tui_box(const tui *t, int y0, int x0, int h, int w);
 

@@ -150,128 +150,6 @@ static void window(const tui *t, const td_record *rec, int *first, int *count)
     *count = b >= a ? b - a + 1 : 0;
 }
 
-/* ---- decimated copies of long records ----
- *
- * A 100 000-period run holds millions of samples per trace; drawing them
- * all took half a second for every key. The views draw from a decimated
- * copy instead (td_decimate_minmax for histories, td_decimate_path for the
- * phase plane), made once per trace, window and width and kept here until
- * one of those changes: then a key that does not change the plot costs no
- * more than after a short run. */
-
-typedef struct {
-    const double *xs, *ys;   /* the trace's arrays, */
-    int first, count, res;   /* the window and resolution it was made for */
-    int kind;                /* 0 min/max, 1 path */
-    double finger[4];        /* and samples of it: a new run in the same memory differs */
-    double *ox, *oy;
-    int m;                   /* points; -1: no copy (draw the original) */
-} decimated;
-
-#define DECIMATED_SLOTS 6
-static decimated deci_cache[DECIMATED_SLOTS];
-static int deci_next;
-
-/* a record longer than this (samples) is drawn from a copy */
-#define DECIMATE_ABOVE 20000
-/* the largest path copy; a path that does not repeat (chaos) is drawn whole */
-#define PATH_COPY_MAX 400000
-/* the samples of a long path that tell whether it repeats (a thousand mesh
- * periods at 64 samples each) */
-#define PATH_PROBE 65536
-
-/* equal samples (NaN as NaN: a run's NaN stays where it is) */
-static bool same_samples(const double *a, const double *b, int n)
-{
-    for (int i = 0; i < n; i++)
-        if (!(a[i] == b[i] || (isnan(a[i]) && isnan(b[i]))))
-            return false;
-    return true;
-}
-
-static void fingerprint(const double *xs, const double *ys, int first, int count, double out[4])
-{
-    out[0] = ys[first];
-    out[1] = ys[first + count - 1];
-    out[2] = ys[first + count / 2];
-    out[3] = xs[first + count / 3];
-}
-
-/* The copy of (xs, ys)[first, first + count); NULL when none can be made. */
-static const decimated *decimate(const double *xs, const double *ys, int first, int count, int res, int kind,
-                                 int period)
-{
-    double fp[4];
-    fingerprint(xs, ys, first, count, fp);
-    for (int i = 0; i < DECIMATED_SLOTS; i++) {
-        decimated *d = &deci_cache[i];
-        if (d->xs == xs && d->ys == ys && d->first == first && d->count == count && d->res == res &&
-            d->kind == kind && same_samples(d->finger, fp, 4))
-            return d->m >= 0 ? d : NULL;
-    }
-    decimated *d = &deci_cache[deci_next];
-    deci_next = (deci_next + 1) % DECIMATED_SLOTS;
-    free(d->ox);
-    free(d->oy);
-    *d = (decimated){xs, ys, first, count, res, kind, {fp[0], fp[1], fp[2], fp[3]}, NULL, NULL, -1};
-    int cap = kind == 0 ? 2 * res : PATH_COPY_MAX;
-    d->ox = malloc((size_t)cap * sizeof(double));
-    d->oy = malloc((size_t)cap * sizeof(double));
-    if (!d->ox || !d->oy)
-        return NULL;
-    /* A path that hardly repeats at the fine lattice (chaos, zoomed in: a
-     * copy of a fifth of the samples or more) is decimated at the dots' own
-     * lattice (a quarter of the cells) instead: drawing its millions of
-     * samples takes four times as long as the copy, and decimating it at
-     * the fine lattice first, only to find it too long, twice as long. Its
-     * first samples tell: a periodic orbit's repeat within them. */
-    int lattice = res;
-    if (kind == 1 && count > 4 * PATH_PROBE && res >= 8 &&
-        td_decimate_path(xs + first, ys + first, PATH_PROBE, res, period, d->ox, d->oy, PATH_PROBE / 8) < 0)
-        lattice = res / 4;
-    d->m = kind == 0 ? td_decimate_minmax(xs + first, ys + first, count, res, d->ox, d->oy)
-                     : td_decimate_path(xs + first, ys + first, count, lattice, period, d->ox, d->oy, cap);
-    if (kind == 1 && d->m < 0 && lattice == res && res >= 8)
-        d->m = td_decimate_path(xs + first, ys + first, count, res / 4, period, d->ox, d->oy, cap);
-    return d->m >= 0 ? d : NULL;
-}
-
-/* The lattices of a run's phase path, finest first: 4096 is finer than the
- * drawing lattice of a 512-column terminal (8 per column), so that drawing
- * the path is drawing the run to a fraction of a dot; a path that does not
- * repeat at that (chaos) is tried at 1024, which a 128-column terminal
- * still draws from. */
-static const int phase_path_grids[] = {4096, 1024};
-
-void tui_phase_path_make(tui_phase_path *p, const td_record *rec)
-{
-    *p = (tui_phase_path){NULL, NULL, 0, 0};
-    if (!rec->x || !rec->v || rec->samples <= DECIMATE_ABOVE)
-        return;
-    double *x = malloc(PATH_COPY_MAX * sizeof *x), *y = malloc(PATH_COPY_MAX * sizeof *y);
-    int per = rec->poincare > 1 ? (rec->samples - 1) / (rec->poincare - 1) : 0;
-    int m = -1, grid = 0;
-    for (size_t g = 0; x && y && m <= 0 && g < sizeof phase_path_grids / sizeof phase_path_grids[0]; g++) {
-        grid = phase_path_grids[g];
-        m = td_decimate_path(rec->x, rec->v, rec->samples, grid, per, x, y, PATH_COPY_MAX);
-    }
-    if (m <= 0) {
-        free(x);
-        free(y);
-        return;
-    }
-    /* only what it holds: a periodic orbit's path is a few thousand points */
-    double *sx = realloc(x, (size_t)m * sizeof *x), *sy = realloc(y, (size_t)m * sizeof *y);
-    *p = (tui_phase_path){sx ? sx : x, sy ? sy : y, m, grid};
-}
-
-void tui_phase_path_free(tui_phase_path *p)
-{
-    free(p->x);
-    free(p->y);
-    *p = (tui_phase_path){NULL, NULL, 0, 0};
-}
-
 typedef struct {
     const td_record *rec;
     const char *label;
@@ -354,7 +232,7 @@ static const double *difference_of(const td_record *ra, const td_record *rb, int
     int n = ra->samples;
     double fp[2] = {a[n / 2] - b[n / 3], a[n - 1] + b[n / 5]};
     if (diff_cache.d && diff_cache.a == a && diff_cache.b == b && diff_cache.samples == n &&
-        same_samples(diff_cache.finger, fp, 2))
+        tui_same_samples(diff_cache.finger, fp, 2))
         return diff_cache.d;
     free(diff_cache.d);
     diff_cache.d = malloc((size_t)n * sizeof(double));
@@ -376,14 +254,14 @@ static bool history_series(const tui *t, temp *tp, const td_record *r, const dou
 {
     int first, count;
     window(t, r, &first, &count);
-    const decimated *d = count > DECIMATE_ABOVE ? decimate(r->t, field, first, count, 4 * cols, 0, 0) : NULL;
-    int m = d ? d->m : count;
+    tui_points d = tui_decimated_history(r->t, field, first, count, 4 * cols);
+    int m = d.n;
     double *x = temp_alloc(tp, m > 0 ? m : 1), *y = temp_alloc(tp, m > 0 ? m : 1);
     if (!x || !y)
         return false;
     for (int i = 0; i < m; i++) {
-        x[i] = (d ? d->ox[i] : r->t[first + i]) / r->period_T;
-        y[i] = (d ? d->oy[i] : field[first + i]) * scale;
+        x[i] = d.x[i] / r->period_T;
+        y[i] = d.y[i] * scale;
     }
     out->x = x;
     out->y = y;
@@ -433,9 +311,9 @@ static void draw_difference(tui *t, int y0, int x0, int rows, int cols, int whic
     window(t, ra, &first, &count);
     const double *fa = record_field(ra, which);
     double lo = INFINITY, hi = -INFINITY;
-    const decimated *dd = count > DECIMATE_ABOVE ? decimate(ra->t, fa, first, count, 4 * cols, 0, 0) : NULL;
-    for (int i = 0; i < (dd ? dd->m : count); i++) {
-        double v = dd ? dd->oy[i] : fa[first + i];
+    tui_points dd = tui_decimated_history(ra->t, fa, first, count, 4 * cols);
+    for (int i = 0; i < dd.n; i++) {
+        double v = dd.y[i];
         lo = fmin(lo, v);
         hi = fmax(hi, v);
     }
@@ -528,14 +406,10 @@ static void draw_phase(tui *t, int y0, int x0, int rows, int cols, bool poincare
             int grid = 8 * (cols > rows * 2 ? cols : rows * 2);
             /* a mesh period's samples: the turn of a periodic orbit */
             int per = r->poincare > 1 ? (r->samples - 1) / (r->poincare - 1) : 0;
-            const tui_phase_path *pp = tr[k].phase;
-            const decimated *d = NULL;
-            if (pp && pp->x && pp->grid >= grid && first == 0 && count == r->samples)
-                d = decimate(pp->x, pp->y, 0, pp->m, grid, 1, 0); /* the whole run, from its path */
-            else if (count > DECIMATE_ABOVE)
-                d = decimate(r->x, r->v, first, count, grid, 1, per);
-            s[k] = d ? (td_canvas_series){tr[k].label, d->ox, d->oy, d->m, TD_MARK_LINE, tr[k].color}
-                     : (td_canvas_series){tr[k].label, r->x + first, r->v + first, count, TD_MARK_LINE, tr[k].color};
+            /* the whole run's path, made with the run, when the window is the whole run */
+            const tui_phase_path *whole = first == 0 && count == r->samples ? tr[k].phase : NULL;
+            tui_points d = tui_decimated_path(r->x, r->v, first, count, grid, per, whole);
+            s[k] = (td_canvas_series){tr[k].label, d.x, d.y, d.n, TD_MARK_LINE, tr[k].color};
         }
     }
     /* in physical units: scaled copies (short: the window's Poincare points
