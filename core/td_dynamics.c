@@ -135,17 +135,8 @@ static inline double acceleration(const rhs_ctx *c, double t, double x, double v
     double forcing = c->sc->f_m + c->amp_sin * sin(wt);
     if (c->amp_cos != 0.0)
         forcing += c->amp_cos * cos(wt);
-    if (c->harmonics > 0) {
-        double sn = sin(wt), cs = cos(wt), c_prev = 1.0, s_prev = 0.0, c_r = cs, s_r = sn;
-        for (int r = 0; r < c->harmonics; r++) {
-            double c_next = 2.0 * cs * c_r - c_prev, s_next = 2.0 * cs * s_r - s_prev;
-            forcing += c->harm_cos[r] * c_next + c->harm_sin[r] * s_next;
-            c_prev = c_r;
-            s_prev = s_r;
-            c_r = c_next;
-            s_r = s_next;
-        }
-    }
+    if (c->harmonics > 0)
+        forcing = td_forcing_add_harmonics(forcing, c->harmonics, c->harm_cos, c->harm_sin, cos(wt), sin(wt));
     return forcing - cc * v - k * stiffness_force(c->mode, x);
 }
 

@@ -216,6 +216,25 @@ static inline bool td_stepper_may_turn(const td_stepper *s)
  * f_e term (F_1 = f_e, phi_1 = -90) reproduces it bit for bit. */
 int td_forcing_coefficients(const td_scaling *sc, double *a_sin, double *a_cos, double *c, double *s);
 
+/* force plus the higher harmonics of td_forcing_coefficients (n of them,
+ * c and s) at the phase whose cosine and sine are cs and sn: cos and sin of
+ * r theta by the Chebyshev recurrence, no further trigonometry. Inline: it
+ * runs at every stage of every step. */
+static inline double td_forcing_add_harmonics(double force, int n, const double *c, const double *s, double cs,
+                                              double sn)
+{
+    double c_prev = 1.0, s_prev = 0.0, c_r = cs, s_r = sn;
+    for (int r = 0; r < n; r++) {
+        double c_next = 2.0 * cs * c_r - c_prev, s_next = 2.0 * cs * s_r - s_prev;
+        force += c[r] * c_next + s[r] * s_next;
+        c_prev = c_r;
+        s_prev = s_r;
+        c_r = c_next;
+        s_r = s_next;
+    }
+    return force;
+}
+
 #ifdef __cplusplus
 }
 #endif

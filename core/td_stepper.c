@@ -92,17 +92,8 @@ static inline stage_coeffs stepper_coeffs(const td_stepper *s, double t)
     } else {
         double sn, cs;
         sincos_2pi(tau - s->sc->phase0, &sn, &cs);
-        q.force = s->sc->f_m + s->amp_sin * sn + s->amp_cos * cs;
-        /* cos and sin of r theta by the Chebyshev recurrence: no further trigonometry */
-        double c_prev = 1.0, s_prev = 0.0, c_r = cs, s_r = sn;
-        for (int r = 0; r < s->harmonics; r++) {
-            double c_next = 2.0 * cs * c_r - c_prev, s_next = 2.0 * cs * s_r - s_prev;
-            q.force += s->harm_cos[r] * c_next + s->harm_sin[r] * s_next;
-            c_prev = c_r;
-            s_prev = s_r;
-            c_r = c_next;
-            s_r = s_next;
-        }
+        q.force = td_forcing_add_harmonics(s->sc->f_m + s->amp_sin * sn + s->amp_cos * cs, s->harmonics,
+                                           s->harm_cos, s->harm_sin, cs, sn);
     }
     return q;
 }
