@@ -82,17 +82,29 @@ static bool own_output(const char *const *args, char *buf, size_t size)
         _exit(127);
     }
     close(fd[1]);
+    /* read to the end, past a full buffer too: a child left writing into a
+     * full pipe would never exit, and waitpid would wait for ever */
     size_t len = 0;
-    ssize_t got;
-    while (len + 1 < size && ((got = read(fd[0], buf + len, size - 1 - len)) > 0 || (got < 0 && errno == EINTR)))
-        if (got > 0)
+    bool whole = true;
+    for (;;) {
+        char spill[4096];
+        bool room = len + 1 < size;
+        ssize_t got = room ? read(fd[0], buf + len, size - 1 - len) : read(fd[0], spill, sizeof spill);
+        if (got < 0 && errno == EINTR)
+            continue;
+        if (got <= 0)
+            break;
+        if (room)
             len += (size_t)got;
+        else
+            whole = false;
+    }
     buf[len] = '\0';
     close(fd[0]);
     int status = 0;
     while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
         ;
-    return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    return whole && WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
 typedef struct {
