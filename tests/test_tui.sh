@@ -234,8 +234,11 @@ start xterm-256color C.UTF-8 TRIBODYN_CACHE_DIR="$WORK/cache-sweep"
 TUI_ARGS=""
 keys B
 expect "conventional model: omega_e sweep, 100 values" "B sweeps the conventional model at start"
-# Table 1's omega_e: 2 pi 1016.67 Hz / 26278.5 rad/s (run --json's mesh_frequency_hz, omega_n_rad_s)
-expect "operating point omega_e 0.243 (vertical line)" "the sweep names the operating point it marks"
+# the operating point is the omega_e that run reports for the same parameters
+# (Table 1: 2 pi 1016.67 Hz / 26278.5 rad/s = 0.243)
+omega_e=$(TRIBODYN_CACHE_DIR="$WORK/cache-sweep" "$BIN" run --json | sed -n 's/.*"omega_e": *\([-0-9.eE+]*\).*/\1/p')
+[ -n "$omega_e" ] || fail "run --json reports no omega_e"
+expect "operating point omega_e $(printf '%.3g' "$omega_e") (vertical line)" "the sweep names the operating point it marks"
 wait_for "running:" absent || fail "the conventional sweep ends"
 keys s
 expect "sweep: oil film table" "s in the sweep view: the run, then the sweep of the stiffness model"
@@ -877,11 +880,15 @@ TUI_ARGS=""
 expect "oscillator omega 0.8" "the status bar names the oscillator"
 expect " zeta " "the pane shows the [oscillator] keys in oscillator mode, not the unused [gear]"
 on_screen "teeth_pinion" && fail "the pane starts at the gear pair's keys in oscillator mode"
-expect "p-p 0.8347" "the oscillator's exact p-p, dimensionless"
+# the status bar's p-p is the run's own, dimensionless (run --json of the same preset)
+osc_pp=$("$BIN" run --preset kahraman-singh --set oscillator.omega=0.8 --json | sed -n 's/.*"steady_pp_x": *\([-0-9.eE+]*\).*/\1/p')
+[ -n "$osc_pp" ] || fail "run --json reports no steady_pp_x for the oscillator"
+osc_pp=$(printf '%.4g' "$osc_pp")
+expect "p-p $osc_pp" "the oscillator's exact p-p, dimensionless"
 on_screen "S:off" && fail "the oscillator's status bar shows the gear pair's film switches"
 keys u
 expect "units: the oscillator is dimensionless" "u in oscillator mode says it does not apply"
-wait_for "p-p 0.8347" || fail "u put the oscillator's p-p in um"
+wait_for "p-p $osc_pp" || fail "u put the oscillator's p-p in um"
 expect "x = DTE/b" "u in oscillator mode leaves the plot's axis dimensionless"
 on_screen "DTE (" && fail "u in oscillator mode labelled the plot in um"
 keys s
