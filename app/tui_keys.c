@@ -87,7 +87,7 @@ static void cycle_overlay(tui *t)
 static void set_view(tui *t, tui_view v)
 {
     t->view = v;
-    if (tui_view_get(v)->needs_film && !t->have_film && !t->film_failed && !t->params.osc_enabled)
+    if (tui_view_get(v)->needs_film && !t->have_film && !t->film_failed)
         tui_request_film(t);
 }
 
@@ -106,8 +106,7 @@ VIEW_ACTION(9, VIEW_TANGENTIAL)
 static void view_0(tui *t)
 {
     set_view(t, VIEW_SURFACE);
-    if (!t->params.osc_enabled)
-        tui_request_surface(t);
+    tui_request_surface(t);
 }
 
 static void view_spectrum(tui *t) { set_view(t, VIEW_SPECTRUM); }

@@ -249,7 +249,8 @@ void tui_request_film(tui *t)
 {
     /* a request made while another job ran may find the table there by now
      * (that job built it): it is done, and a scripted wait must not wait for it */
-    if (t->have_film) {
+    /* the oscillator has no oil film (its film views say so): nothing to build */
+    if (t->have_film || t->params.osc_enabled) {
         t->pending_film = false;
         return;
     }
@@ -264,7 +265,7 @@ void tui_request_film(tui *t)
 
 void tui_request_surface(tui *t)
 {
-    if (!t->have_film || t->surface_failed)
+    if (!t->have_film || t->surface_failed || t->params.osc_enabled)
         return;
     if (t->surface_img && t->surface_img_pressure == t->surface_pressure)
         return;
@@ -407,8 +408,6 @@ bool tui_poll_worker(tui *t)
     }
     if (t->pending_run)
         tui_request_run(t);
-    else if (t->params.osc_enabled && tui_view_get(t->view)->needs_film)
-        ; /* the oscillator has no oil film: its views say so */
     else if (t->pending_film || (tui_view_get(t->view)->needs_film && !t->have_film && !t->film_failed))
         tui_request_film(t);
     else if (t->view == VIEW_SURFACE)
