@@ -228,27 +228,34 @@ static bool is_dir(const char *path)
     return stat(path, &st) == 0 && S_ISDIR(st.st_mode);
 }
 
+/* dirs[*n] = the formatted name, when there is room and it fits */
+static void add_dir(char dirs[][CLI_PATH_MAX], int *n, int max, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+static void add_dir(char dirs[][CLI_PATH_MAX], int *n, int max, const char *fmt, ...)
+{
+    if (*n >= max)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    int len = vsnprintf(dirs[*n], CLI_PATH_MAX, fmt, ap);
+    va_end(ap);
+    if (len > 0 && len < CLI_PATH_MAX)
+        ++*n;
+}
+
 int cli_preset_dirs(char dirs[][CLI_PATH_MAX], int max)
 {
     int n = 0;
-#define ADD(...)                                                                                              \
-    do {                                                                                                      \
-        if (n < max) {                                                                                        \
-            int len_ = snprintf(dirs[n], CLI_PATH_MAX, __VA_ARGS__);                                          \
-            if (len_ > 0 && len_ < CLI_PATH_MAX)                                                              \
-                n++;                                                                                          \
-        }                                                                                                     \
-    } while (0)
     const char *env = getenv("TRIBODYN_PRESETS");
     if (env && env[0])
-        ADD("%s", env);
+        add_dir(dirs, &n, max, "%s", env);
     const char *xdg = getenv("XDG_CONFIG_HOME");
     const char *home = getenv("HOME");
     /* the XDG base directory rule: a relative XDG_CONFIG_HOME is ignored */
     if (xdg && xdg[0] == '/')
-        ADD("%s/tribodyn/presets", xdg);
+        add_dir(dirs, &n, max, "%s/tribodyn/presets", xdg);
     else if (home && home[0])
-        ADD("%s/.config/tribodyn/presets", home);
+        add_dir(dirs, &n, max, "%s/.config/tribodyn/presets", home);
     /* installed: share/tribodyn/presets beside the binary's bin/ (so that an
      * unpacked package works wherever it is); from the build tree, the source
      * tree's presets/ */
@@ -259,12 +266,8 @@ int cli_preset_dirs(char dirs[][CLI_PATH_MAX], int max)
         int len = snprintf(installed, sizeof installed, "%s/%s/tribodyn/presets", exe, TD_BIN_TO_DATADIR);
         have_installed = len > 0 && (size_t)len < sizeof installed && is_dir(installed);
     }
-    if (have_installed)
-        ADD("%s", installed);
-    else
-        ADD("%s", TD_SOURCE_DIR "/presets");
-    ADD(".");
-#undef ADD
+    add_dir(dirs, &n, max, "%s", have_installed ? installed : TD_SOURCE_DIR "/presets");
+    add_dir(dirs, &n, max, ".");
     return n;
 }
 
