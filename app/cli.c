@@ -286,7 +286,7 @@ const char *cli_resolve_preset(const char *arg, char *buf, size_t size)
             /* NAME.ini first, then NAME as it is (a file without the suffix) */
             int len = snprintf(buf, size, "%s/%s%s", dirs[d], arg, ext ? ".ini" : "");
             if (len > 0 && (size_t)len < size && stat(buf, &st) == 0 && !S_ISDIR(st.st_mode))
-                return strcmp(dirs[d], ".") == 0 ? arg : buf;
+                return buf;
         }
     return arg; /* let the loader report the original name */
 }

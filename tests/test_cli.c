@@ -253,6 +253,78 @@ static void preset_by_name_and_file(void **state)
     td_spawn_free(&r);
 }
 
+/* A preset file holding only its version and the periods (5 steady), at dir/name */
+static void write_preset(const char *dir, const char *name, int periods)
+{
+    char cmd[700];
+    snprintf(cmd, sizeof cmd, "mkdir -p '%s' && printf 'version = 1\n[solver]\nperiods = %d\nsteady_periods = 5\n' > '%s/%s'", dir,
+             periods, dir, name);
+    assert_int_equal(system(cmd), 0);
+}
+
+/* The periods of `run --preset NAME` with env, and where it found the
+ * preset (the summary's first line names the file). */
+static int periods_of(const char *name, const char *const *env, char *found, size_t size)
+{
+    const char *a[] = {"tribodyn", "run", "--preset", name, NULL};
+    td_spawn_result r;
+    if (td_spawn(a, env, &r) != 0)
+        fail_msg("could not start $TD_BINARY");
+    if (r.status != 0)
+        fail_msg("run --preset %s: exit %d: %s", name, r.status, r.err);
+    const char *open = strchr(r.out, '('), *close = open ? strchr(open, ')') : NULL;
+    snprintf(found, size, "%.*s", open && close ? (int)(close - open - 1) : 0, open ? open + 1 : "");
+    const char *at = strstr(r.out, "integration ");
+    int periods = at ? atoi(at + strlen("integration ")) : -1;
+    td_spawn_free(&r);
+    return periods;
+}
+
+/* Presets by name, in the order the guide gives: $TRIBODYN_PRESETS, then
+ * $XDG_CONFIG_HOME/tribodyn/presets (a relative XDG_CONFIG_HOME ignored:
+ * ~/.config/tribodyn/presets), then the installed (here: the source tree's)
+ * presets, then the current directory; a name with a '/' is a path. */
+static void preset_search_path(void **state)
+{
+    (void)state;
+    char envdir[100], xdg[100], xdgdir[200], home[100], homedir[200], here[100], found[600], v[6][300];
+    snprintf(envdir, sizeof envdir, "%s/env", tmpdir);
+    snprintf(xdg, sizeof xdg, "%s/xdg", tmpdir);
+    snprintf(xdgdir, sizeof xdgdir, "%s/tribodyn/presets", xdg);
+    snprintf(home, sizeof home, "%s/home", tmpdir);
+    snprintf(homedir, sizeof homedir, "%s/.config/tribodyn/presets", home);
+    snprintf(here, sizeof here, "%s/here", tmpdir);
+    write_preset(envdir, "rattle.ini", 11);
+    write_preset(xdgdir, "rattle.ini", 12);
+    write_preset(homedir, "rattle.ini", 13);
+    write_preset(here, "rattle.ini", 14);
+    write_preset(here, "only-here.ini", 15);
+    snprintf(v[0], sizeof v[0], "TRIBODYN_PRESETS=%s", envdir);
+    snprintf(v[1], sizeof v[1], "XDG_CONFIG_HOME=%s", xdg);
+    snprintf(v[2], sizeof v[2], "HOME=%s", home);
+    snprintf(v[3], sizeof v[3], "TRIBODYN_PRESETS=");
+    snprintf(v[4], sizeof v[4], "XDG_CONFIG_HOME=relative/xdg");
+    snprintf(v[5], sizeof v[5], "HOME=%s/nobody", tmpdir);
+    char cwd[600];
+    assert_non_null(getcwd(cwd, sizeof cwd));
+    assert_int_equal(chdir(here), 0);
+    const char *all[] = {v[0], v[1], v[2], NULL};
+    assert_int_equal(periods_of("rattle", all, found, sizeof found), 11);
+    const char *no_env[] = {v[3], v[1], v[2], NULL};
+    assert_int_equal(periods_of("rattle", no_env, found, sizeof found), 12);
+    ASSERT_HAS(found, xdgdir);
+    const char *relative_xdg[] = {v[3], v[4], v[2], NULL};
+    assert_int_equal(periods_of("rattle.ini", relative_xdg, found, sizeof found), 13);
+    /* none of the user's: the tool's own rattle.ini, not the one in "." */
+    const char *none[] = {v[3], v[4], v[5], NULL};
+    assert_int_not_equal(periods_of("rattle", none, found, sizeof found), 14);
+    ASSERT_HAS(found, "presets/rattle.ini");
+    /* only in ".": found there; "./rattle.ini" is the file given */
+    assert_int_equal(periods_of("only-here", none, found, sizeof found), 15);
+    assert_int_equal(periods_of("./rattle.ini", all, found, sizeof found), 14);
+    assert_int_equal(chdir(cwd), 0);
+}
+
 /* [output] format and dpi are the defaults of figures' --format and --dpi */
 static void output_section_sets_the_figure_defaults(void **state)
 {
@@ -800,6 +872,7 @@ int main(void)
         cmocka_unit_test(sweep_compare),
         cmocka_unit_test(bad_input_exit_statuses),
         cmocka_unit_test(preset_by_name_and_file),
+        cmocka_unit_test(preset_search_path),
         cmocka_unit_test(ehl_command),
         cmocka_unit_test_setup_teardown(film_and_the_enhanced_models, make_tmpdir, remove_tmpdir),
         cmocka_unit_test(teaching_presets),
