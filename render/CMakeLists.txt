@@ -3,6 +3,8 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 add_library(tdrender STATIC
   td_plot.c
+  td_plot_annotate.c
+  td_plot_axes.c
   td_plot_layout.c
   td_plot_legend.c
   td_plot_file.c

@@ -1,7 +1,8 @@
-/* The figure engine: drawing (series, images, grid, axes, colour bar,
- * panels) and td_plot_draw, which lays the figure out (td_plot_layout.c),
- * draws its panels and their legends (td_plot_legend.c). The files are
- * td_plot_file.c's.
+/* The figure engine: drawing (series, images, panels) and td_plot_draw,
+ * which lays the figure out (td_plot_layout.c) and draws its panels: their
+ * grid, axes and colour bar (td_plot_axes.c), bands, marks, notes and
+ * headers (td_plot_annotate.c) and legends (td_plot_legend.c). The files
+ * are td_plot_file.c's.
  *
  * All coordinates reach Cairo through plot_frac() and the segment clipper,
  * so NaN, infinities or 1e300 never do: Cairo's 24.8 fixed point would turn
@@ -25,16 +26,6 @@ double plot_clampd(double v, double lo, double hi)
 void plot_set_rgb(cairo_t *cr, const double rgb[3])
 {
     cairo_set_source_rgb(cr, rgb[0], rgb[1], rgb[2]);
-}
-
-static double X(const pstate *s, double u)
-{
-    return s->rx + u * s->rw;
-}
-
-static double Y(const pstate *s, double w)
-{
-    return s->ry + s->rh - w * s->rh;
 }
 
 /* Clips a segment in panel fractions to the panel with a small margin. */
@@ -193,8 +184,8 @@ static void draw_line(cairo_t *cr, const pstate *s, const td_series *se, double 
             bool c0, c1;
             if (plot_clip_segment(&au, &aw, &bu, &bw, &c0, &c1)) {
                 if (!pen || c0)
-                    cairo_move_to(cr, X(s, au), Y(s, aw));
-                cairo_line_to(cr, X(s, bu), Y(s, bw));
+                    cairo_move_to(cr, plot_x(s, au), plot_y(s, aw));
+                cairo_line_to(cr, plot_x(s, bu), plot_y(s, bw));
                 pen = !c1;
             } else
                 pen = false;
@@ -218,7 +209,7 @@ static void draw_line(cairo_t *cr, const pstate *s, const td_series *se, double 
             double u = plot_frac(&s->x, se->x[i]), w = plot_frac(ya, se->y[i]);
             if (u >= 0 && u <= 1 && w >= 0 && w <= 1) {
                 cairo_new_sub_path(cr);
-                cairo_arc(cr, X(s, u), Y(s, w), fmax(1.2, lw), 0, 2 * M_PI);
+                cairo_arc(cr, plot_x(s, u), plot_y(s, w), fmax(1.2, lw), 0, 2 * M_PI);
             }
         }
         prev = ok;
@@ -239,7 +230,7 @@ static void draw_markers(cairo_t *cr, const pstate *s, const td_series *se, doub
         double u = plot_frac(&s->x, se->x[i]), w = plot_frac(ya, se->y[i]);
         if (u < -0.01 || u > 1.01 || w < -0.01 || w > 1.01)
             continue;
-        plot_marker_path(cr, m, X(s, u), Y(s, w), d);
+        plot_marker_path(cr, m, plot_x(s, u), plot_y(s, w), d);
         if (++pending == 4096) { /* bounded path size for a Poincare section of a million points */
             marker_paint(cr, m, d);
             pending = 0;
@@ -264,8 +255,8 @@ static void draw_stems(cairo_t *cr, const pstate *s, const td_series *se, double
         double u = plot_frac(&s->x, se->x[i]), w = plot_clampd(plot_frac(ya, se->y[i]), -0.02, 1.02);
         if (u < 0 || u > 1)
             continue;
-        cairo_move_to(cr, X(s, u), Y(s, base));
-        cairo_line_to(cr, X(s, u), Y(s, w));
+        cairo_move_to(cr, plot_x(s, u), plot_y(s, base));
+        cairo_line_to(cr, plot_x(s, u), plot_y(s, w));
         count++;
     }
     cairo_stroke(cr);
@@ -278,7 +269,7 @@ static void draw_stems(cairo_t *cr, const pstate *s, const td_series *se, double
         if (u < 0 || u > 1 || w < 0 || w > 1)
             continue;
         cairo_new_sub_path(cr);
-        cairo_arc(cr, X(s, u), Y(s, w), lw + 0.8, 0, 2 * M_PI);
+        cairo_arc(cr, plot_x(s, u), plot_y(s, w), lw + 0.8, 0, 2 * M_PI);
     }
     cairo_fill(cr);
 }
@@ -398,458 +389,6 @@ static void draw_image(cairo_t *cr, cairo_surface_t *img, double x, double y, do
         cairo_surface_destroy(big);
 }
 
-static void draw_grid(cairo_t *cr, const pstate *s)
-{
-    cairo_save(cr);
-    cairo_set_source_rgb(cr, 0.87, 0.87, 0.87);
-    cairo_set_line_width(cr, 0.5);
-    for (int i = 0; i < s->x.ticks.n; i++) {
-        double u = plot_frac(&s->x, s->x.ticks.v[i]);
-        if (u > 0.001 && u < 0.999) {
-            cairo_move_to(cr, X(s, u), s->ry);
-            cairo_line_to(cr, X(s, u), s->ry + s->rh);
-        }
-    }
-    for (int i = 0; i < s->y.ticks.n; i++) {
-        double w = plot_frac(&s->y, s->y.ticks.v[i]);
-        if (w > 0.001 && w < 0.999) {
-            cairo_move_to(cr, s->rx, Y(s, w));
-            cairo_line_to(cr, s->rx + s->rw, Y(s, w));
-        }
-    }
-    cairo_stroke(cr);
-    cairo_restore(cr);
-}
-
-/* minor ticks of a log axis: 2..9 within each decade when decades are
- * ticked one by one, else the decades between the ticks */
-static void log_minor(cairo_t *cr, const axis *a, bool horizontal, const pstate *s, double base, double dir)
-{
-    if (!a->log || a->ticks.step < 1 || fabs(a->l1 - a->l0) > 40)
-        return;
-    bool decades = a->ticks.step > 1;
-    if (!decades && fabs(a->l1 - a->l0) > 12)
-        return;
-    int e0 = (int)floor(fmin(a->l0, a->l1)), e1 = (int)ceil(fmax(a->l0, a->l1));
-    for (int e = e0; e <= e1; e++)
-        for (int m = decades ? 1 : 2; m <= (decades ? 1 : 9); m++) {
-            double v = m * pow(10.0, e);
-            if (!plot_axis_has(a, v))
-                continue;
-            double f = plot_frac(a, v);
-            if (horizontal) {
-                cairo_move_to(cr, X(s, f), base);
-                cairo_line_to(cr, X(s, f), base + dir * MINOR_LEN);
-            } else {
-                cairo_move_to(cr, base, Y(s, f));
-                cairo_line_to(cr, base + dir * MINOR_LEN, Y(s, f));
-            }
-        }
-}
-
-/* the height of a digit: y tick labels are centred on it, so that labels
- * with and without superscripts sit alike */
-double plot_digit_mid(cairo_t *cr)
-{
-    td_text_extent e;
-    td_text_measure(cr, "0", FS_TICK, &e);
-    return e.ascent / 2;
-}
-
-/* an axis label fitted into avail points and centred on c, kept within
- * [lo, hi] along its direction */
-static void draw_axis_label(cairo_t *cr, const char *text, double x, double y, bool vertical, double lo, double hi,
-                            td_text_valign valign)
-{
-    plot_fitted ft;
-    plot_fit_text(cr, text, FS_LABEL, FS_TITLE_MIN, hi - lo, 1, &ft);
-    td_text_extent e;
-    td_text_measure(cr, ft.text[0], ft.size, &e);
-    double c = vertical ? y : x;
-    c = plot_clampd(c, lo + e.width / 2, fmax(lo + e.width / 2, hi - e.width / 2));
-    if (vertical)
-        td_text_draw(cr, ft.text[0], ft.size, x, c, -M_PI / 2, 0.5, valign);
-    else
-        td_text_draw(cr, ft.text[0], ft.size, c, y, 0, 0.5, valign);
-}
-
-static void draw_axes(cairo_t *cr, const pstate *s, const double *ylabel_rgb, const double *y2label_rgb)
-{
-    double bottom = s->ry + s->rh, right = s->rx + s->rw;
-    cairo_save(cr);
-    cairo_set_source_rgb(cr, 0, 0, 0);
-    cairo_set_line_width(cr, TICK_W);
-    cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
-    /* ticks point outwards: they never hide data */
-    for (int i = 0; i < s->x.ticks.n; i++) {
-        double xx = X(s, plot_frac(&s->x, s->x.ticks.v[i]));
-        cairo_move_to(cr, xx, bottom);
-        cairo_line_to(cr, xx, bottom + TICK_LEN);
-    }
-    log_minor(cr, &s->x, true, s, bottom, 1);
-    for (int i = 0; i < s->y.ticks.n; i++) {
-        double yy = Y(s, plot_frac(&s->y, s->y.ticks.v[i]));
-        cairo_move_to(cr, s->rx, yy);
-        cairo_line_to(cr, s->rx - TICK_LEN, yy);
-    }
-    log_minor(cr, &s->y, false, s, s->rx, -1);
-    if (s->has_y2) {
-        for (int i = 0; i < s->y2.ticks.n; i++) {
-            double yy = Y(s, plot_frac(&s->y2, s->y2.ticks.v[i]));
-            cairo_move_to(cr, right, yy);
-            cairo_line_to(cr, right + TICK_LEN, yy);
-        }
-        log_minor(cr, &s->y2, false, s, right, 1);
-    }
-    cairo_stroke(cr);
-
-    cairo_set_line_width(cr, FRAME_W);
-    cairo_set_line_join(cr, CAIRO_LINE_JOIN_MITER);
-    cairo_rectangle(cr, s->rx, s->ry, s->rw, s->rh);
-    cairo_stroke(cr);
-
-    double mid = plot_digit_mid(cr);
-    if (s->x_labels) {
-        double base = bottom + TICK_LEN + TICK_GAP + s->x.label_asc;
-        for (int i = 0; i < s->x.ticks.n; i++)
-            td_text_draw(cr, s->x.labels[i], FS_TICK, X(s, plot_frac(&s->x, s->x.ticks.v[i])), base, 0, 0.5,
-                         TD_TEXT_BASELINE);
-        if (plot_has_text(s->x.text)) {
-            double yl = base + s->x.label_desc + LABEL_GAP;
-            draw_axis_label(cr, s->x.text, s->rx + s->rw / 2, yl, false, s->cx + PAD / 2, s->cx + s->cw - PAD / 2,
-                            TD_TEXT_TOP);
-        }
-    }
-    for (int i = 0; i < s->y.ticks.n; i++)
-        td_text_draw(cr, s->y.labels[i], FS_TICK, s->rx - TICK_LEN - TICK_GAP,
-                     Y(s, plot_frac(&s->y, s->y.ticks.v[i])) + mid, 0, 1, TD_TEXT_BASELINE);
-    if (plot_has_text(s->y.text)) {
-        double xl = s->rx - TICK_LEN - TICK_GAP - s->y.label_w - LABEL_GAP;
-        if (ylabel_rgb)
-            plot_set_rgb(cr, ylabel_rgb);
-        /* rotated: the ink's "bottom" faces the tick labels */
-        /* beside the frame only: the tag is above it, the x label below */
-        draw_axis_label(cr, s->y.text, xl, s->ry + s->rh / 2, true, s->ry, s->ry + s->rh, TD_TEXT_BOTTOM);
-        cairo_set_source_rgb(cr, 0, 0, 0);
-    }
-    if (s->has_y2) {
-        for (int i = 0; i < s->y2.ticks.n; i++)
-            td_text_draw(cr, s->y2.labels[i], FS_TICK, right + TICK_LEN + TICK_GAP,
-                         Y(s, plot_frac(&s->y2, s->y2.ticks.v[i])) + mid, 0, 0, TD_TEXT_BASELINE);
-        if (plot_has_text(s->y2.text)) {
-            double xl = right + TICK_LEN + TICK_GAP + s->y2.label_w + LABEL_GAP;
-            if (y2label_rgb)
-                plot_set_rgb(cr, y2label_rgb);
-            draw_axis_label(cr, s->y2.text, xl, s->ry + s->rh / 2, true, s->ry, s->ry + s->rh, TD_TEXT_TOP);
-            cairo_set_source_rgb(cr, 0, 0, 0);
-        }
-    }
-    cairo_restore(cr);
-}
-
-/* ---- colour bar ---- */
-
-double td_plot_colorbar(cairo_t *cr, double x, double y, double w, double h, double lo, double hi,
-                        const char *label, void (*map)(double t, double rgb[3]), bool draw)
-{
-    if (!cr || !isfinite(x) || !isfinite(y) || !plot_finite_pos(w) || !plot_finite_pos(h))
-        return 0;
-    if (!isfinite(lo) && !isfinite(hi)) {
-        lo = 0;
-        hi = 1;
-    } else if (!isfinite(lo))
-        lo = hi;
-    else if (!isfinite(hi))
-        hi = lo;
-    if (lo > hi) {
-        double t = lo;
-        lo = hi;
-        hi = t;
-    }
-    if (plot_degenerate(lo, hi))
-        td_ticks_nice_range(&lo, &hi, 4, false);
-    axis a;
-    memset(&a, 0, sizeof a);
-    a.lo = lo;
-    a.hi = hi;
-    plot_fit_ticks(cr, &a, h, false, label);
-    double lab = plot_text_h(cr, a.text, FS_LABEL);
-    double total = w + TICK_LEN + TICK_GAP + a.label_w + (lab > 0 ? LABEL_GAP + lab : 0);
-    if (!draw)
-        return total;
-    cairo_save(cr);
-    cairo_pattern_t *g = cairo_pattern_create_linear(0, y + h, 0, y);
-    for (int i = 0; i <= 64; i++) {
-        double rgb[3];
-        (map ? map : td_colormap)(i / 64.0, rgb);
-        cairo_pattern_add_color_stop_rgb(g, i / 64.0, rgb[0], rgb[1], rgb[2]);
-    }
-    cairo_rectangle(cr, x, y, w, h);
-    cairo_set_source(cr, g);
-    cairo_fill(cr);
-    cairo_pattern_destroy(g);
-    cairo_set_source_rgb(cr, 0, 0, 0);
-    cairo_set_line_width(cr, 0.6);
-    cairo_rectangle(cr, x, y, w, h);
-    cairo_stroke(cr);
-    cairo_set_line_width(cr, TICK_W);
-    double mid = plot_digit_mid(cr);
-    for (int i = 0; i < a.ticks.n; i++) {
-        double yy = y + h - plot_frac(&a, a.ticks.v[i]) * h;
-        cairo_move_to(cr, x + w, yy);
-        cairo_line_to(cr, x + w + TICK_LEN, yy);
-        cairo_stroke(cr);
-        td_text_draw(cr, a.labels[i], FS_TICK, x + w + TICK_LEN + TICK_GAP, yy + mid, 0, 0, TD_TEXT_BASELINE);
-    }
-    if (lab > 0) /* may reach a little beyond the bar, not far */
-        draw_axis_label(cr, a.text, x + w + TICK_LEN + TICK_GAP + a.label_w + LABEL_GAP, y + h / 2, true,
-                        y - 2 * PAD, y + h + 2 * PAD, TD_TEXT_TOP);
-    cairo_restore(cr);
-    return total;
-}
-
-/* ---- bands, marks, notes, the header above a panel ---- */
-
-/* a band's ends as fractions of the x axis, ordered and clipped; false when
- * it misses the axis */
-static bool band_span(const pstate *s, double lo, double hi, double *u0, double *u1)
-{
-    if (!plot_value_ok(lo, s->x.log) || !plot_value_ok(hi, s->x.log))
-        return false;
-    double a = plot_clampd(plot_frac(&s->x, lo), 0, 1), b = plot_clampd(plot_frac(&s->x, hi), 0, 1);
-    *u0 = fmin(a, b);
-    *u1 = fmax(a, b);
-    return *u1 > *u0;
-}
-
-static int band_count(const td_panel *p)
-{
-    return p->nbands < 0 ? 0 : p->nbands > 4 ? 4 : p->nbands;
-}
-
-static int mark_count(const td_panel *p)
-{
-    return p->nmarks < 0 ? 0 : p->nmarks > 8 ? 8 : p->nmarks;
-}
-
-/* a band's label: centred on the band, kept inside the data rectangle,
- * ellipsized to its width; its left x and width */
-static void band_label(cairo_t *cr, const pstate *s, const char *label, double u0, double u1, plot_fitted *ft,
-                       double *x, double *w)
-{
-    plot_fit_text(cr, label, FS_NOTE, FS_NOTE, s->rw - 4, 1, ft);
-    td_text_extent e;
-    td_text_measure(cr, ft->text[0], FS_NOTE, &e);
-    *w = e.width;
-    *x = plot_clampd(X(s, (u0 + u1) / 2) - e.width / 2, s->rx + 2, fmax(s->rx + 2, s->rx + s->rw - 2 - e.width));
-}
-
-static void note_fit(cairo_t *cr, const pstate *s, plot_fitted *ft, td_text_extent *e)
-{
-    plot_fit_text(cr, s->p->note, FS_NOTE, FS_NOTE, s->rw - 2 * NOTE_INSET, 1, ft);
-    td_text_measure(cr, ft->text[0], FS_NOTE, e);
-}
-
-/* behind the data: the shaded bands and the mark lines */
-static void draw_bands_and_marks(cairo_t *cr, const pstate *s)
-{
-    const td_panel *p = s->p;
-    cairo_save(cr);
-    cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
-    for (int b = 0; b < band_count(p); b++) {
-        double u0, u1;
-        if (band_span(s, p->band[b].lo, p->band[b].hi, &u0, &u1)) {
-            cairo_rectangle(cr, X(s, u0), s->ry, X(s, u1) - X(s, u0), s->rh);
-            cairo_fill(cr);
-        }
-    }
-    cairo_set_source_rgb(cr, 0.45, 0.45, 0.45);
-    cairo_set_line_width(cr, 0.5);
-    for (int m = 0; m < mark_count(p); m++) {
-        double x = p->mark[m].x;
-        if (!plot_value_ok(x, s->x.log) || !plot_axis_has(&s->x, x))
-            continue;
-        double xx = X(s, plot_frac(&s->x, x));
-        cairo_move_to(cr, xx, s->ry);
-        cairo_line_to(cr, xx, s->ry + s->rh);
-    }
-    cairo_stroke(cr);
-    cairo_restore(cr);
-}
-
-/* the ink box of mark m's label (x, y, w, h): centred on its line in its
- * row above the frame, or inside at the top right of the line; false when
- * not drawn */
-static bool mark_label_box(cairo_t *cr, const pstate *s, int m, double box[4])
-{
-    const td_panel *p = s->p;
-    double x = p->mark[m].x;
-    if (!plot_has_text(p->mark[m].label) || s->mark_row[m] < -1 || !plot_value_ok(x, s->x.log) ||
-        !plot_axis_has(&s->x, x))
-        return false;
-    td_text_extent e;
-    td_text_measure(cr, p->mark[m].label, FS_MARK, &e);
-    double xx = X(s, plot_frac(&s->x, x)), mh = plot_text_h(cr, "A", FS_MARK);
-    double h = e.ascent + e.descent;
-    if (s->mark_row[m] < 0) {
-        box[0] = xx + 1.5;
-        box[1] = s->ry + 2;
-    } else {
-        box[0] = xx - e.width / 2;
-        box[1] = s->ry - HEAD_GAP - s->mark_row[m] * (mh + 1.5) - h;
-    }
-    box[2] = e.width;
-    box[3] = h;
-    return true;
-}
-
-/* over the data: band labels, the note, mark labels */
-static void draw_panel_texts(cairo_t *cr, const pstate *s)
-{
-    const td_panel *p = s->p;
-    cairo_save(cr);
-    cairo_rectangle(cr, s->rx, s->ry, s->rw, s->rh);
-    cairo_clip(cr);
-    cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
-    for (int b = 0; b < band_count(p); b++) {
-        double u0, u1;
-        if (plot_has_text(p->band[b].label) && band_span(s, p->band[b].lo, p->band[b].hi, &u0, &u1)) {
-            double bx, bw;
-            plot_fitted ft;
-            band_label(cr, s, p->band[b].label, u0, u1, &ft, &bx, &bw);
-            td_text_draw(cr, ft.text[0], FS_NOTE, bx, s->ry + 2.5, 0, 0, TD_TEXT_TOP);
-        }
-    }
-    if (plot_has_text(p->note)) {
-        plot_fitted ft;
-        td_text_extent e;
-        note_fit(cr, s, &ft, &e);
-        double x = s->rx + NOTE_INSET, y = s->ry + NOTE_INSET;
-        cairo_rectangle(cr, x - 1.5, y - 1.5, e.width + 3, e.ascent + e.descent + 3);
-        cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
-        cairo_fill(cr);
-        cairo_set_source_rgb(cr, 0, 0, 0);
-        td_text_draw(cr, ft.text[0], FS_NOTE, x, y, 0, 0, TD_TEXT_TOP);
-    }
-    cairo_restore(cr);
-    cairo_save(cr);
-    cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
-    for (int m = 0; m < mark_count(p); m++) {
-        double box[4];
-        if (mark_label_box(cr, s, m, box))
-            td_text_draw(cr, p->mark[m].label, FS_MARK, box[0], box[1], 0, 0, TD_TEXT_TOP);
-    }
-    cairo_restore(cr);
-}
-
-int plot_inner_text_boxes(cairo_t *cr, const pstate *s, double boxes[][4], int max)
-{
-    const td_panel *p = s->p;
-    int n = 0;
-    td_text_extent e;
-    if (plot_has_text(p->note) && n < max) {
-        plot_fitted ft;
-        note_fit(cr, s, &ft, &e);
-        double b[4] = {s->rx + NOTE_INSET - 1.5, s->ry + NOTE_INSET - 1.5, e.width + 3, e.ascent + e.descent + 3};
-        memcpy(boxes[n++], b, sizeof b);
-    }
-    for (int k = 0; k < band_count(p) && n < max; k++) {
-        double u0, u1;
-        if (!plot_has_text(p->band[k].label) || !band_span(s, p->band[k].lo, p->band[k].hi, &u0, &u1))
-            continue;
-        plot_fitted ft;
-        double bx, bw;
-        band_label(cr, s, p->band[k].label, u0, u1, &ft, &bx, &bw);
-        td_text_measure(cr, ft.text[0], FS_NOTE, &e);
-        double b[4] = {bx, s->ry + 2.5, bw, e.ascent + e.descent};
-        memcpy(boxes[n++], b, sizeof b);
-    }
-    for (int m = 0; m < mark_count(p) && n < max; m++)
-        if (s->mark_row[m] == -1 && mark_label_box(cr, s, m, boxes[n]))
-            n++;
-    return n;
-}
-
-/* Where the tag and the title lines go, bottoms at y: the tag at the
- * left, the title between the tag's end and the cell's right edge,
- * centred over the data if it can (or above the tag when title_above).
- * Each as its text's left x, baseline and ink box (x, y, w, h). */
-typedef struct {
-    double tag_x, tag_base, tag_box[4];
-    int lines;
-    double line_x[2], line_base[2], line_box[2][4];
-} header_place;
-
-static void ink_box(double x, double base, const td_text_extent *e, double box[4])
-{
-    box[0] = x;
-    box[1] = base - e->ascent;
-    box[2] = e->width;
-    box[3] = e->ascent + e->descent;
-}
-
-static void header_layout(cairo_t *cr, const pstate *s, double y, header_place *h)
-{
-    memset(h, 0, sizeof *h);
-    double left = s->cx + PAD / 2, right = s->cx + s->cw - PAD / 2;
-    td_text_extent e;
-    if (s->tag[0]) {
-        h->tag_x = left;
-        h->tag_base = y - 0.22 * FS_TAG;
-        plot_text_measure_bold(cr, s->tag, FS_TAG, &e);
-        ink_box(h->tag_x, h->tag_base, &e, h->tag_box);
-        if (s->title_above)
-            y -= s->tag_h + 1.5;
-        else
-            left += s->tag_w + 6;
-    }
-    h->lines = s->title.lines;
-    double centre = s->fills ? s->cx + s->cw / 2 : s->rx + s->rw / 2;
-    for (int l = 0; l < h->lines; l++) {
-        td_text_measure(cr, s->title.text[l], s->title.size, &e);
-        double x = centre - e.width / 2;
-        if (x + e.width > right)
-            x = right - e.width;
-        if (x < left)
-            x = left;
-        h->line_x[l] = x;
-        h->line_base[l] = y - 0.22 * s->title.size - (h->lines - 1 - l) * (s->title.line_h + 1.5);
-        ink_box(x, h->line_base[l], &e, h->line_box[l]);
-    }
-}
-
-static void draw_header(cairo_t *cr, const pstate *s, double y)
-{
-    header_place h;
-    header_layout(cr, s, y, &h);
-    cairo_save(cr);
-    cairo_set_source_rgb(cr, 0, 0, 0);
-    if (s->tag[0])
-        plot_text_draw_bold(cr, s->tag, FS_TAG, h.tag_x, h.tag_base, 0, TD_TEXT_BASELINE);
-    for (int l = 0; l < h.lines; l++)
-        td_text_draw(cr, s->title.text[l], s->title.size, h.line_x[l], h.line_base[l], 0, 0, TD_TEXT_BASELINE);
-    cairo_restore(cr);
-}
-
-/* the bottom of a legend put above the data: past the mark labels */
-double plot_legend_outside_bottom(cairo_t *cr, const pstate *s)
-{
-    double y = s->ry - HEAD_GAP;
-    if (s->mark_rows > 0)
-        y -= s->mark_rows * (plot_text_h(cr, "A", FS_MARK) + 1.5) + 1;
-    return y;
-}
-
-/* the bottom of the header row above the frame: past the mark labels and
- * a legend drawn above the data */
-static double header_bottom(cairo_t *cr, const pstate *s)
-{
-    double y = plot_legend_outside_bottom(cr, s);
-    if (s->legend_outside)
-        y -= s->legend_out_h + HEAD_GAP;
-    return y;
-}
-
 /* ---- the figure ---- */
 
 static void no_data_note(cairo_t *cr, const pstate *s)
@@ -885,25 +424,25 @@ static void draw_panel(cairo_t *cr, const pstate *s)
         double top = s->cy + PAD / 2;
         double head = plot_header_h(s);
         if (head > 0) {
-            draw_header(cr, s, top + head);
+            plot_draw_header(cr, s, top + head);
             top += head + 4;
         }
         draw_image(cr, p->image, s->cx + PAD / 2, top, s->cw - PAD, s->cy + s->ch - PAD / 2 - top, true);
         return;
     }
     draw_image(cr, p->image, s->rx, s->ry, s->rw, s->rh, false);
-    draw_bands_and_marks(cr, s);
+    plot_draw_bands_and_marks(cr, s);
     if (p->grid)
-        draw_grid(cr, s);
+        plot_draw_grid(cr, s);
     draw_series(cr, s);
     if (!s->has_data && !p->image)
         no_data_note(cr, s);
-    draw_panel_texts(cr, s);
+    plot_draw_panel_texts(cr, s);
     double c0[3], c1[3];
     bool dual = s->has_y2;
     bool k0 = dual && axis_color(p, 0, c0), k1 = dual && axis_color(p, 1, c1);
-    draw_axes(cr, s, k0 ? c0 : NULL, k1 ? c1 : NULL);
-    draw_header(cr, s, header_bottom(cr, s));
+    plot_draw_axes(cr, s, k0 ? c0 : NULL, k1 ? c1 : NULL);
+    plot_draw_header(cr, s, plot_header_bottom(cr, s));
     if (p->legend)
         plot_legend_draw(cr, s);
     if (p->colorbar_label) {
@@ -1001,64 +540,6 @@ td_status td_plot_layout_info(const td_figure *f, double width, double height, t
     if (!out)
         return td_fail(err, TD_ERR_INVALID, "no array given for the layout (NULL)");
     return measure_run(f, width, height, NULL, out, err);
-}
-
-static void fill_info(cairo_t *cr, const pstate *s, td_panel_layout *o)
-{
-    memset(o, 0, sizeof *o);
-    if (s->blank)
-        return;
-    double d[4] = {s->rx, s->ry, s->rw, s->rh};
-    if (s->fills) {
-        d[0] = s->cx;
-        d[1] = s->cy;
-        d[2] = s->cw;
-        d[3] = s->ch;
-    }
-    memcpy(o->data, d, sizeof d);
-    o->x_lo = s->x.lo;
-    o->x_hi = s->x.hi;
-    o->y_lo = s->y.lo;
-    o->y_hi = s->y.hi;
-    o->y2_lo = s->y2.lo;
-    o->y2_hi = s->y2.hi;
-    o->legend_outside = s->legend_outside;
-    header_place h;
-    header_layout(cr, s, s->fills ? s->cy + PAD / 2 + plot_header_h(s) : header_bottom(cr, s), &h);
-    if (s->tag[0])
-        memcpy(o->tag_box, h.tag_box, sizeof o->tag_box);
-    for (int l = 0; l < h.lines; l++) {
-        const double *b = h.line_box[l];
-        if (l == 0)
-            memcpy(o->title_box, b, sizeof o->title_box);
-        else { /* the union of the lines */
-            double x0 = fmin(o->title_box[0], b[0]), y0 = fmin(o->title_box[1], b[1]);
-            double x1 = fmax(o->title_box[0] + o->title_box[2], b[0] + b[2]);
-            double y1 = fmax(o->title_box[1] + o->title_box[3], b[1] + b[3]);
-            o->title_box[0] = x0;
-            o->title_box[1] = y0;
-            o->title_box[2] = x1 - x0;
-            o->title_box[3] = y1 - y0;
-        }
-    }
-    for (int m = 0; m < mark_count(s->p) && !s->fills; m++)
-        if (mark_label_box(cr, s, m, o->mark_box[o->nmark_boxes]))
-            o->nmark_boxes++;
-    snprintf(o->x_text, sizeof o->x_text, "%s", s->x.text);
-    snprintf(o->y_text, sizeof o->y_text, "%s", s->y.text);
-    o->nx_ticks = s->x.ticks.n;
-    o->ny_ticks = s->y.ticks.n;
-    for (int i = 0; i < s->x.ticks.n; i++)
-        snprintf(o->x_tick[i], sizeof o->x_tick[i], "%s", s->x.labels[i]);
-    for (int i = 0; i < s->y.ticks.n; i++)
-        snprintf(o->y_tick[i], sizeof o->y_tick[i], "%s", s->y.labels[i]);
-    if (!s->fills && s->p->legend) {
-        double cost;
-        if (s->legend_outside)
-            plot_legend_outside_box(cr, s, o->legend);
-        else if (!plot_legend_box(cr, s, o->legend, &cost))
-            memset(o->legend, 0, sizeof o->legend);
-    }
 }
 
 static td_status plot_run(cairo_t *cr, const td_figure *f, double width, double height, td_panel_layout *info,
@@ -1195,7 +676,7 @@ static td_status plot_run(cairo_t *cr, const td_figure *f, double width, double 
             plot_title_place(cr, s, s->cw, s->title.lines);
         draw_panel(cr, s);
         if (info)
-            fill_info(cr, s, &info[k]);
+            plot_fill_info(cr, s, &info[k]);
     }
     cairo_restore(cr);
     free(ps);

@@ -140,6 +140,25 @@ double plot_series_width(const td_series *se);
 void plot_set_dash(cairo_t *cr, const td_series *se, double lw);
 int plot_series_color(const td_panel *p, int j);
 double plot_legend_outside_bottom(cairo_t *cr, const pstate *s);
+
+/* A fraction of the data rectangle's width or height in page points. */
+static inline double plot_x(const pstate *s, double u) { return s->rx + u * s->rw; }
+static inline double plot_y(const pstate *s, double w) { return s->ry + s->rh - w * s->rh; }
+
+/* td_plot_annotate.c: behind the data, the shaded bands and mark lines;
+ * over it, their labels and the panel's note; above the panel at y, its
+ * tag and title; the bottom of the header when it does not fill the cell;
+ * and where all of them went, for td_plot_layout_info. */
+void plot_draw_bands_and_marks(cairo_t *cr, const pstate *s);
+void plot_draw_panel_texts(cairo_t *cr, const pstate *s);
+void plot_draw_header(cairo_t *cr, const pstate *s, double y);
+double plot_header_bottom(cairo_t *cr, const pstate *s);
+void plot_fill_info(cairo_t *cr, const pstate *s, td_panel_layout *o);
+
+/* td_plot_axes.c: the grid behind the data; the frame, ticks and labels of
+ * the axes (the y and y2 labels in the colours given, NULL: black). */
+void plot_draw_grid(cairo_t *cr, const pstate *s);
+void plot_draw_axes(cairo_t *cr, const pstate *s, const double *ylabel_rgb, const double *y2label_rgb);
 double plot_digit_mid(cairo_t *cr);
 td_status plot_cairo_error(cairo_status_t cs, td_error *err);
 
