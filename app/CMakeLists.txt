@@ -8,6 +8,7 @@ add_executable(tribodyn
   cmd_film.c
   cmd_figures.c
   tui_main.c
+  tui_script.c
   tui_draw.c
   tui_views.c
   tui_decimated.c

@@ -290,6 +290,12 @@ int tui_stale_draw(tui *t, int y, int x, int width);
 
 /* Handles one key; returns false when the key means nothing here. */
 bool tui_handle_key(tui *t, int key);
+/* A key from the terminal or a script: a resize, a key of an open prompt,
+ * else tui_handle_key (a key that does nothing says so). */
+void tui_input(tui *t, int key);
+/* The next lines of the --script file (tui_script.c) up to one that waits
+ * (a wait, a key whose work runs): false at its end. */
+bool tui_script_step(tui *t);
 
 /* Starts the computation the current state needs (or queues it). */
 void tui_request_run(tui *t);
